@@ -1,0 +1,167 @@
+//! Straight-line manoeuvres (paper section V-A): lead-in at a start speed,
+//! a constant-acceleration ramp to a cruise speed, a cruise, a
+//! constant-deceleration ramp to an end speed, and a lead-out.
+
+use crate::{units, ConfigError, Ctx, Validate};
+use serde::Deserialize;
+use std::path::Path;
+
+/// Which torque/current envelope the drives may use (paper Sat B1/B2).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum ActuatorEnvelope {
+    /// The limits blend from continuous to peak with |a_x| (manoeuvre 1).
+    AccelerationBlend,
+    /// Continuous limits throughout (manoeuvre 2).
+    Continuous,
+}
+
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Maneuver {
+    /// Short name used in file and report names (`m1`).
+    pub name: String,
+    pub description: String,
+    /// Time at the start speed before the acceleration ramp [s].
+    pub lead_in_s: f64,
+    #[serde(rename = "start_speed_kmh", deserialize_with = "units::kmh")]
+    pub start_speed_mps: f64,
+    #[serde(rename = "cruise_speed_kmh", deserialize_with = "units::kmh")]
+    pub cruise_speed_mps: f64,
+    /// Duration of the acceleration ramp [s].
+    pub accel_duration_s: f64,
+    pub cruise_duration_s: f64,
+    #[serde(rename = "end_speed_kmh", deserialize_with = "units::kmh")]
+    pub end_speed_mps: f64,
+    /// Duration of the braking ramp [s]; give this or `brake_decel_g`.
+    #[serde(default)]
+    pub brake_duration_s: Option<f64>,
+    /// Mean deceleration of the braking ramp [g]; give this or `brake_duration_s`.
+    #[serde(default, rename = "brake_decel_g")]
+    pub brake_decel_g: Option<f64>,
+    /// Time at the end speed after braking [s].
+    pub lead_out_s: f64,
+    pub actuator_envelope: ActuatorEnvelope,
+}
+
+/// The reference speed and acceleration at one instant.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SpeedRef {
+    pub speed_mps: f64,
+    pub accel_mps2: f64,
+}
+
+/// Named phases of a manoeuvre, for reports (steady-state means etc.).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Phase {
+    LeadIn,
+    Accelerate,
+    Cruise,
+    Brake,
+    LeadOut,
+}
+
+const G: f64 = 9.80665;
+
+impl Maneuver {
+    pub fn load(path: &Path) -> Result<Maneuver, ConfigError> {
+        crate::load_file(path)
+    }
+
+    pub fn brake_duration(&self) -> f64 {
+        match (self.brake_duration_s, self.brake_decel_g) {
+            (Some(d), _) => d,
+            (None, Some(g)) => (self.cruise_speed_mps - self.end_speed_mps) / (g * G),
+            (None, None) => unreachable!("validated: one of brake_duration_s, brake_decel_g"),
+        }
+    }
+
+    /// Start and end time of each phase [s].
+    pub fn phase_bounds(&self, phase: Phase) -> (f64, f64) {
+        let t1 = self.lead_in_s;
+        let t2 = t1 + self.accel_duration_s;
+        let t3 = t2 + self.cruise_duration_s;
+        let t4 = t3 + self.brake_duration();
+        let t5 = t4 + self.lead_out_s;
+        match phase {
+            Phase::LeadIn => (0.0, t1),
+            Phase::Accelerate => (t1, t2),
+            Phase::Cruise => (t2, t3),
+            Phase::Brake => (t3, t4),
+            Phase::LeadOut => (t4, t5),
+        }
+    }
+
+    /// Total simulated time [s].
+    pub fn duration(&self) -> f64 {
+        self.phase_bounds(Phase::LeadOut).1
+    }
+
+    /// The piecewise-linear reference speed profile (paper Fig. 12).
+    pub fn reference(&self, t: f64) -> SpeedRef {
+        let (_, t1) = self.phase_bounds(Phase::LeadIn);
+        let (_, t2) = self.phase_bounds(Phase::Accelerate);
+        let (_, t3) = self.phase_bounds(Phase::Cruise);
+        let (_, t4) = self.phase_bounds(Phase::Brake);
+        let a_up = (self.cruise_speed_mps - self.start_speed_mps) / self.accel_duration_s;
+        let a_down = (self.end_speed_mps - self.cruise_speed_mps) / self.brake_duration();
+        if t < t1 {
+            SpeedRef { speed_mps: self.start_speed_mps, accel_mps2: 0.0 }
+        } else if t < t2 {
+            SpeedRef { speed_mps: self.start_speed_mps + a_up * (t - t1), accel_mps2: a_up }
+        } else if t < t3 {
+            SpeedRef { speed_mps: self.cruise_speed_mps, accel_mps2: 0.0 }
+        } else if t < t4 {
+            SpeedRef { speed_mps: self.cruise_speed_mps + a_down * (t - t3), accel_mps2: a_down }
+        } else {
+            SpeedRef { speed_mps: self.end_speed_mps, accel_mps2: 0.0 }
+        }
+    }
+
+    /// A copy with both ramps set to `seconds` (the manoeuvre-2 sweep).
+    pub fn with_phase_duration(&self, seconds: f64) -> Maneuver {
+        let mut m = self.clone();
+        m.accel_duration_s = seconds;
+        m.brake_duration_s = Some(seconds);
+        m.brake_decel_g = None;
+        m
+    }
+}
+
+impl Validate for Maneuver {
+    fn validate(&self, ctx: &Ctx) -> Result<(), ConfigError> {
+        if self.name.is_empty() || !self.name.chars().all(|c| c.is_ascii_alphanumeric() || c == '-' || c == '_') {
+            return Err(ctx.invalid("name", format!("{:?}", self.name), "must be non-empty ASCII letters, digits, '-' or '_'"));
+        }
+        ctx.range("lead_in_s", self.lead_in_s, 0.0, 600.0)?;
+        ctx.range("start_speed_kmh", self.start_speed_mps * 3.6, 0.0, 350.0)?;
+        ctx.range("cruise_speed_kmh", self.cruise_speed_mps * 3.6, 0.0, 350.0)?;
+        ctx.range("end_speed_kmh", self.end_speed_mps * 3.6, 0.0, 350.0)?;
+        ctx.range("accel_duration_s", self.accel_duration_s, 0.1, 600.0)?;
+        ctx.range("cruise_duration_s", self.cruise_duration_s, 0.0, 600.0)?;
+        ctx.range("lead_out_s", self.lead_out_s, 0.0, 600.0)?;
+        if self.cruise_speed_mps < self.start_speed_mps {
+            return Err(ctx.invalid("cruise_speed_kmh", self.cruise_speed_mps * 3.6, "must be >= start_speed_kmh"));
+        }
+        if self.end_speed_mps > self.cruise_speed_mps {
+            return Err(ctx.invalid("end_speed_kmh", self.end_speed_mps * 3.6, "must be <= cruise_speed_kmh"));
+        }
+        match (self.brake_duration_s, self.brake_decel_g) {
+            (Some(_), Some(_)) | (None, None) => {
+                return Err(ctx.invalid(
+                    "brake_duration_s",
+                    format!("{:?}", self.brake_duration_s),
+                    "give exactly one of brake_duration_s and brake_decel_g",
+                ))
+            }
+            (Some(d), None) => ctx.range("brake_duration_s", d, 0.1, 600.0)?,
+            (None, Some(g)) => {
+                ctx.range("brake_decel_g", g, 0.01, 2.0)?;
+                if self.cruise_speed_mps == self.end_speed_mps {
+                    return Err(ctx.invalid("brake_decel_g", g, "needs cruise_speed_kmh > end_speed_kmh; use brake_duration_s"));
+                }
+            }
+        }
+        Ok(())
+    }
+}

@@ -1,0 +1,51 @@
+//! Simulation and process settings: rates, deadlines, fail-safe ramps,
+//! logging. File: `sim.toml`.
+
+use crate::{units, ConfigError, Ctx, Validate};
+use serde::Deserialize;
+
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Sim {
+    /// Rate at which plant, drives and supervisor exchange samples [Hz].
+    pub actuator_rate_hz: f64,
+    /// Fixed integration steps of the plant inside one actuator period.
+    pub plant_substeps: u32,
+    /// Periods by which the supervisor's reference lags the plant sample it
+    /// was computed from (a vehicle-network delay, explicit in the protocol).
+    pub supervisor_delay_steps: u32,
+    /// Lock-step: wall-clock time the plant waits for a drive's sample before
+    /// that sample counts as lost and the corner goes passive [s].
+    #[serde(rename = "lockstep_deadline_ms", deserialize_with = "units::ms")]
+    pub lockstep_deadline_s: f64,
+    /// Wall-clock time the orchestrator waits for every process to report
+    /// ready before step 0 [s].
+    #[serde(rename = "startup_timeout_ms", deserialize_with = "units::ms")]
+    pub startup_timeout_s: f64,
+    /// Rate at which a drive ramps its reference to link rotation 0 when the
+    /// supervisor is lost, and from the measured angle to the reference after
+    /// a restart [rad/s].
+    #[serde(rename = "reference_ramp_deg_per_s", deserialize_with = "units::deg")]
+    pub reference_ramp_rad_per_s: f64,
+    /// Rows per logger segment (one Parquet file each).
+    pub log_segment_rows: u32,
+}
+
+impl Validate for Sim {
+    fn validate(&self, ctx: &Ctx) -> Result<(), ConfigError> {
+        ctx.range("actuator_rate_hz", self.actuator_rate_hz, 100.0, 20_000.0)?;
+        if !(1..=1000).contains(&self.plant_substeps) {
+            return Err(ctx.invalid("plant_substeps", self.plant_substeps, "must be in [1, 1000]"));
+        }
+        if self.supervisor_delay_steps > 100 {
+            return Err(ctx.invalid("supervisor_delay_steps", self.supervisor_delay_steps, "must be in [0, 100]"));
+        }
+        ctx.range("lockstep_deadline_ms", self.lockstep_deadline_s * 1e3, 1.0, 60_000.0)?;
+        ctx.range("startup_timeout_ms", self.startup_timeout_s * 1e3, 100.0, 600_000.0)?;
+        ctx.positive("reference_ramp_deg_per_s", self.reference_ramp_rad_per_s)?;
+        if !(10..=10_000_000).contains(&self.log_segment_rows) {
+            return Err(ctx.invalid("log_segment_rows", self.log_segment_rows, "must be in [10, 10000000]"));
+        }
+        Ok(())
+    }
+}
