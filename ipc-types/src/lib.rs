@@ -15,7 +15,7 @@ use iceoryx2::prelude::ZeroCopySend;
 pub const PROTOCOL_VERSION: u32 = 1;
 
 /// Who sent a sample.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, ZeroCopySend)]
+#[derive(Debug, Clone, Copy, PartialEq, ZeroCopySend)]
 #[repr(C)]
 #[type_name("savgs::Header")]
 pub struct Header {
