@@ -255,3 +255,55 @@ impl fmt::Display for Corner {
         f.write_str(self.name())
     }
 }
+
+/// The three suspensions the paper compares (section V).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub enum Suspension {
+    /// The original passive car: conventional strut mounts (links locked).
+    Passive,
+    /// SAVGS, links operated from link rotation 0 (theta_off = 0).
+    Savgs,
+    /// SAVGS operated from the offset angle theta_off (~90 deg).
+    SavgsOffset,
+}
+
+impl Suspension {
+    pub const ALL: [Suspension; 3] = [Suspension::Passive, Suspension::Savgs, Suspension::SavgsOffset];
+
+    /// The name used on the command line, in files and reports.
+    pub fn name(self) -> &'static str {
+        match self {
+            Suspension::Passive => "passive",
+            Suspension::Savgs => "savgs",
+            Suspension::SavgsOffset => "savgs-offset",
+        }
+    }
+
+    /// A label for figures.
+    pub fn label(self) -> &'static str {
+        match self {
+            Suspension::Passive => "Passive",
+            Suspension::Savgs => "SAVGS w/o offset",
+            Suspension::SavgsOffset => "SAVGS w/ offset",
+        }
+    }
+
+    pub fn parse(s: &str) -> Option<Suspension> {
+        Suspension::ALL.into_iter().find(|c| c.name() == s)
+    }
+
+    /// Whether the actuator drives and the supervisor take part.
+    pub fn is_active(self) -> bool {
+        self != Suspension::Passive
+    }
+
+    pub fn uses_offset(self) -> bool {
+        self == Suspension::SavgsOffset
+    }
+}
+
+impl fmt::Display for Suspension {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
