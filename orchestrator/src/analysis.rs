@@ -1,0 +1,281 @@
+//! Key figures of one run (summary.json) from its time series.
+//!
+//! The series come from the run's log (both modes write the same log), so a
+//! pipeline run and an in-process run are summarised by the same code.
+
+use savgs_config::maneuver::Phase;
+use savgs_config::Maneuver;
+use serde::Serialize;
+
+/// The time series of one run, one entry per plant sample (step k at t_k).
+/// Drive quantities at index k are those of the period [t_k, t_k+1].
+#[derive(Debug, Clone, Default)]
+pub struct RunData {
+    pub t: Vec<f64>,
+    pub speed: Vec<f64>,
+    pub speed_ref: Vec<f64>,
+    pub ax: Vec<f64>,
+    pub pitch: Vec<f64>,
+    pub clearance_front: Vec<f64>,
+    pub clearance_rear: Vec<f64>,
+    pub clearance_front_axle: Vec<f64>,
+    pub clearance_rear_axle: Vec<f64>,
+    pub link_angle: [Vec<f64>; 4],
+    pub link_speed: [Vec<f64>; 4],
+    pub link_torque: [Vec<f64>; 4],
+    /// DC power of each drive over the period [W] (empty when passive).
+    pub dc_power: [Vec<f64>; 4],
+    /// Eq. (26) terms of the whole system, plant and drives together [J].
+    pub energy_in: Vec<f64>,
+    pub energy_out: Vec<f64>,
+    pub energy_sys_delta: Vec<f64>,
+    pub energy_error: Vec<f64>,
+}
+
+impl RunData {
+    pub fn len(&self) -> usize {
+        self.t.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.t.is_empty()
+    }
+
+    /// Total DC power of the four drives at index k [W].
+    pub fn total_dc_power(&self, k: usize) -> f64 {
+        self.dc_power.iter().filter(|p| !p.is_empty()).map(|p| p[k]).sum()
+    }
+
+    pub fn has_drives(&self) -> bool {
+        self.dc_power.iter().any(|p| !p.is_empty())
+    }
+}
+
+/// Bookkeeping of the run that is not in the time series.
+#[derive(Debug, Clone, Default)]
+pub struct RunMeta {
+    pub mode: String,
+    pub actuator_rate_hz: f64,
+    pub wall_time_s: f64,
+    pub samples_expected: u64,
+    pub samples_recorded: u64,
+    pub deadline_misses: u64,
+}
+
+/// summary.json: the keys documented in the README.
+#[derive(Debug, Clone, Serialize, PartialEq)]
+pub struct Summary {
+    pub maneuver: String,
+    pub suspension: String,
+    pub mode: String,
+    pub actuator_rate_hz: f64,
+    pub sim_time_s: f64,
+    pub wall_time_s: f64,
+    pub steps: u64,
+    pub pitch_max_deg: f64,
+    pub pitch_min_deg: f64,
+    pub pitch_accel_mean_deg: f64,
+    pub pitch_brake_mean_deg: f64,
+    pub pitch_brake_peak_deg: f64,
+    pub pitch_accel_peak_deg: f64,
+    pub clearance_variation_front_mm: f64,
+    pub clearance_variation_rear_mm: f64,
+    pub clearance_variation_front_axle_mm: f64,
+    pub clearance_variation_rear_axle_mm: f64,
+    pub power_peak_w: f64,
+    pub power_peak_regen_w: f64,
+    pub power_mean_w: f64,
+    /// Mean DC power per actuator over the lead-in's last half, when the
+    /// links hold their reference at rest (the offset's holding power) [W].
+    pub power_hold_per_actuator_w: f64,
+    pub energy_input_j: f64,
+    pub energy_error_max_j: f64,
+    pub accel_time_s: f64,
+    pub brake_mean_decel_g: f64,
+    pub link_torque_peak_nm: f64,
+    pub samples_expected: u64,
+    pub samples_recorded: u64,
+    pub deadline_misses: u64,
+}
+
+/// The window of a phase taken as its steady part: the phase less its first
+/// 30 % (the pitch transient) and its last 15 % (the driver's hand-over to
+/// the next phase).
+pub fn steady_window(m: &Maneuver, phase: Phase) -> (f64, f64) {
+    let (a, b) = m.phase_bounds(phase);
+    (a + 0.30 * (b - a), b - 0.15 * (b - a))
+}
+
+fn indices(t: &[f64], window: (f64, f64)) -> impl Iterator<Item = usize> + '_ {
+    t.iter().enumerate().filter(move |(_, &x)| x >= window.0 && x <= window.1).map(|(i, _)| i)
+}
+
+fn mean_over(t: &[f64], v: &[f64], window: (f64, f64)) -> f64 {
+    let (mut s, mut n) = (0.0, 0usize);
+    for i in indices(t, window) {
+        s += v[i];
+        n += 1;
+    }
+    if n == 0 {
+        f64::NAN
+    } else {
+        s / n as f64
+    }
+}
+
+fn min_over(t: &[f64], v: &[f64], window: (f64, f64)) -> f64 {
+    indices(t, window).map(|i| v[i]).fold(f64::INFINITY, f64::min)
+}
+
+fn max_over(t: &[f64], v: &[f64], window: (f64, f64)) -> f64 {
+    indices(t, window).map(|i| v[i]).fold(f64::NEG_INFINITY, f64::max)
+}
+
+fn range(v: &[f64]) -> f64 {
+    let lo = v.iter().copied().fold(f64::INFINITY, f64::min);
+    let hi = v.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    hi - lo
+}
+
+/// Time from the start of the acceleration ramp until the speed first
+/// reaches the cruise speed (less 0.05 km/h) [s]; NaN if it never does.
+pub fn accel_time(m: &Maneuver, d: &RunData) -> f64 {
+    let (start, _) = m.phase_bounds(Phase::Accelerate);
+    let target = m.cruise_speed_mps - 0.05 / 3.6;
+    d.t.iter()
+        .zip(&d.speed)
+        .find(|(&t, &v)| t >= start && v >= target)
+        .map(|(&t, _)| t - start)
+        .unwrap_or(f64::NAN)
+}
+
+/// Mean deceleration from the start of braking until the car first reaches
+/// the end speed (plus 0.05 km/h) [g].
+pub fn brake_mean_decel_g(m: &Maneuver, d: &RunData) -> f64 {
+    let (start, _) = m.phase_bounds(Phase::Brake);
+    let Some(i0) = d.t.iter().position(|&t| t >= start) else { return f64::NAN };
+    let target = m.end_speed_mps + 0.05 / 3.6;
+    let Some(i1) = (i0..d.len()).find(|&i| d.speed[i] <= target) else { return f64::NAN };
+    let dt = d.t[i1] - d.t[i0];
+    if dt <= 0.0 {
+        return f64::NAN;
+    }
+    (d.speed[i0] - d.speed[i1]) / dt / 9.80665
+}
+
+pub fn summarize(m: &Maneuver, suspension: &str, d: &RunData, meta: &RunMeta) -> Summary {
+    let deg = |v: f64| v.to_degrees();
+    let (_, t_end) = (0.0, d.t.last().copied().unwrap_or(0.0));
+    let accel = steady_window(m, Phase::Accelerate);
+    let brake = steady_window(m, Phase::Brake);
+    let (b0, b1) = m.phase_bounds(Phase::Brake);
+    // The dive peaks during braking or just after the stop (the rebound).
+    let brake_peak_window = (b0, b1 + 1.0);
+    let (a0, a1) = m.phase_bounds(Phase::Accelerate);
+    let power: Vec<f64> = (0..d.len()).map(|k| d.total_dc_power(k)).collect();
+    let (power_peak, power_regen, power_mean, hold) = if d.has_drives() && !power.is_empty() {
+        let peak = power.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        let regen = -power.iter().copied().fold(f64::INFINITY, f64::min);
+        let mean = power.iter().sum::<f64>() / power.len() as f64;
+        let (l0, l1) = m.phase_bounds(Phase::LeadIn);
+        let hold = mean_over(&d.t, &power, (l0 + 0.5 * (l1 - l0), l1)) / 4.0;
+        (peak, regen.max(0.0), mean, hold)
+    } else {
+        (0.0, 0.0, 0.0, 0.0)
+    };
+    let link_torque_peak = d
+        .link_torque
+        .iter()
+        .flat_map(|v| v.iter())
+        .fold(0.0f64, |a, &b| a.max(b.abs()));
+    Summary {
+        maneuver: m.name.clone(),
+        suspension: suspension.to_string(),
+        mode: meta.mode.clone(),
+        actuator_rate_hz: meta.actuator_rate_hz,
+        sim_time_s: t_end,
+        wall_time_s: meta.wall_time_s,
+        steps: d.len().saturating_sub(1) as u64,
+        pitch_max_deg: deg(d.pitch.iter().copied().fold(f64::NEG_INFINITY, f64::max)),
+        pitch_min_deg: deg(d.pitch.iter().copied().fold(f64::INFINITY, f64::min)),
+        pitch_accel_mean_deg: deg(mean_over(&d.t, &d.pitch, accel)),
+        pitch_brake_mean_deg: deg(mean_over(&d.t, &d.pitch, brake)),
+        pitch_brake_peak_deg: deg(min_over(&d.t, &d.pitch, brake_peak_window)),
+        pitch_accel_peak_deg: deg(max_over(&d.t, &d.pitch, (a0, a1))),
+        clearance_variation_front_mm: range(&d.clearance_front) * 1e3,
+        clearance_variation_rear_mm: range(&d.clearance_rear) * 1e3,
+        clearance_variation_front_axle_mm: range(&d.clearance_front_axle) * 1e3,
+        clearance_variation_rear_axle_mm: range(&d.clearance_rear_axle) * 1e3,
+        power_peak_w: power_peak,
+        power_peak_regen_w: power_regen,
+        power_mean_w: power_mean,
+        power_hold_per_actuator_w: hold,
+        energy_input_j: d.energy_in.last().copied().unwrap_or(0.0),
+        energy_error_max_j: d.energy_error.iter().fold(0.0f64, |a, &b| a.max(b.abs())),
+        accel_time_s: accel_time(m, d),
+        brake_mean_decel_g: brake_mean_decel_g(m, d),
+        link_torque_peak_nm: link_torque_peak,
+        samples_expected: meta.samples_expected,
+        samples_recorded: meta.samples_recorded,
+        deadline_misses: meta.deadline_misses,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn m1() -> Maneuver {
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../config/maneuvers/m1.toml");
+        Maneuver::load(&path).unwrap()
+    }
+
+    /// A run that follows the reference exactly, with a known pitch shape.
+    fn ideal(m: &Maneuver) -> RunData {
+        let mut d = RunData::default();
+        let n = (m.duration() * 100.0) as usize;
+        for k in 0..=n {
+            let t = k as f64 * 0.01;
+            let r = m.reference(t);
+            d.t.push(t);
+            d.speed.push(r.speed_mps);
+            d.speed_ref.push(r.speed_mps);
+            d.ax.push(r.accel_mps2);
+            d.pitch.push(0.001 * r.accel_mps2);
+            d.clearance_front.push(0.1 + 0.001 * r.accel_mps2);
+            d.clearance_rear.push(0.1);
+            d.clearance_front_axle.push(0.1);
+            d.clearance_rear_axle.push(0.1);
+            d.energy_in.push(t);
+            d.energy_out.push(0.0);
+            d.energy_sys_delta.push(t);
+            d.energy_error.push(if k == 10 { -2.5 } else { 0.0 });
+        }
+        d
+    }
+
+    #[test]
+    fn summary_of_an_ideal_run() {
+        let m = m1();
+        let d = ideal(&m);
+        let s = summarize(&m, "passive", &d, &RunMeta::default());
+        assert!((s.accel_time_s - 6.5).abs() < 0.02, "{}", s.accel_time_s);
+        assert!((s.brake_mean_decel_g - 1.1).abs() < 0.01, "{}", s.brake_mean_decel_g);
+        let a_up: f64 = (100.0 / 3.6) / 6.5;
+        assert!((s.pitch_accel_mean_deg - (0.001 * a_up).to_degrees()).abs() < 1e-9);
+        assert!((s.pitch_brake_mean_deg - (-0.001 * 1.1 * 9.80665f64).to_degrees()).abs() < 1e-9);
+        assert_eq!(s.energy_error_max_j, 2.5);
+        assert!((s.clearance_variation_front_mm - 0.001 * (a_up + 1.1 * 9.80665) * 1e3).abs() < 1e-6);
+        assert_eq!(s.power_peak_w, 0.0);
+    }
+
+    #[test]
+    fn steady_windows_sit_inside_their_phases() {
+        let m = m1();
+        for p in [Phase::Accelerate, Phase::Brake] {
+            let (a, b) = m.phase_bounds(p);
+            let (wa, wb) = steady_window(&m, p);
+            assert!(a < wa && wa < wb && wb < b);
+        }
+    }
+}

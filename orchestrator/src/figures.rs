@@ -1,0 +1,166 @@
+//! The paper's result figures (12-17) from the runs' time series, labelled
+//! like the paper's. Figures 7 and 9 come from `savgs study` and `savgs maps`.
+
+use crate::analysis::RunData;
+use crate::plot::{self, Line, Panel, PlotError, Style};
+use savgs_config::Suspension;
+use std::path::{Path, PathBuf};
+
+/// Plot every `stride`-th sample: a 15 s run at 1 kHz has 15 000 points,
+/// far more than a figure resolves.
+fn decimate(xs: &[f64], ys: &[f64], stride: usize) -> Vec<(f64, f64)> {
+    xs.iter().zip(ys).step_by(stride.max(1)).map(|(&x, &y)| (x, y)).collect()
+}
+
+fn stride(d: &RunData) -> usize {
+    (d.len() / 3000).max(1)
+}
+
+fn color(s: Suspension) -> usize {
+    match s {
+        Suspension::Passive => 0,
+        Suspension::Savgs => 2,
+        Suspension::SavgsOffset => 1,
+    }
+}
+
+/// Fig. 12: forward speed, reference and actual.
+pub fn fig12_speed(dir: &Path, d: &RunData) -> Result<Vec<PathBuf>, PlotError> {
+    let s = stride(d);
+    let panel = Panel {
+        title: "Fig. 12: forward speed".into(),
+        x_label: "Time (s)".into(),
+        y_label: "Forward speed (m/s)".into(),
+        lines: vec![
+            Line::new("Reference", decimate(&d.t, &d.speed_ref, s), 2, Style::Dashed),
+            Line::new("Actual", decimate(&d.t, &d.speed, s), 1, Style::Solid),
+        ],
+        y_range: None,
+    };
+    plot::save(&dir.join("fig12-speed"), &[panel], 900, 500)
+}
+
+/// Fig. 13: input, output and accumulated energy terms, and |E_err|.
+pub fn fig13_energy(dir: &Path, d: &RunData, case: Suspension) -> Result<Vec<PathBuf>, PlotError> {
+    let s = stride(d);
+    let kj = |v: &[f64]| v.iter().map(|x| x * 1e-3).collect::<Vec<_>>();
+    let abs_err: Vec<f64> = d.energy_error.iter().map(|e| e.abs()).collect();
+    let top = Panel {
+        title: format!("Fig. 13: energy terms ({})", case.label()),
+        x_label: "Time (s)".into(),
+        y_label: "Energy terms (kJ)".into(),
+        lines: vec![
+            Line::new("E_in", decimate(&d.t, &kj(&d.energy_in), s), 1, Style::Solid),
+            Line::new("E_out", decimate(&d.t, &kj(&d.energy_out), s), 2, Style::Solid),
+            Line::new("dE_sys", decimate(&d.t, &kj(&d.energy_sys_delta), s), 3, Style::Dashed),
+        ],
+        y_range: None,
+    };
+    let bottom = Panel {
+        title: "Energy balance error, eq. (26)".into(),
+        x_label: "Time (s)".into(),
+        y_label: "|E_err| (J)".into(),
+        lines: vec![Line::new("|E_err|", decimate(&d.t, &abs_err, s), 0, Style::Solid)],
+        y_range: None,
+    };
+    plot::save(&dir.join(format!("fig13-energy-{}", case.name())), &[top, bottom], 900, 400)
+}
+
+/// The passive car's peak |pitch|: the normaliser of Figs. 14 and 17.
+pub fn passive_peak(d: &RunData) -> f64 {
+    d.pitch.iter().fold(0.0f64, |a, &b| a.max(b.abs()))
+}
+
+/// Fig. 14: pitch normalised by the passive car's peak, three cases.
+pub fn fig14_pitch(dir: &Path, cases: &[(Suspension, &RunData)]) -> Result<Vec<PathBuf>, PlotError> {
+    let norm = cases
+        .iter()
+        .find(|(s, _)| *s == Suspension::Passive)
+        .map(|(_, d)| passive_peak(d))
+        .filter(|p| *p > 0.0);
+    let (y_label, scale) = match norm {
+        Some(p) => ("Normalized pitch angle (-)".to_string(), 1.0 / p),
+        None => ("Pitch angle (deg)".to_string(), 180.0 / std::f64::consts::PI),
+    };
+    let lines = cases
+        .iter()
+        .map(|(c, d)| {
+            let y: Vec<f64> = d.pitch.iter().map(|p| p * scale).collect();
+            let style = if *c == Suspension::Passive { Style::Solid } else if *c == Suspension::Savgs { Style::Dashed } else { Style::Solid };
+            Line::new(c.label(), decimate(&d.t, &y, stride(d)), color(*c), style)
+        })
+        .collect();
+    let panel = Panel { title: "Fig. 14: pitch angle (positive nose-up)".into(), x_label: "Time (s)".into(), y_label, lines, y_range: None };
+    plot::save(&dir.join("fig14-pitch"), &[panel], 900, 500)
+}
+
+/// Fig. 15: total DC power [kW] and cumulative energy [kJ] of the four
+/// actuators, with and without offset.
+pub fn fig15_power(dir: &Path, cases: &[(Suspension, &RunData)]) -> Result<Vec<PathBuf>, PlotError> {
+    let mut lines = Vec::new();
+    for (c, d) in cases.iter().filter(|(c, d)| c.is_active() && d.has_drives()) {
+        let p: Vec<f64> = (0..d.len()).map(|k| d.total_dc_power(k) * 1e-3).collect();
+        let mut e = Vec::with_capacity(d.len());
+        let mut acc = 0.0;
+        for k in 0..d.len() {
+            let dt = if k + 1 < d.len() { d.t[k + 1] - d.t[k] } else { 0.0 };
+            e.push(acc);
+            acc += p[k] * dt;
+        }
+        let tag = if c.uses_offset() { "w/ offset" } else { "w/o offset" };
+        lines.push(Line::new(format!("Total power {tag}"), decimate(&d.t, &p, stride(d)), color(*c), Style::Solid));
+        lines.push(Line::new(format!("Total energy {tag}"), decimate(&d.t, &e, stride(d)), color(*c), Style::Dashed));
+    }
+    let panel = Panel {
+        title: "Fig. 15: electric power and energy of the four actuators".into(),
+        x_label: "Time (s)".into(),
+        y_label: "DC power (kW) and energy (kJ)".into(),
+        lines,
+        y_range: None,
+    };
+    plot::save(&dir.join("fig15-power"), &[panel], 900, 500)
+}
+
+/// One point of Fig. 17: a manoeuvre-2 run's peak squat and dive.
+#[derive(Debug, Clone, Copy)]
+pub struct SweepPoint {
+    pub phase_duration_s: f64,
+    pub suspension: Suspension,
+    pub pitch_max_rad: f64,
+    pub pitch_min_rad: f64,
+}
+
+/// Fig. 17: peak squat (max) and dive (min) pitch against the ramp time,
+/// normalised by the passive car's largest peak over the sweep.
+pub fn fig17_sweep(dir: &Path, points: &[SweepPoint]) -> Result<Vec<PathBuf>, PlotError> {
+    let norm = points
+        .iter()
+        .filter(|p| p.suspension == Suspension::Passive)
+        .fold(0.0f64, |a, p| a.max(p.pitch_max_rad.abs()).max(p.pitch_min_rad.abs()));
+    let (y_label, scale) = if norm > 0.0 {
+        ("Normalized pitch angle (-)".to_string(), 1.0 / norm)
+    } else {
+        ("Pitch angle (deg)".to_string(), 180.0 / std::f64::consts::PI)
+    };
+    let mut lines = Vec::new();
+    for c in Suspension::ALL {
+        let mut pts: Vec<&SweepPoint> = points.iter().filter(|p| p.suspension == c).collect();
+        if pts.is_empty() {
+            continue;
+        }
+        pts.sort_by(|a, b| a.phase_duration_s.total_cmp(&b.phase_duration_s));
+        let style = if c == Suspension::Savgs { Style::Dashed } else { Style::Solid };
+        lines.push(Line::new(c.label(), pts.iter().map(|p| (p.phase_duration_s, p.pitch_max_rad * scale)).collect(), color(c), style));
+        lines.push(Line::new("", pts.iter().map(|p| (p.phase_duration_s, p.pitch_min_rad * scale)).collect(), color(c), style));
+        lines.push(Line::new("", pts.iter().map(|p| (p.phase_duration_s, p.pitch_max_rad * scale)).collect(), color(c), Style::Points));
+        lines.push(Line::new("", pts.iter().map(|p| (p.phase_duration_s, p.pitch_min_rad * scale)).collect(), color(c), Style::Points));
+    }
+    let panel = Panel {
+        title: "Fig. 17: peak squat and dive, manoeuvre 2".into(),
+        x_label: "Time to accelerate/brake from 50/120 to 120/50 km/h (s)".into(),
+        y_label,
+        lines,
+        y_range: None,
+    };
+    plot::save(&dir.join("fig17-sweep"), &[panel], 900, 500)
+}

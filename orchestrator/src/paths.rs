@@ -1,0 +1,168 @@
+//! Where things are: the shipped config, run directories and run ids.
+
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicU32, Ordering};
+use std::time::{SystemTime, UNIX_EPOCH};
+
+#[derive(Debug, thiserror::Error)]
+pub enum PathError {
+    #[error("cannot find the shipped `{what}` (looked in {looked}); run from the savgs checkout or pass {flag}")]
+    NotFound { what: String, looked: String, flag: &'static str },
+    #[error("--maneuver {arg}: no such shipped manoeuvre ({known}) and no such file")]
+    UnknownManeuver { arg: String, known: String },
+    #[error("{path}: {source}")]
+    Io {
+        path: PathBuf,
+        #[source]
+        source: std::io::Error,
+    },
+}
+
+/// The checkout's root: the current directory if it holds `config/`, else
+/// the ancestor of the running executable that does (target/release/savgs).
+pub fn workspace_root() -> Option<PathBuf> {
+    let has_config = |p: &Path| p.join(savgs_config::DEFAULT_PRESET_DIR).is_dir();
+    if let Ok(cwd) = std::env::current_dir() {
+        if has_config(&cwd) {
+            return Some(cwd);
+        }
+    }
+    let exe = std::env::current_exe().ok()?;
+    exe.ancestors().skip(1).find(|p| has_config(p)).map(Path::to_path_buf)
+}
+
+/// The preset directory: `--preset` as given, or the shipped default.
+pub fn preset_dir(arg: Option<&Path>) -> Result<PathBuf, PathError> {
+    if let Some(p) = arg {
+        return Ok(p.to_path_buf());
+    }
+    let root = workspace_root().ok_or_else(|| PathError::NotFound {
+        what: savgs_config::DEFAULT_PRESET_DIR.into(),
+        looked: "the current directory and the executable's ancestors".into(),
+        flag: "--preset DIR",
+    })?;
+    Ok(root.join(savgs_config::DEFAULT_PRESET_DIR))
+}
+
+/// `--maneuver m1|m2|PATH`: a shipped manoeuvre by name, or a file.
+pub fn maneuver_file(arg: &str) -> Result<PathBuf, PathError> {
+    let as_path = PathBuf::from(arg);
+    if arg.ends_with(".toml") || arg.contains('/') {
+        return Ok(as_path);
+    }
+    if let Some(root) = workspace_root() {
+        let dir = root.join(savgs_config::MANEUVER_DIR);
+        let shipped = dir.join(format!("{arg}.toml"));
+        if shipped.is_file() {
+            return Ok(shipped);
+        }
+        let known: Vec<String> = std::fs::read_dir(&dir)
+            .map(|rd| {
+                let mut v: Vec<String> = rd
+                    .filter_map(|e| e.ok())
+                    .filter_map(|e| e.path().file_stem().map(|s| s.to_string_lossy().into_owned()))
+                    .collect();
+                v.sort();
+                v
+            })
+            .unwrap_or_default();
+        return Err(PathError::UnknownManeuver { arg: arg.into(), known: known.join(", ") });
+    }
+    Ok(as_path)
+}
+
+/// UTC date and time as `YYYYMMDD-HHMMSS`.
+pub fn utc_stamp() -> String {
+    let secs = SystemTime::now().duration_since(UNIX_EPOCH).map(|d| d.as_secs()).unwrap_or(0) as libc::time_t;
+    // SAFETY: gmtime_r writes into the zeroed tm we own; secs is a valid time_t.
+    let tm = unsafe {
+        let mut tm: libc::tm = std::mem::zeroed();
+        libc::gmtime_r(&secs, &mut tm);
+        tm
+    };
+    format!(
+        "{:04}{:02}{:02}-{:02}{:02}{:02}",
+        tm.tm_year + 1900,
+        tm.tm_mon + 1,
+        tm.tm_mday,
+        tm.tm_hour,
+        tm.tm_min,
+        tm.tm_sec
+    )
+}
+
+/// A run id unique on this machine: time, process id and a counter, so runs
+/// started at the same second by different processes never share services.
+pub fn new_run_id(tag: &str) -> String {
+    static COUNTER: AtomicU32 = AtomicU32::new(0);
+    let n = COUNTER.fetch_add(1, Ordering::Relaxed);
+    let tag: String = tag.chars().filter(|c| c.is_ascii_alphanumeric() || *c == '-').take(16).collect();
+    format!("{}-{}-{}-{}", utc_stamp(), std::process::id(), n, tag)
+}
+
+/// Creates the run directory: `--out` as given, or `runs/<UTC stamp>/` (with
+/// a suffix if that exists already).
+pub fn create_run_dir(out: Option<&Path>) -> Result<PathBuf, PathError> {
+    let dir = match out {
+        Some(p) => p.to_path_buf(),
+        None => {
+            let base = workspace_root().unwrap_or_else(|| PathBuf::from(".")).join("runs");
+            let stamp = utc_stamp();
+            let mut dir = base.join(&stamp);
+            let mut i = 1;
+            while dir.exists() {
+                dir = base.join(format!("{stamp}-{i}"));
+                i += 1;
+            }
+            dir
+        }
+    };
+    std::fs::create_dir_all(&dir).map_err(|source| PathError::Io { path: dir.clone(), source })?;
+    Ok(dir)
+}
+
+/// Copies the preset's files and the manoeuvre file into `<run>/config/`,
+/// byte for byte: the snapshot that reproduces the run.
+pub fn snapshot_config(run_dir: &Path, preset_dir: &Path, maneuver_file: &Path) -> Result<(), PathError> {
+    let dst = run_dir.join("config");
+    let io = |path: &Path| {
+        let path = path.to_path_buf();
+        move |source| PathError::Io { path, source }
+    };
+    std::fs::create_dir_all(dst.join("preset")).map_err(io(&dst))?;
+    for f in savgs_config::PRESET_FILES {
+        std::fs::copy(preset_dir.join(f), dst.join("preset").join(f)).map_err(io(&preset_dir.join(f)))?;
+    }
+    let name = maneuver_file.file_name().map(|s| s.to_os_string()).unwrap_or_else(|| "maneuver.toml".into());
+    std::fs::copy(maneuver_file, dst.join(name)).map_err(io(maneuver_file))?;
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn run_ids_are_unique_and_valid() {
+        let a = new_run_id("m1 passive!");
+        let b = new_run_id("m1 passive!");
+        assert_ne!(a, b);
+        assert!(a.chars().all(|c| c.is_ascii_alphanumeric() || c == '-'), "{a}");
+    }
+
+    #[test]
+    fn utc_stamp_has_the_documented_shape() {
+        let s = utc_stamp();
+        assert_eq!(s.len(), 15);
+        assert_eq!(&s[8..9], "-");
+        assert!(s.starts_with("20"));
+    }
+
+    #[test]
+    fn shipped_maneuvers_resolve_and_unknown_ones_are_named() {
+        let m1 = maneuver_file("m1").unwrap();
+        assert!(m1.ends_with("config/maneuvers/m1.toml"));
+        let err = maneuver_file("m9").unwrap_err().to_string();
+        assert!(err.contains("m9") && err.contains("m1") && err.contains("m2"), "{err}");
+    }
+}

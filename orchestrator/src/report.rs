@@ -1,0 +1,186 @@
+//! report.md: each paper result of model.md section 8 beside this tool's
+//! value and the relative difference.
+
+use crate::analysis::Summary;
+use savgs_config::Suspension;
+use std::fmt::Write;
+
+/// One line of the comparison table.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Row {
+    pub result: String,
+    /// The paper's value as a number, where it gives one.
+    pub paper: Option<f64>,
+    /// The paper's statement, as written.
+    pub paper_text: String,
+    pub tool: f64,
+    pub unit: &'static str,
+}
+
+impl Row {
+    fn new(result: impl Into<String>, paper: Option<f64>, paper_text: impl Into<String>, tool: f64, unit: &'static str) -> Row {
+        Row { result: result.into(), paper, paper_text: paper_text.into(), tool, unit }
+    }
+
+    /// (tool - paper) / |paper|, where the paper gives a non-zero number.
+    pub fn relative_difference(&self) -> Option<f64> {
+        self.paper.filter(|p| *p != 0.0).map(|p| (self.tool - p) / p.abs())
+    }
+}
+
+fn find<'a>(cases: &'a [Summary], s: Suspension) -> Option<&'a Summary> {
+    cases.iter().find(|c| c.suspension == s.name())
+}
+
+/// Reduction of |active| relative to |passive|, in percent.
+fn reduction(passive: f64, active: f64) -> f64 {
+    100.0 * (1.0 - active.abs() / passive.abs())
+}
+
+/// The manoeuvre-1 rows from the three cases' summaries (those present).
+pub fn m1_rows(cases: &[Summary]) -> Vec<Row> {
+    let mut rows = Vec::new();
+    let passive = find(cases, Suspension::Passive);
+    for s in [Suspension::Savgs, Suspension::SavgsOffset] {
+        let Some(c) = find(cases, s) else { continue };
+        rows.push(Row::new(
+            format!("M1 steady acceleration pitch, {}", s.label()),
+            Some(0.0),
+            "zero steady pitch",
+            c.pitch_accel_mean_deg,
+            "deg",
+        ));
+        if let Some(p) = passive {
+            rows.push(Row::new(
+                format!("M1 steady braking pitch reduction, {}", s.label()),
+                Some(50.0),
+                "more than 50 %",
+                reduction(p.pitch_brake_mean_deg, c.pitch_brake_mean_deg),
+                "%",
+            ));
+            rows.push(Row::new(
+                format!("M1 braking peak (transient) reduction, {}", s.label()),
+                None,
+                "30-80 % in transients; the offset improves them",
+                reduction(p.pitch_brake_peak_deg, c.pitch_brake_peak_deg),
+                "%",
+            ));
+            rows.push(Row::new(
+                format!("M1 acceleration peak (transient) reduction, {}", s.label()),
+                None,
+                "30-80 % in transients",
+                reduction(p.pitch_accel_peak_deg, c.pitch_accel_peak_deg),
+                "%",
+            ));
+        }
+        let (peak, mean) = if s.uses_offset() { (1970.0, 142.0) } else { (1200.0, 83.0) };
+        rows.push(Row::new(format!("M1 electric power peak, {}", s.label()), Some(peak), format!("{peak} W"), c.power_peak_w, "W"));
+        rows.push(Row::new(format!("M1 electric power mean, {}", s.label()), Some(mean), format!("{mean} W"), c.power_mean_w, "W"));
+        rows.push(Row::new(format!("M1 peak regeneration, {}", s.label()), Some(1400.0), "1.4 kW", c.power_peak_regen_w, "W"));
+        if s.uses_offset() {
+            rows.push(Row::new(
+                "Power to hold the offset, per actuator",
+                Some(40.0),
+                "~40 W per actuator",
+                c.power_hold_per_actuator_w,
+                "W",
+            ));
+        }
+    }
+    for c in cases {
+        rows.push(Row::new(format!("M1 energy input, {}", c.suspension), Some(700e3), "more than 700 kJ", c.energy_input_j, "J"));
+        rows.push(Row::new(format!("M1 max |E_err|, {}", c.suspension), Some(3.0), "less than 3 J", c.energy_error_max_j, "J"));
+    }
+    rows
+}
+
+fn fmt_num(v: f64) -> String {
+    if !v.is_finite() {
+        return format!("{v}");
+    }
+    let a = v.abs();
+    if a >= 1e5 {
+        format!("{v:.3e}")
+    } else if a >= 100.0 {
+        format!("{v:.0}")
+    } else if a >= 1.0 {
+        format!("{v:.2}")
+    } else {
+        format!("{v:.4}")
+    }
+}
+
+/// The markdown table of `rows`.
+pub fn table(rows: &[Row]) -> String {
+    let mut s = String::from("| result | paper | this tool | relative difference |\n|---|---|---|---|\n");
+    for r in rows {
+        let rel = r.relative_difference().map(|d| format!("{:+.1} %", d * 100.0)).unwrap_or_else(|| "-".into());
+        let _ = writeln!(s, "| {} | {} | {} {} | {} |", r.result, r.paper_text, fmt_num(r.tool), r.unit, rel);
+    }
+    s
+}
+
+/// The key figures of each case, one column per case, for the terminal and
+/// the report.
+pub fn key_figures(cases: &[Summary]) -> String {
+    type Get = fn(&Summary) -> f64;
+    let rows: [(&str, Get); 14] = [
+        ("0-cruise time (s)", |s| s.accel_time_s),
+        ("braking mean decel (g)", |s| s.brake_mean_decel_g),
+        ("pitch max (deg)", |s| s.pitch_max_deg),
+        ("pitch min (deg)", |s| s.pitch_min_deg),
+        ("steady accel pitch (deg)", |s| s.pitch_accel_mean_deg),
+        ("steady brake pitch (deg)", |s| s.pitch_brake_mean_deg),
+        ("brake peak pitch (deg)", |s| s.pitch_brake_peak_deg),
+        ("clearance var. front (mm)", |s| s.clearance_variation_front_mm),
+        ("clearance var. rear (mm)", |s| s.clearance_variation_rear_mm),
+        ("power peak (W)", |s| s.power_peak_w),
+        ("power mean (W)", |s| s.power_mean_w),
+        ("regen peak (W)", |s| s.power_peak_regen_w),
+        ("energy input (J)", |s| s.energy_input_j),
+        ("max |E_err| (J)", |s| s.energy_error_max_j),
+    ];
+    let mut s = String::from("| |");
+    for c in cases {
+        let _ = write!(s, " {} |", c.suspension);
+    }
+    s.push_str("\n|---|");
+    for _ in cases {
+        s.push_str("---|");
+    }
+    s.push('\n');
+    for (name, get) in rows {
+        let _ = write!(s, "| {name} |");
+        for c in cases {
+            let _ = write!(s, " {} |", fmt_num(get(c)));
+        }
+        s.push('\n');
+    }
+    let _ = write!(s, "| samples recorded/expected |");
+    for c in cases {
+        let _ = write!(s, " {}/{} |", c.samples_recorded, c.samples_expected);
+    }
+    s.push('\n');
+    let _ = write!(s, "| wall time (s) |");
+    for c in cases {
+        let _ = write!(s, " {:.1} |", c.wall_time_s);
+    }
+    s.push('\n');
+    s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn relative_difference_and_reduction() {
+        let r = Row::new("x", Some(200.0), "200", 150.0, "W");
+        assert_eq!(r.relative_difference(), Some(-0.25));
+        let r = Row::new("x", Some(0.0), "0", 0.01, "deg");
+        assert_eq!(r.relative_difference(), None);
+        assert!((reduction(-1.0, -0.4) - 60.0).abs() < 1e-12);
+        let t = table(&[Row::new("power", Some(100.0), "100 W", 110.0, "W")]);
+        assert!(t.contains("| power | 100 W | 110 W | +10.0 % |"), "{t}");
+    }
+}
