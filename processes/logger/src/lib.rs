@@ -1,1 +1,57 @@
-//! See the crate's Cargo.toml description.
+//! The SAVGS logger: records every sample stream of a run to Parquet, with
+//! exact accounting of what was expected, what was recorded and what is
+//! missing.
+//!
+//! This library holds no IPC and reads no clock: it takes samples (anything
+//! that implements [`savgs_ipc_types::Columns`]) and writes files. The
+//! `savgs-logger` process (src/main.rs) feeds it from iceoryx2; the
+//! orchestrator's in-process runner can feed it directly.
+//!
+//! # Files
+//! ```text
+//! <dir>/manifest.json                       accounting of every stream
+//! <dir>/<stream>/<stream>-00000.parquet     closed segments (complete footer)
+//! <dir>/<stream>/<stream>-00001.parquet.partial   the open segment
+//! ```
+//! A segment holds at most `log_segment_rows` rows. The open segment is
+//! written under the `.partial` name and renamed when its footer is complete,
+//! so a logger killed mid-run leaves only readable `.parquet` files. Each
+//! closed segment carries its own accounting (first and last step, rows,
+//! the gaps that end in it) in its footer's key-value metadata, so a restarted
+//! logger rebuilds its state from the segments alone and records the span it
+//! lost as a gap.
+//!
+//! # Modules
+//! - [`writer`]: [`Log`] (all streams of a run, the manifest) and
+//!   [`StreamWriter`] (one stream, its segments and accounting).
+//! - [`accounting`]: steps expected, recorded, and the gaps.
+//! - [`manifest`]: `manifest.json`.
+//! - [`reader`]: [`read_stream`] into a [`Table`].
+//! - [`compare`]: [`compare_logs`], bit for bit.
+
+pub mod accounting;
+pub mod compare;
+pub mod manifest;
+pub mod reader;
+mod schema;
+mod segment;
+pub mod writer;
+
+pub use accounting::Gap;
+pub use compare::{compare_logs, Difference};
+pub use manifest::{Manifest, ManifestError, SegmentInfo, StreamManifest};
+pub use reader::{list_streams, read_stream, ColumnData, ReadError, Table, TableColumn};
+pub use writer::{Appended, Log, LogConfig, StreamId, StreamWriter, WriteError};
+
+/// The name of the column that holds a sample's step index (from the
+/// sample's header). Every stream must have it, as an unsigned integer.
+pub const STEP_COLUMN: &str = "step";
+
+/// Stream names, in the order the manifest lists them.
+pub const STREAM_PLANT: &str = "plant";
+pub const STREAM_DRIVES: [&str; 4] = ["drive-FL", "drive-FR", "drive-RL", "drive-RR"];
+pub const STREAM_SUPERVISOR: &str = "supervisor";
+
+/// Name of the Arrow field metadata key that marks a column as part of
+/// bit-for-bit comparisons ("true") or not ("false").
+pub const DETERMINISTIC_KEY: &str = "savgs.deterministic";
