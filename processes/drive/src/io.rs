@@ -89,4 +89,14 @@ pub struct DriveOutput {
     pub rotor_speed_rad_s: f64,
     pub limits: LimitFlags,
     pub energy: DriveEnergy,
+    /// Largest modulation index of any substep of the period (24) [-].
+    pub modulation_max: f64,
+    /// Mean drive-side link power T_lss * w_link (w_link extrapolated) [W].
+    pub link_power_w: f64,
+    /// The q-axis current reference i_qm* after Sat B1, B2 and g (23) [A].
+    pub i_qm_ref_a: f64,
+    /// I_max of (22a) in effect for the period (blended) [A].
+    pub current_limit_a: f64,
+    /// T_lss_max of (22b) in effect for the period (blended) [N m].
+    pub link_torque_limit_nm: f64,
 }
