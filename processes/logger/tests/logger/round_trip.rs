@@ -1,0 +1,97 @@
+//! Many rows across several segments come back bit for bit, in step order.
+
+use savgs_ipc_types::{Columns, PlantSample, Value};
+use savgs_logger::{read_stream, Appended, ColumnData, Log, Manifest};
+
+use crate::common::{config, files, plant, synthetic, TempDir, SYNTHETIC_COLUMNS};
+
+fn assert_same_bits(column: &str, got: &ColumnData, want: &[Value]) {
+    assert_eq!(got.len(), want.len(), "column {column}: row count");
+    for (i, w) in want.iter().enumerate() {
+        let g = got.get(i).expect("row");
+        let same = match (g, *w) {
+            (Value::F64(a), Value::F64(b)) => a.to_bits() == b.to_bits(),
+            (a, b) => a == b,
+        };
+        assert!(same, "column {column}, row {i}: read {g:?}, wrote {w:?}");
+    }
+}
+
+#[test]
+fn synthetic_rows_round_trip_bit_exact_across_segments() {
+    let tmp = TempDir::new("round-trip");
+    let rows = 10_500u64;
+    let mut log = Log::open(tmp.path(), config(1000, Some(rows), 1)).unwrap();
+    let id = log.add_stream("synthetic", &SYNTHETIC_COLUMNS).unwrap();
+    let mut closes = 0;
+    for step in 0..rows {
+        if log.append(id, &synthetic(step)).unwrap() == Appended::SegmentClosed {
+            closes += 1;
+        }
+    }
+    assert_eq!(closes, 10);
+    let m = log.finish().unwrap();
+
+    // 10 full segments and the 500-row last one, no partial left behind.
+    let names = files(&tmp.path().join("synthetic"));
+    assert_eq!(names.len(), 11, "{names:?}");
+    assert!(names.iter().all(|n| n.ends_with(".parquet")), "{names:?}");
+    assert_eq!(names[0], "synthetic-00000.parquet");
+    assert_eq!(names[10], "synthetic-00010.parquet");
+
+    let table = read_stream(tmp.path(), "synthetic").unwrap();
+    assert_eq!(table.rows(), rows as usize);
+    assert_eq!(table.segments.len(), 11);
+    let mut want: Vec<Vec<Value>> = vec![Vec::new(); SYNTHETIC_COLUMNS.len()];
+    let mut row = Vec::new();
+    for step in 0..rows {
+        synthetic(step).values(&mut row);
+        for (c, v) in row.iter().enumerate() {
+            want[c].push(*v);
+        }
+    }
+    for (c, col) in SYNTHETIC_COLUMNS.iter().enumerate() {
+        let tc = table.column(col.name).unwrap();
+        assert_eq!(tc.deterministic, col.deterministic, "{}", col.name);
+        assert_same_bits(col.name, &tc.data, &want[c]);
+    }
+
+    // The manifest on disk is the one finish returned, and it accounts for every row.
+    let on_disk = Manifest::read(tmp.path()).unwrap();
+    let s = on_disk.stream("synthetic").unwrap();
+    assert!(on_disk.finished);
+    assert_eq!(on_disk.incarnations, vec![1]);
+    assert_eq!((s.rows, s.recorded, s.expected, s.missing), (rows, rows, rows, 0));
+    assert!(s.gaps.is_empty());
+    assert_eq!(s.segments.len(), 11);
+    assert_eq!(s.segments[10].rows, 500);
+    assert_eq!((s.segments[10].first_step, s.segments[10].last_step), (10_000, 10_499));
+    assert_eq!(s.columns.len(), SYNTHETIC_COLUMNS.len());
+    assert_eq!(m.stream("synthetic").unwrap().rows, rows);
+}
+
+#[test]
+fn plant_samples_round_trip_by_column_name() {
+    let tmp = TempDir::new("plant");
+    let mut log = Log::open(tmp.path(), config(700, Some(2100), 1)).unwrap();
+    let id = log.add::<PlantSample>("plant").unwrap();
+    for step in 0..2100 {
+        log.append(id, &plant(step)).unwrap();
+    }
+    log.finish().unwrap();
+    let t = read_stream(tmp.path(), "plant").unwrap();
+    assert_eq!(t.columns.len(), PlantSample::columns().len());
+    assert_eq!(t.steps(), (0..2100).collect::<Vec<u64>>().as_slice());
+    let pitch = t.f64("pitch_rad").unwrap();
+    let angle_rl = t.f64("link_angle_rl_rad").unwrap();
+    let drive_fr = t.u32("link_drive_fr").unwrap();
+    for step in 0..2100u64 {
+        let p = plant(step);
+        let i = step as usize;
+        assert_eq!(pitch[i].to_bits(), p.pitch_rad.to_bits());
+        assert_eq!(angle_rl[i].to_bits(), p.link_angle_rad[2].to_bits());
+        assert_eq!(drive_fr[i], p.link_drive[1]);
+    }
+    assert!(!t.column("send_time_ns").unwrap().deterministic);
+    assert!(t.column("pitch_rad").unwrap().deterministic);
+}
