@@ -308,6 +308,8 @@ pub struct PlantSample {
     pub energy_differential_out_j: f64,
     pub energy_brakes_out_j: f64,
     pub energy_unpowered_link_friction_out_j: f64,
+    pub energy_tire_rolling_out_j: f64,
+    pub energy_link_lock_out_j: f64,
     pub energy_kinetic_j: f64,
     pub energy_gravitational_j: f64,
     pub energy_spring_j: f64,
@@ -317,6 +319,14 @@ pub struct PlantSample {
     pub link_drive: [u32; 4],
     /// Incarnation of the drive whose torque was applied (0: none).
     pub drive_incarnation: [u32; 4],
+    /// 1 if the drives are to use the supervisor's reference of step
+    /// `step - supervisor_delay_steps` (the plant received it in time, or
+    /// the step is before the delay, when the reference is 0); 0 if the plant
+    /// declared it lost, so that every drive uses `None` for it. With a delay
+    /// of 0 the plant cannot know yet: always 1, each drive applies its own
+    /// deadline.
+    pub reference_valid: u32,
+    pub _pad: u32,
     /// The torque applied over that period [N m] (0 unless `LINK_TORQUE`).
     pub link_torque_nm: [f64; 4],
 }
@@ -355,12 +365,15 @@ header_columns!(PlantSample {
     s ["energy_differential_out_j"] F64 true |x, i| x.energy_differential_out_j;
     s ["energy_brakes_out_j"] F64 true |x, i| x.energy_brakes_out_j;
     s ["energy_unpowered_link_friction_out_j"] F64 true |x, i| x.energy_unpowered_link_friction_out_j;
+    s ["energy_tire_rolling_out_j"] F64 true |x, i| x.energy_tire_rolling_out_j;
+    s ["energy_link_lock_out_j"] F64 true |x, i| x.energy_link_lock_out_j;
     s ["energy_kinetic_j"] F64 true |x, i| x.energy_kinetic_j;
     s ["energy_gravitational_j"] F64 true |x, i| x.energy_gravitational_j;
     s ["energy_spring_j"] F64 true |x, i| x.energy_spring_j;
     s ["energy_error_j"] F64 true |x, i| x.energy_error_j;
     c ["link_drive", ""] U32 true |x, i| x.link_drive[i];
     c ["drive_incarnation", ""] U32 true |x, i| x.drive_incarnation[i];
+    s ["reference_valid"] Bool true |x, i| x.reference_valid != 0;
     c ["link_torque", "_nm"] F64 true |x, i| x.link_torque_nm[i];
 });
 
@@ -573,6 +586,9 @@ pub struct StatusSample {
     pub stall_rechecks: u64,
     /// Longest wall-clock wait for the samples of one step [ns].
     pub max_wait_ns: u64,
+    /// Real-time mode: periods the plant itself overran by a whole period
+    /// (the schedule was re-anchored).
+    pub overruns: u64,
 }
 
 header_columns!(StatusSample {
@@ -586,6 +602,7 @@ header_columns!(StatusSample {
     s ["stale_samples"] U64 false |x, i| x.stale_samples;
     s ["stall_rechecks"] U64 false |x, i| x.stall_rechecks;
     s ["max_wait_ns"] U64 false |x, i| x.max_wait_ns;
+    s ["overruns"] U64 false |x, i| x.overruns;
 });
 
 /// What the orchestrator asks of the processes ([`ControlSample::command`]).
