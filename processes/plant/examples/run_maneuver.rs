@@ -1,0 +1,31 @@
+//! Runs a manoeuvre passively (all links Locked) and prints a summary
+//! every 0.5 s: `cargo run --release -p savgs-plant --example run_maneuver -- m1`.
+
+use savgs_config::{Maneuver, Preset};
+use savgs_plant::{LinkDrive, Plant, PlantInput};
+use std::path::Path;
+
+fn main() -> Result<(), Box<dyn std::error::Error>> {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+    let name = std::env::args().nth(1).unwrap_or_else(|| "m1".into());
+    let preset = Preset::load(&root.join("config/presets/sports-car"))?;
+    let m = Maneuver::load(&root.join(format!("config/maneuvers/{name}.toml")))?;
+    let mut plant = Plant::new(&preset, &m)?;
+    let input = PlantInput { links: [LinkDrive::Locked; 4] };
+    let n = (m.duration() * preset.sim.actuator_rate_hz).round() as u64;
+    let mut max_err: f64 = 0.0;
+    for k in 0..n {
+        let o = plant.step(&input);
+        max_err = max_err.max(o.energy.error_j.abs());
+        if (k + 1) % 500 == 0 {
+            println!(
+                "t {:5.2} v {:7.3} ref {:7.3} ax {:6.2} pitch {:6.3} deg heave {:6.1} mm thr {:.2} brk {:.2} Fz {:5.0} {:5.0} {:5.0} {:5.0} cl {:5.1} {:5.1} Ein {:8.0} err {:.2e}",
+                o.t_s, o.speed_mps, o.speed_ref_mps, o.ax_mps2, o.pitch_rad.to_degrees(), o.heave_m * 1e3, o.throttle, o.brake,
+                o.corners[0].tire_load_n, o.corners[1].tire_load_n, o.corners[2].tire_load_n, o.corners[3].tire_load_n,
+                o.clearance_front_m * 1e3, o.clearance_rear_m * 1e3, o.energy.engine_in_j, o.energy.error_j
+            );
+        }
+    }
+    println!("max |E_err| {max_err:.3e} J");
+    Ok(())
+}

@@ -1,0 +1,396 @@
+//! The plant as a state machine: built from a preset and a manoeuvre at its
+//! computed static equilibrium, advanced one actuator period at a time with
+//! fixed RK4 substeps; every energy term is integrated as a state.
+
+use crate::driver::{Driver, DriverModel, Pedals};
+use crate::error::PlantError;
+use crate::geometry::CornerGeometry;
+use crate::io::{CornerOutput, LinkDrive, PlantEnergy, PlantInput, PlantOutput};
+use crate::multibody::*;
+use crate::powertrain;
+use crate::tire;
+use nalgebra::{SMatrix, SVector, Vector3};
+use savgs_config::{Corner, Maneuver, Preset};
+
+/// The full-vehicle plant.
+#[derive(Debug, Clone)]
+pub struct Plant {
+    model: Model,
+    maneuver: Maneuver,
+    driver: Driver,
+    state: State,
+    step: u64,
+    dt: f64,
+    substeps: u32,
+    inputs: Inputs,
+    pedals: Pedals,
+    /// Exact actuator work per link: sum of T (theta_end - theta_start).
+    port_work: [f64; 4],
+    lock_loss: f64,
+    /// E_sys(0) and the gravitational energy at t = 0.
+    e_sys0: f64,
+    pe0: f64,
+    /// Sprung centre-of-mass height at t = 0 and the chassis-frame points
+    /// of the ground clearance (front end, front axle, rear axle, rear end).
+    z0: f64,
+    clearance_points: [[f64; 3]; 4],
+    output: PlantOutput,
+}
+
+const ALL_LOCKED: [LinkDrive; 4] = [LinkDrive::Locked; 4];
+
+impl Plant {
+    /// The plant at its static equilibrium at the manoeuvre's start speed
+    /// (computed by Newton's method on the equations of motion with zero
+    /// accelerations, not settled by simulation), link rotations 0, step 0.
+    pub fn new(preset: &Preset, maneuver: &Maneuver) -> Result<Plant, PlantError> {
+        let (model, z_cg, clearance_points) = build_model(preset)?;
+        let veh = &preset.vehicle;
+        let v0 = maneuver.start_speed_mps;
+        let (state, throttle) = equilibrium(&model, z_cg, v0)?;
+        let r_f = veh.front.rolling_radius_m;
+        let r_r = veh.rear.rolling_radius_m;
+        let pt = &veh.powertrain;
+        let dm = DriverModel {
+            effective_mass_kg: veh.total_mass_kg
+                + 2.0 * veh.front.wheel_inertia_kg_m2 / (r_f * r_f)
+                + 2.0 * veh.rear.wheel_inertia_kg_m2 / (r_r * r_r)
+                + pt.carrier_inertia_kg_m2 / (r_r * r_r),
+            r0_n: veh.tire.rolling_resistance * veh.total_mass_kg * veh.gravity_mps2,
+            r2_n_s2_per_m2: 0.5 * veh.aero.air_density_kg_m3 * veh.aero.drag_area_m2,
+            drive_force_low_n: powertrain::carrier_torque_max(pt, 0.0) / r_r,
+            drive_power_w: pt.engine_max_power_w * pt.driveline_efficiency,
+            brake_force_n: veh.brakes.max_total_torque_nm * (veh.brakes.front_fraction / r_f + (1.0 - veh.brakes.front_fraction) / r_r),
+        };
+        let mut driver = Driver::new(veh.driver.clone(), dm);
+        let f_drive = dm.drive_force_low_n.min(dm.drive_power_w / v0.abs().max(1e-3));
+        driver.preset_force(&maneuver.reference(0.0), v0, throttle * f_drive);
+        let inputs = Inputs { throttle, brake: 0.0, links: ALL_LOCKED };
+        let mut aux = Aux::default();
+        let _ = model.assemble(&state, &inputs, &mut aux);
+        let mut plant = Plant {
+            model,
+            maneuver: maneuver.clone(),
+            driver,
+            state,
+            step: 0,
+            dt: 1.0 / preset.sim.actuator_rate_hz,
+            substeps: preset.sim.plant_substeps,
+            inputs,
+            pedals: Pedals { throttle, brake: 0.0 },
+            port_work: [0.0; 4],
+            lock_loss: 0.0,
+            e_sys0: aux.kinetic + aux.spring,
+            pe0: aux.potential_gravity,
+            z0: z_cg,
+            clearance_points,
+            output: PlantOutput::default(),
+        };
+        plant.output = plant.compute_output();
+        Ok(plant)
+    }
+
+    /// The sample at the current step.
+    pub fn output(&self) -> PlantOutput {
+        self.output
+    }
+
+    /// The fixed parameters of the equations of motion.
+    pub fn model(&self) -> &Model {
+        &self.model
+    }
+
+    /// Advances one actuator period (`plant_substeps` RK4 steps with the
+    /// inputs held) and returns the sample at step + 1.
+    pub fn step(&mut self, input: &PlantInput) -> PlantOutput {
+        let t = self.step as f64 * self.dt;
+        let reference = self.maneuver.reference(t);
+        let speed = self.output.speed_mps;
+        self.pedals = self.driver.update(&reference, speed, self.dt);
+        let mut theta0 = [0.0; 4];
+        for (c, d) in input.links.iter().enumerate() {
+            let iv = NQ + ilink(c);
+            if matches!(d, LinkDrive::Locked) && self.state[iv] != 0.0 {
+                self.lock_loss += 0.5 * self.model.link_inertia * self.state[iv] * self.state[iv];
+                self.state[iv] = 0.0;
+            }
+            theta0[c] = self.state[ilink(c)];
+        }
+        self.inputs = Inputs { throttle: self.pedals.throttle, brake: self.pedals.brake, links: input.links };
+        let h = self.dt / self.substeps as f64;
+        let mut aux = Aux::default();
+        for _ in 0..self.substeps {
+            let s = self.state;
+            let k1 = self.model.derivative(&s, &self.inputs, &mut aux);
+            let k2 = self.model.derivative(&(s + k1 * (0.5 * h)), &self.inputs, &mut aux);
+            let k3 = self.model.derivative(&(s + k2 * (0.5 * h)), &self.inputs, &mut aux);
+            let k4 = self.model.derivative(&(s + k3 * h), &self.inputs, &mut aux);
+            self.state = s + (k1 + k2 * 2.0 + k3 * 2.0 + k4) * (h / 6.0);
+        }
+        for (c, d) in input.links.iter().enumerate() {
+            if let LinkDrive::Torque(tq) = d {
+                self.port_work[c] += tq * (self.state[ilink(c)] - theta0[c]);
+            }
+        }
+        self.step += 1;
+        self.output = self.compute_output();
+        self.output
+    }
+
+    fn compute_output(&self) -> PlantOutput {
+        let s = &self.state;
+        let mut aux = Aux::default();
+        let a = self.model.assemble(s, &self.inputs, &mut aux);
+        let acc = self.model.accelerations(&a, &self.inputs.links);
+        let pose = Pose::new([s[IROLL], s[IPITCH], s[IYAW]], [s[NQ + IROLL], s[NQ + IPITCH], s[NQ + IYAW]]);
+        let x = Vector3::new(s[0], s[1], s[2]);
+        let xd = Vector3::new(s[NQ], s[NQ + 1], s[NQ + 2]);
+        let (sy, cy) = s[IYAW].sin_cos();
+        let speed = xd[0] * cy + xd[1] * sy;
+        let ex = pose.r.column(0).into_owned();
+        let ax = ex.dot(&Vector3::new(acc[0], acc[1], acc[2]));
+        let clearance = self.clearance_points.map(|p| (x + pose.r * Vector3::new(p[0], p[1], p[2]))[2]);
+        let (roll, pitch) = (s[IROLL], s[IPITCH]);
+        let (wr, wp, wy) = (s[NQ + IROLL], s[NQ + IPITCH], s[NQ + IYAW]);
+        let pitch_rate_body = wp * roll.cos() + wy * pitch.cos() * roll.sin();
+        let mut corners = [CornerOutput::default(); 4];
+        for c in Corner::ALL {
+            let i = c as usize;
+            let ca = &aux.corners[i];
+            corners[i] = CornerOutput {
+                link_angle_rad: s[ilink(i)],
+                link_speed_rad_s: s[NQ + ilink(i)],
+                link_accel_rad_s2: acc[ilink(i)],
+                strut_force_n: ca.strut_force,
+                strut_length_m: ca.strut_length,
+                tire_load_n: ca.tire_load,
+                wishbone_angle_rad: s[ith(i)],
+                wheel_speed_rad_s: s[NQ + ispin(i)],
+                tire_fx_n: ca.fx,
+                installation_ratio: ca.installation_ratio,
+                link_port_work_j: self.port_work[i],
+            };
+        }
+        let e = |k: usize| s[ien(k)];
+        let port: f64 = self.port_work.iter().sum();
+        let energy_in = e(E_ENGINE) + port;
+        let energy_out = e(E_AERO) + e(E_SLIP) + e(E_ROLLING) + e(E_DAMPER) + e(E_TIRE_DAMPING) + e(E_DIFF) + e(E_BRAKES) + e(E_LINK_FRICTION) + self.lock_loss;
+        let gravitational = aux.potential_gravity - self.pe0;
+        let e_sys = aux.kinetic + gravitational + aux.spring;
+        let _ = wr;
+        PlantOutput {
+            step: self.step,
+            t_s: self.step as f64 * self.dt,
+            speed_mps: speed,
+            speed_ref_mps: self.maneuver.reference(self.step as f64 * self.dt).speed_mps,
+            ax_mps2: ax,
+            pitch_rad: -pitch,
+            pitch_rate_rad_s: -pitch_rate_body,
+            roll_rad: roll,
+            heave_m: s[IZ] - self.z0,
+            clearance_front_m: clearance[0],
+            clearance_front_axle_m: clearance[1],
+            clearance_rear_axle_m: clearance[2],
+            clearance_rear_m: clearance[3],
+            throttle: self.pedals.throttle,
+            brake: self.pedals.brake,
+            corners,
+            energy: PlantEnergy {
+                engine_in_j: e(E_ENGINE),
+                link_port_in_j: port,
+                aero_out_j: e(E_AERO),
+                tire_slip_out_j: e(E_SLIP),
+                strut_damper_out_j: e(E_DAMPER),
+                tire_radial_damping_out_j: e(E_TIRE_DAMPING),
+                differential_out_j: e(E_DIFF),
+                brakes_out_j: e(E_BRAKES),
+                unpowered_link_friction_out_j: e(E_LINK_FRICTION),
+                tire_rolling_out_j: e(E_ROLLING),
+                link_lock_out_j: self.lock_loss,
+                kinetic_j: aux.kinetic,
+                gravitational_j: gravitational,
+                spring_j: aux.spring,
+                error_j: energy_in - energy_out - (e_sys - self.e_sys0),
+            },
+        }
+    }
+}
+
+/// Builds the equations' parameters from the preset: static corner loads
+/// from Table I's weight distribution, wheel-centre heights from the tire
+/// deflection, the sprung centre of mass from the total one, and each
+/// strut's preload from the corner's static balance (eq. 18).
+/// Returns the model, the sprung centre-of-mass height and the clearance points.
+fn build_model(preset: &Preset) -> Result<(Model, f64, [[f64; 3]; 4]), PlantError> {
+    let veh = &preset.vehicle;
+    let act = &preset.actuator;
+    let g = veh.gravity_mps2;
+    let m = veh.total_mass_kg;
+    let ms = veh.sprung_mass_kg;
+    let wb = veh.wheelbase_m;
+    let fw = veh.front_weight_fraction;
+    let k_t = veh.tire.radial_stiffness_n_per_m;
+    let axles = [&veh.front, &veh.rear];
+    let loads = [fw * m * g / 2.0, (1.0 - fw) * m * g / 2.0];
+    let z_hub = [axles[0].tire_radius_m - loads[0] / k_t, axles[1].tire_radius_m - loads[1] / k_t];
+    let h_s = (m * veh.com_height_m - 2.0 * axles[0].unsprung_mass_kg * z_hub[0] - 2.0 * axles[1].unsprung_mass_kg * z_hub[1]) / ms;
+    // Sprung centre of mass behind the front axle.
+    let a_s = ((1.0 - fw) * m * wb - 2.0 * axles[1].unsprung_mass_kg * wb) / ms;
+    let x_axle = [a_s, a_s - wb];
+    let links = [act.link_length_front_m, act.link_length_rear_m];
+    let keys = ["link_length_front_mm", "link_length_rear_mm"];
+    let mut corners = Vec::with_capacity(4);
+    for c in Corner::ALL {
+        let ax = if c.is_front() { 0 } else { 1 };
+        let axle = axles[ax];
+        let geo = CornerGeometry::new(axle, links[ax]);
+        let eg = axle.strut_eye_to_link_pivot();
+        if links[ax] >= 0.5 * eg {
+            return Err(PlantError::Geometry {
+                corner: c.name(),
+                key: keys[ax],
+                message: format!("link of {:.1} mm is too long for a strut of {:.1} mm from lower eye to link pivot (at most half of it)", links[ax] * 1e3, eg * 1e3),
+            });
+        }
+        let (_, dh, _) = geo.hub_derivatives(geo.th_lw_se);
+        let dl = geo.dl_dth_lw(geo.th_lw_se, geo.th_sl_se);
+        if dl.abs() < 1e-6 || dh[1].abs() < 1e-6 {
+            return Err(PlantError::Geometry { corner: c.name(), key: "hardpoints", message: "the strut does not compress with wheel travel".into() });
+        }
+        // Eq. (18): F_SD_se from the virtual work of the corner, with the
+        // tire load pushing the wheel up and the unsprung weight pulling it
+        // down (the paper's "+ m_u g" takes F_tz as the road's load).
+        let f_sd = -(loads[ax] - axle.unsprung_mass_kg * g) * dh[1] / dl;
+        let l_se = geo.strut_length(geo.th_lw_se, geo.th_sl_se);
+        let k = axle.spring_stiffness_n_per_m;
+        corners.push(CornerParams {
+            geo,
+            front: c.is_front(),
+            side: if c.is_left() { 1.0 } else { -1.0 },
+            x_axle: x_axle[ax],
+            z_hub0: z_hub[ax] - h_s,
+            tan_side: axle.side_view_angle_rad.tan(),
+            unsprung_mass: axle.unsprung_mass_kg,
+            tire_radius: axle.tire_radius_m,
+            rolling_radius: axle.rolling_radius_m,
+            wheel_inertia: axle.wheel_inertia_kg_m2,
+            spring_k: k,
+            damper_c: axle.damper_ns_per_m,
+            strut_free_length: l_se + f_sd / k,
+            static_tire_load: loads[ax],
+        });
+    }
+    let corners: [CornerParams; 4] = corners.try_into().map_err(|_| PlantError::Internal("four corners".into()))?;
+    // Sprung inertia as point masses at +-d on the principal axes.
+    let d = 2.0;
+    let (ix, iy, iz) = (veh.roll_inertia_kg_m2, veh.pitch_inertia_kg_m2, veh.yaw_inertia_kg_m2);
+    let mx = (iy + iz - ix) / 2.0 / (2.0 * d * d);
+    let my = (ix + iz - iy) / 2.0 / (2.0 * d * d);
+    let mz = (ix + iy - iz) / 2.0 / (2.0 * d * d);
+    let m_centre = ms - 2.0 * (mx + my + mz);
+    if m_centre <= 0.0 {
+        return Err(PlantError::Geometry { corner: "chassis", key: "pitch_inertia_kg_m2", message: "sprung inertias too large for the sprung mass (radius of gyration above 2 m)".into() });
+    }
+    let chassis_points = [
+        ([0.0, 0.0, 0.0], m_centre),
+        ([d, 0.0, 0.0], mx),
+        ([-d, 0.0, 0.0], mx),
+        ([0.0, d, 0.0], my),
+        ([0.0, -d, 0.0], my),
+        ([0.0, 0.0, d], mz),
+        ([0.0, 0.0, -d], mz),
+    ];
+    let cl = &veh.clearance;
+    let clearance_points = [
+        [x_axle[0] + cl.front_overhang_m, 0.0, cl.front_end_m - h_s],
+        [x_axle[0], 0.0, cl.front_axle_m - h_s],
+        [x_axle[1], 0.0, cl.rear_axle_m - h_s],
+        [x_axle[1] - cl.rear_overhang_m, 0.0, cl.rear_end_m - h_s],
+    ];
+    let g_ratio = act.gear_ratio;
+    let model = Model {
+        corners,
+        chassis_points,
+        gravity: g,
+        tire: veh.tire.clone(),
+        tire_k: k_t,
+        tire_c: veh.tire.radial_damping_ns_per_m,
+        aero: veh.aero.clone(),
+        powertrain: veh.powertrain.clone(),
+        brakes: veh.brakes.clone(),
+        antiroll: [veh.front.antiroll_n_per_m, veh.rear.antiroll_n_per_m],
+        drag_point: [0.0, 0.0, veh.aero.drag_height_m - h_s],
+        downforce_points: [[x_axle[0], 0.0, z_hub[0] - h_s], [x_axle[1], 0.0, z_hub[1] - h_s]],
+        link_inertia: act.link_inertia_kgm2 + (act.rotor_inertia_kgm2 + act.gearbox_inertia_kgm2) * g_ratio * g_ratio,
+        gear_ratio: g_ratio,
+        rotor_friction_nm: act.friction_torque_nm,
+        rotor_windage: act.windage_nm_s_per_rad,
+        rotor_smoothing: act.friction_smoothing_rad_s,
+        carrier_inertia: veh.powertrain.carrier_inertia_kg_m2,
+    };
+    Ok((model, h_s, clearance_points))
+}
+
+const NU: usize = 12;
+
+/// The state for equilibrium unknowns `x` = [z, roll, pitch, th_LW x4,
+/// kappa x4, throttle] at forward speed `v0`.
+fn equilibrium_state(model: &Model, x: &SVector<f64, NU>, v0: f64) -> State {
+    let mut s = State::zeros();
+    s[IZ] = x[0];
+    s[IROLL] = x[1];
+    s[IPITCH] = x[2];
+    s[NQ + IX] = v0;
+    for c in 0..4 {
+        s[ith(c)] = x[3 + c];
+        s[ikappa(c)] = x[7 + c];
+        s[NQ + ispin(c)] = v0 * (1.0 + x[7 + c]) / model.corners[c].rolling_radius;
+    }
+    s
+}
+
+fn equilibrium_residual(model: &Model, x: &SVector<f64, NU>, v0: f64) -> SVector<f64, NU> {
+    let s = equilibrium_state(model, x, v0);
+    let u = Inputs { throttle: x[11], brake: 0.0, links: ALL_LOCKED };
+    let mut aux = Aux::default();
+    let a = model.assemble(&s, &u, &mut aux);
+    let idx = [IZ, IROLL, IPITCH, ith(0), ith(1), ith(2), ith(3), ispin(0), ispin(1), ispin(2), ispin(3), IX];
+    SVector::<f64, NU>::from_fn(|i, _| a.rhs[idx[i]])
+}
+
+/// Static equilibrium at forward speed `v0`: all accelerations zero, the
+/// drive balancing drag and rolling resistance, the slips steady.
+/// Returns the state and the throttle.
+fn equilibrium(model: &Model, z_cg: f64, v0: f64) -> Result<(State, f64), PlantError> {
+    let mut x = SVector::<f64, NU>::zeros();
+    x[0] = z_cg;
+    for c in 0..4 {
+        x[3 + c] = model.corners[c].geo.th_lw_se;
+        let fz = model.corners[c].static_tire_load;
+        x[7 + c] = if model.corners[c].front { 0.0 } else { tire::steady_kappa(&model.tire, 0.0, fz) };
+    }
+    let scale = model.chassis_points.iter().map(|p| p.1).sum::<f64>() * model.gravity;
+    let mut res = equilibrium_residual(model, &x, v0);
+    for _ in 0..50 {
+        if res.norm() < 1e-9 * scale {
+            break;
+        }
+        let mut jac = SMatrix::<f64, NU, NU>::zeros();
+        for j in 0..NU {
+            let h = if j == 11 { 1e-7 } else { 1e-8 };
+            let mut xp = x;
+            xp[j] += h;
+            let mut xm = x;
+            xm[j] -= h;
+            let col = (equilibrium_residual(model, &xp, v0) - equilibrium_residual(model, &xm, v0)) / (2.0 * h);
+            jac.set_column(j, &col);
+        }
+        let dx = jac.lu().solve(&res).ok_or_else(|| PlantError::Equilibrium { speed_mps: v0, message: "singular Jacobian".into() })?;
+        x -= dx;
+        res = equilibrium_residual(model, &x, v0);
+    }
+    if !(res.norm() < 1e-6 * scale) || !(-1e-9..=1.0).contains(&x[11]) {
+        return Err(PlantError::Equilibrium { speed_mps: v0, message: format!("no equilibrium: residual {:.3e} N, throttle {:.3}", res.norm(), x[11]) });
+    }
+    Ok((equilibrium_state(model, &x, v0), x[11].max(0.0)))
+}
