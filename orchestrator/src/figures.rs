@@ -36,6 +36,7 @@ pub fn fig12_speed(dir: &Path, d: &RunData) -> Result<Vec<PathBuf>, PlotError> {
             Line::new("Actual", decimate(&d.t, &d.speed, s), 1, Style::Solid),
         ],
         y_range: None,
+        cells: Vec::new(),
     };
     plot::save(&dir.join("fig12-speed"), &[panel], 900, 500)
 }
@@ -55,6 +56,7 @@ pub fn fig13_energy(dir: &Path, d: &RunData, case: Suspension) -> Result<Vec<Pat
             Line::new("dE_sys", decimate(&d.t, &kj(&d.energy_sys_delta), s), 3, Style::Dashed),
         ],
         y_range: None,
+        cells: Vec::new(),
     };
     let bottom = Panel {
         title: "Energy balance error, eq. (26)".into(),
@@ -62,6 +64,7 @@ pub fn fig13_energy(dir: &Path, d: &RunData, case: Suspension) -> Result<Vec<Pat
         y_label: "|E_err| (J)".into(),
         lines: vec![Line::new("|E_err|", decimate(&d.t, &abs_err, s), 0, Style::Solid)],
         y_range: None,
+        cells: Vec::new(),
     };
     plot::save(&dir.join(format!("fig13-energy-{}", case.name())), &[top, bottom], 900, 400)
 }
@@ -90,7 +93,7 @@ pub fn fig14_pitch(dir: &Path, cases: &[(Suspension, &RunData)]) -> Result<Vec<P
             Line::new(c.label(), decimate(&d.t, &y, stride(d)), color(*c), style)
         })
         .collect();
-    let panel = Panel { title: "Fig. 14: pitch angle (positive nose-up)".into(), x_label: "Time (s)".into(), y_label, lines, y_range: None };
+    let panel = Panel { title: "Fig. 14: pitch angle (positive nose-up)".into(), x_label: "Time (s)".into(), y_label, lines, ..Default::default() };
     plot::save(&dir.join("fig14-pitch"), &[panel], 900, 500)
 }
 
@@ -117,6 +120,7 @@ pub fn fig15_power(dir: &Path, cases: &[(Suspension, &RunData)]) -> Result<Vec<P
         y_label: "DC power (kW) and energy (kJ)".into(),
         lines,
         y_range: None,
+        cells: Vec::new(),
     };
     plot::save(&dir.join("fig15-power"), &[panel], 900, 500)
 }
@@ -161,6 +165,7 @@ pub fn fig17_sweep(dir: &Path, points: &[SweepPoint]) -> Result<Vec<PathBuf>, Pl
         y_label,
         lines,
         y_range: None,
+        cells: Vec::new(),
     };
     plot::save(&dir.join("fig17-sweep"), &[panel], 900, 500)
 }

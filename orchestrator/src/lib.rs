@@ -1,12 +1,26 @@
 //! The `savgs` orchestrator as a library: the command line's building
 //! blocks, so that the integration tests drive exactly what a user runs.
 //!
+//! - [`cli`], [`commands`]: the command line and its subcommands.
+//! - [`runner`]: one case in any mode; [`inprocess`] (mode 3, the
+//!   reference run) and [`pipeline`] (modes 1 and 2, the processes).
+//! - [`runlog`]: a run's log as time series, with the whole-system energy
+//!   audit; [`analysis`]: summary.json from them.
+//! - [`plot`]: PNG + SVG figures; [`figures`], [`maps`]: the paper's figures.
+//! - [`report`]: report.md against the paper.
 //! - [`paths`]: the shipped config, run directories, run ids.
-//! - [`analysis`]: summary.json from a run's time series.
-//! - [`plot`]: PNG + SVG figures; [`figures`]: the paper's figures.
 
 pub mod analysis;
+pub mod bench;
+pub mod cli;
+pub mod commands;
+pub mod error;
 pub mod figures;
+pub mod inprocess;
+pub mod maps;
 pub mod paths;
+pub mod pipeline;
 pub mod plot;
 pub mod report;
+pub mod runlog;
+pub mod runner;

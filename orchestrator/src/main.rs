@@ -1,1 +1,28 @@
-fn main() {}
+//! `savgs`: the orchestrator binary. See `savgs --help`.
+
+use clap::Parser;
+use savgs_orchestrator::cli::{Cli, Command};
+use std::process::ExitCode;
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Run(args) => savgs_orchestrator::commands::run(&args).map(|_| ()),
+        Command::Sweep(args) => savgs_orchestrator::commands::sweep(&args),
+        Command::Study(args) => savgs_orchestrator::commands::study(&args),
+        Command::Maps(args) => savgs_orchestrator::commands::maps(&args),
+        Command::Bench(args) => savgs_orchestrator::commands::bench(&args),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("savgs: error: {e}");
+            let mut source = std::error::Error::source(&e);
+            while let Some(s) = source {
+                eprintln!("  caused by: {s}");
+                source = s.source();
+            }
+            ExitCode::from(e.exit_code())
+        }
+    }
+}

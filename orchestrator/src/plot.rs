@@ -57,6 +57,16 @@ pub struct Panel {
     pub lines: Vec<Line>,
     /// Fixed y range; otherwise from the data with a margin.
     pub y_range: Option<(f64, f64)>,
+    /// Filled rectangles drawn under the lines (a heat map).
+    pub cells: Vec<Cell>,
+}
+
+/// A filled rectangle [x0, x1] x [y0, y1].
+#[derive(Debug, Clone, Copy)]
+pub struct Cell {
+    pub x: (f64, f64),
+    pub y: (f64, f64),
+    pub rgb: (u8, u8, u8),
 }
 
 const PALETTE: [RGBColor; 8] = [
@@ -110,8 +120,10 @@ fn draw_panel<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, panel: &Panel, 
 where
     DB::ErrorType: 'static,
 {
-    let xs = bounds(panel.lines.iter().flat_map(|l| l.points.iter().map(|p| p.0)));
-    let ys = panel.y_range.or_else(|| bounds(panel.lines.iter().flat_map(|l| l.points.iter().map(|p| p.1))));
+    let xs = bounds(panel.lines.iter().flat_map(|l| l.points.iter().map(|p| p.0)).chain(panel.cells.iter().flat_map(|c| [c.x.0, c.x.1])));
+    let ys = panel.y_range.or_else(|| {
+        bounds(panel.lines.iter().flat_map(|l| l.points.iter().map(|p| p.1)).chain(panel.cells.iter().flat_map(|c| [c.y.0, c.y.1])))
+    });
     let (Some(xr), Some(yr)) = (xs, ys) else {
         return Err(PlotError::Empty { name: name.to_string(), panel: panel.title.clone() }.to_string());
     };
@@ -130,6 +142,12 @@ where
         .axis_desc_style(("sans-serif", 17))
         .light_line_style(RGBColor(235, 235, 235))
         .draw()
+        .map_err(|e| e.to_string())?;
+    chart
+        .draw_series(panel.cells.iter().map(|c| {
+            let rgb = RGBColor(c.rgb.0, c.rgb.1, c.rgb.2);
+            Rectangle::new([(c.x.0, c.y.0), (c.x.1, c.y.1)], rgb.filled())
+        }))
         .map_err(|e| e.to_string())?;
     for line in &panel.lines {
         let color = PALETTE[line.color % PALETTE.len()];
@@ -208,6 +226,7 @@ mod tests {
                 Line::new("cos", (0..100).map(|i| (i as f64 * 0.1, (i as f64 * 0.1).cos())).collect(), 2, Style::Dashed),
             ],
             y_range: None,
+            cells: vec![Cell { x: (1.0, 2.0), y: (0.0, 0.5), rgb: (200, 220, 255) }],
         };
         let files = save(&dir.join("fig"), &[panel.clone(), panel], 800, 300).unwrap();
         for f in &files {

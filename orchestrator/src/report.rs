@@ -184,3 +184,55 @@ mod tests {
         assert!(t.contains("| power | 100 W | 110 W | +10.0 % |"), "{t}");
     }
 }
+
+/// The largest pitch magnitude of a run [deg].
+fn peak_abs(s: &Summary) -> f64 {
+    s.pitch_max_deg.abs().max(s.pitch_min_deg.abs())
+}
+
+/// report.md of a manoeuvre-2 sweep (paper Fig. 17 and section V-C-2).
+pub fn sweep_report(file: &crate::commands::SweepFile) -> String {
+    let mut durations: Vec<f64> = file.runs.iter().map(|e| e.phase_duration_s).collect();
+    durations.sort_by(f64::total_cmp);
+    durations.dedup();
+    let get = |d: f64, s: Suspension| file.runs.iter().find(|e| e.phase_duration_s == d && e.summary.suspension == s.name()).map(|e| &e.summary);
+    let mut md = format!("# SAVGS sweep: {}\n\nPitch positive nose-up; peak = largest |pitch| of the run.\n\n", file.maneuver);
+    md += "| ramp (s) | passive max/min (deg) | savgs max/min (deg) | savgs-offset max/min (deg) | offset beats no offset |\n|---|---|---|---|---|\n";
+    for &d in &durations {
+        let cell = |s: Suspension| get(d, s).map(|x| format!("{:.3} / {:.3}", x.pitch_max_deg, x.pitch_min_deg)).unwrap_or_else(|| "-".into());
+        let beats = match (get(d, Suspension::Savgs), get(d, Suspension::SavgsOffset)) {
+            (Some(a), Some(b)) => if peak_abs(b) < peak_abs(a) { "yes" } else { "no" }.to_string(),
+            _ => "-".into(),
+        };
+        let _ = writeln!(md, "| {d} | {} | {} | {} | {beats} |", cell(Suspension::Passive), cell(Suspension::Savgs), cell(Suspension::SavgsOffset));
+    }
+    if let Some(&d) = durations.first() {
+        let mut rows = Vec::new();
+        if let Some(p) = get(d, Suspension::Passive) {
+            for (s, paper) in [(Suspension::Savgs, 0.5), (Suspension::SavgsOffset, 0.75)] {
+                if let Some(c) = get(d, s) {
+                    rows.push(Row::new(format!("M2 {d} s: peak pitch reduction, {}", s.label()), Some(paper), format!("~{paper} deg"), peak_abs(p) - peak_abs(c), "deg"));
+                }
+            }
+            rows.push(Row::new(format!("M2 {d} s: clearance variation front, passive"), Some(127.0), "127 mm", p.clearance_variation_front_mm, "mm"));
+            rows.push(Row::new(format!("M2 {d} s: clearance variation rear, passive"), Some(79.0), "79 mm", p.clearance_variation_rear_mm, "mm"));
+            if let Some(c) = get(d, Suspension::SavgsOffset) {
+                rows.push(Row::new(format!("M2 {d} s: clearance variation front, SAVGS w/ offset"), Some(57.0), "57 mm", c.clearance_variation_front_mm, "mm"));
+                rows.push(Row::new(format!("M2 {d} s: clearance variation rear, SAVGS w/ offset"), Some(31.0), "31 mm", c.clearance_variation_rear_mm, "mm"));
+                rows.push(Row::new(format!("M2 {d} s: front clearance variation reduction"), Some(100.0 * (1.0 - 57.0 / 127.0)), "55 %", reduction(p.clearance_variation_front_mm, c.clearance_variation_front_mm), "%"));
+                rows.push(Row::new(format!("M2 {d} s: rear clearance variation reduction"), Some(100.0 * (1.0 - 31.0 / 79.0)), "61 %", reduction(p.clearance_variation_rear_mm, c.clearance_variation_rear_mm), "%"));
+            }
+        }
+        let _ = write!(md, "\n## Against the paper ({d} s ramps)\n\n{}", table(&rows));
+    }
+    let _ = write!(
+        md,
+        "\nWall time: {:.1} s for {} runs, {} at a time; the runs' own wall times add up to {:.1} s (ratio {:.2}).\n",
+        file.wall_time_s,
+        file.runs.len(),
+        file.jobs,
+        file.runs_wall_time_sum_s,
+        file.wall_time_ratio
+    );
+    md
+}

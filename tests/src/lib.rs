@@ -1,1 +1,2 @@
-//! See the crate's Cargo.toml description.
+//! Integration tests of the SAVGS processes live in `tests/`; this crate has
+//! no library code of its own.

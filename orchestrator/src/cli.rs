@@ -1,0 +1,136 @@
+//! The `savgs` command line.
+
+use clap::{Args, Parser, Subcommand, ValueEnum};
+use savgs_config::Suspension;
+use std::path::PathBuf;
+
+#[derive(Debug, Parser)]
+#[command(name = "savgs", version, about = "SAVGS active-suspension simulator: a distributed-ECU pipeline of plant, drives, supervisor and logger over iceoryx2")]
+pub struct Cli {
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// Run a manoeuvre for one or more suspensions (default: manoeuvre 1,
+    /// passive + SAVGS + SAVGS with offset, lock-step across the processes).
+    Run(RunArgs),
+    /// Manoeuvre 2 for ramp times 3, 4, ..., 10 s, three suspensions each
+    /// (paper Fig. 17), runs in parallel on the machine's cores.
+    Sweep(SweepArgs),
+    /// Static link-length study from the geometry equations (paper Fig. 7).
+    Study(StudyArgs),
+    /// Steady-state actuator envelopes and efficiency map (paper Fig. 9).
+    Maps(CommonOut),
+    /// Throughput side by side: in-process, lock-step pipeline and the bare
+    /// IPC floor, in one run.
+    Bench(BenchArgs),
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum Mode {
+    /// Simulated time; the plant steps when every sample of the step is in.
+    Lockstep,
+    /// Wall-clock paced at the actuator rate; late samples are counted.
+    Realtime,
+    /// All actors in this process: the reference run.
+    InProcess,
+}
+
+impl Mode {
+    pub fn name(self) -> &'static str {
+        match self {
+            Mode::Lockstep => "lockstep",
+            Mode::Realtime => "realtime",
+            Mode::InProcess => "in-process",
+        }
+    }
+}
+
+fn parse_suspension(s: &str) -> Result<Suspension, String> {
+    Suspension::parse(s).ok_or_else(|| {
+        let names: Vec<&str> = Suspension::ALL.iter().map(|s| s.name()).collect();
+        format!("unknown suspension `{s}`; expected one of {}", names.join(", "))
+    })
+}
+
+#[derive(Debug, Clone, Args)]
+pub struct CommonOut {
+    /// Preset directory (vehicle.toml, actuator.toml, control.toml, sim.toml).
+    #[arg(long, value_name = "DIR")]
+    pub preset: Option<PathBuf>,
+    /// Run directory (default: runs/<UTC time>/).
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<PathBuf>,
+}
+
+#[derive(Debug, Clone, Args)]
+pub struct RunArgs {
+    /// A shipped manoeuvre (m1, m2) or a path to a manoeuvre file.
+    #[arg(long, default_value = "m1", value_name = "m1|m2|PATH")]
+    pub maneuver: String,
+    /// Simulate only the first S seconds of the manoeuvre.
+    #[arg(long, value_name = "S")]
+    pub duration: Option<f64>,
+    /// Suspensions to run, comma separated.
+    #[arg(long, value_delimiter = ',', value_parser = parse_suspension, default_value = "passive,savgs,savgs-offset")]
+    pub suspension: Vec<Suspension>,
+    #[arg(long, value_enum, default_value = "lockstep")]
+    pub mode: Mode,
+    #[command(flatten)]
+    pub common: CommonOut,
+    /// Pin every process of the run to this CPU.
+    #[arg(long, value_name = "N")]
+    pub pin_cpu: Option<usize>,
+    /// No progress bars.
+    #[arg(long)]
+    pub quiet: bool,
+}
+
+#[derive(Debug, Clone, Args)]
+pub struct SweepArgs {
+    /// The manoeuvre to sweep (m2 or a path).
+    #[arg(default_value = "m2", value_name = "m2|PATH")]
+    pub maneuver: String,
+    /// Ramp times to run [s].
+    #[arg(long, value_delimiter = ',', default_value = "3,4,5,6,7,8,9,10")]
+    pub durations: Vec<f64>,
+    #[arg(long, value_delimiter = ',', value_parser = parse_suspension, default_value = "passive,savgs,savgs-offset")]
+    pub suspension: Vec<Suspension>,
+    #[arg(long, value_enum, default_value = "lockstep")]
+    pub mode: Mode,
+    /// Runs at once (default: the number of cores).
+    #[arg(long)]
+    pub jobs: Option<usize>,
+    #[command(flatten)]
+    pub common: CommonOut,
+    #[arg(long)]
+    pub quiet: bool,
+}
+
+#[derive(Debug, Clone, Args)]
+pub struct StudyArgs {
+    /// Which study: `link-length` (paper Fig. 7).
+    #[arg(value_enum, default_value = "link-length")]
+    pub which: Study,
+    #[command(flatten)]
+    pub common: CommonOut,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum Study {
+    LinkLength,
+}
+
+#[derive(Debug, Clone, Args)]
+pub struct BenchArgs {
+    /// Simulated seconds of manoeuvre 1 per measurement.
+    #[arg(long, default_value = "3")]
+    pub seconds: f64,
+    #[command(flatten)]
+    pub common: CommonOut,
+    /// Pin every process to this CPU (default: unpinned).
+    #[arg(long, value_name = "N")]
+    pub pin_cpu: Option<usize>,
+}

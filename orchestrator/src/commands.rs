@@ -1,0 +1,335 @@
+//! The subcommands of `savgs`.
+
+use crate::analysis::{self, RunData, Summary};
+use crate::cli::{BenchArgs, CommonOut, Mode, RunArgs, StudyArgs, SweepArgs};
+use crate::error::Error;
+use crate::figures::{self, SweepPoint};
+use crate::runner::{self, CaseSpec};
+use crate::{paths, report, runlog};
+use indicatif::{MultiProgress, ProgressBar, ProgressDrawTarget, ProgressStyle};
+use savgs_config::{Maneuver, Preset, Suspension};
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::{Arc, OnceLock};
+use std::time::Instant;
+
+/// Set by Ctrl-C (SIGINT) or SIGTERM; every runner polls it.
+pub fn stop_flag() -> Arc<AtomicBool> {
+    static FLAG: OnceLock<Arc<AtomicBool>> = OnceLock::new();
+    FLAG.get_or_init(|| {
+        let flag = Arc::new(AtomicBool::new(false));
+        let f = flag.clone();
+        // A second handler cannot be installed (tests call this repeatedly
+        // through the library): the first one serves every run.
+        let _ = ctrlc::set_handler(move || f.store(true, Ordering::SeqCst));
+        flag
+    })
+    .clone()
+}
+
+/// The result of one case of a run.
+#[derive(Debug, Clone)]
+pub struct CaseResult {
+    pub suspension: Suspension,
+    pub case_dir: PathBuf,
+    pub summary: Summary,
+    pub data: RunData,
+}
+
+/// What `savgs run` produced.
+#[derive(Debug, Clone)]
+pub struct RunResult {
+    pub run_dir: PathBuf,
+    pub cases: Vec<CaseResult>,
+}
+
+fn bar_style() -> ProgressStyle {
+    ProgressStyle::with_template("{prefix:>24} [{bar:30}] {pos}/{len} steps ({percent}%) {elapsed_precise} eta {eta} {msg}")
+        .expect("valid template")
+        .progress_chars("=> ")
+}
+
+fn dedup(s: &[Suspension]) -> Vec<Suspension> {
+    let mut v: Vec<Suspension> = Vec::new();
+    for x in s {
+        if !v.contains(x) {
+            v.push(*x);
+        }
+    }
+    v
+}
+
+/// Steps of a case: the manoeuvre's duration, or `--duration`, at the
+/// actuator rate.
+fn steps_for(preset: &Preset, maneuver: &Maneuver, duration: Option<f64>) -> Result<u64, Error> {
+    let seconds = match duration {
+        Some(d) if !(d.is_finite() && d > 0.0) => {
+            return Err(Error::Argument { arg: "--duration", message: format!("{d}: must be a positive number of seconds") })
+        }
+        Some(d) => d,
+        None => maneuver.duration(),
+    };
+    Ok((seconds * preset.sim.actuator_rate_hz).round().max(1.0) as u64)
+}
+
+fn write_json(path: &Path, value: &impl serde::Serialize) -> Result<(), Error> {
+    let text = serde_json::to_string_pretty(value).map_err(|e| Error::Log { path: path.to_path_buf(), message: e.to_string() })?;
+    std::fs::write(path, text + "\n").map_err(Error::io(path))
+}
+
+/// Everything a case needs that does not change between cases.
+pub struct RunSetup {
+    pub preset_dir: PathBuf,
+    pub preset: Preset,
+    pub maneuver_file: PathBuf,
+    pub maneuver: Maneuver,
+}
+
+impl RunSetup {
+    pub fn load(preset: Option<&Path>, maneuver: &str) -> Result<RunSetup, Error> {
+        let preset_dir = paths::preset_dir(preset)?;
+        let preset = Preset::load(&preset_dir)?;
+        let maneuver_file = paths::maneuver_file(maneuver)?;
+        let maneuver = Maneuver::load(&maneuver_file)?;
+        Ok(RunSetup { preset_dir, preset, maneuver_file, maneuver })
+    }
+}
+
+/// Runs one case and summarises it from its log.
+#[allow(clippy::too_many_arguments)]
+fn run_one(
+    setup: &RunSetup,
+    maneuver: &Maneuver,
+    maneuver_file: &Path,
+    suspension: Suspension,
+    mode: Mode,
+    steps: u64,
+    case_dir: PathBuf,
+    pin_cpu: Option<usize>,
+    bar: &ProgressBar,
+) -> Result<CaseResult, Error> {
+    std::fs::create_dir_all(&case_dir).map_err(Error::io(&case_dir))?;
+    let stop = stop_flag();
+    let spec = CaseSpec {
+        preset: &setup.preset,
+        preset_dir: &setup.preset_dir,
+        maneuver,
+        maneuver_file,
+        suspension,
+        mode,
+        steps,
+        case_dir: case_dir.clone(),
+        pin_cpu,
+        progress: bar,
+        stop: &stop,
+    };
+    let outcome = runner::run_case(&spec)?;
+    let data = runlog::load(&outcome.log_dir, suspension.is_active())?;
+    let summary = analysis::summarize(maneuver, suspension.name(), &data, &outcome.meta);
+    write_json(&case_dir.join("summary.json"), &summary)?;
+    figures::fig13_energy(&case_dir, &data, suspension)?;
+    if outcome.interrupted {
+        return Err(Error::Interrupted { run_dir: case_dir });
+    }
+    Ok(CaseResult { suspension, case_dir, summary, data })
+}
+
+/// `savgs run`.
+pub fn run(args: &RunArgs) -> Result<RunResult, Error> {
+    let setup = RunSetup::load(args.common.preset.as_deref(), &args.maneuver)?;
+    let cases = dedup(&args.suspension);
+    if cases.is_empty() {
+        return Err(Error::Argument { arg: "--suspension", message: "give at least one of passive, savgs, savgs-offset".into() });
+    }
+    let steps = steps_for(&setup.preset, &setup.maneuver, args.duration)?;
+    let run_dir = paths::create_run_dir(args.common.out.as_deref())?;
+    paths::snapshot_config(&run_dir, &setup.preset_dir, &setup.maneuver_file)?;
+    let multi = MultiProgress::with_draw_target(if args.quiet { ProgressDrawTarget::hidden() } else { ProgressDrawTarget::stderr() });
+    eprintln!(
+        "savgs run: {} ({}), {} steps at {} Hz, {} mode, cases {}; run directory {}",
+        setup.maneuver.name,
+        setup.maneuver_file.display(),
+        steps,
+        setup.preset.sim.actuator_rate_hz,
+        args.mode.name(),
+        cases.iter().map(|c| c.name()).collect::<Vec<_>>().join(", "),
+        run_dir.display()
+    );
+    let mut results = Vec::new();
+    for &case in &cases {
+        let bar = multi.add(ProgressBar::new(steps));
+        bar.set_style(bar_style());
+        bar.set_prefix(format!("{} {}", setup.maneuver.name, case.name()));
+        let r = run_one(&setup, &setup.maneuver, &setup.maneuver_file, case, args.mode, steps, run_dir.join(case.name()), args.pin_cpu, &bar);
+        bar.finish();
+        match r {
+            Ok(r) => results.push(r),
+            Err(Error::Interrupted { .. }) => return Err(Error::Interrupted { run_dir }),
+            Err(e) => return Err(e),
+        }
+    }
+    write_run_outputs(&run_dir, &setup, &results)?;
+    Ok(RunResult { run_dir, cases: results })
+}
+
+/// The run-level figures and report.md, and the table on stdout.
+fn write_run_outputs(run_dir: &Path, setup: &RunSetup, results: &[CaseResult]) -> Result<(), Error> {
+    let pairs: Vec<(Suspension, &RunData)> = results.iter().map(|r| (r.suspension, &r.data)).collect();
+    if let Some(first) = results.first() {
+        figures::fig12_speed(run_dir, &first.data)?;
+    }
+    figures::fig14_pitch(run_dir, &pairs)?;
+    if results.iter().any(|r| r.suspension.is_active()) {
+        figures::fig15_power(run_dir, &pairs)?;
+        if let Some(r) = results.iter().find(|r| r.suspension == Suspension::SavgsOffset).or_else(|| results.iter().find(|r| r.suspension.is_active())) {
+            crate::maps::fig16_torque_speed(run_dir, &setup.preset, &r.data, r.suspension)?;
+        }
+    }
+    let summaries: Vec<Summary> = results.iter().map(|r| r.summary.clone()).collect();
+    let table = report::key_figures(&summaries);
+    let mut md = format!(
+        "# SAVGS run: {}\n\nManoeuvre: {} ({}). Preset: {}.\nPitch is positive nose-up. Ground clearance is measured at the front and rear ends of the underbody (and below the axles, `_axle`).\n\n## Key figures\n\n{}\n",
+        run_dir.display(),
+        setup.maneuver.name,
+        setup.maneuver.description,
+        setup.preset_dir.display(),
+        table
+    );
+    if setup.maneuver.name == "m1" {
+        md += &format!("\n## Against the paper (section V, manoeuvre 1)\n\n{}\n", report::table(&report::m1_rows(&summaries)));
+    }
+    md += "\nFigures: fig12-speed, fig13-energy-<case>, fig14-pitch, fig15-power, fig16-torque-speed (PNG and SVG). Each case directory holds summary.json and its log (Parquet).\n";
+    std::fs::write(run_dir.join("report.md"), &md).map_err(Error::io(run_dir.join("report.md")))?;
+    println!("{table}");
+    println!("run directory: {}", run_dir.display());
+    Ok(())
+}
+
+/// One entry of sweep.json.
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct SweepEntry {
+    pub phase_duration_s: f64,
+    #[serde(flatten)]
+    pub summary: Summary,
+}
+
+/// sweep.json.
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct SweepFile {
+    pub maneuver: String,
+    pub jobs: usize,
+    pub wall_time_s: f64,
+    /// Sum of the runs' own wall times [s]: the sweep's wall time divided by
+    /// this is its parallel efficiency measure (< 0.6 on two cores).
+    pub runs_wall_time_sum_s: f64,
+    pub wall_time_ratio: f64,
+    pub runs: Vec<SweepEntry>,
+}
+
+/// `savgs sweep`.
+pub fn sweep(args: &SweepArgs) -> Result<(), Error> {
+    let setup = RunSetup::load(args.common.preset.as_deref(), &args.maneuver)?;
+    let cases = dedup(&args.suspension);
+    if cases.is_empty() || args.durations.is_empty() {
+        return Err(Error::Argument { arg: "--suspension/--durations", message: "give at least one suspension and one duration".into() });
+    }
+    for &d in &args.durations {
+        if !(d.is_finite() && (0.1..=600.0).contains(&d)) {
+            return Err(Error::Argument { arg: "--durations", message: format!("{d}: each ramp time must be in [0.1, 600] s") });
+        }
+    }
+    let jobs = args.jobs.unwrap_or_else(|| std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1)).max(1);
+    let run_dir = paths::create_run_dir(args.common.out.as_deref())?;
+    paths::snapshot_config(&run_dir, &setup.preset_dir, &setup.maneuver_file)?;
+    let mut work = Vec::new();
+    for &d in &args.durations {
+        let m = setup.maneuver.with_phase_duration(d);
+        let dir = run_dir.join(format!("ramp-{d}s"));
+        std::fs::create_dir_all(&dir).map_err(Error::io(&dir))?;
+        let file = dir.join(format!("{}.toml", m.name));
+        std::fs::write(&file, m.to_toml_string()).map_err(Error::io(&file))?;
+        for &c in &cases {
+            work.push((d, m.clone(), file.clone(), c, dir.join(c.name())));
+        }
+    }
+    let multi = MultiProgress::with_draw_target(if args.quiet { ProgressDrawTarget::hidden() } else { ProgressDrawTarget::stderr() });
+    let overall = multi.add(ProgressBar::new(work.len() as u64));
+    overall.set_style(ProgressStyle::with_template("{prefix:>24} [{bar:30}] {pos}/{len} runs {elapsed_precise} eta {eta}").expect("valid template"));
+    overall.set_prefix("sweep");
+    eprintln!("savgs sweep: {} runs, {} at a time; run directory {}", work.len(), jobs, run_dir.display());
+    let t0 = Instant::now();
+    let queue = crossbeam::queue::SegQueue::new();
+    for (i, w) in work.into_iter().enumerate() {
+        queue.push((i, w));
+    }
+    let results: std::sync::Mutex<Vec<(usize, f64, Result<CaseResult, Error>)>> = std::sync::Mutex::new(Vec::new());
+    std::thread::scope(|s| {
+        for _ in 0..jobs {
+            s.spawn(|| {
+                while let Some((i, (d, m, file, c, dir))) = queue.pop() {
+                    if stop_flag().load(Ordering::SeqCst) {
+                        break;
+                    }
+                    let steps = (m.duration() * setup.preset.sim.actuator_rate_hz).round() as u64;
+                    let bar = multi.add(ProgressBar::new(steps));
+                    bar.set_style(bar_style());
+                    bar.set_prefix(format!("ramp {d} s {}", c.name()));
+                    let r = run_one(&setup, &m, &file, c, args.mode, steps, dir, None, &bar);
+                    bar.finish_and_clear();
+                    overall.inc(1);
+                    results.lock().expect("no panics while holding the lock").push((i, d, r));
+                }
+            });
+        }
+    });
+    overall.finish();
+    let wall = t0.elapsed().as_secs_f64();
+    let mut results = results.into_inner().expect("threads joined");
+    results.sort_by_key(|r| r.0);
+    let mut entries = Vec::new();
+    let mut points = Vec::new();
+    for (_, d, r) in results {
+        let r = r?;
+        points.push(SweepPoint {
+            phase_duration_s: d,
+            suspension: r.suspension,
+            pitch_max_rad: r.summary.pitch_max_deg.to_radians(),
+            pitch_min_rad: r.summary.pitch_min_deg.to_radians(),
+        });
+        entries.push(SweepEntry { phase_duration_s: d, summary: r.summary });
+    }
+    if stop_flag().load(Ordering::SeqCst) {
+        return Err(Error::Interrupted { run_dir });
+    }
+    let sum: f64 = entries.iter().map(|e| e.summary.wall_time_s).sum();
+    let file = SweepFile {
+        maneuver: setup.maneuver.name.clone(),
+        jobs,
+        wall_time_s: wall,
+        runs_wall_time_sum_s: sum,
+        wall_time_ratio: if sum > 0.0 { wall / sum } else { f64::NAN },
+        runs: entries,
+    };
+    write_json(&run_dir.join("sweep.json"), &file)?;
+    figures::fig17_sweep(&run_dir, &points)?;
+    let md = crate::report::sweep_report(&file);
+    std::fs::write(run_dir.join("report.md"), &md).map_err(Error::io(run_dir.join("report.md")))?;
+    println!("{md}");
+    println!("run directory: {}", run_dir.display());
+    Ok(())
+}
+
+/// `savgs study link-length`.
+pub fn study(args: &StudyArgs) -> Result<(), Error> {
+    crate::maps::link_length_study(&args.common)
+}
+
+/// `savgs maps`.
+pub fn maps(args: &CommonOut) -> Result<(), Error> {
+    crate::maps::actuator_maps(args)
+}
+
+/// `savgs bench`.
+pub fn bench(args: &BenchArgs) -> Result<(), Error> {
+    crate::bench::run(args)
+}

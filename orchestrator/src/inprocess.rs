@@ -1,0 +1,124 @@
+//! The in-process reference run (mode 3): every actor library in this
+//! process, called in the order of the lock-step exchange, through the same
+//! conversions and protocol functions as the process loops
+//! (`savgs_shell::protocol`, `processes/shell/src/convert/*.rs`). With no
+//! sample lost, a lock-step run must match it bit for bit.
+
+#[path = "../../processes/shell/src/convert/drive.rs"]
+mod convert_drive;
+#[path = "../../processes/shell/src/convert/plant.rs"]
+mod convert_plant;
+#[path = "../../processes/shell/src/convert/supervisor.rs"]
+mod convert_supervisor;
+
+use crate::analysis::RunMeta;
+use crate::error::Error;
+use crate::runner::{sample_counts, CaseOutcome, CaseSpec};
+use convert_drive::DriveActor;
+use convert_plant::PlantActor;
+use convert_supervisor::SupervisorActor;
+use savgs_config::Corner;
+use savgs_ipc_types::{DriveSample, PlantSample, ReferenceSample};
+use savgs_logger::{Log, LogConfig, STREAM_DRIVES, STREAM_PLANT, STREAM_SUPERVISOR};
+use savgs_shell::protocol::{
+    finish_drive_sample, finish_plant_sample, finish_reference_sample, initial_links, DriveModel, LinkCmd, PlantModel,
+    ReferenceLine, SupervisorModel,
+};
+use std::sync::atomic::Ordering;
+use std::time::Instant;
+
+/// Every actor of the in-process run has incarnation 1, as a first start of
+/// each process does.
+const INCARNATION: u32 = 1;
+
+pub fn run(spec: &CaseSpec) -> Result<CaseOutcome, Error> {
+    let t0 = Instant::now();
+    let active = spec.suspension.is_active();
+    let log_dir = spec.log_dir();
+    let werr = |e: savgs_logger::WriteError| Error::Log { path: log_dir.clone(), message: e.to_string() };
+    let mut log = Log::open(
+        &log_dir,
+        LogConfig {
+            run_id: format!("in-process-{}", spec.suspension.name()),
+            segment_rows: spec.preset.sim.log_segment_rows,
+            expected_steps: Some(spec.steps + 1),
+            incarnation: INCARNATION,
+        },
+    )
+    .map_err(werr)?;
+    let plant_stream = log.add::<PlantSample>(STREAM_PLANT).map_err(werr)?;
+    let mut drive_streams = Vec::new();
+    let mut sup_stream = None;
+    if active {
+        for name in STREAM_DRIVES {
+            drive_streams.push(log.add::<DriveSample>(name).map_err(werr)?);
+        }
+        sup_stream = Some(log.add::<ReferenceSample>(STREAM_SUPERVISOR).map_err(werr)?);
+    }
+
+    let plant = savgs_plant::Plant::new(spec.preset, spec.maneuver).map_err(|e| spec.err(format!("plant: {e}")))?;
+    let mut plant = PlantActor(plant);
+    let dt = 1.0 / spec.preset.sim.actuator_rate_hz;
+    let mut supervisor = SupervisorActor(savgs_supervisor::Supervisor::new(&spec.preset.control, spec.suspension.uses_offset(), dt));
+    let mut drives: [Option<DriveActor>; 4] = [None, None, None, None];
+    let mut line = ReferenceLine::new(spec.preset.sim.supervisor_delay_steps);
+    let d = line.delay();
+
+    let mut links = initial_links(spec.suspension);
+    let mut drive_inc = [0u32; 4];
+    let mut sample = plant.initial();
+    let mut interrupted = false;
+    for k in 0..=spec.steps {
+        // No sample is ever lost in-process: every reference is valid.
+        finish_plant_sample(&mut sample, INCARNATION, &links, &drive_inc, true);
+        log.append(plant_stream, &sample).map_err(werr)?;
+        if active {
+            let mut r = supervisor.step(&sample);
+            finish_reference_sample(&mut r, &sample, INCARNATION);
+            line.push(r);
+            log.append(sup_stream.expect("active case"), &r).map_err(werr)?;
+            for c in Corner::ALL {
+                let i = c as usize;
+                if drives[i].is_none() {
+                    drives[i] = Some(
+                        DriveActor::new(spec.preset, c, spec.maneuver.actuator_envelope, &sample)
+                            .map_err(|e| spec.err(format!("drive {c}: {e}")))?,
+                    );
+                }
+                let reference = if d == 0 { line.get(k).map(|r| r.reference_rad[i]) } else { line.reference_for(k, i, true) };
+                let drive = drives[i].as_mut().expect("made above");
+                let mut out = drive.step(&sample, reference).map_err(|e| spec.err(format!("drive {c}: {e}")))?;
+                finish_drive_sample(&mut out, &sample, i, INCARNATION, reference);
+                log.append(drive_streams[i], &out).map_err(werr)?;
+                links[i] = LinkCmd::Torque(out.link_torque_nm);
+                drive_inc[i] = out.header.incarnation;
+            }
+        }
+        if k % 100 == 0 {
+            spec.progress.set_position(k);
+        }
+        if spec.stop.load(Ordering::SeqCst) {
+            interrupted = k < spec.steps;
+            break;
+        }
+        if k == spec.steps {
+            break;
+        }
+        sample = plant.step(&links).map_err(|e| spec.err(format!("plant: {e}")))?;
+    }
+    spec.progress.set_position(spec.steps);
+    let manifest = log.finish().map_err(werr)?;
+    let (samples_expected, samples_recorded) = sample_counts(&manifest);
+    Ok(CaseOutcome {
+        log_dir,
+        interrupted,
+        meta: RunMeta {
+            mode: "in-process".into(),
+            actuator_rate_hz: spec.preset.sim.actuator_rate_hz,
+            wall_time_s: t0.elapsed().as_secs_f64(),
+            samples_expected,
+            samples_recorded,
+            deadline_misses: 0,
+        },
+    })
+}

@@ -1,0 +1,59 @@
+//! One case of a run, in any mode: the in-process reference run, or the
+//! process pipeline (lock-step or real-time).
+
+use crate::analysis::RunMeta;
+use crate::cli::Mode;
+use crate::error::Error;
+use indicatif::ProgressBar;
+use savgs_config::{Maneuver, Preset, Suspension};
+use savgs_logger::Manifest;
+use std::path::{Path, PathBuf};
+use std::sync::atomic::AtomicBool;
+
+/// What a case needs.
+pub struct CaseSpec<'a> {
+    pub preset: &'a Preset,
+    pub preset_dir: &'a Path,
+    pub maneuver: &'a Maneuver,
+    /// The file the processes load (the same manoeuvre as `maneuver`).
+    pub maneuver_file: &'a Path,
+    pub suspension: Suspension,
+    pub mode: Mode,
+    /// Actuator periods; the streams hold steps 0..=steps.
+    pub steps: u64,
+    pub case_dir: PathBuf,
+    pub pin_cpu: Option<usize>,
+    pub progress: &'a ProgressBar,
+    pub stop: &'a AtomicBool,
+}
+
+/// How a case ended.
+#[derive(Debug, Clone)]
+pub struct CaseOutcome {
+    pub log_dir: PathBuf,
+    pub meta: RunMeta,
+    /// Stopped by Ctrl-C before its last step; the log is complete up to there.
+    pub interrupted: bool,
+}
+
+impl CaseSpec<'_> {
+    pub fn log_dir(&self) -> PathBuf {
+        self.case_dir.join("log")
+    }
+
+    pub fn err(&self, message: impl std::fmt::Display) -> Error {
+        Error::Case { case: self.suspension.name().to_string(), message: message.to_string() }
+    }
+}
+
+/// Samples expected and recorded over every stream of a finished log.
+pub fn sample_counts(m: &Manifest) -> (u64, u64) {
+    m.streams.iter().fold((0, 0), |(e, r), s| (e + s.expected, r + s.recorded))
+}
+
+pub fn run_case(spec: &CaseSpec) -> Result<CaseOutcome, Error> {
+    match spec.mode {
+        Mode::InProcess => crate::inprocess::run(spec),
+        Mode::Lockstep | Mode::Realtime => crate::pipeline::run(spec, false),
+    }
+}

@@ -1,0 +1,197 @@
+//! What every process-starting test needs: the binaries, a unique output
+//! directory, a child that is killed on drop, a timeout, and a check that
+//! the run left no process and no iceoryx2 entry behind.
+
+#![allow(dead_code)]
+
+use std::collections::BTreeSet;
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command, ExitStatus, Stdio};
+use std::sync::{Mutex, MutexGuard};
+use std::time::{Duration, Instant};
+
+/// Tests of one binary run on parallel threads; the ones that start
+/// processes take this lock so that the leftover check sees only their own
+/// entries.
+pub fn serial() -> MutexGuard<'static, ()> {
+    static LOCK: Mutex<()> = Mutex::new(());
+    LOCK.lock().unwrap_or_else(|e| e.into_inner())
+}
+
+pub fn workspace() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).parent().unwrap().to_path_buf()
+}
+
+/// The release binaries (scripts/setup builds them before the tests).
+pub fn bin(name: &str) -> PathBuf {
+    let target = std::env::var_os("CARGO_TARGET_DIR").map(PathBuf::from).unwrap_or_else(|| workspace().join("target"));
+    let p = target.join("release").join(name);
+    assert!(p.is_file(), "{} not built: run `cargo build --release --workspace --bins` (scripts/setup does)", p.display());
+    p
+}
+
+/// A fresh directory under the system temp dir, removed on drop unless the
+/// test failed (then it is kept and named, for inspection).
+pub struct TempDir(pub PathBuf);
+
+impl TempDir {
+    pub fn new(tag: &str) -> TempDir {
+        static N: std::sync::atomic::AtomicU32 = std::sync::atomic::AtomicU32::new(0);
+        let n = N.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+        let p = std::env::temp_dir().join(format!("savgs-test-{tag}-{}-{n}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&p);
+        std::fs::create_dir_all(&p).unwrap();
+        TempDir(p)
+    }
+    pub fn path(&self) -> &Path {
+        &self.0
+    }
+}
+
+impl Drop for TempDir {
+    fn drop(&mut self) {
+        if std::thread::panicking() {
+            eprintln!("kept for inspection: {}", self.0.display());
+        } else {
+            let _ = std::fs::remove_dir_all(&self.0);
+        }
+    }
+}
+
+/// A child process killed (with its process group) on drop.
+pub struct Guarded {
+    pub child: Child,
+    pub what: String,
+}
+
+impl Guarded {
+    pub fn spawn(mut cmd: Command, what: &str) -> Guarded {
+        use std::os::unix::process::CommandExt;
+        cmd.stdin(Stdio::null()).process_group(0);
+        let child = cmd.spawn().unwrap_or_else(|e| panic!("{what}: cannot start: {e}"));
+        Guarded { child, what: what.to_string() }
+    }
+
+    /// Waits at most `limit`; on time-out kills the group and panics.
+    pub fn wait(&mut self, limit: Duration) -> ExitStatus {
+        let t0 = Instant::now();
+        loop {
+            if let Some(s) = self.child.try_wait().unwrap() {
+                return s;
+            }
+            if t0.elapsed() > limit {
+                self.kill();
+                panic!("{} did not finish within {:?}", self.what, limit);
+            }
+            std::thread::sleep(Duration::from_millis(50));
+        }
+    }
+
+    pub fn pid(&self) -> i32 {
+        self.child.id() as i32
+    }
+
+    pub fn signal(&self, sig: i32) {
+        // SAFETY: plain kill(2) on our own child.
+        unsafe {
+            libc::kill(self.pid(), sig);
+        }
+    }
+
+    fn kill(&mut self) {
+        // SAFETY: kill(2) on the child's own process group.
+        unsafe {
+            libc::kill(-self.pid(), libc::SIGKILL);
+        }
+        let _ = self.child.kill();
+        let _ = self.child.wait();
+    }
+}
+
+impl Drop for Guarded {
+    fn drop(&mut self) {
+        if let Ok(None) = self.child.try_wait() {
+            self.kill();
+        }
+    }
+}
+
+/// The iceoryx2 entries on the machine: /dev/shm/iox2_* (less iceoryx2's
+/// own global management segment) and every file under /tmp/iceoryx2.
+pub fn iox_entries() -> BTreeSet<String> {
+    let mut set = BTreeSet::new();
+    if let Ok(rd) = std::fs::read_dir("/dev/shm") {
+        for e in rd.flatten() {
+            let n = e.file_name().to_string_lossy().into_owned();
+            if n.starts_with("iox2") && !n.ends_with("global_mgmt") {
+                set.insert(format!("/dev/shm/{n}"));
+            }
+        }
+    }
+    fn walk(p: &Path, set: &mut BTreeSet<String>) {
+        if let Ok(rd) = std::fs::read_dir(p) {
+            for e in rd.flatten() {
+                let path = e.path();
+                if path.is_dir() {
+                    walk(&path, set);
+                } else {
+                    set.insert(path.display().to_string());
+                }
+            }
+        }
+    }
+    walk(Path::new("/tmp/iceoryx2"), &mut set);
+    set
+}
+
+/// Process ids whose command name starts with `savgs` and whose session is
+/// ours (so a user's own run elsewhere on the machine does not count).
+pub fn savgs_processes() -> Vec<(i32, String)> {
+    let mut v = Vec::new();
+    let own_sid = unsafe { libc::getsid(0) };
+    if let Ok(rd) = std::fs::read_dir("/proc") {
+        for e in rd.flatten() {
+            let Ok(pid) = e.file_name().to_string_lossy().parse::<i32>() else { continue };
+            let Ok(comm) = std::fs::read_to_string(format!("/proc/{pid}/comm")) else { continue };
+            let comm = comm.trim().to_string();
+            if comm.starts_with("savgs") && comm != "savgs_tests" && !comm.starts_with("savgs-tests") && !comm.starts_with("pipeline") {
+                // SAFETY: getsid on any pid is harmless.
+                if unsafe { libc::getsid(pid) } == own_sid {
+                    v.push((pid, comm));
+                }
+            }
+        }
+    }
+    v
+}
+
+/// Asserts that nothing of a run outlived it: no savgs process and no new
+/// iceoryx2 entry relative to `before`.
+pub fn assert_clean(before: &BTreeSet<String>, what: &str) {
+    // Children exit right after the orchestrator; give them a moment.
+    let t0 = Instant::now();
+    loop {
+        let procs = savgs_processes();
+        let after = iox_entries();
+        let new: Vec<&String> = after.difference(before).collect();
+        if procs.is_empty() && new.is_empty() {
+            return;
+        }
+        if t0.elapsed() > Duration::from_secs(5) {
+            panic!("{what}: left behind processes {procs:?} and iceoryx2 entries {new:?}");
+        }
+        std::thread::sleep(Duration::from_millis(100));
+    }
+}
+
+/// `savgs ARGS`, guarded, from the workspace root.
+pub fn savgs(args: &[&str]) -> Command {
+    let mut c = Command::new(bin("savgs"));
+    c.args(args).current_dir(workspace());
+    c
+}
+
+pub fn read_json(p: &Path) -> serde_json::Value {
+    let text = std::fs::read_to_string(p).unwrap_or_else(|e| panic!("{}: {e}", p.display()));
+    serde_json::from_str(&text).unwrap_or_else(|e| panic!("{}: {e}", p.display()))
+}

@@ -1,0 +1,133 @@
+//! The process pipeline end to end: the `savgs` binary launching the plant,
+//! four drives, the supervisor and the logger.
+
+mod common;
+
+use common::*;
+use std::path::Path;
+use std::time::Duration;
+
+const LIMIT: Duration = Duration::from_secs(1800);
+
+fn run_ok(args: &[&str], what: &str) {
+    let mut child = Guarded::spawn(savgs(args), what);
+    let status = child.wait(LIMIT);
+    assert!(status.success(), "{what}: exit status {status}");
+}
+
+fn assert_all_recorded(summary: &Path) {
+    let s = read_json(summary);
+    let expected = s["samples_expected"].as_u64().unwrap();
+    let recorded = s["samples_recorded"].as_u64().unwrap();
+    assert!(expected > 0, "{}: nothing expected", summary.display());
+    assert_eq!(recorded, expected, "{}: samples recorded != expected", summary.display());
+}
+
+fn bit_identical(pin: Option<&str>) {
+    let _g = serial();
+    let before = iox_entries();
+    let a = TempDir::new("lockstep");
+    let b = TempDir::new("inprocess");
+    let out_a = a.path().to_str().unwrap();
+    let out_b = b.path().to_str().unwrap();
+    let mut args = vec!["run", "--suspension", "savgs", "--mode", "lockstep", "--quiet", "--out", out_a];
+    if let Some(cpu) = pin {
+        args.extend(["--pin-cpu", cpu]);
+    }
+    run_ok(&args, "savgs run (lockstep)");
+    run_ok(&["run", "--suspension", "savgs", "--mode", "in-process", "--quiet", "--out", out_b], "savgs run (in-process)");
+    if let Err(d) = savgs_logger::compare_logs(&a.path().join("savgs/log"), &b.path().join("savgs/log")) {
+        panic!("lock-step and in-process logs differ: {d}");
+    }
+    assert_all_recorded(&a.path().join("savgs/summary.json"));
+    assert_all_recorded(&b.path().join("savgs/summary.json"));
+    assert_clean(&before, "bit-identical test");
+}
+
+#[test]
+fn lockstep_is_bit_identical_to_in_process_unpinned() {
+    bit_identical(None);
+}
+
+#[test]
+fn lockstep_is_bit_identical_to_in_process_pinned_to_one_core() {
+    bit_identical(Some("0"));
+}
+
+#[test]
+fn main_job_writes_every_output() {
+    let _g = serial();
+    let before = iox_entries();
+    let dir = TempDir::new("main-job");
+    run_ok(&["run", "--quiet", "--out", dir.path().to_str().unwrap()], "savgs run");
+    for f in ["report.md", "fig12-speed.png", "fig12-speed.svg", "fig14-pitch.png", "fig15-power.svg", "fig16-torque-speed.png", "config/preset/vehicle.toml", "config/m1.toml"] {
+        assert!(dir.path().join(f).is_file(), "missing {f}");
+    }
+    let keys = [
+        "maneuver", "suspension", "mode", "actuator_rate_hz", "sim_time_s", "wall_time_s", "steps", "pitch_max_deg", "pitch_min_deg",
+        "pitch_accel_mean_deg", "pitch_brake_mean_deg", "pitch_brake_peak_deg", "clearance_variation_front_mm", "clearance_variation_rear_mm",
+        "power_peak_w", "power_peak_regen_w", "power_mean_w", "energy_input_j", "energy_error_max_j", "samples_expected", "samples_recorded",
+        "deadline_misses",
+    ];
+    for case in ["passive", "savgs", "savgs-offset"] {
+        let p = dir.path().join(case).join("summary.json");
+        let s = read_json(&p);
+        for k in keys {
+            assert!(!s[k].is_null(), "{}: no key {k}", p.display());
+        }
+        assert_eq!(s["mode"], "lockstep");
+        assert_eq!(s["suspension"], case);
+        assert_all_recorded(&p);
+        assert!(dir.path().join(case).join(format!("fig13-energy-{case}.png")).is_file());
+    }
+    assert_clean(&before, "main job");
+}
+
+#[test]
+fn two_runs_at_once_do_not_interfere() {
+    let _g = serial();
+    let before = iox_entries();
+    let a = TempDir::new("parallel-a");
+    let b = TempDir::new("parallel-b");
+    let args = |out: &str| -> Vec<String> {
+        ["run", "--suspension", "savgs-offset", "--duration", "4", "--quiet", "--out", out].iter().map(|s| s.to_string()).collect()
+    };
+    let mut ca = Guarded::spawn(savgs(&args(a.path().to_str().unwrap()).iter().map(String::as_str).collect::<Vec<_>>()), "run A");
+    let mut cb = Guarded::spawn(savgs(&args(b.path().to_str().unwrap()).iter().map(String::as_str).collect::<Vec<_>>()), "run B");
+    assert!(ca.wait(LIMIT).success(), "run A failed");
+    assert!(cb.wait(LIMIT).success(), "run B failed");
+    // Same inputs, separate run ids: the two logs must be the same to the bit.
+    if let Err(d) = savgs_logger::compare_logs(&a.path().join("savgs-offset/log"), &b.path().join("savgs-offset/log")) {
+        panic!("two simultaneous runs differ: {d}");
+    }
+    assert_all_recorded(&a.path().join("savgs-offset/summary.json"));
+    assert_all_recorded(&b.path().join("savgs-offset/summary.json"));
+    assert_clean(&before, "two runs at once");
+}
+
+#[test]
+fn ctrl_c_stops_every_process_and_leaves_a_readable_log() {
+    let _g = serial();
+    let before = iox_entries();
+    let dir = TempDir::new("ctrl-c");
+    let mut child = Guarded::spawn(savgs(&["run", "--suspension", "savgs", "--quiet", "--out", dir.path().to_str().unwrap()]), "savgs run");
+    // Wait until the run is stepping: the first closed plant segment.
+    let plant = dir.path().join("savgs/log/plant");
+    let t0 = std::time::Instant::now();
+    while !std::fs::read_dir(&plant).map(|rd| rd.flatten().any(|e| e.path().extension().is_some_and(|x| x == "parquet"))).unwrap_or(false) {
+        assert!(t0.elapsed() < Duration::from_secs(120), "the run never wrote a segment");
+        assert!(child.child.try_wait().unwrap().is_none(), "the run ended before it could be interrupted");
+        std::thread::sleep(Duration::from_millis(50));
+    }
+    // As a terminal does: SIGINT to the whole foreground process group.
+    unsafe {
+        libc::kill(-child.pid(), libc::SIGINT);
+    }
+    let status = child.wait(Duration::from_secs(60));
+    assert_eq!(status.code(), Some(130), "exit status {status}");
+    let table = savgs_logger::read_stream(&dir.path().join("savgs/log"), "plant").expect("plant log readable after Ctrl-C");
+    assert!(table.rows() > 0);
+    let manifest = savgs_logger::Manifest::read(&dir.path().join("savgs/log")).expect("manifest readable after Ctrl-C");
+    assert!(manifest.stream("plant").is_some());
+    assert_clean(&before, "Ctrl-C");
+}
