@@ -128,7 +128,7 @@ mod tests {
         assert!((v - f(x)).abs() < 1e-15);
         assert!((d1 - (f(x + h) - f(x - h)) / (2.0 * h)).abs() < 1e-8);
         assert!((dd - (f(x + h) - 2.0 * f(x) + f(x - h)) / (h * h)).abs() < 1e-5);
-        let (_, da, _) = d2(|t| t.atan2(Real::cst(0.3) + t * t), x);
+        let (_, da, _) = d2(|t| t.atan2(<Dual<Dual<f64>> as Real>::cst(0.3) + t * t), x);
         let g = |t: f64| t.atan2(0.3 + t * t);
         assert!((da - (g(x + h) - g(x - h)) / (2.0 * h)).abs() < 1e-8);
     }
