@@ -1,1 +1,413 @@
-fn main() {}
+//! `savgs-logger`: records a run's sample streams to `<out>/<stream>/*.parquet`
+//! and `<out>/manifest.json` (see the library's documentation).
+//!
+//! Two threads, so that writing never holds up the control loop: this one
+//! drains the iceoryx2 subscribers into a bounded crossbeam channel (never
+//! blocking: a full channel drops the sample and the loss becomes a gap
+//! with its reason), and a writer thread encodes Parquet. The subscribers
+//! buffer `MAX_BUFFER` samples each (1 s at 1 kHz), the channel a further
+//! `CHANNEL_CAPACITY` samples (about 2.7 s of all six streams).
+//!
+//! The logger reports Ready once its subscribers are open, and finishes
+//! (closing every segment and writing the manifest) on the Stop command, on
+//! SIGINT/SIGTERM, when its parent dies, or by itself once every expected
+//! stream has delivered step `expected_steps - 1`.
+
+use std::path::PathBuf;
+use std::thread;
+use std::time::Duration;
+
+use clap::Parser;
+use crossbeam::channel::{self, Receiver, Sender};
+use savgs_config::sim::Sim;
+use savgs_config::{Corner, Suspension};
+use savgs_ipc_types::{Columns, DriveSample, ErrorCode, PlantSample, ProcessState, ReferenceSample, SenderId};
+use savgs_logger::{Log, LogConfig, Manifest, StreamId, WriteError, STREAM_DRIVES, STREAM_PLANT, STREAM_SUPERVISOR};
+use savgs_shell::bus::{Bus, IpcError, Rx, WaitFor, MAX_BUFFER};
+use savgs_shell::control::{ControlRx, StatusReporter};
+use savgs_shell::process::{exit_code, install_stop_handler, stop_requested, CaseArg, ProcessError, StopReason};
+use savgs_shell::RunId;
+
+const WHO: &str = "logger";
+/// Messages the writer may lag behind the subscribers.
+const CHANNEL_CAPACITY: usize = 16 * 1024;
+/// Longest wait for a wake-up: bounds how late a stop is seen.
+const SLICE: Duration = Duration::from_millis(20);
+/// Pause after a drain that found samples, so that the logger wakes a few
+/// hundred times a second in batches instead of once per step on a 2-core
+/// machine shared with the control loop.
+const BATCH_PAUSE: Duration = Duration::from_millis(2);
+/// Status is published every this many plant samples.
+const STATUS_EVERY: u64 = 1000;
+/// Write errors printed in full; later ones are only counted.
+const ERRORS_PRINTED: u64 = 20;
+
+/// Stream slots: plant, the four drives, the supervisor's references.
+const PLANT: usize = 0;
+const SUPERVISOR: usize = 5;
+const SLOTS: usize = 6;
+
+#[derive(Debug, Parser)]
+#[command(name = "savgs-logger", about = "SAVGS logger process: records every sample stream of a run to Parquet")]
+struct Args {
+    /// Run id: ASCII letters, digits, '-', '_' (names every service of the run).
+    #[arg(long)]
+    run_id: String,
+    /// Log directory (created; a restarted logger resumes in it).
+    #[arg(long)]
+    out: PathBuf,
+    /// Preset directory; only sim.toml (`log_segment_rows`) is read.
+    #[arg(long, default_value = savgs_config::DEFAULT_PRESET_DIR)]
+    preset: PathBuf,
+    /// passive: only the plant stream is recorded; savgs, savgs-offset: the
+    /// plant, the four drives and the supervisor.
+    #[arg(long, value_enum, default_value = "savgs")]
+    case: CaseArg,
+    /// Samples each stream should hold: steps 0..N-1 (the plant's last step
+    /// + 1). Without it, a stream is expected to cover only its first to its
+    /// last recorded step, and the logger finishes only when told to.
+    #[arg(long)]
+    expected_steps: Option<u64>,
+    /// Incarnation (1 for the first start, +1 per restart by the orchestrator).
+    #[arg(long, default_value_t = 1)]
+    incarnation: u32,
+}
+
+/// Why the logger stopped with an error; each message starts with `logger:`.
+#[derive(Debug, thiserror::Error)]
+enum LoggerError {
+    /// Bad arguments, or the preset's sim.toml could not be used.
+    #[error("logger: {0}")]
+    Setup(String),
+    /// Stop handler, parent death: the shell's message names the process.
+    #[error(transparent)]
+    Process(#[from] ProcessError),
+    /// An iceoryx2 node, service or port failed.
+    #[error("logger: {0}")]
+    Ipc(#[from] IpcError),
+    /// The log could not be opened, or finished with an error.
+    #[error("logger: {0}")]
+    Log(#[from] WriteError),
+    /// The writer thread panicked (a bug): the log is incomplete.
+    #[error("logger: the writer thread panicked; segments closed so far are intact")]
+    WriterPanicked,
+}
+
+impl LoggerError {
+    fn code(&self) -> ErrorCode {
+        match self {
+            LoggerError::Setup(_) => ErrorCode::Config,
+            LoggerError::Process(e) => e.code(),
+            LoggerError::Ipc(_) => ErrorCode::Ipc,
+            // ipc-types has no code for a file error; Failed + stderr say it.
+            LoggerError::Log(_) | LoggerError::WriterPanicked => ErrorCode::None,
+        }
+    }
+}
+
+/// A sample on its way to the writer.
+enum Msg {
+    Plant(PlantSample),
+    Drive(usize, DriveSample),
+    Reference(ReferenceSample),
+    /// The reason of the next gap of stream slot `.0`.
+    Note(usize, String),
+}
+
+fn slot_name(slot: usize) -> &'static str {
+    match slot {
+        PLANT => STREAM_PLANT,
+        SUPERVISOR => STREAM_SUPERVISOR,
+        c => STREAM_DRIVES[c - 1],
+    }
+}
+
+/// The subscriber side: hands samples to the channel without ever blocking.
+struct Drain {
+    tx: Sender<Msg>,
+    /// Samples dropped on a full channel and not yet reported to the writer.
+    dropped: [u64; SLOTS],
+    /// Last step received per slot.
+    last_step: [Option<u64>; SLOTS],
+}
+
+impl Drain {
+    fn send(&mut self, slot: usize, step: u64, msg: Msg) {
+        self.last_step[slot] = Some(step);
+        if self.dropped[slot] > 0 {
+            let note = Msg::Note(
+                slot,
+                format!("logger backlog: {} samples dropped before the writer (channel full)", self.dropped[slot]),
+            );
+            if self.tx.try_send(note).is_err() {
+                self.dropped[slot] += 1;
+                return;
+            }
+            self.dropped[slot] = 0;
+        }
+        if self.tx.try_send(msg).is_err() {
+            self.dropped[slot] += 1;
+        }
+    }
+
+    /// A drain that took a whole buffer may have followed an overflow, in
+    /// which iceoryx2 overwrote the oldest samples.
+    fn check_overflow(&mut self, slot: usize, drained: usize) {
+        if drained >= MAX_BUFFER {
+            let note = format!("subscriber buffer full ({MAX_BUFFER} samples): the oldest may have been overwritten");
+            let _ = self.tx.try_send(Msg::Note(slot, note));
+        }
+    }
+}
+
+/// The logger's ports.
+struct Ports {
+    plant: Rx<PlantSample>,
+    drives: Vec<(usize, Rx<DriveSample>)>,
+    reference: Option<Rx<ReferenceSample>>,
+    control: ControlRx,
+    wake: WaitFor,
+    status: StatusReporter,
+}
+
+impl Ports {
+    fn open(bus: &Bus, case: Suspension, incarnation: u32) -> Result<Ports, IpcError> {
+        let plant = bus.subscriber(&bus.plant_state()?, MAX_BUFFER, "plant/state")?;
+        let mut drives = Vec::new();
+        let mut reference = None;
+        if case.is_active() {
+            for c in Corner::ALL {
+                let what = format!("drive/{}/state", c.name());
+                drives.push((1 + c as usize, bus.subscriber(&bus.drive_state(c)?, MAX_BUFFER, &what)?));
+            }
+            reference = Some(bus.subscriber(&bus.reference()?, MAX_BUFFER, "supervisor/reference")?);
+        }
+        let control = ControlRx::open(bus)?;
+        let wake = bus.listener(&bus.wake()?, "plant/wake")?;
+        let status = StatusReporter::open(bus, SenderId::Logger, incarnation)?;
+        Ok(Ports { plant, drives, reference, control, wake, status })
+    }
+
+    /// Takes every buffered sample; returns how many.
+    fn drain(&mut self, d: &mut Drain) -> Result<usize, IpcError> {
+        let status = &mut self.status;
+        let mut plant_due = false;
+        let n = self.plant.drain(|s| {
+            status.completed(s.header.step, s.header.sim_time_s);
+            plant_due |= s.header.step % STATUS_EVERY == 0;
+            d.send(PLANT, s.header.step, Msg::Plant(s));
+        })?;
+        d.check_overflow(PLANT, n);
+        let mut total = n;
+        for (slot, rx) in &self.drives {
+            let n = rx.drain(|s| d.send(*slot, s.header.step, Msg::Drive(*slot, s)))?;
+            d.check_overflow(*slot, n);
+            total += n;
+        }
+        if let Some(rx) = &self.reference {
+            let n = rx.drain(|s| d.send(SUPERVISOR, s.header.step, Msg::Reference(s)))?;
+            d.check_overflow(SUPERVISOR, n);
+            total += n;
+        }
+        if plant_due {
+            self.status.publish()?;
+        }
+        Ok(total)
+    }
+}
+
+/// Appends `sample` to slot `slot`, naming a sender restart as the reason of
+/// the gap it may reveal; samples of an older incarnation are ignored.
+fn append<T: Columns>(
+    log: &mut Log,
+    id: Option<StreamId>,
+    incarnation: &mut u32,
+    sample_incarnation: u32,
+    sample: &T,
+) -> Result<(), WriteError> {
+    let Some(id) = id else { return Ok(()) };
+    if sample_incarnation < *incarnation {
+        return Ok(());
+    }
+    if *incarnation != 0 && sample_incarnation != *incarnation {
+        log.note_gap_reason(id, format!("sender restarted (incarnation {} -> {sample_incarnation})", *incarnation))?;
+    }
+    *incarnation = sample_incarnation;
+    log.append(id, sample).map(|_| ())
+}
+
+/// The writer thread: every message into the log, then finish it.
+fn write_all(mut log: Log, ids: [Option<StreamId>; SLOTS], rx: Receiver<Msg>) -> Result<Manifest, WriteError> {
+    let mut incarnation = [0u32; SLOTS];
+    let mut errors = 0u64;
+    for msg in rx {
+        let r = match msg {
+            Msg::Plant(s) => append(&mut log, ids[PLANT], &mut incarnation[PLANT], s.header.incarnation, &s),
+            Msg::Drive(slot, s) => append(&mut log, ids[slot], &mut incarnation[slot], s.header.incarnation, &s),
+            Msg::Reference(s) => {
+                append(&mut log, ids[SUPERVISOR], &mut incarnation[SUPERVISOR], s.header.incarnation, &s)
+            }
+            Msg::Note(slot, reason) => match ids[slot] {
+                Some(id) => log.note_gap_reason(id, reason),
+                None => Ok(()),
+            },
+        };
+        // A failed write gives up its segment; the library records the lost
+        // rows as a gap naming the error, and the next samples go on.
+        if let Err(e) = r {
+            errors += 1;
+            if errors <= ERRORS_PRINTED {
+                eprintln!("{WHO}: {e}");
+            }
+        }
+    }
+    if errors > ERRORS_PRINTED {
+        eprintln!("{WHO}: {errors} write errors in all");
+    }
+    log.finish()
+}
+
+fn load_sim(args: &Args) -> Result<Sim, LoggerError> {
+    savgs_config::load_file::<Sim>(&args.preset.join("sim.toml")).map_err(|e| LoggerError::Setup(e.to_string()))
+}
+
+/// Why the recording loop ended.
+enum End {
+    Stopped,
+    Complete,
+    Signal,
+    ParentDied,
+}
+
+fn run(args: Args) -> Result<End, (LoggerError, Option<StatusReporter>)> {
+    install_stop_handler(WHO).map_err(|e| (e.into(), None))?;
+    let fail = |e: LoggerError| (e, None);
+    let run = RunId::new(&args.run_id).map_err(|e| fail(LoggerError::Setup(e.to_string())))?;
+    if args.incarnation == 0 {
+        return Err(fail(LoggerError::Setup("--incarnation starts at 1".into())));
+    }
+    if args.expected_steps == Some(0) {
+        return Err(fail(LoggerError::Setup("--expected-steps must be at least 1".into())));
+    }
+    let sim = load_sim(&args).map_err(fail)?;
+    let case: Suspension = args.case.into();
+    let config = LogConfig {
+        run_id: run.as_str().to_string(),
+        segment_rows: sim.log_segment_rows,
+        expected_steps: args.expected_steps,
+        incarnation: args.incarnation,
+    };
+    let mut log = Log::open(&args.out, config).map_err(|e| fail(e.into()))?;
+    let mut ids = [None; SLOTS];
+    let slots: &[usize] = if case.is_active() { &[0, 1, 2, 3, 4, 5] } else { &[PLANT] };
+    for &slot in slots {
+        let name = slot_name(slot);
+        let id = match slot {
+            PLANT => log.add::<PlantSample>(name),
+            SUPERVISOR => log.add::<ReferenceSample>(name),
+            _ => log.add::<DriveSample>(name),
+        };
+        ids[slot] = Some(id.map_err(|e| fail(e.into()))?);
+    }
+    // Write the manifest at once: a log killed before its first segment
+    // still says which streams it expected.
+    log.write_manifest().map_err(|e| fail(e.into()))?;
+
+    let bus = Bus::open(&run, WHO).map_err(|e| fail(e.into()))?;
+    let mut ports = Ports::open(&bus, case, args.incarnation).map_err(|e| fail(e.into()))?;
+    let (tx, rx) = channel::bounded(CHANNEL_CAPACITY);
+    let writer = thread::Builder::new()
+        .name("savgs-logger-writer".into())
+        .spawn(move || write_all(log, ids, rx))
+        .map_err(|e| fail(LoggerError::Setup(format!("cannot start the writer thread: {e}"))))?;
+    let mut drain = Drain { tx, dropped: [0; SLOTS], last_step: [None; SLOTS] };
+
+    let recorded = record(&mut ports, &mut drain, slots, args.expected_steps);
+    // Whatever ended the loop, everything received goes to disk.
+    drop(drain);
+    let written = match writer.join() {
+        Ok(r) => r.map_err(LoggerError::from),
+        Err(_) => Err(LoggerError::WriterPanicked),
+    };
+    let status = ports.status;
+    match (recorded, written) {
+        (Err(e), _) => Err((e, Some(status))),
+        (Ok(_), Err(e)) => Err((e, Some(status))),
+        (Ok(end), Ok(manifest)) => {
+            let mut status = status;
+            for s in &manifest.streams {
+                println!(
+                    "{WHO}: {}: {} of {} steps recorded, {} in {} gaps, {} segments",
+                    s.name,
+                    s.recorded,
+                    s.expected,
+                    s.missing,
+                    s.gaps.len(),
+                    s.segments.len()
+                );
+            }
+            let _ = status.set_state(ProcessState::Finished);
+            Ok(end)
+        }
+    }
+}
+
+/// Drains the subscribers until told to stop or every expected stream is complete.
+fn record(ports: &mut Ports, drain: &mut Drain, slots: &[usize], expected: Option<u64>) -> Result<End, LoggerError> {
+    ports.status.set_state(ProcessState::Ready)?;
+    let mut running = false;
+    let complete =
+        |d: &Drain| expected.is_some_and(|n| slots.iter().all(|&s| d.last_step[s].is_some_and(|l| l + 1 >= n)));
+    loop {
+        let n = ports.drain(drain)?;
+        let commands = ports.control.poll()?;
+        if !running && (commands.started || n > 0) {
+            ports.status.set_state(ProcessState::Running)?;
+            running = true;
+        }
+        if commands.stopped {
+            ports.drain(drain)?;
+            return Ok(End::Stopped);
+        }
+        match stop_requested() {
+            Some(StopReason::Signal) => {
+                ports.drain(drain)?;
+                return Ok(End::Signal);
+            }
+            Some(StopReason::ParentDied) => {
+                ports.drain(drain)?;
+                return Ok(End::ParentDied);
+            }
+            None => {}
+        }
+        if complete(drain) {
+            return Ok(End::Complete);
+        }
+        if n == 0 {
+            // A signal ends the wait early (the shell maps EINTR to a
+            // timeout); the stop flag is checked next round.
+            ports.wake.wait(SLICE)?;
+        } else {
+            thread::sleep(BATCH_PAUSE);
+        }
+    }
+}
+
+fn main() {
+    let args = Args::parse();
+    let code = match run(args) {
+        Ok(End::Stopped | End::Complete | End::Signal) => exit_code::OK,
+        Ok(End::ParentDied) => exit_code::PARENT_DIED,
+        Err((e, status)) => {
+            eprintln!("{e}");
+            if let Some(mut s) = status {
+                s.fail(e.code());
+            }
+            match e {
+                LoggerError::Process(p) => p.exit_code(),
+                _ => exit_code::FAILED,
+            }
+        }
+    };
+    std::process::exit(code);
+}
