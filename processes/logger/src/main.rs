@@ -11,11 +11,14 @@
 //! The logger reports Ready once its subscribers are open, and finishes
 //! (closing every segment and writing the manifest) on the Stop command, on
 //! SIGINT/SIGTERM, when its parent dies, or by itself once every expected
-//! stream has delivered step `expected_steps - 1`.
+//! stream has delivered step `expected_steps - 1`, or a grace period
+//! (twice the lock-step deadline + 1 s) after the plant delivered it: a
+//! drive or supervisor that is dead at the end then leaves a gap at the end
+//! of its stream instead of a logger that never exits.
 
 use std::path::PathBuf;
 use std::thread;
-use std::time::Duration;
+use std::time::{Duration, Instant};
 
 use clap::Parser;
 use crossbeam::channel::{self, Receiver, Sender};
@@ -322,7 +325,8 @@ fn run(args: Args) -> Result<End, (LoggerError, Option<StatusReporter>)> {
         .map_err(|e| fail(LoggerError::Setup(format!("cannot start the writer thread: {e}"))))?;
     let mut drain = Drain { tx, dropped: [0; SLOTS], last_step: [None; SLOTS] };
 
-    let recorded = record(&mut ports, &mut drain, slots, args.expected_steps);
+    let grace = Duration::from_secs_f64(2.0 * sim.lockstep_deadline_s) + Duration::from_secs(1);
+    let recorded = record(&mut ports, &mut drain, slots, args.expected_steps, grace);
     // Whatever ended the loop, everything received goes to disk.
     drop(drain);
     let written = match writer.join() {
@@ -352,12 +356,19 @@ fn run(args: Args) -> Result<End, (LoggerError, Option<StatusReporter>)> {
     }
 }
 
-/// Drains the subscribers until told to stop or every expected stream is complete.
-fn record(ports: &mut Ports, drain: &mut Drain, slots: &[usize], expected: Option<u64>) -> Result<End, LoggerError> {
+/// Drains the subscribers until told to stop, or until every expected
+/// stream is complete (or `grace` after the plant's stream is).
+fn record(
+    ports: &mut Ports,
+    drain: &mut Drain,
+    slots: &[usize],
+    expected: Option<u64>,
+    grace: Duration,
+) -> Result<End, LoggerError> {
     ports.status.set_state(ProcessState::Ready)?;
     let mut running = false;
-    let complete =
-        |d: &Drain| expected.is_some_and(|n| slots.iter().all(|&s| d.last_step[s].is_some_and(|l| l + 1 >= n)));
+    let done = |d: &Drain, slot: usize| expected.is_some_and(|n| d.last_step[slot].is_some_and(|l| l + 1 >= n));
+    let mut plant_done_at: Option<Instant> = None;
     loop {
         let n = ports.drain(drain)?;
         let commands = ports.control.poll()?;
@@ -380,8 +391,14 @@ fn record(ports: &mut Ports, drain: &mut Drain, slots: &[usize], expected: Optio
             }
             None => {}
         }
-        if complete(drain) {
+        if slots.iter().all(|&s| done(drain, s)) {
             return Ok(End::Complete);
+        }
+        if done(drain, PLANT) {
+            let t = *plant_done_at.get_or_insert_with(Instant::now);
+            if t.elapsed() >= grace {
+                return Ok(End::Complete);
+            }
         }
         if n == 0 {
             // A signal ends the wait early (the shell maps EINTR to a

@@ -197,6 +197,26 @@ fn records_every_stream_and_finishes_at_the_expected_step() {
 }
 
 #[test]
+fn a_stream_that_ends_early_does_not_keep_the_logger_running() {
+    let mut run = Run::new("grace");
+    let mut ctl = RunControl::open(&run.id).unwrap();
+    let publisher = Publisher::open(&run.id);
+    run.spawn("savgs", Some(500), 1);
+    wait_ready(&mut ctl);
+    // Drive FL dies at step 300 and is not restarted: the logger finishes a
+    // grace period after the plant's last step, with the tail as a gap.
+    publisher.publish(0..500, |k| (k < 300).then_some(1));
+    let st = run.wait_exit();
+    assert!(st.success(), "logger exit: {st}");
+    let m = Manifest::read(&run.log_dir()).unwrap();
+    assert!(m.finished);
+    let s = m.stream("drive-FL").unwrap();
+    assert_eq!(s.gaps.len(), 1, "{:?}", s.gaps);
+    assert_eq!((s.gaps[0].start, s.gaps[0].end, s.recorded, s.expected), (300, 499, 300, 500));
+    assert_eq!(m.stream("drive-FR").unwrap().recorded, 500);
+}
+
+#[test]
 fn passive_case_records_only_the_plant_and_stops_on_command() {
     let mut run = Run::new("stop");
     let mut ctl = RunControl::open(&run.id).unwrap();
