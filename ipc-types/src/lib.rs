@@ -446,6 +446,16 @@ pub struct DriveSample {
     pub energy_gearbox_loss_j: f64,
     pub energy_magnetic_j: f64,
     pub energy_error_j: f64,
+    /// Largest modulation index of any substep of the period [-].
+    pub modulation_max: f64,
+    /// Mean drive-side link power over the period [W].
+    pub link_power_w: f64,
+    /// q-axis current reference after Sat B1, B2 and g [A].
+    pub i_qm_ref_a: f64,
+    /// Current limit I_max in effect for the period [A].
+    pub current_limit_a: f64,
+    /// Link torque limit in effect for the period [N m].
+    pub link_torque_limit_nm: f64,
 }
 
 header_columns!(DriveSample {
@@ -486,6 +496,11 @@ header_columns!(DriveSample {
     s ["energy_gearbox_loss_j"] F64 true |x, i| x.energy_gearbox_loss_j;
     s ["energy_magnetic_j"] F64 true |x, i| x.energy_magnetic_j;
     s ["energy_error_j"] F64 true |x, i| x.energy_error_j;
+    s ["modulation_max"] F64 true |x, i| x.modulation_max;
+    s ["link_power_w"] F64 true |x, i| x.link_power_w;
+    s ["i_qm_ref_a"] F64 true |x, i| x.i_qm_ref_a;
+    s ["current_limit_a"] F64 true |x, i| x.current_limit_a;
+    s ["link_torque_limit_nm"] F64 true |x, i| x.link_torque_limit_nm;
 });
 
 /// The supervisor's references computed from plant sample `header.step`

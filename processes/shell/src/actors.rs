@@ -1,0 +1,648 @@
+//! The process loops: the plant (time master, lock-step or real-time), a
+//! drive, the supervisor. Generic over the actor models, so the real
+//! libraries and the benchmark null models run the same exchange.
+//!
+//! Lock-step, step k (architecture.md, mode 1):
+//! 1. the plant publishes PlantSample(k) and notifies `plant/wake`;
+//! 2. the supervisor answers ReferenceSample(k) computed from PlantSample(k);
+//! 3. each active drive answers DriveSample(k) computed from PlantSample(k)
+//!    and the reference of step k - d (`Some(0.0)` for k < d, `None` if the
+//!    plant declared it lost: `PlantSample::reference_valid`);
+//! 4. the plant waits (on `plant/inbox`) until the supervisor's and every
+//!    active drive's sample k are in, or that source's wall-clock deadline
+//!    has passed; before declaring a loss it re-checks the queues once, and
+//!    time during which the plant itself did not run (a VM stall) extends
+//!    the deadlines. A lost drive's corner is Unpowered until a sample of a
+//!    higher incarnation arrives; a lost supervisor is no longer waited for
+//!    until one of a higher incarnation arrives;
+//! 5. the plant steps to k+1 with the drives' torques.
+//!
+//! Real-time (mode 2): the plant publishes at t0 + k * period
+//! (clock_nanosleep, TIMER_ABSTIME) and takes at t0 + (k+1) * period the
+//! samples of step k that are in; a missing drive sample holds the previous
+//! torque and counts a deadline miss; a drive that misses for longer than
+//! the lock-step deadline is lost (Unpowered) as in lock-step.
+
+use crate::bus::{event_id, Bus, IpcError, Rx, Tx, WaitFor, Wake, ACTOR_BUFFER};
+use crate::control::{ControlRx, StatusReporter};
+use crate::process::{stop_requested, Mode, ProcessError, Setup, StopReason};
+use crate::protocol::{
+    finish_drive_sample, finish_plant_sample, finish_reference_sample, initial_links, DriveModel, LinkCmd, PlantModel,
+    ReferenceLine, SupervisorModel, REFERENCE_RING,
+};
+use crate::rt::{sleep_until, MonoNs};
+use savgs_config::Corner;
+use savgs_ipc_types::{DriveSample, PlantSample, ProcessState, ReferenceSample, SenderId};
+use std::time::{Duration, Instant};
+
+/// Longest single wait: bounds how late a stop request is seen.
+const SLICE: Duration = Duration::from_millis(50);
+/// A wait that returns this much later than asked means the process itself
+/// did not run (a VM stall): the excess extends the deadlines.
+const STALL_SLACK: Duration = Duration::from_millis(10);
+/// Status is published on every state change and every this many steps.
+const STATUS_EVERY: u64 = 1000;
+
+/// How a loop ended without an error.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Outcome {
+    /// Every step was exchanged.
+    Finished,
+    /// A Stop command or SIGINT/SIGTERM.
+    Stopped,
+}
+
+/// A source the plant waits for (the supervisor, a drive).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Source {
+    /// Not part of the case (passive corner: Locked).
+    Off,
+    /// Waited for; accepts samples of this incarnation or a higher one.
+    Active(u32),
+    /// Declared lost; only a higher incarnation brings it back.
+    Lost(u32),
+}
+
+impl Source {
+    fn accepts(self, incarnation: u32) -> bool {
+        match self {
+            Source::Off => false,
+            Source::Active(i) => incarnation >= i,
+            Source::Lost(i) => incarnation > i,
+        }
+    }
+}
+
+fn check_stop(who: &'static str, control: &mut ControlRx, ipc: &impl Fn(IpcError) -> ProcessError) -> Result<Option<Outcome>, ProcessError> {
+    match stop_requested() {
+        Some(StopReason::ParentDied) => return Err(ProcessError::ParentDied { who }),
+        Some(StopReason::Signal) => return Ok(Some(Outcome::Stopped)),
+        None => {}
+    }
+    if control.poll().map_err(ipc)?.stopped {
+        return Ok(Some(Outcome::Stopped));
+    }
+    Ok(None)
+}
+
+/// Waits for Start (or Stop) on the control service; `listener` is the
+/// event the orchestrator notifies after a control sample.
+fn wait_start(setup: &Setup, control: &mut ControlRx, listener: &WaitFor) -> Result<Option<Outcome>, ProcessError> {
+    let ipc = setup.ipc();
+    loop {
+        if let Some(o) = check_stop(setup.who, control, &ipc)? {
+            return Ok(Some(o));
+        }
+        if control.poll().map_err(&ipc)?.started {
+            return Ok(None);
+        }
+        listener.wait(SLICE).map_err(&ipc)?;
+    }
+}
+
+/// After Finished, a process keeps its ports open until the orchestrator's
+/// Stop (or a signal, or the startup timeout): a subscriber can no longer
+/// read the samples of a publisher that is gone, so the logger must be able
+/// to drain the last steps first.
+fn linger(setup: &Setup, control: &mut ControlRx, listener: &WaitFor) -> Result<(), ProcessError> {
+    let t0 = Instant::now();
+    let ipc = setup.ipc();
+    while t0.elapsed() < setup.startup_timeout() {
+        if check_stop(setup.who, control, &ipc)?.is_some() {
+            return Ok(());
+        }
+        listener.wait(SLICE).map_err(&ipc)?;
+    }
+    Ok(())
+}
+
+/// Publishes the final state (Finished, or Failed with the error's code).
+fn finish(status: &mut StatusReporter, r: Result<Outcome, ProcessError>, ipc: impl Fn(IpcError) -> ProcessError) -> Result<Outcome, ProcessError> {
+    match r {
+        Ok(o) => {
+            status.set_state(ProcessState::Finished).map_err(ipc)?;
+            Ok(o)
+        }
+        Err(e) => {
+            status.fail(e.code());
+            Err(e)
+        }
+    }
+}
+
+/// The plant process's ports.
+pub struct PlantLoop {
+    setup: Setup,
+    _bus: Bus,
+    tx: Tx<PlantSample>,
+    wake: Wake,
+    inbox: WaitFor,
+    drives: [Rx<DriveSample>; 4],
+    refs: Rx<ReferenceSample>,
+    status: StatusReporter,
+    control: ControlRx,
+}
+
+impl PlantLoop {
+    /// Opens the plant's services and reports Ready.
+    pub fn open(setup: Setup) -> Result<PlantLoop, ProcessError> {
+        let ipc = setup.ipc();
+        let bus = Bus::open(&setup.run, "plant").map_err(&ipc)?;
+        let tx = bus.publisher(&bus.plant_state().map_err(&ipc)?, "plant/state").map_err(&ipc)?;
+        let wake = bus.notifier(&bus.wake().map_err(&ipc)?, "plant/wake").map_err(&ipc)?;
+        let inbox = bus.listener(&bus.inbox().map_err(&ipc)?, "plant/inbox").map_err(&ipc)?;
+        let mut drives = Vec::with_capacity(4);
+        for c in Corner::ALL {
+            let f = bus.drive_state(c).map_err(&ipc)?;
+            drives.push(bus.subscriber(&f, ACTOR_BUFFER, &format!("drive/{c}/state")).map_err(&ipc)?);
+        }
+        let drives: [Rx<DriveSample>; 4] = drives.try_into().unwrap_or_else(|_| unreachable!("four corners"));
+        let refs = bus.subscriber(&bus.reference().map_err(&ipc)?, ACTOR_BUFFER, "supervisor/reference").map_err(&ipc)?;
+        let mut status = StatusReporter::open(&bus, SenderId::Plant, setup.incarnation).map_err(&ipc)?;
+        let control = ControlRx::open(&bus).map_err(&ipc)?;
+        status.set_state(ProcessState::Ready).map_err(&ipc)?;
+        drop(ipc);
+        Ok(PlantLoop { setup, _bus: bus, tx, wake, inbox, drives, refs, status, control })
+    }
+
+    /// Waits for Start, runs every step, reports Finished (or Failed).
+    pub fn run<M: PlantModel>(mut self, model: M) -> Result<Outcome, ProcessError> {
+        let r = self.run_inner(model);
+        let ipc = self.setup.ipc();
+        let o = finish(&mut self.status, r, ipc)?;
+        if o == Outcome::Finished {
+            linger(&self.setup, &mut self.control, &self.inbox)?;
+        }
+        Ok(o)
+    }
+
+    fn run_inner<M: PlantModel>(&mut self, mut model: M) -> Result<Outcome, ProcessError> {
+        let who = self.setup.who;
+        if let Some(o) = wait_start(&self.setup, &mut self.control, &self.inbox)? {
+            return Ok(o);
+        }
+        self.status.set_state(ProcessState::Running).map_err(self.setup.ipc())?;
+        let active = self.setup.case.is_active();
+        let mut drive_src = [if active { Source::Active(0) } else { Source::Off }; 4];
+        let mut sup_src = if active { Source::Active(0) } else { Source::Off };
+        let d = self.setup.preset.sim.supervisor_delay_steps as u64;
+        let mut ref_ok = [false; REFERENCE_RING];
+        let mut links = initial_links(self.setup.case);
+        let mut drive_inc = [0u32; 4];
+        let mut sample = model.initial();
+        if sample.header.step != 0 {
+            return Err(ProcessError::Model { who, message: format!("initial state has step {}, not 0", sample.header.step) });
+        }
+        let deadline_sup = self.setup.deadline();
+        // With no delay the drives wait for the supervisor within the step.
+        let deadline_drive = if d == 0 { 2 * deadline_sup } else { deadline_sup };
+        let period = self.setup.period();
+        let realtime = self.setup.mode == Mode::Realtime;
+        let miss_limit = (self.setup.preset.sim.lockstep_deadline_s / self.setup.dt_s).ceil().max(1.0) as u64;
+        let mut misses = [0u64; 4];
+        let mut t_next = MonoNs::now();
+        for k in 0..=self.setup.steps {
+            let valid = d == 0 || k < d || ref_ok[((k - d) % REFERENCE_RING as u64) as usize];
+            finish_plant_sample(&mut sample, self.setup.incarnation, &links, &drive_inc, valid);
+            if realtime {
+                sleep_until(t_next, || stop_requested().is_some());
+            }
+            self.tx.send(&sample).map_err(self.setup.ipc())?;
+            self.wake.notify(event_id::SAMPLE).map_err(self.setup.ipc())?;
+            let t_pub = Instant::now();
+
+            let mut got: [Option<DriveSample>; 4] = [None; 4];
+            let mut got_ref = false;
+            if realtime {
+                t_next = t_next.add(period);
+                sleep_until(t_next, || stop_requested().is_some());
+                self.inbox.clear().map_err(self.setup.ipc())?;
+                self.collect(k, &mut drive_src, &mut sup_src, &mut got, &mut got_ref)?;
+                for c in 0..4 {
+                    if let Source::Active(i) = drive_src[c] {
+                        if got[c].is_none() {
+                            self.status.status.deadline_misses += 1;
+                            misses[c] += 1;
+                            if misses[c] >= miss_limit {
+                                drive_src[c] = Source::Lost(i);
+                                self.status.status.lost_drive_samples[c] += 1;
+                            }
+                        } else {
+                            misses[c] = 0;
+                        }
+                    }
+                }
+                if matches!(sup_src, Source::Active(_)) && !got_ref {
+                    self.status.status.deadline_misses += 1;
+                }
+            } else {
+                let stop = self.wait_answers(k, t_pub, deadline_sup, deadline_drive, &mut drive_src, &mut sup_src, &mut got, &mut got_ref)?;
+                if let Some(o) = stop {
+                    return Ok(o);
+                }
+            }
+            let waited = t_pub.elapsed().as_nanos() as u64;
+            self.status.status.max_wait_ns = self.status.status.max_wait_ns.max(waited);
+            ref_ok[(k % REFERENCE_RING as u64) as usize] = got_ref;
+            for c in 0..4 {
+                (links[c], drive_inc[c]) = match (drive_src[c], got[c]) {
+                    (Source::Off, _) => (LinkCmd::Locked, 0),
+                    (Source::Lost(_), _) => (LinkCmd::Unpowered, 0),
+                    (Source::Active(_), Some(s)) => (LinkCmd::Torque(s.link_torque_nm), s.header.incarnation),
+                    // Real-time only: the previous torque is held.
+                    (Source::Active(_), None) => (links[c], drive_inc[c]),
+                };
+            }
+            self.status.completed(k, sample.header.sim_time_s);
+            if k % STATUS_EVERY == 0 {
+                self.status.publish().map_err(self.setup.ipc())?;
+            }
+            if let Some(o) = check_stop(who, &mut self.control, &self.setup.ipc())? {
+                return Ok(o);
+            }
+            if k == self.setup.steps {
+                break;
+            }
+            sample = model.step(&links).map_err(|message| ProcessError::Model { who, message })?;
+            if sample.header.step != k + 1 {
+                return Err(ProcessError::Model { who, message: format!("stepped from {k} to step {}", sample.header.step) });
+            }
+            if realtime {
+                let now = MonoNs::now();
+                if now.saturating_sub(t_next) > period {
+                    self.status.status.overruns += 1;
+                    t_next = now;
+                }
+            }
+        }
+        Ok(Outcome::Finished)
+    }
+
+    /// Takes the samples of step `k` that are in; everything else is stale.
+    fn collect(
+        &mut self,
+        k: u64,
+        drive_src: &mut [Source; 4],
+        sup_src: &mut Source,
+        got: &mut [Option<DriveSample>; 4],
+        got_ref: &mut bool,
+    ) -> Result<(), ProcessError> {
+        let ipc = self.setup.ipc();
+        let mut stale = 0u64;
+        for c in 0..4 {
+            let src = &mut drive_src[c];
+            let slot = &mut got[c];
+            self.drives[c]
+                .drain(|s| {
+                    if s.header.step == k && s.corner as usize == c && src.accepts(s.header.incarnation) {
+                        *src = Source::Active(s.header.incarnation);
+                        *slot = Some(s);
+                    } else {
+                        stale += 1;
+                    }
+                })
+                .map_err(&ipc)?;
+        }
+        self.refs
+            .drain(|s| {
+                if s.header.step == k && sup_src.accepts(s.header.incarnation) {
+                    *sup_src = Source::Active(s.header.incarnation);
+                    *got_ref = true;
+                } else {
+                    stale += 1;
+                }
+            })
+            .map_err(&ipc)?;
+        self.status.status.stale_samples += stale;
+        Ok(())
+    }
+
+    /// Lock-step wait for the answers to step `k`. Returns Some on a stop.
+    #[allow(clippy::too_many_arguments)]
+    fn wait_answers(
+        &mut self,
+        k: u64,
+        t_pub: Instant,
+        deadline_sup: Duration,
+        deadline_drive: Duration,
+        drive_src: &mut [Source; 4],
+        sup_src: &mut Source,
+        got: &mut [Option<DriveSample>; 4],
+        got_ref: &mut bool,
+    ) -> Result<Option<Outcome>, ProcessError> {
+        // Pending sources as a bit set: bit c for drive c, bit 4 the supervisor.
+        let pending = |drive_src: &[Source; 4], sup_src: &Source, got: &[Option<DriveSample>; 4], got_ref: bool| {
+            let mut m = 0u8;
+            for c in 0..4 {
+                if matches!(drive_src[c], Source::Active(_)) && got[c].is_none() {
+                    m |= 1 << c;
+                }
+            }
+            if matches!(sup_src, Source::Active(_)) && !got_ref {
+                m |= 1 << 4;
+            }
+            m
+        };
+        let mut stalled = Duration::ZERO;
+        let mut asked = Duration::ZERO;
+        let mut last = t_pub;
+        loop {
+            self.collect(k, drive_src, sup_src, got, got_ref)?;
+            let m = pending(drive_src, sup_src, got, *got_ref);
+            if m == 0 {
+                return Ok(None);
+            }
+            let now = Instant::now();
+            let gap = now - last;
+            if gap > asked + STALL_SLACK {
+                stalled += gap - asked;
+            }
+            last = now;
+            let dl = |bit: u8| t_pub + stalled + if bit == 4 { deadline_sup } else { deadline_drive };
+            let earliest = (0..5u8).filter(|b| m & (1 << b) != 0).map(dl).min().unwrap_or(now);
+            if now >= earliest {
+                // Re-check once: a stall of the whole VM may have delayed
+                // this process's view, not the source.
+                self.collect(k, drive_src, sup_src, got, got_ref)?;
+                let after = pending(drive_src, sup_src, got, *got_ref);
+                if after != m {
+                    self.status.status.stall_rechecks += 1;
+                }
+                for b in 0..5u8 {
+                    if after & (1 << b) != 0 && dl(b) <= now {
+                        if b == 4 {
+                            if let Source::Active(i) = *sup_src {
+                                *sup_src = Source::Lost(i);
+                            }
+                            self.status.status.lost_reference_samples += 1;
+                        } else {
+                            let c = b as usize;
+                            if let Source::Active(i) = drive_src[c] {
+                                drive_src[c] = Source::Lost(i);
+                            }
+                            self.status.status.lost_drive_samples[c] += 1;
+                        }
+                    }
+                }
+                // A loss is news for the orchestrator now, not at the next period report.
+                self.status.publish().map_err(self.setup.ipc())?;
+                asked = Duration::ZERO;
+                last = Instant::now();
+                continue;
+            }
+            asked = (earliest - now).min(SLICE);
+            self.inbox.wait(asked).map_err(self.setup.ipc())?;
+            if let Some(o) = check_stop(self.setup.who, &mut self.control, &self.setup.ipc())? {
+                return Ok(Some(o));
+            }
+        }
+    }
+}
+
+/// Ports shared by the drive and supervisor loops: they wait on the plant.
+struct Follower {
+    wake_wait: WaitFor,
+    inbox: Wake,
+    plant_rx: Rx<PlantSample>,
+    ref_rx: Rx<ReferenceSample>,
+    status: StatusReporter,
+    control: ControlRx,
+    last_step: Option<u64>,
+    last_plant: Instant,
+}
+
+impl Follower {
+    fn open(setup: &Setup, node: &str, sender: SenderId) -> Result<(Follower, Bus), ProcessError> {
+        let ipc = setup.ipc();
+        let bus = Bus::open(&setup.run, node).map_err(&ipc)?;
+        let wake_wait = bus.listener(&bus.wake().map_err(&ipc)?, "plant/wake").map_err(&ipc)?;
+        let inbox = bus.notifier(&bus.inbox().map_err(&ipc)?, "plant/inbox").map_err(&ipc)?;
+        let plant_rx = bus.subscriber(&bus.plant_state().map_err(&ipc)?, ACTOR_BUFFER, "plant/state").map_err(&ipc)?;
+        let ref_rx = bus.subscriber(&bus.reference().map_err(&ipc)?, REFERENCE_RING, "supervisor/reference").map_err(&ipc)?;
+        let status = StatusReporter::open(&bus, sender, setup.incarnation).map_err(&ipc)?;
+        let control = ControlRx::open(&bus).map_err(&ipc)?;
+        let f = Follower {
+            wake_wait,
+            inbox,
+            plant_rx,
+            ref_rx,
+            status,
+            control,
+            last_step: None,
+            last_plant: Instant::now(),
+        };
+        Ok((f, bus))
+    }
+
+    /// The newest plant sample not yet answered, if any (older ones skipped
+    /// are counted stale), and every reference into `line`.
+    fn take(&mut self, setup: &Setup, line: Option<&mut ReferenceLine>) -> Result<Option<PlantSample>, ProcessError> {
+        let ipc = setup.ipc();
+        let mut newest: Option<PlantSample> = None;
+        let last = self.last_step;
+        let mut skipped = 0u64;
+        self.plant_rx
+            .drain(|s| {
+                let fresh = last.is_none_or(|l| s.header.step > l);
+                if fresh {
+                    if newest.is_some() {
+                        skipped += 1;
+                    }
+                    newest = Some(s);
+                }
+            })
+            .map_err(&ipc)?;
+        self.status.status.stale_samples += skipped;
+        if let Some(line) = line {
+            self.ref_rx.drain(|r| line.push(r)).map_err(&ipc)?;
+        }
+        Ok(newest)
+    }
+
+    /// Waits for the next wake-up; fails when the plant has been silent
+    /// past its deadline.
+    fn wait(&mut self, setup: &Setup) -> Result<Option<Outcome>, ProcessError> {
+        let limit = if self.last_step.is_none() { setup.startup_timeout() } else { setup.plant_deadline() };
+        let waited = self.last_plant.elapsed();
+        if waited > limit {
+            return Err(ProcessError::PlantLost { who: setup.who, waited, last_step: self.last_step });
+        }
+        self.wake_wait.wait(SLICE.min(limit - waited)).map_err(setup.ipc())?;
+        check_stop(setup.who, &mut self.control, &setup.ipc())
+    }
+
+    fn answered(&mut self, setup: &Setup, plant: &PlantSample) -> Result<(), ProcessError> {
+        self.inbox.notify(event_id::SAMPLE).map_err(setup.ipc())?;
+        self.last_step = Some(plant.header.step);
+        self.last_plant = Instant::now();
+        self.status.completed(plant.header.step, plant.header.sim_time_s);
+        if plant.header.step % STATUS_EVERY == 0 {
+            self.status.publish().map_err(setup.ipc())?;
+        }
+        Ok(())
+    }
+}
+
+/// A drive process's ports.
+pub struct DriveLoop {
+    setup: Setup,
+    corner: Corner,
+    f: Follower,
+    tx: Tx<DriveSample>,
+    _node: Bus,
+}
+
+impl DriveLoop {
+    /// Opens the drive's services and reports Ready.
+    pub fn open(setup: Setup, corner: Corner) -> Result<DriveLoop, ProcessError> {
+        let sender = SenderId::drive(corner as usize).expect("corner index 0..4");
+        let (mut f, bus) = Follower::open(&setup, &format!("drive-{corner}"), sender)?;
+        let ipc = setup.ipc();
+        let tx = bus.publisher(&bus.drive_state(corner).map_err(&ipc)?, &format!("drive/{corner}/state")).map_err(&ipc)?;
+        f.status.set_state(ProcessState::Ready).map_err(&ipc)?;
+        drop(ipc);
+        Ok(DriveLoop { setup, corner, f, tx, _node: bus })
+    }
+
+    /// Waits for Start, answers every plant sample up to the last step.
+    /// `make` builds the drive from the first plant sample it sees (a
+    /// restarted drive starts bumpless from the measured link angle).
+    pub fn run<D: DriveModel>(mut self, make: impl FnOnce(&PlantSample) -> Result<D, String>) -> Result<Outcome, ProcessError> {
+        let r = self.run_inner(make);
+        let ipc = self.setup.ipc();
+        let o = finish(&mut self.f.status, r, ipc)?;
+        if o == Outcome::Finished {
+            linger(&self.setup, &mut self.f.control, &self.f.wake_wait)?;
+        }
+        Ok(o)
+    }
+
+    fn run_inner<D: DriveModel>(&mut self, make: impl FnOnce(&PlantSample) -> Result<D, String>) -> Result<Outcome, ProcessError> {
+        let who = self.setup.who;
+        let c = self.corner as usize;
+        if let Some(o) = wait_start(&self.setup, &mut self.f.control, &self.f.wake_wait)? {
+            return Ok(o);
+        }
+        self.f.status.set_state(ProcessState::Running).map_err(self.setup.ipc())?;
+        self.f.last_plant = Instant::now();
+        let mut line = ReferenceLine::new(self.setup.preset.sim.supervisor_delay_steps);
+        let d = line.delay();
+        let mut make = Some(make);
+        let mut model: Option<D> = None;
+        loop {
+            if let Some(plant) = self.f.take(&self.setup, Some(&mut line))? {
+                let k = plant.header.step;
+                if model.is_none() {
+                    let mk = make.take().expect("made once");
+                    model = Some(mk(&plant).map_err(|message| ProcessError::Model { who, message })?);
+                }
+                let reference = if d == 0 {
+                    self.wait_reference(&mut line, k)?
+                } else {
+                    let valid = plant.reference_valid != 0;
+                    let r = line.reference_for(k, c, valid);
+                    if r.is_none() {
+                        self.f.status.status.lost_reference_samples += 1;
+                    }
+                    r
+                };
+                let model = model.as_mut().expect("made above");
+                let mut out = model.step(&plant, reference).map_err(|message| ProcessError::Model { who, message })?;
+                finish_drive_sample(&mut out, &plant, c, self.setup.incarnation, reference);
+                self.tx.send(&out).map_err(self.setup.ipc())?;
+                self.f.answered(&self.setup, &plant)?;
+                if k >= self.setup.steps {
+                    return Ok(Outcome::Finished);
+                }
+                continue;
+            }
+            if let Some(o) = self.f.wait(&self.setup)? {
+                return Ok(o);
+            }
+        }
+    }
+
+    /// Delay 0 only: the reference of step k comes within the step; waits
+    /// up to the lock-step deadline (the supervisor notifies `plant/wake` too).
+    fn wait_reference(&mut self, line: &mut ReferenceLine, k: u64) -> Result<Option<f64>, ProcessError> {
+        let c = self.corner as usize;
+        let t0 = Instant::now();
+        let deadline = self.setup.deadline();
+        let ipc = self.setup.ipc();
+        loop {
+            self.f.ref_rx.drain(|r| line.push(r)).map_err(&ipc)?;
+            if let Some(r) = line.get(k) {
+                return Ok(Some(r.reference_rad[c]));
+            }
+            let waited = t0.elapsed();
+            if waited >= deadline {
+                self.f.status.status.lost_reference_samples += 1;
+                return Ok(None);
+            }
+            self.f.wake_wait.wait((deadline - waited).min(SLICE)).map_err(&ipc)?;
+        }
+    }
+}
+
+/// The supervisor process's ports.
+pub struct SupervisorLoop {
+    setup: Setup,
+    f: Follower,
+    tx: Tx<ReferenceSample>,
+    wake: Option<Wake>,
+    _node: Bus,
+}
+
+impl SupervisorLoop {
+    /// Opens the supervisor's services and reports Ready.
+    pub fn open(setup: Setup) -> Result<SupervisorLoop, ProcessError> {
+        let (mut f, bus) = Follower::open(&setup, "supervisor", SenderId::Supervisor)?;
+        let ipc = setup.ipc();
+        let tx = bus.publisher(&bus.reference().map_err(&ipc)?, "supervisor/reference").map_err(&ipc)?;
+        // With no delay the drives wait for the reference within the step.
+        let wake = if setup.preset.sim.supervisor_delay_steps == 0 {
+            Some(bus.notifier(&bus.wake().map_err(&ipc)?, "plant/wake").map_err(&ipc)?)
+        } else {
+            None
+        };
+        f.status.set_state(ProcessState::Ready).map_err(&ipc)?;
+        drop(ipc);
+        Ok(SupervisorLoop { setup, f, tx, wake, _node: bus })
+    }
+
+    pub fn run<S: SupervisorModel>(mut self, model: S) -> Result<Outcome, ProcessError> {
+        let r = self.run_inner(model);
+        let ipc = self.setup.ipc();
+        let o = finish(&mut self.f.status, r, ipc)?;
+        if o == Outcome::Finished {
+            linger(&self.setup, &mut self.f.control, &self.f.wake_wait)?;
+        }
+        Ok(o)
+    }
+
+    fn run_inner<S: SupervisorModel>(&mut self, mut model: S) -> Result<Outcome, ProcessError> {
+        if let Some(o) = wait_start(&self.setup, &mut self.f.control, &self.f.wake_wait)? {
+            return Ok(o);
+        }
+        self.f.status.set_state(ProcessState::Running).map_err(self.setup.ipc())?;
+        self.f.last_plant = Instant::now();
+        loop {
+            if let Some(plant) = self.f.take(&self.setup, None)? {
+                let mut out = model.step(&plant);
+                finish_reference_sample(&mut out, &plant, self.setup.incarnation);
+                self.tx.send(&out).map_err(self.setup.ipc())?;
+                if let Some(w) = &self.wake {
+                    w.notify(event_id::SAMPLE).map_err(self.setup.ipc())?;
+                }
+                self.f.answered(&self.setup, &plant)?;
+                if plant.header.step >= self.setup.steps {
+                    return Ok(Outcome::Finished);
+                }
+                continue;
+            }
+            if let Some(o) = self.f.wait(&self.setup)? {
+                return Ok(o);
+            }
+        }
+    }
+}

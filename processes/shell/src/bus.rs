@@ -1,0 +1,298 @@
+//! One iceoryx2 node per process and the run's services, opened with the
+//! same quality of service by every process (iceoryx2 rejects an open whose
+//! settings exceed the creator's, so they live here only).
+
+use crate::run::RunId;
+use iceoryx2::port::listener::{Listener, ListenerWaitError};
+use iceoryx2::port::notifier::Notifier;
+use iceoryx2::port::publisher::Publisher;
+use iceoryx2::port::subscriber::Subscriber;
+use iceoryx2::prelude::*;
+use iceoryx2::service::port_factory::{event, publish_subscribe};
+use savgs_config::Corner;
+use savgs_ipc_types::{ControlSample, DriveSample, Header, PlantSample, ReferenceSample, StatusSample};
+use std::fmt::Debug;
+use std::time::{Duration, SystemTime, UNIX_EPOCH};
+
+/// An iceoryx2 operation failed; `what` names the service or port.
+#[derive(Debug, Clone, thiserror::Error)]
+#[error("iceoryx2: {what}: {detail}")]
+pub struct IpcError {
+    pub what: String,
+    pub detail: String,
+}
+
+impl IpcError {
+    pub(crate) fn new(what: impl Into<String>, e: impl Debug) -> IpcError {
+        IpcError { what: what.into(), detail: format!("{e:?}") }
+    }
+}
+
+/// Largest number of samples a subscriber may buffer. The logger asks for
+/// all of it, so that a logger that falls behind by up to a second at 1 kHz
+/// loses nothing; the actors ask for [`ACTOR_BUFFER`].
+pub const MAX_BUFFER: usize = 1024;
+/// Subscriber buffer of the drives, the supervisor and the plant: they consume
+/// every step, the slack only covers a stall.
+pub const ACTOR_BUFFER: usize = 64;
+/// History of the reference service: a drive (re)started mid-run gets the
+/// references of the last steps (>= supervisor_delay_steps + 1, config max 100).
+pub const REFERENCE_HISTORY: usize = 128;
+
+/// Event ids on the wake and inbox services.
+pub mod event_id {
+    /// A new plant, drive or reference sample.
+    pub const SAMPLE: usize = 1;
+    /// A new control sample (Start, Stop).
+    pub const CONTROL: usize = 2;
+    /// A new status sample.
+    pub const STATUS: usize = 3;
+}
+
+type PubSub<T> = publish_subscribe::PortFactory<ipc::Service, T, ()>;
+
+/// A process's node on the run's services.
+pub struct Bus {
+    run: RunId,
+    node: Node<ipc::Service>,
+}
+
+impl Bus {
+    /// Creates the node `savgs/<run-id>/<who>`. iceoryx2's own signal
+    /// handling is off: the shell's stop flag (ctrlc) handles SIGINT/SIGTERM.
+    pub fn open(run: &RunId, who: &str) -> Result<Bus, IpcError> {
+        let name = run.node(who);
+        let node_name = NodeName::new(&name).map_err(|e| IpcError::new(format!("node name {name}"), e))?;
+        let node = NodeBuilder::new()
+            .name(&node_name)
+            .signal_handling_mode(SignalHandlingMode::Disabled)
+            .create::<ipc::Service>()
+            .map_err(|e| IpcError::new(format!("create node {name}"), e))?;
+        Ok(Bus { run: run.clone(), node })
+    }
+
+    pub fn run(&self) -> &RunId {
+        &self.run
+    }
+
+    pub fn node(&self) -> &Node<ipc::Service> {
+        &self.node
+    }
+
+    fn service_name(name: &str) -> Result<ServiceName, IpcError> {
+        ServiceName::new(name).map_err(|e| IpcError::new(format!("service name {name}"), e))
+    }
+
+    fn pubsub<T: Debug + ZeroCopySend>(
+        &self,
+        name: &str,
+        max_publishers: usize,
+        max_subscribers: usize,
+        history: usize,
+    ) -> Result<PubSub<T>, IpcError> {
+        self.node
+            .service_builder(&Self::service_name(name)?)
+            .publish_subscribe::<T>()
+            .max_publishers(max_publishers)
+            .max_subscribers(max_subscribers)
+            .max_nodes(32)
+            .subscriber_max_buffer_size(MAX_BUFFER)
+            .subscriber_max_borrowed_samples(2)
+            .history_size(history)
+            .enable_safe_overflow(true)
+            .open_or_create()
+            .map_err(|e| IpcError::new(format!("open service {name}"), e))
+    }
+
+    fn event(&self, name: &str, max_notifiers: usize, max_listeners: usize) -> Result<event::PortFactory<ipc::Service>, IpcError> {
+        self.node
+            .service_builder(&Self::service_name(name)?)
+            .event()
+            .max_notifiers(max_notifiers)
+            .max_listeners(max_listeners)
+            .max_nodes(32)
+            .event_id_max_value(16)
+            .open_or_create()
+            .map_err(|e| IpcError::new(format!("open event service {name}"), e))
+    }
+
+    /// Plant samples: one publisher (the plant; two allow a restart to
+    /// overlap the cleanup of the old one), drives, supervisor, logger,
+    /// orchestrator and restarted drives as subscribers.
+    pub fn plant_state(&self) -> Result<PubSub<PlantSample>, IpcError> {
+        self.pubsub(&self.run.plant_state(), 2, 16, 16)
+    }
+
+    /// One corner's drive samples: restarted incarnations add publishers.
+    pub fn drive_state(&self, corner: Corner) -> Result<PubSub<DriveSample>, IpcError> {
+        self.pubsub(&self.run.drive_state(corner), 4, 8, 4)
+    }
+
+    pub fn reference(&self) -> Result<PubSub<ReferenceSample>, IpcError> {
+        self.pubsub(&self.run.reference(), 4, 16, REFERENCE_HISTORY)
+    }
+
+    pub fn status(&self) -> Result<PubSub<StatusSample>, IpcError> {
+        self.pubsub(&self.run.status(), 24, 4, 0)
+    }
+
+    /// Control samples keep a history, so that a drive restarted after Start
+    /// sees it.
+    pub fn control(&self) -> Result<PubSub<ControlSample>, IpcError> {
+        self.pubsub(&self.run.control(), 2, 24, 4)
+    }
+
+    pub fn wake(&self) -> Result<event::PortFactory<ipc::Service>, IpcError> {
+        self.event(&self.run.wake(), 4, 24)
+    }
+
+    pub fn inbox(&self) -> Result<event::PortFactory<ipc::Service>, IpcError> {
+        self.event(&self.run.inbox(), 24, 4)
+    }
+
+    pub fn status_event(&self) -> Result<event::PortFactory<ipc::Service>, IpcError> {
+        self.event(&self.run.status(), 24, 4)
+    }
+
+    /// A typed publisher on `factory`.
+    pub fn publisher<T: Debug + ZeroCopySend + Copy + HasHeader>(
+        &self,
+        factory: &PubSub<T>,
+        what: &str,
+    ) -> Result<Tx<T>, IpcError> {
+        let port = factory
+            .publisher_builder()
+            .create()
+            .map_err(|e| IpcError::new(format!("publisher {what}"), e))?;
+        Ok(Tx { port, what: what.to_string() })
+    }
+
+    /// A typed subscriber on `factory` buffering `buffer` samples.
+    pub fn subscriber<T: Debug + ZeroCopySend + Copy>(
+        &self,
+        factory: &PubSub<T>,
+        buffer: usize,
+        what: &str,
+    ) -> Result<Rx<T>, IpcError> {
+        let port = factory
+            .subscriber_builder()
+            .buffer_size(buffer)
+            .create()
+            .map_err(|e| IpcError::new(format!("subscriber {what}"), e))?;
+        Ok(Rx { port, what: what.to_string() })
+    }
+
+    pub fn notifier(&self, factory: &event::PortFactory<ipc::Service>, what: &str) -> Result<Wake, IpcError> {
+        let port = factory.notifier_builder().create().map_err(|e| IpcError::new(format!("notifier {what}"), e))?;
+        Ok(Wake { port, what: what.to_string() })
+    }
+
+    pub fn listener(&self, factory: &event::PortFactory<ipc::Service>, what: &str) -> Result<WaitFor, IpcError> {
+        let port = factory.listener_builder().create().map_err(|e| IpcError::new(format!("listener {what}"), e))?;
+        Ok(WaitFor { port, what: what.to_string() })
+    }
+}
+
+/// Samples whose header the shell stamps.
+pub trait HasHeader {
+    fn header_mut(&mut self) -> &mut Header;
+    fn header(&self) -> &Header;
+}
+
+macro_rules! has_header {
+    ($($t:ty),*) => {$(
+        impl HasHeader for $t {
+            fn header_mut(&mut self) -> &mut Header { &mut self.header }
+            fn header(&self) -> &Header { &self.header }
+        }
+    )*};
+}
+has_header!(PlantSample, DriveSample, ReferenceSample, StatusSample, ControlSample);
+
+/// Wall-clock time [ns since the Unix epoch] for `Header::send_time_ns`.
+pub fn wall_ns() -> u64 {
+    SystemTime::now().duration_since(UNIX_EPOCH).map(|d| d.as_nanos() as u64).unwrap_or(0)
+}
+
+/// A publisher that stamps the send time.
+pub struct Tx<T: Debug + ZeroCopySend + 'static> {
+    port: Publisher<ipc::Service, T, ()>,
+    what: String,
+}
+
+impl<T: Debug + ZeroCopySend + Copy + HasHeader> Tx<T> {
+    /// Copies `sample` into shared memory with `send_time_ns` stamped now.
+    pub fn send(&self, sample: &T) -> Result<(), IpcError> {
+        let mut s = *sample;
+        s.header_mut().send_time_ns = wall_ns();
+        let loan = self.port.loan_uninit().map_err(|e| IpcError::new(format!("loan {}", self.what), e))?;
+        loan.write_payload(s).send().map_err(|e| IpcError::new(format!("send {}", self.what), e))?;
+        Ok(())
+    }
+}
+
+/// A subscriber that copies samples out (they are small, and a copy frees the
+/// shared-memory slot at once).
+pub struct Rx<T: Debug + ZeroCopySend + 'static> {
+    port: Subscriber<ipc::Service, T, ()>,
+    what: String,
+}
+
+impl<T: Debug + ZeroCopySend + Copy> Rx<T> {
+    pub fn try_recv(&self) -> Result<Option<T>, IpcError> {
+        match self.port.receive() {
+            Ok(Some(s)) => Ok(Some(*s.payload())),
+            Ok(None) => Ok(None),
+            Err(e) => Err(IpcError::new(format!("receive {}", self.what), e)),
+        }
+    }
+
+    /// Calls `f` for every sample in the buffer, oldest first.
+    pub fn drain(&self, mut f: impl FnMut(T)) -> Result<usize, IpcError> {
+        let mut n = 0;
+        while let Some(s) = self.try_recv()? {
+            f(s);
+            n += 1;
+        }
+        Ok(n)
+    }
+}
+
+/// An event notifier.
+pub struct Wake {
+    port: Notifier<ipc::Service>,
+    what: String,
+}
+
+impl Wake {
+    pub fn notify(&self, id: usize) -> Result<(), IpcError> {
+        self.port
+            .notify_with_custom_event_id(EventId::new(id))
+            .map(|_| ())
+            .map_err(|e| IpcError::new(format!("notify {}", self.what), e))
+    }
+}
+
+/// An event listener.
+pub struct WaitFor {
+    port: Listener<ipc::Service>,
+    what: String,
+}
+
+impl WaitFor {
+    /// Blocks until a notification or `timeout`; true if woken by an event.
+    /// Every pending notification is consumed.
+    pub fn wait(&self, timeout: Duration) -> Result<bool, IpcError> {
+        match self.port.timed_wait(|_| {}, timeout) {
+            Ok(n) => Ok(n > 0),
+            // A signal (SIGTERM, SIGINT) ends the wait; the caller checks the stop flag.
+            Err(ListenerWaitError::InterruptSignal) => Ok(false),
+            Err(e) => Err(IpcError::new(format!("wait {}", self.what), e)),
+        }
+    }
+
+    /// Consumes pending notifications without blocking.
+    pub fn clear(&self) -> Result<(), IpcError> {
+        self.port.try_wait(|_| {}).map(|_| ()).map_err(|e| IpcError::new(format!("wait {}", self.what), e))
+    }
+}

@@ -1,0 +1,262 @@
+//! Readiness, status and commands: the processes' side (status reporter,
+//! control receiver) and the orchestrator's side ([`RunControl`]).
+
+use crate::bus::{event_id, Bus, IpcError, Rx, Tx, WaitFor, Wake, MAX_BUFFER};
+use crate::run::RunId;
+use savgs_ipc_types::{
+    Command, ControlSample, ErrorCode, Header, ProcessState, SenderId, StatusSample,
+};
+use std::collections::BTreeMap;
+use std::time::{Duration, Instant};
+
+/// A process's status on the run's status service.
+pub struct StatusReporter {
+    tx: Tx<StatusSample>,
+    wake: Wake,
+    /// The status being kept; the loops update its counters in place.
+    pub status: StatusSample,
+}
+
+impl StatusReporter {
+    pub fn open(bus: &Bus, sender: SenderId, incarnation: u32) -> Result<StatusReporter, IpcError> {
+        let tx = bus.publisher(&bus.status()?, "status")?;
+        let wake = bus.notifier(&bus.status_event()?, "status")?;
+        let status = StatusSample {
+            header: Header::new(sender, incarnation, 0, 0.0),
+            last_step: u64::MAX,
+            ..StatusSample::default()
+        };
+        Ok(StatusReporter { tx, wake, status })
+    }
+
+    /// Publishes the current status and signals the orchestrator.
+    pub fn publish(&mut self) -> Result<(), IpcError> {
+        self.tx.send(&self.status)?;
+        self.wake.notify(event_id::STATUS)
+    }
+
+    pub fn set_state(&mut self, state: ProcessState) -> Result<(), IpcError> {
+        self.status.state = state as u32;
+        self.publish()
+    }
+
+    /// Reports Failed with `code`; errors while reporting are ignored (the
+    /// process is failing already, and its exit code says so).
+    pub fn fail(&mut self, code: ErrorCode) {
+        self.status.state = ProcessState::Failed as u32;
+        self.status.error_code = code as u32;
+        let _ = self.publish();
+    }
+
+    /// Records step `k` as completed.
+    pub fn completed(&mut self, k: u64, sim_time_s: f64) {
+        self.status.last_step = k;
+        self.status.steps_done += 1;
+        self.status.header.step = k;
+        self.status.header.sim_time_s = sim_time_s;
+    }
+}
+
+/// The commands a process has received so far.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct Commands {
+    pub started: bool,
+    pub stopped: bool,
+}
+
+/// The control subscriber of a process.
+pub struct ControlRx {
+    rx: Rx<ControlSample>,
+    seen: Commands,
+}
+
+impl ControlRx {
+    pub fn open(bus: &Bus) -> Result<ControlRx, IpcError> {
+        Ok(ControlRx { rx: bus.subscriber(&bus.control()?, 16, "control")?, seen: Commands::default() })
+    }
+
+    /// Takes every pending command (no allocation).
+    pub fn poll(&mut self) -> Result<Commands, IpcError> {
+        let seen = &mut self.seen;
+        self.rx.drain(|c| match Command::from_u32(c.command) {
+            Some(Command::Start) => seen.started = true,
+            Some(Command::Stop) => seen.stopped = true,
+            None => {}
+        })?;
+        Ok(self.seen)
+    }
+}
+
+/// Why the orchestrator's wait failed.
+#[derive(Debug, thiserror::Error)]
+pub enum RunControlError {
+    /// An iceoryx2 operation failed.
+    #[error(transparent)]
+    Ipc(#[from] IpcError),
+    /// Not every expected process reported ready in time.
+    #[error("not ready after {timeout:?}: {missing}")]
+    NotReady { timeout: Duration, missing: String },
+    /// A process reported Failed.
+    #[error("{who} failed (error code {code:?}, last step {last_step})")]
+    Failed { who: &'static str, code: Option<ErrorCode>, last_step: u64 },
+    /// Not every expected process reported Finished in time.
+    #[error("not finished after {timeout:?}: {missing}")]
+    NotFinished { timeout: Duration, missing: String },
+}
+
+/// The orchestrator's handle on a run: publishes Start/Stop, collects every
+/// process's latest status. Open it before spawning the processes so that no
+/// status is missed.
+pub struct RunControl {
+    bus: Bus,
+    control: Tx<ControlSample>,
+    status_rx: Rx<StatusSample>,
+    status_wait: WaitFor,
+    wake: Wake,
+    inbox: Wake,
+    latest: BTreeMap<u32, StatusSample>,
+}
+
+fn sender_name(id: u32) -> &'static str {
+    SenderId::from_u32(id).map(|s| s.name()).unwrap_or("unknown sender")
+}
+
+impl RunControl {
+    pub fn open(run: &RunId) -> Result<RunControl, IpcError> {
+        let bus = Bus::open(run, "orchestrator")?;
+        let control = bus.publisher(&bus.control()?, "control")?;
+        let status_rx = bus.subscriber(&bus.status()?, MAX_BUFFER, "status")?;
+        let status_wait = bus.listener(&bus.status_event()?, "status")?;
+        let wake = bus.notifier(&bus.wake()?, "plant/wake")?;
+        let inbox = bus.notifier(&bus.inbox()?, "plant/inbox")?;
+        Ok(RunControl { bus, control, status_rx, status_wait, wake, inbox, latest: BTreeMap::new() })
+    }
+
+    pub fn bus(&self) -> &Bus {
+        &self.bus
+    }
+
+    fn send(&self, command: Command) -> Result<(), IpcError> {
+        let s = ControlSample {
+            header: Header::new(SenderId::Orchestrator, 1, 0, 0.0),
+            command: command as u32,
+            _pad: 0,
+        };
+        self.control.send(&s)?;
+        self.wake.notify(event_id::CONTROL)?;
+        self.inbox.notify(event_id::CONTROL)
+    }
+
+    /// Tells every process to begin stepping.
+    pub fn start(&self) -> Result<(), IpcError> {
+        self.send(Command::Start)
+    }
+
+    /// Tells every process to stop; each reports Finished and exits 0.
+    pub fn stop(&self) -> Result<(), IpcError> {
+        self.send(Command::Stop)
+    }
+
+    /// Takes the statuses that arrived; returns how many.
+    pub fn poll(&mut self) -> Result<usize, IpcError> {
+        let latest = &mut self.latest;
+        self.status_rx.drain(|s| {
+            let keep = latest
+                .get(&s.header.sender)
+                .is_none_or(|old| s.header.incarnation >= old.header.incarnation);
+            if keep {
+                latest.insert(s.header.sender, s);
+            }
+        })
+    }
+
+    /// Waits up to `timeout` for a status to arrive, then takes them all.
+    pub fn wait(&mut self, timeout: Duration) -> Result<usize, IpcError> {
+        let n = self.poll()?;
+        if n > 0 {
+            return Ok(n);
+        }
+        self.status_wait.wait(timeout)?;
+        self.poll()
+    }
+
+    /// The latest status of `who` (highest incarnation).
+    pub fn latest(&self, who: SenderId) -> Option<&StatusSample> {
+        self.latest.get(&(who as u32))
+    }
+
+    /// Every process's latest status.
+    pub fn statuses(&self) -> impl Iterator<Item = &StatusSample> {
+        self.latest.values()
+    }
+
+    fn failed(&self, expected: &[SenderId]) -> Option<RunControlError> {
+        expected.iter().find_map(|w| {
+            self.latest(*w).filter(|s| s.state == ProcessState::Failed as u32).map(|s| RunControlError::Failed {
+                who: w.name(),
+                code: ErrorCode::from_u32(s.error_code),
+                last_step: s.last_step,
+            })
+        })
+    }
+
+    fn wait_for(
+        &mut self,
+        expected: &[SenderId],
+        timeout: Duration,
+        done: impl Fn(&StatusSample) -> bool,
+    ) -> Result<Result<(), String>, RunControlError> {
+        let t0 = Instant::now();
+        loop {
+            self.poll()?;
+            if let Some(e) = self.failed(expected) {
+                return Err(e);
+            }
+            let missing: Vec<&str> =
+                expected.iter().filter(|w| !self.latest(**w).is_some_and(&done)).map(|w| w.name()).collect();
+            if missing.is_empty() {
+                return Ok(Ok(()));
+            }
+            let elapsed = t0.elapsed();
+            if elapsed >= timeout {
+                return Ok(Err(missing.join(", ")));
+            }
+            self.status_wait.wait((timeout - elapsed).min(Duration::from_millis(50)))?;
+        }
+    }
+
+    /// Waits until every process in `expected` has reported Ready (or a later
+    /// state). Fails at once if one reports Failed.
+    pub fn wait_ready(&mut self, expected: &[SenderId], timeout: Duration) -> Result<(), RunControlError> {
+        self.wait_for(expected, timeout, |s| s.state != 0)?
+            .map_err(|missing| RunControlError::NotReady { timeout, missing })
+    }
+
+    /// Waits until every process in `expected` has reported Finished.
+    pub fn wait_finished(&mut self, expected: &[SenderId], timeout: Duration) -> Result<(), RunControlError> {
+        self.wait_for(expected, timeout, |s| s.state == ProcessState::Finished as u32)?
+            .map_err(|missing| RunControlError::NotFinished { timeout, missing })
+    }
+}
+
+/// A status line for reports: `drive RL: finished, last step 999, lost 0`.
+pub fn describe(s: &StatusSample) -> String {
+    let state = match ProcessState::from_u32(s.state) {
+        Some(ProcessState::Ready) => "ready",
+        Some(ProcessState::Running) => "running",
+        Some(ProcessState::Finished) => "finished",
+        Some(ProcessState::Failed) => "failed",
+        None => "unknown",
+    };
+    format!(
+        "{}: {state}, last step {}, steps {}, lost drive samples {:?}, lost references {}, deadline misses {}, stale {}, stall re-checks {}",
+        sender_name(s.header.sender),
+        s.last_step as i64,
+        s.steps_done,
+        s.lost_drive_samples,
+        s.lost_reference_samples,
+        s.deadline_misses,
+        s.stale_samples,
+        s.stall_rechecks
+    )
+}

@@ -1,0 +1,39 @@
+//! Conversions between `savgs_supervisor`'s port structs and the samples.
+//!
+//! Not a module of savgs-shell (see the crate docs). Compile it where
+//! savgs-supervisor is visible with
+//! `#[path = "<...>/processes/shell/src/convert/supervisor.rs"] mod convert_supervisor;`
+//! (the supervisor process, the in-process runner, savgs-shell's tests).
+
+// Each includer uses a subset of these functions.
+#![allow(dead_code)]
+
+use savgs_ipc_types::{PlantSample, ReferenceSample};
+use savgs_shell::protocol::SupervisorModel;
+use savgs_supervisor::{SupervisorInput, SupervisorOutput};
+
+/// The supervisor's input from a plant sample.
+pub fn supervisor_input(plant: &PlantSample) -> SupervisorInput {
+    SupervisorInput {
+        pitch_rad: plant.pitch_rad,
+        pitch_rate_rad_s: plant.pitch_rate_rad_s,
+        ax_mps2: plant.ax_mps2,
+        link_angle_rad: plant.link_angle_rad,
+    }
+}
+
+/// The supervisor's output as a sample body; the exchange adds the header
+/// with `savgs_shell::protocol::finish_reference_sample`.
+pub fn reference_sample(out: &SupervisorOutput) -> ReferenceSample {
+    let SupervisorOutput { reference_rad, blend_rad, delta_rad } = *out;
+    ReferenceSample { reference_rad, blend_rad, delta_rad, ..ReferenceSample::default() }
+}
+
+/// `savgs_supervisor::Supervisor` as the shell's supervisor model.
+pub struct SupervisorActor(pub savgs_supervisor::Supervisor);
+
+impl SupervisorModel for SupervisorActor {
+    fn step(&mut self, plant: &PlantSample) -> ReferenceSample {
+        reference_sample(&self.0.step(&supervisor_input(plant)))
+    }
+}

@@ -1,0 +1,327 @@
+//! Starting the process binaries and removing a run's iceoryx2 resources.
+
+use crate::bus::IpcError;
+use crate::process::PARENT_PID_ENV;
+use crate::run::RunId;
+use iceoryx2::node::NodeView;
+use iceoryx2::prelude::*;
+use iceoryx2::service::static_config::messaging_pattern::MessagingPattern as StaticPattern;
+use std::ffi::OsStr;
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command, ExitStatus, Stdio};
+use std::time::{Duration, Instant};
+
+/// Overrides the directory the launcher finds the binaries in.
+pub const BIN_DIR_ENV: &str = "SAVGS_BIN_DIR";
+
+/// Why a process could not be started or waited for.
+#[derive(Debug, thiserror::Error)]
+pub enum LaunchError {
+    /// The binary does not exist where the launcher looks.
+    #[error("{name}: no binary at {path} (build with `cargo build --release`, or set {BIN_DIR_ENV})")]
+    NotFound { name: String, path: PathBuf },
+    /// The current executable's directory cannot be found.
+    #[error("cannot locate the current executable: {0}")]
+    CurrentExe(std::io::Error),
+    /// spawn() failed.
+    #[error("{name}: cannot start {path}: {source}")]
+    Spawn { name: String, path: PathBuf, source: std::io::Error },
+    /// waitpid/kill failed.
+    #[error("{name}: {source}")]
+    Wait { name: String, source: std::io::Error },
+}
+
+/// Finds the process binaries (`savgs-plant`, `savgs-drive`,
+/// `savgs-supervisor`, `savgs-logger`, ...) and starts them.
+#[derive(Debug, Clone)]
+pub struct Launcher {
+    dir: PathBuf,
+}
+
+impl Launcher {
+    /// Binaries next to the current executable (target/release/; a test or
+    /// bench executable in target/release/deps/ looks one level up), unless
+    /// `SAVGS_BIN_DIR` names another directory.
+    pub fn new() -> Result<Launcher, LaunchError> {
+        if let Some(dir) = std::env::var_os(BIN_DIR_ENV) {
+            return Ok(Launcher { dir: PathBuf::from(dir) });
+        }
+        let exe = std::env::current_exe().map_err(LaunchError::CurrentExe)?;
+        let mut dir = exe.parent().map(Path::to_path_buf).unwrap_or_default();
+        if dir.file_name() == Some(OsStr::new("deps")) {
+            dir.pop();
+        }
+        Ok(Launcher { dir })
+    }
+
+    pub fn with_dir(dir: impl Into<PathBuf>) -> Launcher {
+        Launcher { dir: dir.into() }
+    }
+
+    pub fn dir(&self) -> &Path {
+        &self.dir
+    }
+
+    pub fn binary(&self, name: &str) -> PathBuf {
+        self.dir.join(name)
+    }
+
+    /// Starts `name` with `args`. The child inherits stdout/stderr, gets this
+    /// process's pid in `SAVGS_PARENT_PID` (it arms PR_SET_PDEATHSIG and
+    /// checks getppid against it), and is killed when the handle drops.
+    ///
+    /// PR_SET_PDEATHSIG fires when the *thread* that spawned the child
+    /// exits: spawn from a thread that lives as long as the run.
+    pub fn spawn<S: AsRef<OsStr>>(&self, name: &str, args: &[S]) -> Result<ChildProcess, LaunchError> {
+        let path = self.binary(name);
+        if !path.is_file() {
+            return Err(LaunchError::NotFound { name: name.to_string(), path });
+        }
+        let child = Command::new(&path)
+            .args(args)
+            .env(PARENT_PID_ENV, std::process::id().to_string())
+            .stdin(Stdio::null())
+            .spawn()
+            .map_err(|source| LaunchError::Spawn { name: name.to_string(), path: path.clone(), source })?;
+        Ok(ChildProcess { child: Some(child), name: name.to_string() })
+    }
+}
+
+/// A started process; killed (SIGKILL) and reaped when dropped unless it
+/// has been waited for.
+#[derive(Debug)]
+pub struct ChildProcess {
+    child: Option<Child>,
+    name: String,
+}
+
+impl ChildProcess {
+    pub fn name(&self) -> &str {
+        &self.name
+    }
+
+    pub fn pid(&self) -> Option<u32> {
+        self.child.as_ref().map(Child::id)
+    }
+
+    /// The exit status if the process has ended.
+    pub fn try_wait(&mut self) -> Result<Option<ExitStatus>, LaunchError> {
+        let name = &self.name;
+        match self.child.as_mut() {
+            None => Ok(None),
+            Some(c) => c.try_wait().map_err(|source| LaunchError::Wait { name: name.clone(), source }),
+        }
+    }
+
+    /// Waits up to `timeout` for the process to end (polls every 5 ms: this
+    /// is supervision, not the hot loop).
+    pub fn wait_timeout(&mut self, timeout: Duration) -> Result<Option<ExitStatus>, LaunchError> {
+        let t0 = Instant::now();
+        loop {
+            if let Some(s) = self.try_wait()? {
+                return Ok(Some(s));
+            }
+            if t0.elapsed() >= timeout {
+                return Ok(None);
+            }
+            std::thread::sleep(Duration::from_millis(5));
+        }
+    }
+
+    /// Sends SIGTERM (the process stops cleanly and exits 0).
+    pub fn terminate(&mut self) -> Result<(), LaunchError> {
+        if let Some(c) = self.child.as_ref() {
+            // SAFETY: kill with a pid we own (not yet reaped) and a valid signal.
+            if unsafe { libc::kill(c.id() as libc::pid_t, libc::SIGTERM) } != 0 {
+                return Err(LaunchError::Wait { name: self.name.clone(), source: std::io::Error::last_os_error() });
+            }
+        }
+        Ok(())
+    }
+
+    /// SIGKILL and reap (a dead actuator unit: its iceoryx2 node is left
+    /// stale, for the next node or [`cleanup_run`] to clean).
+    pub fn kill(&mut self) -> Result<Option<ExitStatus>, LaunchError> {
+        match self.child.as_mut() {
+            None => Ok(None),
+            Some(c) => {
+                let name = self.name.clone();
+                let _ = c.kill();
+                c.wait().map(Some).map_err(|source| LaunchError::Wait { name, source })
+            }
+        }
+    }
+}
+
+impl Drop for ChildProcess {
+    fn drop(&mut self) {
+        if let Some(mut c) = self.child.take() {
+            if matches!(c.try_wait(), Ok(None)) {
+                let _ = c.kill();
+            }
+            let _ = c.wait();
+        }
+    }
+}
+
+/// Why a run's resources could not be removed.
+#[derive(Debug, thiserror::Error)]
+pub enum CleanupError {
+    #[error(transparent)]
+    Ipc(#[from] IpcError),
+    /// Nodes of the run are still alive: stop the processes first.
+    #[error("run {run}: nodes still alive: {nodes}")]
+    StillRunning { run: String, nodes: String },
+}
+
+/// What [`cleanup_run`] removed.
+#[derive(Debug, Clone, Default, PartialEq, Eq)]
+pub struct CleanupReport {
+    /// Dead nodes (of any run) cleaned by iceoryx2's own cleanup.
+    pub dead_nodes_cleaned: u64,
+    /// Services of the run that no node owned any more and were removed.
+    pub services_removed: Vec<String>,
+}
+
+fn node_name_of(state: &NodeState<ipc::Service>) -> Option<String> {
+    match state {
+        NodeState::Alive(v) => v.details().as_ref().map(|d| d.name().as_str().to_string()),
+        NodeState::Dead(v) => v.details().as_ref().map(|d| d.name().as_str().to_string()),
+        _ => None,
+    }
+}
+
+/// Removes every iceoryx2 resource of the run: the stale resources of dead
+/// nodes (iceoryx2's own cleanup, which keeps /dev/shm and /tmp/iceoryx2
+/// consistent), then any service of the run left without a live node. Fails
+/// if a node of the run is still alive. Safe to call when nothing is left.
+pub fn cleanup_run(run: &RunId) -> Result<CleanupReport, CleanupError> {
+    let prefix = run.prefix();
+    let mut report = CleanupReport::default();
+    let cleaner_name = run.node("cleanup");
+    let node = NodeBuilder::new()
+        .name(&NodeName::new(&cleaner_name).map_err(|e| IpcError::new("node name", e))?)
+        .signal_handling_mode(SignalHandlingMode::Disabled)
+        .create::<ipc::Service>()
+        .map_err(|e| IpcError::new(format!("create node {cleaner_name}"), e))?;
+    let state = node.try_cleanup_dead_nodes();
+    report.dead_nodes_cleaned = state.cleanups;
+
+    let mut alive = Vec::new();
+    let mut dead = Vec::new();
+    Node::<ipc::Service>::list(node.config(), |s| {
+        if let Some(name) = node_name_of(&s) {
+            if name.starts_with(&prefix) && s.node_id() != node.id() {
+                match s {
+                    NodeState::Alive(_) => alive.push(name),
+                    NodeState::Dead(v) => dead.push(v),
+                    _ => {}
+                }
+            }
+        }
+        CallbackProgression::Continue
+    })
+    .map_err(|e| IpcError::new("list nodes", e))?;
+    for v in dead {
+        if v.try_remove_stale_resources().is_ok() {
+            report.dead_nodes_cleaned += 1;
+        }
+    }
+    if !alive.is_empty() {
+        return Err(CleanupError::StillRunning { run: run.to_string(), nodes: alive.join(", ") });
+    }
+
+    let mut left = Vec::new();
+    ipc::Service::list(node.config(), |s| {
+        let name = s.static_details.name().as_str();
+        if name.starts_with(&prefix) {
+            let pattern = match s.static_details.messaging_pattern() {
+                StaticPattern::PublishSubscribe(_) => MessagingPattern::PublishSubscribe,
+                StaticPattern::Event(_) => MessagingPattern::Event,
+                StaticPattern::RequestResponse(_) => MessagingPattern::RequestResponse,
+                StaticPattern::Blackboard(_) => MessagingPattern::Blackboard,
+                _ => return CallbackProgression::Continue,
+            };
+            left.push((name.to_string(), pattern));
+        }
+        CallbackProgression::Continue
+    })
+    .map_err(|e| IpcError::new("list services", e))?;
+    for (name, pattern) in left {
+        let service_name = ServiceName::new(&name).map_err(|e| IpcError::new("service name", e))?;
+        // SAFETY: no node of the run is alive (checked above), so nothing
+        // uses the service any more.
+        let removed = unsafe { node.force_remove_service(&service_name, pattern) }
+            .map_err(|e| IpcError::new(format!("remove service {name}"), e))?;
+        if removed {
+            report.services_removed.push(name);
+        }
+    }
+    Ok(report)
+}
+
+/// The identifiers of a run's iceoryx2 resources, taken while it runs, to
+/// check afterwards that nothing of it is left in /dev/shm or /tmp/iceoryx2.
+#[derive(Debug, Clone, Default)]
+pub struct RunResources {
+    /// (service name, hash used in its file names).
+    pub services: Vec<(String, String)>,
+    /// (node name, node id used in its directory name).
+    pub nodes: Vec<(String, String)>,
+}
+
+impl RunResources {
+    /// Lists the run's services and nodes now.
+    pub fn snapshot(run: &RunId) -> Result<RunResources, IpcError> {
+        let prefix = run.prefix();
+        let config = Config::global_config();
+        let mut r = RunResources::default();
+        ipc::Service::list(config, |s| {
+            let name = s.static_details.name().as_str();
+            if name.starts_with(&prefix) {
+                r.services.push((name.to_string(), s.static_details.service_hash().as_str().to_string()));
+            }
+            CallbackProgression::Continue
+        })
+        .map_err(|e| IpcError::new("list services", e))?;
+        Node::<ipc::Service>::list(config, |s| {
+            if let Some(name) = node_name_of(&s) {
+                if name.starts_with(&prefix) {
+                    r.nodes.push((name, s.node_id().value().to_string()));
+                }
+            }
+            CallbackProgression::Continue
+        })
+        .map_err(|e| IpcError::new("list nodes", e))?;
+        Ok(r)
+    }
+
+    /// Every file or directory under /dev/shm and the iceoryx2 root
+    /// (/tmp/iceoryx2) whose name holds one of the run's service hashes or
+    /// node ids.
+    pub fn leftovers(&self) -> Vec<PathBuf> {
+        let keys: Vec<&str> = self.services.iter().map(|s| s.1.as_str()).chain(self.nodes.iter().map(|n| n.1.as_str())).collect();
+        let root = PathBuf::from(Config::global_config().global.root_path().to_string());
+        let mut found = Vec::new();
+        for dir in [PathBuf::from("/dev/shm"), root] {
+            walk(&dir, &mut |p| {
+                let name = p.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+                if keys.iter().any(|k| name.contains(k)) {
+                    found.push(p.to_path_buf());
+                }
+            });
+        }
+        found
+    }
+}
+
+fn walk(dir: &Path, f: &mut impl FnMut(&Path)) {
+    let Ok(entries) = std::fs::read_dir(dir) else { return };
+    for e in entries.flatten() {
+        let p = e.path();
+        f(&p);
+        if e.file_type().map(|t| t.is_dir()).unwrap_or(false) {
+            walk(&p, f);
+        }
+    }
+}

@@ -1,0 +1,135 @@
+//! Run ids and the names of a run's iceoryx2 services and nodes.
+
+use savgs_config::Corner;
+use std::fmt;
+
+/// Longest accepted run id (service names stay well inside iceoryx2's limit).
+pub const RUN_ID_MAX_LEN: usize = 64;
+
+/// Every service and node name of the run starts with `savgs/<run-id>/`, so
+/// that runs in parallel never meet and a run's resources can be found.
+#[derive(Debug, Clone, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub struct RunId(String);
+
+/// Why a string is not a run id.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+pub enum RunIdError {
+    /// The run id is empty.
+    #[error("run id is empty")]
+    Empty,
+    /// The run id is longer than [`RUN_ID_MAX_LEN`].
+    #[error("run id `{0}` is longer than {RUN_ID_MAX_LEN} characters")]
+    TooLong(String),
+    /// The run id has a character other than ASCII letters, digits, '-', '_'.
+    #[error("run id `{id}` has the character {ch:?}: only ASCII letters, digits, '-' and '_' are allowed")]
+    BadChar { id: String, ch: char },
+}
+
+impl RunId {
+    pub fn new(id: &str) -> Result<RunId, RunIdError> {
+        if id.is_empty() {
+            return Err(RunIdError::Empty);
+        }
+        if id.len() > RUN_ID_MAX_LEN {
+            return Err(RunIdError::TooLong(id.to_string()));
+        }
+        if let Some(ch) = id.chars().find(|c| !(c.is_ascii_alphanumeric() || *c == '-' || *c == '_')) {
+            return Err(RunIdError::BadChar { id: id.to_string(), ch });
+        }
+        Ok(RunId(id.to_string()))
+    }
+
+    pub fn as_str(&self) -> &str {
+        &self.0
+    }
+
+    /// `savgs/<run-id>/`: the prefix of every service and node of the run.
+    pub fn prefix(&self) -> String {
+        format!("savgs/{}/", self.0)
+    }
+
+    /// Pub-sub of [`savgs_ipc_types::PlantSample`]: `savgs/<run-id>/plant/state`.
+    pub fn plant_state(&self) -> String {
+        format!("savgs/{}/plant/state", self.0)
+    }
+
+    /// Pub-sub of [`savgs_ipc_types::DriveSample`]: `savgs/<run-id>/drive/FL/state` ...
+    pub fn drive_state(&self, corner: Corner) -> String {
+        format!("savgs/{}/drive/{}/state", self.0, corner.name())
+    }
+
+    /// Pub-sub of [`savgs_ipc_types::ReferenceSample`]: `savgs/<run-id>/supervisor/reference`.
+    pub fn reference(&self) -> String {
+        format!("savgs/{}/supervisor/reference", self.0)
+    }
+
+    /// Pub-sub of [`savgs_ipc_types::StatusSample`] (every process -> orchestrator),
+    /// and the event service of the same name that signals a new status.
+    pub fn status(&self) -> String {
+        format!("savgs/{}/status", self.0)
+    }
+
+    /// Pub-sub of [`savgs_ipc_types::ControlSample`] (orchestrator -> every process).
+    pub fn control(&self) -> String {
+        format!("savgs/{}/control", self.0)
+    }
+
+    /// Event: the plant (and the orchestrator, after a control sample) wakes
+    /// the drives, the supervisor and the logger: `savgs/<run-id>/plant/wake`.
+    pub fn wake(&self) -> String {
+        format!("savgs/{}/plant/wake", self.0)
+    }
+
+    /// Event: the drives, the supervisor (and the orchestrator) wake the
+    /// plant: `savgs/<run-id>/plant/inbox`.
+    pub fn inbox(&self) -> String {
+        format!("savgs/{}/plant/inbox", self.0)
+    }
+
+    /// Node name of a process of the run: `savgs/<run-id>/<who>`.
+    pub fn node(&self, who: &str) -> String {
+        format!("savgs/{}/{}", self.0, who)
+    }
+}
+
+impl fmt::Display for RunId {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+
+impl std::str::FromStr for RunId {
+    type Err = RunIdError;
+    fn from_str(s: &str) -> Result<RunId, RunIdError> {
+        RunId::new(s)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn validates() {
+        assert!(RunId::new("run-1_A").is_ok());
+        assert_eq!(RunId::new(""), Err(RunIdError::Empty));
+        assert!(matches!(RunId::new("a/b"), Err(RunIdError::BadChar { ch: '/', .. })));
+        assert!(matches!(RunId::new("a b"), Err(RunIdError::BadChar { ch: ' ', .. })));
+        assert!(matches!(RunId::new("é"), Err(RunIdError::BadChar { .. })));
+        assert!(RunId::new(&"x".repeat(RUN_ID_MAX_LEN)).is_ok());
+        assert!(matches!(RunId::new(&"x".repeat(RUN_ID_MAX_LEN + 1)), Err(RunIdError::TooLong(_))));
+    }
+
+    #[test]
+    fn names() {
+        let r = RunId::new("r1").unwrap();
+        assert_eq!(r.plant_state(), "savgs/r1/plant/state");
+        assert_eq!(r.drive_state(Corner::RearLeft), "savgs/r1/drive/RL/state");
+        assert_eq!(r.reference(), "savgs/r1/supervisor/reference");
+        assert_eq!(r.status(), "savgs/r1/status");
+        assert_eq!(r.control(), "savgs/r1/control");
+        assert_eq!(r.wake(), "savgs/r1/plant/wake");
+        assert_eq!(r.inbox(), "savgs/r1/plant/inbox");
+        assert!(r.node("drive-FL").starts_with(&r.prefix()));
+    }
+}
