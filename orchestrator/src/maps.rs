@@ -165,7 +165,7 @@ pub fn fig16_torque_speed(dir: &Path, preset: &Preset, d: &RunData, case: Suspen
             lines.push(Line::new(if q == 0 { name } else { "" }, pts, 7, style));
         }
     }
-    for (c, color, style) in [(Corner::FrontLeft, 1, Style::Dashed), (Corner::RearLeft, 3, Style::Solid)] {
+    for (c, color, style) in [(Corner::FrontLeft, 1, Style::Thin), (Corner::RearLeft, 3, Style::Thin)] {
         let i = c as usize;
         let n = d.len();
         // Torque of the period ending at t_k against the speed at t_k.

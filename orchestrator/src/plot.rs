@@ -41,6 +41,9 @@ pub enum Style {
     Dashed,
     /// Markers only, no line.
     Points,
+    /// A 1-pixel line, for dense trajectories (wide strokes of many tiny
+    /// segments render badly).
+    Thin,
 }
 
 impl Line {
@@ -159,6 +162,9 @@ where
                 .map_err(|e| e.to_string())?,
             Style::Dashed => chart
                 .draw_series(DashedLineSeries::new(pts, 8, 5, color.stroke_width(2)))
+                .map_err(|e| e.to_string())?,
+            Style::Thin => chart
+                .draw_series(LineSeries::new(pts, color.stroke_width(1)))
                 .map_err(|e| e.to_string())?,
             Style::Points => chart
                 .draw_series(pts.into_iter().map(|p| Circle::new(p, 4, color.filled())))
