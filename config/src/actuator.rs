@@ -100,6 +100,10 @@ pub struct Actuator {
     /// |a_x| from which the limits are at their peak values [m/s^2].
     pub limit_blend_full_mps2: f64,
 
+    /// Highest mechanical input speed of PMSM and gearbox [rad/s] (the
+    /// end of the gearbox envelopes of Fig. 9).
+    #[serde(rename = "max_input_speed_rpm", deserialize_with = "units::rpm")]
+    pub max_input_speed_rad_s: f64,
     /// Motoring speed limit w_m_max of eq. (23a), high-speed shaft [rad/s].
     #[serde(rename = "motoring_speed_limit_rpm", deserialize_with = "units::rpm")]
     pub motoring_speed_limit_rad_s: f64,
@@ -188,7 +192,15 @@ impl Validate for Actuator {
         ctx.range("limit_blend_steepness_s2_per_m", self.limit_blend_steepness_s2_per_m, 1e-3, 1e3)?;
         ctx.range("limit_blend_full_mps2", self.limit_blend_full_mps2, 0.1, 50.0)?;
 
+        ctx.range("max_input_speed_rpm", self.max_input_speed_rad_s * 30.0 / std::f64::consts::PI, 1.0, 1e5)?;
         ctx.range("motoring_speed_limit_rpm", self.motoring_speed_limit_rad_s * 30.0 / std::f64::consts::PI, 1.0, 1e5)?;
+        if self.motoring_speed_limit_rad_s > self.max_input_speed_rad_s {
+            return Err(ctx.invalid(
+                "motoring_speed_limit_rpm",
+                self.motoring_speed_limit_rad_s * 30.0 / std::f64::consts::PI,
+                "must not exceed max_input_speed_rpm",
+            ));
+        }
         ctx.range("generating_speed_limit_rpm", self.generating_speed_limit_rad_s * 30.0 / std::f64::consts::PI, 1.0, 1e5)?;
         if self.generating_speed_limit_rad_s > self.motoring_speed_limit_rad_s {
             return Err(ctx.invalid(

@@ -20,10 +20,16 @@ impl Bridge {
 
     /// V_max = eta_bridge min(V_DC / sqrt 3, 2 P_max / (3 |i_q|)) (eq. 25) [V],
     /// and whether the power term is the smaller one.
-    pub fn v_max(&self, i_q: f64) -> (f64, bool) {
+    ///
+    /// The power term applies only while the bridge draws power
+    /// (`drawing`). Regenerating, the back-EMF drives the current; cutting
+    /// V_max there would raise the braking current, which cuts V_max further:
+    /// a runaway that leaves the current loops without voltage exactly when
+    /// the back-EMF is high. (25) is meant to cap the drawn power.
+    pub fn v_max(&self, i_q: f64, drawing: bool) -> (f64, bool) {
         let v_svm = self.v_dc / 3f64.sqrt();
         let v_pow = 2.0 * self.p_max / (3.0 * i_q.abs());
-        if v_pow < v_svm {
+        if drawing && v_pow < v_svm {
             (self.efficiency * v_pow, true)
         } else {
             (self.efficiency * v_svm, false)
@@ -59,10 +65,12 @@ mod tests {
     #[test]
     fn eq_25_and_24() {
         let b = Bridge { efficiency: 0.97, v_dc: 160.0, p_max: 500.0 };
-        let (v, p) = b.v_max(0.0);
+        let (v, p) = b.v_max(0.0, true);
         assert!((v - 0.97 * 160.0 / 3f64.sqrt()).abs() < 1e-12 && !p);
-        let (v, p) = b.v_max(-10.0);
+        let (v, p) = b.v_max(-10.0, true);
         assert!((v - 0.97 * 1000.0 / 30.0).abs() < 1e-12 && p);
+        let (v, p) = b.v_max(-10.0, false);
+        assert!((v - 0.97 * 160.0 / 3f64.sqrt()).abs() < 1e-12 && !p);
         assert!(b.dc_power(100.0) > 100.0 && b.dc_power(-100.0) > -100.0);
         let (d, q, s) = modulation_circle(3.0, 4.0);
         assert!(s && (d - 0.6).abs() < 1e-15 && (q - 0.8).abs() < 1e-15);

@@ -82,6 +82,8 @@ pub struct Drive {
     x: Currents,
     /// Terminal q current of the last substep, the "measured" |i_q| of (25).
     i_q_meas: f64,
+    /// Whether the bridge drew power in the last substep (for (25)).
+    drawing: bool,
     dt: f64,
     substeps: usize,
     h: f64,
@@ -117,14 +119,20 @@ impl Drive {
         }
         let pmsm = Pmsm::from_actuator(a);
         let dt = 1.0 / preset.sim.actuator_rate_hz;
+        let gbx = Gearbox::from_actuator(a);
+        let mut limits = Limits::from_actuator(a);
+        let g = gbx.ratio;
+        let j_link_eff = a.link_inertia_kgm2 + (a.rotor_inertia_kgm2 + a.gearbox_inertia_kgm2) * g * g;
+        let kt = pmsm.torque_per_amp();
+        limits.discretise(dt, j_link_eff, g, kt * g * gbx.efficiency, kt * g / gbx.efficiency);
         let substeps = n as usize;
         let x = Currents::default();
         Ok(Drive {
             corner,
             pmsm,
-            gbx: Gearbox::from_actuator(a),
+            gbx,
             bridge: Bridge::from_actuator(a),
-            limits: Limits::from_actuator(a),
+            limits,
             b: PositionPid::new(a.position_loop.kp, a.position_loop.ki, a.position_loop.kd),
             c1: CurrentPi::new(a.current_loop_d.kp, a.current_loop_d.ki),
             c2: CurrentPi::new(a.current_loop_q.kp, a.current_loop_q.ki),
@@ -135,6 +143,7 @@ impl Drive {
             ),
             x,
             i_q_meas: 0.0,
+            drawing: true,
             dt,
             substeps,
             h: dt / substeps as f64,
@@ -204,9 +213,11 @@ impl Drive {
             flags |= if torque { LimitFlags::TORQUE } else { LimitFlags::CURRENT };
         }
         // Speed-limit feedback (23), after the saturations as in Fig. 11,
-        // then bounded again so that it can never push past Sat B1/B2.
+        // then bounded again so that it can never push past Sat B1/B2. It
+        // acts on the speed extrapolated to the period's end: one period of
+        // lead against the sampling delay of the port.
         let generating = w_r0 * i_qm3 < 0.0;
-        let g_fb = self.limits.speed_feedback(w_r0, generating);
+        let g_fb = self.limits.speed_feedback(w_r1, generating);
         if g_fb != 0.0 {
             flags |= LimitFlags::SPEED;
         }
@@ -219,33 +230,66 @@ impl Drive {
         for k in 0..self.substeps {
             let w_link = w0 + acc * (k as f64 + 0.5) * h;
             let w_r = g * w_link;
-            // C1, C2 on the sampled magnetizing currents -> m_d*, m_q*.
+            let (v_max, power_limited) = self.bridge.v_max(self.i_q_meas, self.drawing);
+            if power_limited {
+                flags |= LimitFlags::POWER;
+            }
+            // K_e from the electromagnetic power mode at the substep start.
+            let k_e = self.pmsm.back_emf_constant(gearbox::mode(w_r * self.pmsm.em_torque(self.x.i_qm), self.gbx.p_th));
+            // C1, C2 on the sampled magnetizing currents -> m_d*, m_q*, plus
+            // the speed-voltage decoupling of eq. (2) (a feedforward the
+            // paper's Fig. 11 does not draw): with it the PI loops see the
+            // standstill R-L plant at every speed, so their discrete
+            // stability (tests/drive/current_loop.rs) holds at speed and
+            // the back-EMF does not drag the current past Sat B1/B2.
+            let w_e = self.pmsm.pole_pairs * w_r;
+            let gw = self.pmsm.gamma * w_e;
+            let ff_d = -gw * self.pmsm.l_s * self.x.i_qm / v_max;
+            let ff_q = gw * (self.pmsm.l_s * self.x.i_dm + k_e) / v_max;
             let e_d = i_dm_ref - self.x.i_dm;
             let e_q = i_qm_ref - self.x.i_qm;
-            let (md_raw, mq_raw) = (self.c1.output(e_d), self.c2.output(e_q));
-            // Sat C1/C2: the modulation circle (24) and V_max (25).
+            // Current-limit guard: C2's gain is deliberately low (ten times
+            // C1's, paper section IV-C), so after a step of i_qm* its current
+            // can overshoot Sat B1/B2 for about a millisecond. Outside the
+            // bounds, C1's gains (stable at this rate, same plant) act on
+            // the excess and hold the current at the bound.
+            let excess = if self.x.i_qm > bounds.hi {
+                self.x.i_qm - bounds.hi
+            } else if self.x.i_qm < bounds.lo {
+                self.x.i_qm - bounds.lo
+            } else {
+                0.0
+            };
+            let guard = -self.c1.kp * excess;
+            let (md_raw, mq_raw) = (self.c1.output(e_d) + ff_d, self.c2.output(e_q) + ff_q + guard);
+            // Sat C1/C2: the modulation circle (24); v = V_max m (25).
             let (m_d, m_q, sat) = modulation_circle(md_raw, mq_raw);
             self.c1.integrate(e_d, md_raw, sat, h);
             self.c2.integrate(e_q, mq_raw, sat, h);
+            self.c2.integral -= self.c1.ki * excess * h;
             if sat {
                 flags |= LimitFlags::VOLTAGE;
-            }
-            let (v_max, power_limited) = self.bridge.v_max(self.i_q_meas);
-            if power_limited {
-                flags |= LimitFlags::POWER;
             }
             let (v_d, v_q) = (v_max * m_d, v_max * m_q);
             let m = (m_d * m_d + m_q * m_q).sqrt();
             m_max = m_max.max(m);
-            // K_e from the electromagnetic power mode at the substep start.
-            let k_e = self.pmsm.back_emf_constant(gearbox::mode(w_r * self.pmsm.em_torque(self.x.i_qm), self.gbx.p_th));
-            let mid = self.pmsm.advance(&mut self.x, v_d, v_q, w_r, k_e, h);
+            let x0 = self.x;
+            let mut mid = self.pmsm.advance(&mut self.x, v_d, v_q, w_r, k_e, h);
+            let mut k_e = k_e;
+            if self.pmsm.stray_loss(mid.i_qm, w_r, k_e) < 0.0 {
+                // The torque changed sign within the substep: regenerating
+                // after all, K_e = K_t (no stray loss); redo the step.
+                self.x = x0;
+                k_e = self.pmsm.k_t();
+                mid = self.pmsm.advance(&mut self.x, v_d, v_q, w_r, k_e, h);
+            }
             self.i_q_meas = mid.i_q;
 
             let t_out = self.pmsm.output_torque(mid.i_qm, w_r);
             let t_lss = self.gbx.link_torque(w_r, t_out);
             let p_bridge = Pmsm::bridge_power(v_d, v_q, mid.i_d, mid.i_q);
             let p_dc = self.bridge.dc_power(p_bridge);
+            self.drawing = p_bridge >= 0.0;
             let p = Powers {
                 dc: p_dc,
                 link: t_lss * w_link,

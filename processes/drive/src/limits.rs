@@ -19,8 +19,12 @@ pub struct Limits {
     /// w_m_max, w_g_max of eq. (23a), high-speed shaft [rad/s].
     pub w_m_max: f64,
     pub w_g_max: f64,
-    /// K_w of eq. (23b) [A s/rad].
+    /// K_w of eq. (23b), the paper's continuous-time gain [A s/rad].
     pub k_w: f64,
+    /// The gain applied once per actuator period, motoring and generating
+    /// (see [`Limits::discretise`]) [A s/rad].
+    pub k_w_mot: f64,
+    pub k_w_gen: f64,
 }
 
 /// The limits in effect for one period.
@@ -61,7 +65,32 @@ impl Limits {
             w_m_max: a.motoring_speed_limit_rad_s,
             w_g_max: a.generating_speed_limit_rad_s,
             k_w: a.speed_feedback_gain_a_s_per_rad,
+            k_w_mot: a.speed_feedback_gain_a_s_per_rad,
+            k_w_gen: a.speed_feedback_gain_a_s_per_rad,
         }
+    }
+
+    /// The speed feedback (23b) closes through the plant once per actuator
+    /// period `dt`. With the rotor inertia reflected on the link
+    /// (`j_link_eff`), the continuous loop J dw/dt = -c dw has the decay rate
+    /// c/J = K_w G k_lss / J per rad/s of rotor overspeed (k_lss: link torque
+    /// per ampere of i_qm, eta G 3/2 n_pp K_t motoring, G/eta 3/2 n_pp K_t
+    /// generating). For the Table II actuator x = c dt / J is about 5 at
+    /// 1 kHz: the sampled proportional loop would diverge (or chatter at the
+    /// current limits). The drive applies the pole-matched discrete
+    /// equivalent K_w (1 - e^(-x)) / x, which decays like the continuous loop
+    /// over one period.
+    pub fn discretise(&mut self, dt: f64, j_link_eff: f64, ratio: f64, k_lss_mot: f64, k_lss_gen: f64) {
+        let eff = |k_lss: f64| {
+            let x = self.k_w * ratio * k_lss * dt / j_link_eff;
+            if x > 1e-12 {
+                self.k_w * (1.0 - (-x).exp()) / x
+            } else {
+                self.k_w
+            }
+        };
+        self.k_w_mot = eff(k_lss_mot);
+        self.k_w_gen = eff(k_lss_gen);
     }
 
     /// Fraction s in [0, 1] of the way from continuous to peak limits, an
@@ -92,10 +121,11 @@ impl Limits {
 
     /// g(M, w) = sgn(w_hss) [max(|w_hss|, w_hss_max) - w_hss_max] K_w
     /// (eq. 23b) [A], with w_hss_max = w_m_max motoring and w_g_max
-    /// generating (eq. 23a). `generating` is the mode of the commanded torque.
+    /// generating (eq. 23a). `generating` is the mode of the commanded
+    /// torque. The gain is the per-period one of [`Limits::discretise`].
     pub fn speed_feedback(&self, w_hss: f64, generating: bool) -> f64 {
-        let w_max = if generating { self.w_g_max } else { self.w_m_max };
-        w_hss.signum() * (w_hss.abs().max(w_max) - w_max) * self.k_w
+        let (w_max, k_w) = if generating { (self.w_g_max, self.k_w_gen) } else { (self.w_m_max, self.k_w_mot) };
+        w_hss.signum() * (w_hss.abs().max(w_max) - w_max) * k_w
     }
 }
 
@@ -164,6 +194,8 @@ mod tests {
             w_m_max: 628.3,
             w_g_max: 200.0,
             k_w: 2.0,
+            k_w_mot: 2.0,
+            k_w_gen: 2.0,
         }
     }
 
@@ -191,5 +223,17 @@ mod tests {
         assert!((l.speed_feedback(210.0, true) - 20.0).abs() < 1e-12);
         assert!((l.speed_feedback(-210.0, true) + 20.0).abs() < 1e-12);
         assert_eq!(l.speed_feedback(210.0, false), 0.0);
+    }
+
+    #[test]
+    fn discretised_gain_matches_the_continuous_decay_over_one_period() {
+        let mut l = limits();
+        let (dt, j, g, k_gen) = (1e-3, 0.224, 40.0, 0.3432 * 40.0 / 0.9);
+        l.discretise(dt, j, g, 0.3432 * 40.0 * 0.9, k_gen);
+        let x = l.k_w * g * k_gen * dt / j;
+        assert!(x > 2.0, "the undiscretised loop would be unstable: x = {x}");
+        let factor = 1.0 - l.k_w_gen * g * k_gen * dt / j;
+        assert!((factor - (-x).exp()).abs() < 1e-12);
+        assert!(l.k_w_mot > l.k_w_gen && l.k_w_mot < l.k_w);
     }
 }

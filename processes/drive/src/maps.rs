@@ -74,8 +74,8 @@ pub struct ActuatorMaps {
     /// ascending speed from 0 to the no-load speed at V_DC (torque 0 there).
     pub pmsm_continuous: Vec<TorqueSpeedPoint>,
     pub pmsm_peak: Vec<TorqueSpeedPoint>,
-    /// Gearbox-limited envelopes: T_lss_max flat from 0 to the motoring
-    /// speed limit at the link, then down to 0 (3 points each).
+    /// Gearbox-limited envelopes: T_lss_max flat from 0 to the mechanical
+    /// input-speed limit at the link, then down to 0 (3 points each).
     pub gearbox_continuous: Vec<TorqueSpeedPoint>,
     pub gearbox_peak: Vec<TorqueSpeedPoint>,
     pub efficiency: EfficiencyMap,
@@ -149,7 +149,7 @@ fn hss_torque_for(gbx: &Gearbox, w_r: f64, t_lss: f64) -> f64 {
 /// outside the peak envelopes.
 fn efficiency_at(pmsm: &Pmsm, gbx: &Gearbox, bridge: &Bridge, a: &savgs_config::actuator::Actuator, w_lss: f64, t_lss: f64) -> f64 {
     let w_r = gbx.ratio * w_lss;
-    if t_lss > a.link_torque_peak_nm || w_r > a.motoring_speed_limit_rad_s {
+    if t_lss > a.link_torque_peak_nm || w_r > a.max_input_speed_rad_s {
         return f64::NAN;
     }
     if w_lss <= 0.0 || t_lss <= 0.0 {
@@ -186,7 +186,7 @@ pub fn actuator_maps(preset: &Preset) -> ActuatorMaps {
             })
             .collect()
     };
-    let w_lim = a.motoring_speed_limit_rad_s / gbx.ratio;
+    let w_lim = a.max_input_speed_rad_s / gbx.ratio;
     let flat = |t: f64| {
         vec![
             TorqueSpeedPoint { link_speed_rad_s: 0.0, link_torque_nm: t },

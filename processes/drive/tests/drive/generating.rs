@@ -1,0 +1,47 @@
+//! The generating speed limit of eq. (23): a back-driven link.
+
+use crate::common::{preset, Bench};
+use savgs_config::maneuver::ActuatorEnvelope;
+use savgs_config::Corner;
+use savgs_drive::{Drive, LimitFlags};
+
+/// Torque mode with `i_qm` against (or with) an external torque pushing the
+/// link; returns (max link speed, mean DC power over the last 100 periods).
+fn back_driven(i_qm: f64, ext_nm: f64) -> (f64, f64, bool) {
+    let p = preset();
+    let dt = 1.0 / p.sim.actuator_rate_hz;
+    let mut drive = Drive::new(&p, Corner::RearLeft, 0.0).unwrap();
+    let mut bench = Bench::new(&p, 0.0);
+    bench.ext = ext_nm;
+    let (mut w_max, mut p_tail, mut speed_flag) = (0.0f64, 0.0, false);
+    let n = 600;
+    for k in 0..n {
+        let input = bench.input(None, 0.0, ActuatorEnvelope::Continuous);
+        let out = drive.step_current(&input, 0.0, i_qm);
+        speed_flag |= out.limits.has(LimitFlags::SPEED);
+        bench.advance(&out, dt);
+        w_max = w_max.max(bench.omega);
+        if k >= n - 100 {
+            p_tail += out.dc_power_w / 100.0;
+        }
+    }
+    (w_max, p_tail, speed_flag)
+}
+
+#[test]
+fn back_driven_link_in_generator_mode_is_held_near_the_generating_speed_limit() {
+    let p = preset();
+    let w_g_link = p.actuator.generating_speed_limit_rad_s / p.actuator.gear_ratio;
+    // -3 A brakes with ~47 N m at the link; 60 N m pushes the link on.
+    let (w, p_dc, flag) = back_driven(-3.0, 60.0);
+    println!("generating: max link speed {w:.4} rad/s (w_g_max {w_g_link:.4}), DC power {p_dc:.1} W");
+    assert!(flag);
+    assert!(p_dc < 0.0, "not regenerating: {p_dc} W");
+    // Proportional feedback (23b): held within 2 % of the limit.
+    assert!(w <= 1.02 * w_g_link, "{w} rad/s");
+    assert!(w >= 0.98 * w_g_link, "limit never approached: {w}");
+    // Motoring the same way the generating limit does not apply.
+    let (w_mot, _, _) = back_driven(3.0, 60.0);
+    println!("motoring: max link speed {w_mot:.3} rad/s");
+    assert!(w_mot > 1.3 * w_g_link, "{w_mot}");
+}

@@ -1,0 +1,77 @@
+//! Position steps through loop B on the test bench: stable, and the link
+//! torque stays within the envelope chosen by the a_x blend.
+
+use crate::common::{preset, Bench};
+use savgs_config::maneuver::ActuatorEnvelope;
+use savgs_config::Corner;
+use savgs_drive::{Drive, LimitFlags};
+
+struct Run {
+    max_torque: f64,
+    /// |theta - reference| at the end of each hold [rad].
+    end_errors: Vec<f64>,
+    max_speed: f64,
+    torque_limited: bool,
+}
+
+/// Reference steps, each held `hold` s, spring `k`, longitudinal acceleration `ax`.
+fn run(steps: &[f64], hold: f64, k: f64, ax: f64, envelope: ActuatorEnvelope) -> Run {
+    let p = preset();
+    let dt = 1.0 / p.sim.actuator_rate_hz;
+    let mut drive = Drive::new(&p, Corner::RearRight, 0.0).unwrap();
+    let mut bench = Bench::new(&p, k);
+    let per = (hold / dt).round() as usize;
+    let mut r = Run { max_torque: 0.0, end_errors: vec![], max_speed: 0.0, torque_limited: false };
+    for &target in steps {
+        for _ in 0..per {
+            let out = drive.step(&bench.input(Some(target), ax, envelope));
+            assert!(out.link_torque_nm.is_finite());
+            r.max_torque = r.max_torque.max(out.link_torque_nm.abs());
+            r.torque_limited |= out.limits.has(LimitFlags::TORQUE);
+            bench.advance(&out, dt);
+            r.max_speed = r.max_speed.max(bench.omega.abs());
+        }
+        r.end_errors.push((bench.theta - target).abs());
+    }
+    r
+}
+
+const STEPS: [f64; 6] = [0.5, 1.5, 0.8, 2.0, 0.3, 1.2];
+
+#[test]
+fn position_steps_are_stable_and_stay_in_the_continuous_envelope_with_the_blend_at_zero() {
+    let p = preset();
+    let limit = p.actuator.link_torque_continuous_nm;
+    for envelope in [ActuatorEnvelope::AccelerationBlend, ActuatorEnvelope::Continuous] {
+        let r = run(&STEPS, 0.8, 40.0, 0.0, envelope);
+        println!("{envelope:?}, a_x = 0: max |T_lss| {:.3} N m (limit {limit}), end errors {:?}, max speed {:.2}", r.max_torque, r.end_errors, r.max_speed);
+        for e in &r.end_errors {
+            assert!(*e < 5e-3, "did not settle: {:?}", r.end_errors);
+        }
+        // Sat B1/B2 bound i_qm* exactly; the guard of the current loop holds
+        // the current at the bound to a few mA (the tolerance).
+        assert!(r.max_torque <= limit * 1.005, "{} > {limit}", r.max_torque);
+        // The steps are large enough to reach the limit.
+        assert!(r.torque_limited && r.max_torque > 0.97 * limit);
+    }
+    // Continuous envelope holds even during emergency braking.
+    let r = run(&STEPS[..2], 0.8, 40.0, -10.8, ActuatorEnvelope::Continuous);
+    assert!(r.max_torque <= limit * 1.005, "{}", r.max_torque);
+}
+
+#[test]
+fn emergency_braking_reaches_but_never_exceeds_the_peak_torque() {
+    let p = preset();
+    let peak = p.actuator.link_torque_peak_nm;
+    let r = run(&STEPS, 0.8, 40.0, -1.1 * 9.80665, ActuatorEnvelope::AccelerationBlend);
+    println!("emergency: max |T_lss| {:.3} N m (peak {peak}), end errors {:?}", r.max_torque, r.end_errors);
+    for e in &r.end_errors {
+        assert!(*e < 5e-3, "did not settle: {:?}", r.end_errors);
+    }
+    assert!(r.max_torque <= peak * 1.005, "{} > {peak}", r.max_torque);
+    assert!(r.max_torque > 0.97 * peak, "peak not reached: {}", r.max_torque);
+    // Normal hard acceleration stays near continuous.
+    let r = run(&STEPS[..2], 0.8, 40.0, 4.3, ActuatorEnvelope::AccelerationBlend);
+    println!("4.3 m/s^2: max |T_lss| {:.3} N m", r.max_torque);
+    assert!(r.max_torque <= p.actuator.link_torque_continuous_nm * 1.1);
+}
