@@ -27,6 +27,8 @@ pub struct Driver {
     pub model: DriverModel,
     /// Integral of the speed error [m].
     pub integral_m: f64,
+    /// The pedals of the previous period.
+    pub last: Pedals,
 }
 
 /// Pedal commands, 0..1 each.
@@ -38,7 +40,7 @@ pub struct Pedals {
 
 impl Driver {
     pub fn new(params: DriverParams, model: DriverModel) -> Driver {
-        Driver { params, model, integral_m: 0.0 }
+        Driver { params, model, integral_m: 0.0, last: Pedals::default() }
     }
 
     /// The force the driver asks for at speed `v` without the integral.
@@ -59,8 +61,12 @@ impl Driver {
     pub fn update(&mut self, r: &SpeedRef, v: f64, dt: f64) -> Pedals {
         let m = self.model;
         if r.speed_mps == 0.0 && r.accel_mps2 == 0.0 && v.abs() < 0.3 {
+            // At rest, or finishing a stop the reference has already ended:
+            // keep the pedal where it was until the car stands, then hold it.
             self.integral_m = 0.0;
-            return Pedals { throttle: 0.0, brake: self.params.hold_brake };
+            let brake = if v.abs() > 0.01 { self.last.brake.max(self.params.hold_brake) } else { self.params.hold_brake };
+            self.last = Pedals { throttle: 0.0, brake };
+            return self.last;
         }
         let e = r.speed_mps - v;
         let f = self.force_without_integral(r, v) + m.effective_mass_kg * self.params.ki_per_s2 * self.integral_m;
@@ -74,6 +80,7 @@ impl Driver {
         if !saturated || (f > 0.0) != (e > 0.0) {
             self.integral_m += e * dt;
         }
+        self.last = pedals;
         pedals
     }
 }

@@ -261,9 +261,9 @@ mod tests {
     #[test]
     fn eqs14_20_match_central_differences_of_eq8() {
         for (name, g) in corners() {
-            for i in 0..=180 {
+            for (i, dlw) in (0..=180).flat_map(|i| [-0.1, 0.0, 0.1].map(|d| (i, d))) {
                 let th_sl = g.th_sl_se + (i as f64).to_radians();
-                let th_lw = g.th_lw_se;
+                let th_lw = g.th_lw_se + dlw;
                 let h = 1e-6;
                 let fd_lw = (g.strut_length(th_lw + h, th_sl) - g.strut_length(th_lw - h, th_sl)) / (2.0 * h);
                 let fd_sl = (g.strut_length(th_lw, th_sl + h) - g.strut_length(th_lw, th_sl - h)) / (2.0 * h);

@@ -43,7 +43,9 @@ pub struct CornerOutput {
     pub wheel_speed_rad_s: f64,
     /// Longitudinal tire force on the car, positive forward [N].
     pub tire_fx_n: f64,
-    /// Installation ratio dl_SD/dz_I at the current state [-].
+    /// Installation ratio at the current state, as a positive number:
+    /// -dl_SD/dz_I, strut compression per unit of wheel bump [-] (0.56 at
+    /// static equilibrium, Table I).
     pub installation_ratio: f64,
     /// Work done by the actuator torque on this link since t = 0 [J]
     /// (the link port, counted once: sum of T * d theta).

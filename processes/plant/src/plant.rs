@@ -137,6 +137,9 @@ impl Plant {
         self.output
     }
 
+    /// The sample of the current state. Energy, eq. (26) for the plant:
+    /// E_err = (engine + link port) - (every named loss) - (E_sys - E_sys(0)),
+    /// E_sys = kinetic + gravitational + spring energy from the state.
     fn compute_output(&self) -> PlantOutput {
         let s = &self.state;
         let mut aux = Aux::default();
