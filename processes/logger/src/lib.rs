@@ -9,13 +9,18 @@
 //!
 //! # Files
 //! ```text
-//! <dir>/manifest.json                       accounting of every stream
-//! <dir>/<stream>/<stream>-00000.parquet     closed segments (complete footer)
-//! <dir>/<stream>/<stream>-00001.parquet.partial   the open segment
+//! <dir>/manifest.json                              accounting of every stream
+//! <dir>/<stream>/<stream>-00000.parquet            closed segments (complete footer)
+//! <dir>/.partial/<stream>-00001.parquet.partial    the open segment
 //! ```
 //! A segment holds at most `log_segment_rows` rows. The open segment is
-//! written under the `.partial` name and renamed when its footer is complete,
-//! so a logger killed mid-run leaves only readable `.parquet` files. Each
+//! written under the `.partial` name and renamed into the stream's directory
+//! when its footer is complete and synced, so a logger killed mid-run leaves
+//! only readable `.parquet` files there: `pandas.read_parquet("<dir>/plant")`,
+//! `polars.read_parquet("<dir>/plant")` or `"<dir>/plant/*.parquet"` read a
+//! stream as it is, finished or not. (The open segment stays out of the
+//! stream's directory because a dataset reader fails on any other file in
+//! it; polars even on a hidden one.) Each
 //! closed segment carries its own accounting (first and last step, rows,
 //! the gaps that end in it) in its footer's key-value metadata, so a restarted
 //! logger rebuilds its state from the segments alone and records the span it

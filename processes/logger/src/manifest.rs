@@ -25,7 +25,8 @@
 //!       "gaps": [{"start": 4000, "end": 4999, "steps": 1000,
 //!                 "reason": "logger restarted (incarnation 2) ..."}],
 //!       "dropped": 0,              // samples whose step was not after the last recorded
-//!       "abandoned": ["plant/plant-00002.parquet.partial"]
+//!                                  // abandoned: open segments a killed logger left
+//!       "abandoned": [".partial/plant-00002.parquet.partial"]
 //!     }
 //!   }
 //! }

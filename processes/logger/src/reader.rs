@@ -194,10 +194,10 @@ pub fn list_streams(dir: &Path) -> Result<Vec<String>, ReadError> {
     for entry in std::fs::read_dir(dir).map_err(io)? {
         let entry = entry.map_err(io)?;
         let Some(name) = entry.file_name().to_str().map(str::to_string) else { continue };
-        if !entry.path().is_dir() {
+        if name.starts_with('.') || !entry.path().is_dir() {
             continue;
         }
-        let listing = segment::list(&entry.path(), &name).map_err(io)?;
+        let listing = segment::list(dir, &name).map_err(io)?;
         if !listing.closed.is_empty() {
             names.push(name);
         }
@@ -207,14 +207,14 @@ pub fn list_streams(dir: &Path) -> Result<Vec<String>, ReadError> {
 }
 
 /// Reads every closed segment of `stream` in `dir`, in index (= step) order.
-/// `.partial` files (the open segment, or one a killed logger left) are not
-/// read.
+/// Open segments (in `<dir>/.partial/`, or one a killed logger left) are
+/// not read.
 pub fn read_stream(dir: &Path, stream: &str) -> Result<Table, ReadError> {
     let stream_dir = dir.join(stream);
     if !stream_dir.is_dir() {
         return Err(ReadError::NoStream { dir: dir.to_path_buf(), stream: stream.to_string() });
     }
-    let listing = segment::list(&stream_dir, stream).map_err(|source| ReadError::Io { path: stream_dir.clone(), source })?;
+    let listing = segment::list(dir, stream).map_err(|source| ReadError::Io { path: stream_dir.clone(), source })?;
     let mut table = Table { stream: stream.to_string(), segments: Vec::new(), columns: Vec::new() };
     let mut first_path: Option<PathBuf> = None;
     let mut last_step: Option<u64> = None;
@@ -277,8 +277,7 @@ pub fn read_stream(dir: &Path, stream: &str) -> Result<Table, ReadError> {
                 }
             }
         }
-        let rel = format!("{stream}/{}", path.file_name().and_then(|f| f.to_str()).unwrap_or_default());
-        table.segments.push(rel);
+        table.segments.push(segment::relative(dir, path));
     }
     Ok(table)
 }

@@ -1,5 +1,8 @@
-//! One Parquet segment file: written under `<name>.parquet.partial`, renamed
-//! to `<name>.parquet` once its footer is complete and on disk. Its footer's
+//! One Parquet segment file: written as `<log>/.partial/<name>.parquet.partial`,
+//! renamed to `<log>/<stream>/<name>.parquet` once its footer is complete and
+//! on disk. The open segment lives outside the stream's directory because
+//! pyarrow, pandas and polars read a directory as a dataset: any other file
+//! in it (even a hidden one, for polars) makes the read fail. Its footer's
 //! key-value metadata carries the segment's own accounting, so that a
 //! restarted logger can rebuild its state from the closed segments alone.
 
@@ -37,6 +40,8 @@ const BATCH_ROWS: usize = 1024;
 const MAX_ROW_GROUP_ROWS: usize = 64 * 1024;
 
 pub(crate) const PARTIAL_SUFFIX: &str = ".parquet.partial";
+/// The log directory's subdirectory of open (and abandoned) segments.
+pub(crate) const PARTIAL_DIR: &str = ".partial";
 
 pub(crate) fn file_name(stream: &str, index: u32) -> String {
     format!("{stream}-{index:05}.parquet")
@@ -62,29 +67,42 @@ pub(crate) fn parse_name(stream: &str, name: &str) -> Option<Kind> {
     Some(if partial { Kind::Partial(index) } else { Kind::Closed(index) })
 }
 
-/// The closed and abandoned files of one stream directory, in index order.
+/// The closed and the open or abandoned segments of one stream, in index order.
 pub(crate) struct Listing {
     pub(crate) closed: Vec<(u32, PathBuf)>,
     pub(crate) partial: Vec<(u32, PathBuf)>,
 }
 
-pub(crate) fn list(stream_dir: &Path, stream: &str) -> std::io::Result<Listing> {
-    let mut closed = Vec::new();
-    let mut partial = Vec::new();
-    if stream_dir.is_dir() {
-        for entry in fs::read_dir(stream_dir)? {
-            let entry = entry?;
-            let name = entry.file_name();
-            match name.to_str().and_then(|n| parse_name(stream, n)) {
-                Some(Kind::Closed(i)) => closed.push((i, entry.path())),
-                Some(Kind::Partial(i)) => partial.push((i, entry.path())),
-                None => {}
-            }
+fn scan(dir: &Path, stream: &str, closed: &mut Vec<(u32, PathBuf)>, partial: &mut Vec<(u32, PathBuf)>) -> std::io::Result<()> {
+    if !dir.is_dir() {
+        return Ok(());
+    }
+    for entry in fs::read_dir(dir)? {
+        let entry = entry?;
+        match entry.file_name().to_str().and_then(|n| parse_name(stream, n)) {
+            Some(Kind::Closed(i)) => closed.push((i, entry.path())),
+            Some(Kind::Partial(i)) => partial.push((i, entry.path())),
+            None => {}
         }
     }
+    Ok(())
+}
+
+/// The segments of `stream` in the log directory `log_dir`.
+pub(crate) fn list(log_dir: &Path, stream: &str) -> std::io::Result<Listing> {
+    let mut closed = Vec::new();
+    let mut partial = Vec::new();
+    let mut ignored = Vec::new();
+    scan(&log_dir.join(stream), stream, &mut closed, &mut ignored)?;
+    scan(&log_dir.join(PARTIAL_DIR), stream, &mut ignored, &mut partial)?;
     closed.sort();
     partial.sort();
     Ok(Listing { closed, partial })
+}
+
+/// The name of a file relative to the log directory (`plant/plant-00000.parquet`).
+pub(crate) fn relative(log_dir: &Path, path: &Path) -> String {
+    path.strip_prefix(log_dir).unwrap_or(path).to_string_lossy().into_owned()
 }
 
 /// A closed segment's footer: its accounting and its Arrow schema.
@@ -147,6 +165,8 @@ pub(crate) fn read_footer(path: &Path, rel: String) -> Result<Footer, WriteError
 pub(crate) struct OpenSegment {
     pub(crate) index: u32,
     partial: PathBuf,
+    /// The open file's name relative to the log directory.
+    pub(crate) partial_rel: String,
     path: PathBuf,
     rel: String,
     schema: Arc<Schema>,
@@ -168,10 +188,13 @@ impl OpenSegment {
         segment_rows: u32,
     ) -> Result<OpenSegment, WriteError> {
         let dir = log_dir.join(stream);
-        fs::create_dir_all(&dir).map_err(|source| WriteError::Io { path: dir.clone(), source })?;
+        let staging = log_dir.join(PARTIAL_DIR);
+        for d in [&dir, &staging] {
+            fs::create_dir_all(d).map_err(|source| WriteError::Io { path: d.clone(), source })?;
+        }
         let name = file_name(stream, index);
         let path = dir.join(&name);
-        let partial = dir.join(format!("{name}.partial"));
+        let partial = staging.join(format!("{name}.partial"));
         let file = File::create(&partial).map_err(|source| WriteError::Io { path: partial.clone(), source })?;
         let props = WriterProperties::builder()
             .set_compression(Compression::SNAPPY)
@@ -186,6 +209,7 @@ impl OpenSegment {
         Ok(OpenSegment {
             index,
             rel: format!("{stream}/{name}"),
+            partial_rel: format!("{PARTIAL_DIR}/{name}.partial"),
             partial,
             path,
             schema,

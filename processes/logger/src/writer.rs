@@ -127,7 +127,7 @@ fn join_reasons(a: Option<String>, b: Option<String>) -> Option<String> {
 /// sample is recorded as a gap with the restart as its reason.
 ///
 /// Dropping a writer without [`StreamWriter::finish`] leaves the open
-/// segment as `.partial` (what a killed process leaves).
+/// segment in `<log>/.partial/` (what a killed process leaves).
 pub struct StreamWriter {
     log_dir: PathBuf,
     name: String,
@@ -163,14 +163,12 @@ impl StreamWriter {
             .iter()
             .position(|c| c.name == STEP_COLUMN && c.ty == ColumnType::U64)
             .ok_or_else(|| WriteError::NoStepColumn { stream: name.to_string() })?;
-        let stream_dir = log_dir.join(name);
         let listing =
-            segment::list(&stream_dir, name).map_err(|source| WriteError::Io { path: stream_dir.clone(), source })?;
+            segment::list(log_dir, name).map_err(|source| WriteError::Io { path: log_dir.join(name), source })?;
         let wanted = schema::schema(columns);
         let mut closed: Vec<SegmentInfo> = Vec::new();
         for (_, path) in &listing.closed {
-            let rel = format!("{name}/{}", path.file_name().and_then(|f| f.to_str()).unwrap_or_default());
-            let footer = segment::read_footer(path, rel)?;
+            let footer = segment::read_footer(path, segment::relative(log_dir, path))?;
             let same = footer.schema.fields().len() == wanted.fields().len()
                 && footer
                     .schema
@@ -206,11 +204,7 @@ impl StreamWriter {
             }
             closed.push(footer.info);
         }
-        let abandoned: Vec<String> = listing
-            .partial
-            .iter()
-            .map(|(_, p)| format!("{name}/{}", p.file_name().and_then(|f| f.to_str()).unwrap_or_default()))
-            .collect();
+        let abandoned: Vec<String> = listing.partial.iter().map(|(_, p)| segment::relative(log_dir, p)).collect();
         let next_index = listing
             .closed
             .iter()
@@ -342,7 +336,7 @@ impl StreamWriter {
     /// whose reason names the failure.
     fn abandon_open(&mut self, e: WriteError) -> WriteError {
         if let Some(open) = self.open.take() {
-            self.abandoned.push(format!("{}/{}{}", self.name, segment::file_name(&self.name, open.index), ".partial"));
+            self.abandoned.push(open.partial_rel.clone());
         }
         self.last_step = self.closed.last().map(|s| s.last_step);
         self.note_gap_reason(format!("logger could not write stream `{}`: {e}", self.name));
@@ -351,14 +345,14 @@ impl StreamWriter {
 
     fn close_open(&mut self) -> Result<(), WriteError> {
         let Some(open) = self.open.take() else { return Ok(()) };
-        let index = open.index;
+        let partial_rel = open.partial_rel.clone();
         match open.close(&self.name, &self.config.run_id, self.config.incarnation) {
             Ok(info) => {
                 self.closed.push(info);
                 Ok(())
             }
             Err(e) => {
-                self.abandoned.push(format!("{}/{}{}", self.name, segment::file_name(&self.name, index), ".partial"));
+                self.abandoned.push(partial_rel);
                 self.last_step = self.closed.last().map(|s| s.last_step);
                 self.note_gap_reason(format!("logger could not write stream `{}`: {e}", self.name));
                 Err(e)

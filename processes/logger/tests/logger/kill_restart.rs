@@ -24,10 +24,10 @@ fn dropped_writer_then_restart_records_the_lost_span() {
     let tmp = TempDir::new("restart");
     // Incarnation 1 persists 0..=1999; 2000..=2499 are in its open segment.
     write_and_abandon(tmp.path(), 1, 0..2500);
-    assert_eq!(
-        files(&tmp.path().join("s")),
-        vec!["s-00000.parquet", "s-00001.parquet", "s-00002.parquet.partial"]
-    );
+    // The stream's directory holds only complete segments; the open one is
+    // in the log's staging directory.
+    assert_eq!(files(&tmp.path().join("s")), vec!["s-00000.parquet", "s-00001.parquet"]);
+    assert_eq!(files(&tmp.path().join(".partial")), vec!["s-00002.parquet.partial"]);
     let t = read_stream(tmp.path(), "s").unwrap();
     assert_eq!(t.steps(), (0..2000).collect::<Vec<u64>>().as_slice());
     let m = Manifest::read(tmp.path()).unwrap();
@@ -49,7 +49,7 @@ fn dropped_writer_then_restart_records_the_lost_span() {
     let reason = s.gaps[0].reason.as_deref().unwrap();
     assert!(reason.contains("logger restarted (incarnation 2)") && reason.contains("after 1999"), "{reason}");
     assert_eq!((s.recorded, s.expected, s.missing), (5000, 6000, 1000));
-    assert_eq!(s.abandoned, vec!["s/s-00002.parquet.partial"]);
+    assert_eq!(s.abandoned, vec![".partial/s-00002.parquet.partial"]);
     assert_eq!(m.incarnations, vec![1, 2]);
     // The new incarnation starts a new segment index, past the abandoned one.
     assert_eq!(s.segments.iter().map(|g| g.index).collect::<Vec<_>>(), vec![0, 1, 3, 4, 5]);

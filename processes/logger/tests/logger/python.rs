@@ -34,6 +34,8 @@ out["pyarrow_bool"] = str(dr.schema.field("limit_power").type)
 try:
     import pandas as pd
     df = pd.concat([pd.read_parquet(f) for f in files], ignore_index=True)
+    # A stream's directory reads as one dataset, even while a segment is open.
+    out["pandas_dir_rows"] = len(pd.read_parquet(d + "/plant"))
     out["pandas"] = {"steps": [int(s) for s in df["step"]], "pitch_bits": bits(df["pitch_rad"].tolist()),
                      "dtypes": {c: str(df[c].dtype) for c in ["step", "pitch_rad", "link_drive_fl"]},
                      "bool": str(pd.read_parquet(sorted(glob.glob(d + "/drive-FL/*.parquet"))[0])["limit_power"].dtype)}
@@ -42,6 +44,7 @@ except ImportError as e:
 try:
     import polars as pl
     df = pl.read_parquet(d + "/plant/*.parquet")
+    out["polars_dir_rows"] = len(pl.read_parquet(d + "/plant"))
     out["polars"] = {"steps": df["step"].to_list(), "pitch_bits": bits(df["pitch_rad"].to_list()),
                      "dtypes": {c: str(df[c].dtype) for c in ["step", "pitch_rad", "link_drive_fl"]}}
 except ImportError as e:
@@ -67,8 +70,8 @@ fn segments_open_in_pyarrow_pandas_and_polars() {
     }
     let tmp = TempDir::new("python");
     {
-        // Left unfinished on purpose: a killed log's `.partial` file must not
-        // disturb a reader that globs `*.parquet`.
+        // Left unfinished on purpose: a killed log's open segment must not
+        // disturb a reader of the stream's directory or of `*.parquet`.
         let mut log = Log::open(tmp.path(), config(1000, Some(3000), 1)).unwrap();
         let p = log.add::<PlantSample>("plant").unwrap();
         let d = log.add::<DriveSample>("drive-FL").unwrap();
@@ -107,10 +110,12 @@ fn segments_open_in_pyarrow_pandas_and_polars() {
         assert_eq!(v["pandas"]["dtypes"]["pitch_rad"], "float64");
         assert_eq!(v["pandas"]["dtypes"]["link_drive_fl"], "uint32");
         assert_eq!(v["pandas"]["bool"], "bool");
+        assert_eq!(v["pandas_dir_rows"], 2000);
     }
     if !v["polars"].is_null() {
         assert_eq!(v["polars"]["dtypes"]["step"], "UInt64");
         assert_eq!(v["polars"]["dtypes"]["pitch_rad"], "Float64");
         assert_eq!(v["polars"]["dtypes"]["link_drive_fl"], "UInt32");
+        assert_eq!(v["polars_dir_rows"], 2000);
     }
 }

@@ -38,6 +38,7 @@ fn synthetic_rows_round_trip_bit_exact_across_segments() {
     assert!(names.iter().all(|n| n.ends_with(".parquet")), "{names:?}");
     assert_eq!(names[0], "synthetic-00000.parquet");
     assert_eq!(names[10], "synthetic-00010.parquet");
+    assert!(files(&tmp.path().join(".partial")).is_empty());
 
     let table = read_stream(tmp.path(), "synthetic").unwrap();
     assert_eq!(table.rows(), rows as usize);
