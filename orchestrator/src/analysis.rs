@@ -131,10 +131,16 @@ fn max_over(t: &[f64], v: &[f64], window: (f64, f64)) -> f64 {
     indices(t, window).map(|i| v[i]).fold(f64::NEG_INFINITY, f64::max)
 }
 
-fn range(v: &[f64]) -> f64 {
-    let lo = v.iter().copied().fold(f64::INFINITY, f64::min);
-    let hi = v.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-    hi - lo
+fn range_over(t: &[f64], v: &[f64], window: (f64, f64)) -> f64 {
+    max_over(t, v, window) - min_over(t, v, window)
+}
+
+/// The manoeuvre proper: from the start of the acceleration ramp to the
+/// end. The lead-in is left out of the extremes and clearance variations:
+/// in it the links move to their offset and the car settles at that ride
+/// height, which is where the manoeuvre starts from.
+pub fn event_window(m: &Maneuver) -> (f64, f64) {
+    (m.phase_bounds(Phase::Accelerate).0, f64::INFINITY)
 }
 
 /// Time from the start of the acceleration ramp until the speed first
@@ -166,6 +172,7 @@ pub fn brake_mean_decel_g(m: &Maneuver, d: &RunData) -> f64 {
 pub fn summarize(m: &Maneuver, suspension: &str, d: &RunData, meta: &RunMeta) -> Summary {
     let deg = |v: f64| v.to_degrees();
     let (_, t_end) = (0.0, d.t.last().copied().unwrap_or(0.0));
+    let event = event_window(m);
     let accel = steady_window(m, Phase::Accelerate);
     let brake = steady_window(m, Phase::Brake);
     let (b0, b1) = m.phase_bounds(Phase::Brake);
@@ -196,16 +203,16 @@ pub fn summarize(m: &Maneuver, suspension: &str, d: &RunData, meta: &RunMeta) ->
         sim_time_s: t_end,
         wall_time_s: meta.wall_time_s,
         steps: d.len().saturating_sub(1) as u64,
-        pitch_max_deg: deg(d.pitch.iter().copied().fold(f64::NEG_INFINITY, f64::max)),
-        pitch_min_deg: deg(d.pitch.iter().copied().fold(f64::INFINITY, f64::min)),
+        pitch_max_deg: deg(max_over(&d.t, &d.pitch, event)),
+        pitch_min_deg: deg(min_over(&d.t, &d.pitch, event)),
         pitch_accel_mean_deg: deg(mean_over(&d.t, &d.pitch, accel)),
         pitch_brake_mean_deg: deg(mean_over(&d.t, &d.pitch, brake)),
         pitch_brake_peak_deg: deg(min_over(&d.t, &d.pitch, brake_peak_window)),
         pitch_accel_peak_deg: deg(max_over(&d.t, &d.pitch, (a0, a1))),
-        clearance_variation_front_mm: range(&d.clearance_front) * 1e3,
-        clearance_variation_rear_mm: range(&d.clearance_rear) * 1e3,
-        clearance_variation_front_axle_mm: range(&d.clearance_front_axle) * 1e3,
-        clearance_variation_rear_axle_mm: range(&d.clearance_rear_axle) * 1e3,
+        clearance_variation_front_mm: range_over(&d.t, &d.clearance_front, event) * 1e3,
+        clearance_variation_rear_mm: range_over(&d.t, &d.clearance_rear, event) * 1e3,
+        clearance_variation_front_axle_mm: range_over(&d.t, &d.clearance_front_axle, event) * 1e3,
+        clearance_variation_rear_axle_mm: range_over(&d.t, &d.clearance_rear_axle, event) * 1e3,
         power_peak_w: power_peak,
         power_peak_regen_w: power_regen,
         power_mean_w: power_mean,

@@ -6,6 +6,9 @@ use std::process::ExitCode;
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
+    // iceoryx2 warns on every node that it uses its built-in defaults; they
+    // are what the run wants, so only its errors reach the terminal.
+    iceoryx2::prelude::set_log_level(iceoryx2::prelude::LogLevel::Error);
     let result = match cli.command {
         Command::Run(args) => savgs_orchestrator::commands::run(&args).map(|_| ()),
         Command::Sweep(args) => savgs_orchestrator::commands::sweep(&args),
