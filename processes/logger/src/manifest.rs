@@ -345,3 +345,68 @@ impl Manifest {
         self.streams.iter().find(|s| s.name == name)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn sample() -> Manifest {
+        Manifest {
+            run_id: "r1".into(),
+            finished: true,
+            incarnations: vec![1, 2],
+            segment_rows: 100,
+            expected_steps: Some(300),
+            streams: vec![StreamManifest {
+                name: "plant".into(),
+                columns: vec![
+                    ColumnInfo { name: "step".into(), ty: ColumnType::U64, deterministic: true },
+                    ColumnInfo { name: "send_time_ns".into(), ty: ColumnType::U64, deterministic: false },
+                ],
+                segments: vec![SegmentInfo {
+                    file: "plant/plant-00000.parquet".into(),
+                    index: 0,
+                    rows: 100,
+                    first_step: 0,
+                    last_step: 99,
+                    incarnation: 1,
+                    gaps: Vec::new(),
+                }],
+                rows: 100,
+                recorded: 100,
+                expected: 300,
+                missing: 200,
+                first_step: Some(0),
+                last_step: Some(99),
+                gaps: vec![Gap { start: 100, end: 299, reason: Some("logger restarted".into()) }],
+                dropped: 3,
+                abandoned: vec![".partial/plant-00001.parquet.partial".into()],
+            }],
+        }
+    }
+
+    #[test]
+    fn written_manifest_reads_back_equal() {
+        let dir = std::env::temp_dir().join(format!("savgs-logger-manifest-{}", std::process::id()));
+        fs::create_dir_all(&dir).unwrap();
+        let m = sample();
+        let written = m.write(&dir);
+        let read = Manifest::read(&dir);
+        let _ = fs::remove_dir_all(&dir);
+        written.unwrap();
+        assert_eq!(read.unwrap(), m);
+    }
+
+    #[test]
+    fn a_bad_manifest_names_the_key() {
+        let mut v: Json = serde_json::from_str(&sample().to_json_string()).unwrap();
+        v["streams"]["plant"]["gaps"][0]["end"] = json!(5);
+        let dir = std::env::temp_dir().join(format!("savgs-logger-manifest-bad-{}", std::process::id()));
+        fs::create_dir_all(&dir).unwrap();
+        fs::write(dir.join(FILE_NAME), v.to_string()).unwrap();
+        let r = Manifest::read(&dir);
+        let _ = fs::remove_dir_all(&dir);
+        let e = r.unwrap_err().to_string();
+        assert!(e.contains("streams.plant.gaps.0") && e.contains("end 5 before start 100"), "{e}");
+    }
+}

@@ -289,3 +289,21 @@ impl OpenSegment {
         })
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn names_parse_back_and_other_streams_do_not_match() {
+        assert_eq!(file_name("drive-FL", 7), "drive-FL-00007.parquet");
+        assert!(matches!(parse_name("drive-FL", "drive-FL-00007.parquet"), Some(Kind::Closed(7))));
+        assert!(matches!(parse_name("drive-FL", "drive-FL-00007.parquet.partial"), Some(Kind::Partial(7))));
+        assert!(matches!(parse_name("plant", "plant-123456.parquet"), Some(Kind::Closed(123456))));
+        // A stream whose name is a prefix of another's never takes its files.
+        assert!(parse_name("drive", "drive-FL-00007.parquet").is_none());
+        assert!(parse_name("plant", "plant-0001.parquet").is_none());
+        assert!(parse_name("plant", "plant-00001.parquet.tmp").is_none());
+        assert!(parse_name("plant", "plant-0000x.parquet").is_none());
+    }
+}
