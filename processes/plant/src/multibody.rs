@@ -11,8 +11,10 @@
 //! Kinetic energy: the sprung mass is seven point masses (a centre mass and
 //! three pairs on the principal axes, 2 m from the centre) that reproduce
 //! its mass and principal inertias exactly; each corner's unsprung mass is a
-//! point at the wheel centre; wheel spin, link (+ reflected rotor and
-//! gearbox) and driveline inertias are rotations relative to the chassis.
+//! point at the wheel centre; each wheel's spin inertia turns about the
+//! chassis y axis at (spin relative to the chassis + chassis pitch rate);
+//! link (+ reflected rotor and gearbox) and driveline inertias turn
+//! relative to the chassis.
 //! Exact Jacobians and velocity-product terms (dual numbers) make the power
 //! of every force equal to its generalized force times q', so energy is
 //! conserved in continuous time apart from the named inputs and losses.
@@ -243,6 +245,36 @@ pub fn hub_local(cp: &CornerParams, th: f64) -> (Vector3<f64>, Vector3<f64>, Vec
     )
 }
 
+/// A wheel's spin inertia about its axle, which is parallel to the chassis
+/// y axis: T = I/2 (w_spin + w_y)^2 with the chassis body rate
+/// w_y = a(q) . q' (Z-Y-X angles: cos(roll) pitch' + cos(pitch) sin(roll) yaw').
+/// Lagrange's equation of T adds I a a^T to the mass matrix and
+/// -I a (a' . q') - I s (a' - A^T q') to the right-hand side, with
+/// s = a . q', A = da/dq, a' = A q'. This carries the reaction of the wheels'
+/// angular acceleration to the chassis (pitch).
+fn wheel_spin_inertia(inertia: f64, spin: usize, q: &VecQ, v: &VecQ, mass: &mut MatQ, rhs: &mut VecQ) {
+    let (sr, cr) = q[IROLL].sin_cos();
+    let (sp, cp) = q[IPITCH].sin_cos();
+    let (wr, wp, wy) = (v[IROLL], v[IPITCH], v[IYAW]);
+    let idx = [spin, IPITCH, IYAW];
+    let a = [1.0, cr, cp * sr];
+    let a_dot = [0.0, -sr * wr, cp * cr * wr - sp * sr * wp];
+    // A^T q' on (roll, pitch).
+    let at_roll = -sr * wp + cp * cr * wy;
+    let at_pitch = -sp * sr * wy;
+    let s = a[0] * v[spin] + a[1] * wp + a[2] * wy;
+    let adq = a_dot[1] * wp + a_dot[2] * wy;
+    for i in 0..3 {
+        for j in 0..3 {
+            mass[(idx[i], idx[j])] += inertia * a[i] * a[j];
+        }
+        rhs[idx[i]] -= inertia * a[i] * adq;
+    }
+    rhs[IPITCH] -= inertia * s * (a_dot[1] - at_pitch);
+    rhs[IYAW] -= inertia * s * a_dot[2];
+    rhs[IROLL] -= inertia * s * (0.0 - at_roll);
+}
+
 /// The right-hand side of the equations of motion before the solve.
 pub struct Assembly {
     pub mass: MatQ,
@@ -369,7 +401,7 @@ impl Model {
             rhs[spin] += t_roll + t_brake;
             p_roll += t_roll * w;
             p_brake += t_brake * w;
-            mass[(spin, spin)] += cp.wheel_inertia;
+            wheel_spin_inertia(cp.wheel_inertia, spin, &q, &v, &mut mass, &mut rhs);
 
             // Strut between E (lower wishbone) and F (link end), eqs. (8), (14), (20).
             let link = ilink(c);
@@ -484,5 +516,66 @@ impl Model {
             d[2 * NQ + k] = *o;
         }
         d
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn wheel_spin_terms_are_lagranges_equation() {
+        let inertia = 1.3;
+        let spin = ispin(2);
+        let mut q = VecQ::zeros();
+        let mut v = VecQ::zeros();
+        q[IROLL] = 0.3;
+        q[IPITCH] = -0.2;
+        q[IYAW] = 0.7;
+        v[IROLL] = 0.9;
+        v[IPITCH] = -1.1;
+        v[IYAW] = 0.4;
+        v[spin] = 35.0;
+        let a_of = |q: &VecQ| {
+            let mut a = VecQ::zeros();
+            a[spin] = 1.0;
+            a[IPITCH] = q[IROLL].cos();
+            a[IYAW] = q[IPITCH].cos() * q[IROLL].sin();
+            a
+        };
+        let kinetic = |q: &VecQ, v: &VecQ| 0.5 * inertia * a_of(q).dot(v).powi(2);
+        let p_of = |q: &VecQ, v: &VecQ| a_of(q) * (inertia * a_of(q).dot(v));
+        let h = 1e-6;
+        // d/dt (dT/dq') at q'' = 0, minus dT/dq.
+        let dp = (p_of(&(q + v * h), &v) - p_of(&(q - v * h), &v)) / (2.0 * h);
+        let mut dtdq = VecQ::zeros();
+        for k in 0..NQ {
+            let mut e = VecQ::zeros();
+            e[k] = h;
+            dtdq[k] = (kinetic(&(q + e), &v) - kinetic(&(q - e), &v)) / (2.0 * h);
+        }
+        let expected = -(dp - dtdq);
+        let mut mass = MatQ::zeros();
+        let mut rhs = VecQ::zeros();
+        wheel_spin_inertia(inertia, spin, &q, &v, &mut mass, &mut rhs);
+        assert!((rhs - expected).norm() < 1e-6 * expected.norm().max(1.0), "{rhs} vs {expected}");
+        let a = a_of(&q);
+        assert!((mass - a * a.transpose() * inertia).norm() < 1e-12);
+    }
+
+    #[test]
+    fn pose_derivatives_are_exact() {
+        let a = [0.2, -0.3, 1.1];
+        let w = [0.7, 0.5, -0.9];
+        let p = Pose::new(a, w);
+        let at = |s: f64| mat3(rotation(a[0] + w[0] * s, a[1] + w[1] * s, a[2] + w[2] * s));
+        let h = 1e-4;
+        let rdot = (at(h) - at(-h)) / (2.0 * h);
+        let rddot = (at(h) - at(0.0) * 2.0 + at(-h)) / (h * h);
+        assert!((p.rdot - rdot).norm() < 1e-7);
+        assert!((p.rddot - rddot).norm() < 1e-5);
+        assert!((p.r * p.r.transpose() - Matrix3::identity()).norm() < 1e-14);
+        let d1 = (mat3(rotation(a[0], a[1] + h, a[2])) - mat3(rotation(a[0], a[1] - h, a[2]))) / (2.0 * h);
+        assert!((p.dr[1] - d1).norm() < 1e-7);
     }
 }

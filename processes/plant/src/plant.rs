@@ -397,3 +397,37 @@ fn equilibrium(model: &Model, z_cg: f64, v0: f64) -> Result<(State, f64), PlantE
     }
     Ok((equilibrium_state(model, &x, v0), x[11].max(0.0)))
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::path::Path;
+
+    /// A plant thrown into 3-D motion (roll, yaw, sideslip, heave, pitch,
+    /// wheel hop, spinning wheels and links): the books must still close to
+    /// truncation error, which checks every velocity-product term.
+    #[test]
+    fn energy_books_close_in_three_dimensional_motion() {
+        let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+        let preset = Preset::load(&root.join("config/presets/sports-car")).unwrap();
+        let m = Maneuver::load(&root.join("config/maneuvers/m2.toml")).unwrap();
+        let mut plant = Plant::new(&preset, &m).unwrap();
+        let kick = [(1, 0.8), (2, 0.2), (IROLL, 0.6), (IPITCH, -0.3), (IYAW, 0.4), (ith(0), 1.0), (ith(3), -1.0), (ilink(1), 3.0), (ilink(2), -2.0)];
+        for (i, w) in kick {
+            plant.state[NQ + i] += w;
+        }
+        let mut aux = Aux::default();
+        let _ = plant.model.assemble(&plant.state, &plant.inputs, &mut aux);
+        plant.e_sys0 = aux.kinetic + aux.spring + aux.potential_gravity - plant.pe0;
+        let input = PlantInput { links: [LinkDrive::Torque(5.0), LinkDrive::Unpowered, LinkDrive::Torque(-5.0), LinkDrive::Locked] };
+        let mut max: f64 = 0.0;
+        let mut max_roll: f64 = 0.0;
+        for _ in 0..2000 {
+            let o = plant.step(&input);
+            max = max.max(o.energy.error_j.abs());
+            max_roll = max_roll.max(o.roll_rad.abs());
+        }
+        assert!(max_roll > 0.01, "the car rolls: {max_roll}");
+        assert!(max < 1e-3, "max |E_err| {max} J");
+    }
+}
