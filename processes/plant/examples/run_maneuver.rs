@@ -14,9 +14,13 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let input = PlantInput { links: [LinkDrive::Locked; 4] };
     let n = (m.duration() * preset.sim.actuator_rate_hz).round() as u64;
     let mut max_err: f64 = 0.0;
+    let (mut cf, mut cr, mut pitch) = ((f64::MAX, f64::MIN), (f64::MAX, f64::MIN), (f64::MAX, f64::MIN));
     for k in 0..n {
         let o = plant.step(&input);
         max_err = max_err.max(o.energy.error_j.abs());
+        cf = (cf.0.min(o.clearance_front_m), cf.1.max(o.clearance_front_m));
+        cr = (cr.0.min(o.clearance_rear_m), cr.1.max(o.clearance_rear_m));
+        pitch = (pitch.0.min(o.pitch_rad), pitch.1.max(o.pitch_rad));
         if (k + 1) % 500 == 0 {
             println!(
                 "t {:5.2} v {:7.3} ref {:7.3} ax {:6.2} pitch {:6.3} deg heave {:6.1} mm thr {:.2} brk {:.2} Fz {:5.0} {:5.0} {:5.0} {:5.0} cl {:5.1} {:5.1} Ein {:8.0} err {:.2e}",
@@ -27,5 +31,12 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         }
     }
     println!("max |E_err| {max_err:.3e} J");
+    println!(
+        "pitch {:.3} .. {:.3} deg; clearance variation front {:.1} mm, rear {:.1} mm",
+        pitch.0.to_degrees(),
+        pitch.1.to_degrees(),
+        (cf.1 - cf.0) * 1e3,
+        (cr.1 - cr.0) * 1e3
+    );
     Ok(())
 }
