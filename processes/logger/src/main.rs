@@ -412,6 +412,9 @@ fn record(
 
 fn main() {
     let args = Args::parse();
+    // iceoryx2's notices (no config file: defaults used) are not errors of
+    // the run; its errors still show.
+    iceoryx2::prelude::set_log_level(iceoryx2::prelude::LogLevel::Error);
     let code = match run(args) {
         Ok(End::Stopped | End::Complete | End::Signal) => exit_code::OK,
         Ok(End::ParentDied) => exit_code::PARENT_DIED,

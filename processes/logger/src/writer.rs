@@ -87,6 +87,9 @@ pub enum WriteError {
     /// Segments of the directory overlap in steps.
     #[error("{path}: its steps start at {first}, the previous segment ends at {previous_last}")]
     Overlap { path: PathBuf, first: u64, previous_last: u64 },
+    /// Another live logger (or [`Log`]) holds the log directory.
+    #[error("{path}: the log directory is in use by another logger")]
+    Locked { path: PathBuf },
     /// The log has no stream with this id.
     #[error("no stream with id {0}")]
     NoStream(usize),
@@ -408,21 +411,41 @@ impl StreamWriter {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub struct StreamId(pub usize);
 
+/// Name of the lock file of a log directory.
+pub const LOCK_FILE: &str = ".lock";
+
 /// All streams of a run in one directory, and their manifest, written after
 /// each closed segment and by [`Log::finish`].
+///
+/// A `Log` holds an exclusive lock (flock) on `<dir>/.lock` for its
+/// lifetime, so that a restarted logger cannot write next to one that is
+/// still alive; the kernel releases it when the process dies, however it dies.
 pub struct Log {
     dir: PathBuf,
     config: LogConfig,
     resumed: bool,
     streams: Vec<StreamWriter>,
+    _lock: std::fs::File,
 }
 
 impl Log {
     /// Opens (creates, or resumes) the log directory `dir`.
     pub fn open(dir: &Path, config: LogConfig) -> Result<Log, WriteError> {
         std::fs::create_dir_all(dir).map_err(|source| WriteError::Io { path: dir.to_path_buf(), source })?;
+        let lock_path = dir.join(LOCK_FILE);
+        let lock = std::fs::OpenOptions::new()
+            .create(true)
+            .truncate(false)
+            .write(true)
+            .open(&lock_path)
+            .map_err(|source| WriteError::Io { path: lock_path.clone(), source })?;
+        match lock.try_lock() {
+            Ok(()) => {}
+            Err(std::fs::TryLockError::WouldBlock) => return Err(WriteError::Locked { path: dir.to_path_buf() }),
+            Err(std::fs::TryLockError::Error(source)) => return Err(WriteError::Io { path: lock_path, source }),
+        }
         let resumed = dir.join(FILE_NAME).exists();
-        Ok(Log { dir: dir.to_path_buf(), config, resumed, streams: Vec::new() })
+        Ok(Log { dir: dir.to_path_buf(), config, resumed, streams: Vec::new(), _lock: lock })
     }
 
     pub fn dir(&self) -> &Path {

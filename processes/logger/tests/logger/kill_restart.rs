@@ -105,11 +105,22 @@ fn a_restart_must_have_a_newer_incarnation_and_the_same_run() {
     let mut log = Log::open(tmp.path(), config(1000, Some(6000), 3)).unwrap();
     let err = log.add_stream("s", &SYNTHETIC_COLUMNS).err().expect("same incarnation must be refused");
     assert!(matches!(err, WriteError::StaleIncarnation { found: 3, incarnation: 3, .. }), "{err}");
+    drop(log);
     let mut other = config(1000, Some(6000), 4);
     other.run_id = "another-run".into();
     let mut log = Log::open(tmp.path(), other).unwrap();
     let err = log.add_stream("s", &SYNTHETIC_COLUMNS).err().expect("another run must be refused");
     assert!(matches!(err, WriteError::OtherRun { .. }), "{err}");
+}
+
+#[test]
+fn a_live_log_locks_its_directory() {
+    let tmp = TempDir::new("lock");
+    let first = Log::open(tmp.path(), config(100, None, 1)).unwrap();
+    let err = Log::open(tmp.path(), config(100, None, 2)).err().expect("a second writer must be refused");
+    assert!(matches!(err, WriteError::Locked { .. }), "{err}");
+    drop(first);
+    Log::open(tmp.path(), config(100, None, 2)).unwrap();
 }
 
 const CHILD_DIR_VAR: &str = "SAVGS_LOGGER_TEST_KILL_DIR";
