@@ -93,6 +93,11 @@ pub struct Summary {
     pub accel_time_s: f64,
     pub brake_mean_decel_g: f64,
     pub link_torque_peak_nm: f64,
+    /// Time any link torque spent beyond the gearbox's continuous rating
+    /// T_lss,cont [s], in all, and while |a_x| <= 1 g (the paper allows the
+    /// excursion only above 1 g: an exceptional event).
+    pub torque_over_continuous_s: f64,
+    pub torque_over_continuous_below_1g_s: f64,
     pub samples_expected: u64,
     pub samples_recorded: u64,
     pub deadline_misses: u64,
@@ -169,7 +174,25 @@ pub fn brake_mean_decel_g(m: &Maneuver, d: &RunData) -> f64 {
     (d.speed[i0] - d.speed[i1]) / dt / 9.80665
 }
 
-pub fn summarize(m: &Maneuver, suspension: &str, d: &RunData, meta: &RunMeta) -> Summary {
+/// Seconds during which any corner's |link torque| exceeded `t_cont`
+/// [N m]: (in all, while |a_x| <= 1 g). The torque at index k is the one
+/// held over the period ending at t_k.
+pub fn torque_over(d: &RunData, t_cont: f64) -> (f64, f64) {
+    let (mut all, mut low) = (0.0, 0.0);
+    for k in 1..d.len() {
+        let dt = d.t[k] - d.t[k - 1];
+        if d.link_torque.iter().any(|v| !v.is_empty() && v[k].abs() > t_cont) {
+            all += dt;
+            if d.ax[k].abs() <= 9.80665 {
+                low += dt;
+            }
+        }
+    }
+    (all, low)
+}
+
+/// `link_torque_continuous_nm`: the gearbox's continuous rating (Fig. 16).
+pub fn summarize(m: &Maneuver, suspension: &str, d: &RunData, meta: &RunMeta, link_torque_continuous_nm: f64) -> Summary {
     let deg = |v: f64| v.to_degrees();
     let (_, t_end) = (0.0, d.t.last().copied().unwrap_or(0.0));
     let event = event_window(m);
@@ -190,6 +213,7 @@ pub fn summarize(m: &Maneuver, suspension: &str, d: &RunData, meta: &RunMeta) ->
     } else {
         (0.0, 0.0, 0.0, 0.0)
     };
+    let (over_all, over_low) = torque_over(d, link_torque_continuous_nm);
     let link_torque_peak = d
         .link_torque
         .iter()
@@ -222,6 +246,8 @@ pub fn summarize(m: &Maneuver, suspension: &str, d: &RunData, meta: &RunMeta) ->
         accel_time_s: accel_time(m, d),
         brake_mean_decel_g: brake_mean_decel_g(m, d),
         link_torque_peak_nm: link_torque_peak,
+        torque_over_continuous_s: over_all,
+        torque_over_continuous_below_1g_s: over_low,
         samples_expected: meta.samples_expected,
         samples_recorded: meta.samples_recorded,
         deadline_misses: meta.deadline_misses,
@@ -265,7 +291,7 @@ mod tests {
     fn summary_of_an_ideal_run() {
         let m = m1();
         let d = ideal(&m);
-        let s = summarize(&m, "passive", &d, &RunMeta::default());
+        let s = summarize(&m, "passive", &d, &RunMeta::default(), 93.0);
         assert!((s.accel_time_s - 6.5).abs() < 0.02, "{}", s.accel_time_s);
         assert!((s.brake_mean_decel_g - 1.1).abs() < 0.01, "{}", s.brake_mean_decel_g);
         let a_up: f64 = (100.0 / 3.6) / 6.5;
@@ -274,6 +300,19 @@ mod tests {
         assert_eq!(s.energy_error_max_j, 2.5);
         assert!((s.clearance_variation_front_mm - 0.001 * (a_up + 1.1 * 9.80665) * 1e3).abs() < 1e-6);
         assert_eq!(s.power_peak_w, 0.0);
+    }
+
+    #[test]
+    fn torque_over_the_continuous_rating_is_timed_and_split_at_1g() {
+        let mut d = RunData::default();
+        for k in 0..11 {
+            d.t.push(k as f64 * 0.1);
+            // Above 1 g for k >= 8.
+            d.ax.push(if k >= 8 { -10.5 } else { -5.0 });
+        }
+        d.link_torque[2] = (0..11).map(|k| if k == 3 || k == 9 { -120.0 } else { 50.0 }).collect();
+        let (all, low) = torque_over(&d, 93.0);
+        assert!((all - 0.2).abs() < 1e-12 && (low - 0.1).abs() < 1e-12, "{all} {low}");
     }
 
     #[test]

@@ -125,7 +125,7 @@ fn run_one(
     };
     let outcome = runner::run_case(&spec)?;
     let data = runlog::load(&outcome.log_dir, suspension.is_active())?;
-    let summary = analysis::summarize(maneuver, suspension.name(), &data, &outcome.meta);
+    let summary = analysis::summarize(maneuver, suspension.name(), &data, &outcome.meta, setup.preset.actuator.link_torque_continuous_nm);
     write_json(&case_dir.join("summary.json"), &summary)?;
     figures::fig13_energy(&case_dir, &data, suspension)?;
     if outcome.interrupted {

@@ -1,0 +1,163 @@
+//! The paper's section-V results through the process pipeline (issue 5):
+//! manoeuvre 1 for the three suspensions and the manoeuvre-2 sweep, each run
+//! once per test binary and shared by the assertions below.
+
+mod common;
+
+use common::*;
+use serde_json::Value;
+use std::path::{Path, PathBuf};
+use std::sync::OnceLock;
+use std::time::Duration;
+
+const LIMIT: Duration = Duration::from_secs(2400);
+
+/// Runs `savgs ARGS --out <dir>` once, under the process lock, checking
+/// that nothing is left behind. The directory lives for the test binary.
+fn shared_run(cell: &'static OnceLock<PathBuf>, tag: &str, args: &[&str]) -> &'static Path {
+    cell.get_or_init(|| {
+        let _g = serial();
+        let before = iox_entries();
+        let dir = std::env::temp_dir().join(format!("savgs-paper-{tag}-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        let mut all: Vec<&str> = args.to_vec();
+        let out = dir.to_str().unwrap().to_string();
+        all.extend(["--quiet", "--out", &out]);
+        let mut child = Guarded::spawn(savgs(&all), tag);
+        let status = child.wait(LIMIT);
+        assert!(status.success(), "{tag}: exit status {status}; outputs in {}", dir.display());
+        assert_clean(&before, tag);
+        dir
+    })
+}
+
+fn m1() -> &'static Path {
+    static CELL: OnceLock<PathBuf> = OnceLock::new();
+    shared_run(&CELL, "m1", &["run"])
+}
+
+fn m2_sweep() -> &'static Path {
+    static CELL: OnceLock<PathBuf> = OnceLock::new();
+    shared_run(&CELL, "m2-sweep", &["sweep", "m2"])
+}
+
+fn summary(case: &str) -> Value {
+    read_json(&m1().join(case).join("summary.json"))
+}
+
+fn f(v: &Value, key: &str) -> f64 {
+    v[key].as_f64().unwrap_or_else(|| panic!("no number `{key}` in {v}"))
+}
+
+#[test]
+fn m1_savgs_holds_zero_steady_acceleration_pitch() {
+    for case in ["savgs", "savgs-offset"] {
+        let p = f(&summary(case), "pitch_accel_mean_deg");
+        assert!(p.abs() <= 0.05, "{case}: steady acceleration pitch {p} deg, allowed |p| <= 0.05");
+    }
+}
+
+#[test]
+fn m1_savgs_halves_the_steady_braking_pitch() {
+    let passive = f(&summary("passive"), "pitch_brake_mean_deg");
+    for case in ["savgs", "savgs-offset"] {
+        let p = f(&summary(case), "pitch_brake_mean_deg");
+        let reduction = 1.0 - p.abs() / passive.abs();
+        assert!(reduction >= 0.5, "{case}: steady braking pitch {p} vs passive {passive}: reduction {reduction:.3} < 0.5");
+    }
+}
+
+#[test]
+fn m1_braking_peak_cut_by_30_percent_and_the_offset_helps() {
+    let passive = f(&summary("passive"), "pitch_brake_peak_deg");
+    let without = f(&summary("savgs"), "pitch_brake_peak_deg");
+    let with = f(&summary("savgs-offset"), "pitch_brake_peak_deg");
+    for (case, p) in [("savgs", without), ("savgs-offset", with)] {
+        let reduction = 1.0 - p.abs() / passive.abs();
+        assert!(reduction >= 0.3, "{case}: braking peak {p} vs passive {passive}: reduction {reduction:.3} < 0.3");
+    }
+    assert!(with.abs() < without.abs(), "offset peak {with} not lower than without offset {without}");
+}
+
+#[test]
+fn m1_electric_power_within_a_factor_of_1_5_of_the_paper() {
+    for (case, peak, mean) in [("savgs-offset", 1970.0, 142.0), ("savgs", 1200.0, 83.0)] {
+        let s = summary(case);
+        for (key, paper) in [("power_peak_w", peak), ("power_mean_w", mean)] {
+            let v = f(&s, key);
+            assert!(v >= paper / 1.5 && v <= paper * 1.5, "{case}: {key} = {v:.1} W, paper {paper} W (allowed x/÷ 1.5)");
+        }
+    }
+}
+
+#[test]
+fn m1_holding_the_offset_takes_20_to_60_w_per_actuator() {
+    let hold = f(&summary("savgs-offset"), "power_hold_per_actuator_w");
+    assert!((20.0..=60.0).contains(&hold), "holding the offset: {hold:.1} W per actuator, allowed 20-60 W");
+}
+
+#[test]
+fn m1_torque_stays_in_the_continuous_envelope_below_1g() {
+    for case in ["savgs", "savgs-offset"] {
+        let over = f(&summary(case), "torque_over_continuous_below_1g_s");
+        assert_eq!(over, 0.0, "{case}: link torque beyond the continuous rating for {over} s while |a_x| <= 1 g");
+    }
+}
+
+#[test]
+fn m1_energy_balance_through_the_pipeline() {
+    for case in ["passive", "savgs", "savgs-offset"] {
+        let s = summary(case);
+        assert_eq!(s["mode"], "lockstep");
+        let input = f(&s, "energy_input_j");
+        let err = f(&s, "energy_error_max_j");
+        assert!(input > 700e3, "{case}: energy input {input:.0} J <= 700 kJ");
+        assert!(err < 3.0, "{case}: max |E_err| {err:.3} J >= 3 J");
+    }
+}
+
+fn sweep_runs() -> Vec<Value> {
+    let v = read_json(&m2_sweep().join("sweep.json"));
+    v["runs"].as_array().expect("runs").clone()
+}
+
+fn peak(v: &Value) -> f64 {
+    f(v, "pitch_max_deg").abs().max(f(v, "pitch_min_deg").abs())
+}
+
+fn sweep_get(runs: &[Value], d: f64, case: &str) -> Value {
+    runs.iter()
+        .find(|r| f(r, "phase_duration_s") == d && r["suspension"] == case)
+        .unwrap_or_else(|| panic!("no sweep run for {d} s {case}"))
+        .clone()
+}
+
+#[test]
+fn m2_sweep_covers_24_runs_and_the_offset_wins_at_every_duration() {
+    let runs = sweep_runs();
+    assert_eq!(runs.len(), 24);
+    for d in 3..=10 {
+        let d = d as f64;
+        let without = peak(&sweep_get(&runs, d, "savgs"));
+        let with = peak(&sweep_get(&runs, d, "savgs-offset"));
+        assert!(with < without, "{d} s: offset peak {with:.3} deg not below no-offset {without:.3} deg");
+        for case in ["passive", "savgs", "savgs-offset"] {
+            let r = sweep_get(&runs, d, case);
+            assert_eq!(r["samples_recorded"], r["samples_expected"], "{d} s {case}: samples lost");
+        }
+    }
+    assert!(m2_sweep().join("fig17-sweep.png").is_file());
+}
+
+#[test]
+fn m2_3s_offset_cuts_peak_pitch_and_halves_clearance_variation() {
+    let runs = sweep_runs();
+    let passive = sweep_get(&runs, 3.0, "passive");
+    let with = sweep_get(&runs, 3.0, "savgs-offset");
+    let cut = peak(&passive) - peak(&with);
+    assert!(cut >= 0.5, "3 s: offset cuts the peak pitch by {cut:.3} deg < 0.5 deg");
+    for key in ["clearance_variation_front_mm", "clearance_variation_rear_mm"] {
+        let (p, w) = (f(&passive, key), f(&with, key));
+        assert!(w <= 0.5 * p, "3 s: {key} {w:.1} mm with offset vs passive {p:.1} mm: less than 50 % lower");
+    }
+}
