@@ -49,14 +49,29 @@ fn position_steps_are_stable_and_stay_in_the_continuous_envelope_with_the_blend_
             assert!(*e < 5e-3, "did not settle: {:?}", r.end_errors);
         }
         // Sat B1/B2 bound i_qm* exactly; the guard of the current loop holds
-        // the current at the bound to a few mA (the tolerance).
-        assert!(r.max_torque <= limit * 1.005, "{} > {limit}", r.max_torque);
+        // the current at the bound to a few mA (0.25 % tolerance; measured +0.11 %).
+        assert!(r.max_torque <= limit * 1.0025, "{} > {limit}", r.max_torque);
         // The steps are large enough to reach the limit.
         assert!(r.torque_limited && r.max_torque > 0.97 * limit);
     }
     // Continuous envelope holds even during emergency braking.
     let r = run(&STEPS[..2], 0.8, 40.0, -10.8, ActuatorEnvelope::Continuous);
-    assert!(r.max_torque <= limit * 1.005, "{}", r.max_torque);
+    assert!(r.max_torque <= limit * 1.0025, "{}", r.max_torque);
+}
+
+#[test]
+fn position_loop_is_stable_from_no_spring_to_a_stiff_one() {
+    let p = preset();
+    let limit = p.actuator.link_torque_continuous_nm;
+    // Steady spring torque k theta stays below the continuous limit.
+    for (k, steps) in [(0.0, [0.5, 2.5, 1.0]), (120.0, [0.3, 0.7, 0.1]), (300.0, [0.1, 0.25, 0.05])] {
+        let r = run(&steps, 1.0, k, 0.0, ActuatorEnvelope::Continuous);
+        println!("k = {k} N m/rad: end errors {:?}, max |T_lss| {:.2}", r.end_errors, r.max_torque);
+        for e in &r.end_errors {
+            assert!(*e < 5e-3, "k = {k}: did not settle: {:?}", r.end_errors);
+        }
+        assert!(r.max_torque <= limit * 1.0025);
+    }
 }
 
 #[test]
@@ -68,7 +83,7 @@ fn emergency_braking_reaches_but_never_exceeds_the_peak_torque() {
     for e in &r.end_errors {
         assert!(*e < 5e-3, "did not settle: {:?}", r.end_errors);
     }
-    assert!(r.max_torque <= peak * 1.005, "{} > {peak}", r.max_torque);
+    assert!(r.max_torque <= peak * 1.0025, "{} > {peak}", r.max_torque);
     assert!(r.max_torque > 0.97 * peak, "peak not reached: {}", r.max_torque);
     // Normal hard acceleration stays near continuous.
     let r = run(&STEPS[..2], 0.8, 40.0, 4.3, ActuatorEnvelope::AccelerationBlend);
