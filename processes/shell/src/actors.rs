@@ -86,14 +86,21 @@ fn check_stop(who: &'static str, control: &mut ControlRx, ipc: &impl Fn(IpcError
 }
 
 /// Waits for Start (or Stop) on the control service; `listener` is the
-/// event the orchestrator notifies after a control sample.
-fn wait_start(setup: &Setup, control: &mut ControlRx, listener: &WaitFor) -> Result<Option<Outcome>, ProcessError> {
+/// event the orchestrator notifies after a control sample. `running` tells
+/// a process (re)started mid-run that the run is on already (the plant
+/// publishes only after Start).
+fn wait_start(
+    setup: &Setup,
+    control: &mut ControlRx,
+    listener: &WaitFor,
+    running: impl Fn() -> Result<bool, IpcError>,
+) -> Result<Option<Outcome>, ProcessError> {
     let ipc = setup.ipc();
     loop {
         if let Some(o) = check_stop(setup.who, control, &ipc)? {
             return Ok(Some(o));
         }
-        if control.poll().map_err(&ipc)?.started {
+        if control.poll().map_err(&ipc)?.started || running().map_err(&ipc)? {
             return Ok(None);
         }
         listener.wait(SLICE).map_err(&ipc)?;
@@ -178,7 +185,7 @@ impl PlantLoop {
 
     fn run_inner<M: PlantModel>(&mut self, mut model: M) -> Result<Outcome, ProcessError> {
         let who = self.setup.who;
-        if let Some(o) = wait_start(&self.setup, &mut self.control, &self.inbox)? {
+        if let Some(o) = wait_start(&self.setup, &mut self.control, &self.inbox, || Ok(false))? {
             return Ok(o);
         }
         self.status.set_state(ProcessState::Running).map_err(self.setup.ipc())?;
@@ -520,7 +527,8 @@ impl DriveLoop {
     fn run_inner<D: DriveModel>(&mut self, make: impl FnOnce(&PlantSample) -> Result<D, String>) -> Result<Outcome, ProcessError> {
         let who = self.setup.who;
         let c = self.corner as usize;
-        if let Some(o) = wait_start(&self.setup, &mut self.f.control, &self.f.wake_wait)? {
+        let plant_rx = &self.f.plant_rx;
+        if let Some(o) = wait_start(&self.setup, &mut self.f.control, &self.f.wake_wait, || plant_rx.has_samples())? {
             return Ok(o);
         }
         self.f.status.set_state(ProcessState::Running).map_err(self.setup.ipc())?;
@@ -621,7 +629,8 @@ impl SupervisorLoop {
     }
 
     fn run_inner<S: SupervisorModel>(&mut self, mut model: S) -> Result<Outcome, ProcessError> {
-        if let Some(o) = wait_start(&self.setup, &mut self.f.control, &self.f.wake_wait)? {
+        let plant_rx = &self.f.plant_rx;
+        if let Some(o) = wait_start(&self.setup, &mut self.f.control, &self.f.wake_wait, || plant_rx.has_samples())? {
             return Ok(o);
         }
         self.f.status.set_state(ProcessState::Running).map_err(self.setup.ipc())?;

@@ -229,6 +229,13 @@ impl<T: Debug + ZeroCopySend + Copy + HasHeader> Tx<T> {
         loan.write_payload(s).send().map_err(|e| IpcError::new(format!("send {}", self.what), e))?;
         Ok(())
     }
+
+    /// Connects subscribers that appeared since the last send and delivers
+    /// the history to them (iceoryx2 does this only on a send otherwise).
+    pub fn update_connections(&self) -> Result<(), IpcError> {
+        use iceoryx2::port::update_connections::UpdateConnections;
+        self.port.update_connections().map_err(|e| IpcError::new(format!("connect {}", self.what), e))
+    }
 }
 
 /// A subscriber that copies samples out (they are small, and a copy frees the
@@ -245,6 +252,11 @@ impl<T: Debug + ZeroCopySend + Copy> Rx<T> {
             Ok(None) => Ok(None),
             Err(e) => Err(IpcError::new(format!("receive {}", self.what), e)),
         }
+    }
+
+    /// True if a sample is waiting (connects to new publishers first).
+    pub fn has_samples(&self) -> Result<bool, IpcError> {
+        self.port.has_samples().map_err(|e| IpcError::new(format!("receive {}", self.what), e))
     }
 
     /// Calls `f` for every sample in the buffer, oldest first.

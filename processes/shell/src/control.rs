@@ -157,8 +157,10 @@ impl RunControl {
         self.send(Command::Stop)
     }
 
-    /// Takes the statuses that arrived; returns how many.
+    /// Takes the statuses that arrived; returns how many. Also delivers the
+    /// control history (the last Start) to processes started since.
     pub fn poll(&mut self) -> Result<usize, IpcError> {
+        self.control.update_connections()?;
         let latest = &mut self.latest;
         self.status_rx.drain(|s| {
             let keep = latest

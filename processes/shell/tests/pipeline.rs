@@ -1,172 +1,15 @@
-//! Lock-step and real-time runs of the real process binaries
+//! Lock-step runs of the real process binaries with `--null-model`
 //! (target/release/savgs-plant, -drive, -supervisor; build them first with
-//! `cargo build --release`). Each test has its own run id, a timeout on
-//! every wait, children killed on drop, and checks afterwards that nothing
-//! of the run is left in /dev/shm or /tmp/iceoryx2.
+//! `cargo build --release`): every step exchanged, the fail-safe, cleanup.
 
-use savgs_config::Corner;
-use savgs_ipc_types::{
-    DriveSample, PlantSample, ProcessState, ReferenceSample, SenderId, LINK_TORQUE, LINK_UNPOWERED,
-};
-use savgs_shell::control::RunControlError;
-use savgs_shell::bus::{Bus, Rx, MAX_BUFFER};
+mod common;
+
+use common::*;
+use savgs_ipc_types::{ProcessState, SenderId, LINK_TORQUE, LINK_UNPOWERED};
 use savgs_shell::control::describe;
 use savgs_shell::launch::RunResources;
 use savgs_shell::protocol::{NullDrive, NullSupervisor};
-use savgs_shell::{cleanup_run, ChildProcess, Launcher, RunControl, RunId};
-use std::path::PathBuf;
-use std::time::{Duration, SystemTime, UNIX_EPOCH};
-
-const ALL: [SenderId; 6] =
-    [SenderId::Plant, SenderId::DriveFL, SenderId::DriveFR, SenderId::DriveRL, SenderId::DriveRR, SenderId::Supervisor];
-
-fn root() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..")
-}
-
-fn unique_run(name: &str) -> RunId {
-    let ns = SystemTime::now().duration_since(UNIX_EPOCH).unwrap().subsec_nanos();
-    RunId::new(&format!("t-{name}-{}-{ns}", std::process::id())).unwrap()
-}
-
-fn common(run: &RunId, mode: &str, steps: u64, null: bool) -> Vec<String> {
-    let mut a: Vec<String> = vec![
-        "--run-id".into(),
-        run.to_string(),
-        "--preset".into(),
-        root().join(savgs_config::DEFAULT_PRESET_DIR).display().to_string(),
-        "--maneuver".into(),
-        root().join("config/maneuvers/m1.toml").display().to_string(),
-        "--mode".into(),
-        mode.into(),
-        "--steps".into(),
-        steps.to_string(),
-    ];
-    if null {
-        a.push("--null-model".into());
-    }
-    a
-}
-
-/// What the test process sees of a run, as a logger would.
-struct Observer {
-    _bus: Bus,
-    plant: Rx<PlantSample>,
-    drives: Vec<Rx<DriveSample>>,
-    refs: Rx<ReferenceSample>,
-}
-
-impl Observer {
-    fn open(run: &RunId) -> Observer {
-        let bus = Bus::open(run, "test-observer").unwrap();
-        let plant = bus.subscriber(&bus.plant_state().unwrap(), MAX_BUFFER, "plant").unwrap();
-        let drives = Corner::ALL
-            .iter()
-            .map(|c| bus.subscriber(&bus.drive_state(*c).unwrap(), MAX_BUFFER, "drive").unwrap())
-            .collect();
-        let refs = bus.subscriber(&bus.reference().unwrap(), MAX_BUFFER, "ref").unwrap();
-        Observer { _bus: bus, plant, drives, refs }
-    }
-
-    /// Takes what arrived (a subscriber cannot read the samples of a
-    /// publisher that is gone, so this runs while the processes do).
-    fn take(&self, seen: &mut Seen) {
-        self.plant.drain(|s| seen.plant.push(s)).unwrap();
-        for (rx, v) in self.drives.iter().zip(seen.drives.iter_mut()) {
-            rx.drain(|s| v.push(s)).unwrap();
-        }
-        self.refs.drain(|s| seen.refs.push(s)).unwrap();
-    }
-}
-
-#[derive(Default)]
-struct Seen {
-    plant: Vec<PlantSample>,
-    drives: [Vec<DriveSample>; 4],
-    refs: Vec<ReferenceSample>,
-}
-
-struct Run {
-    id: RunId,
-    ctl: Option<RunControl>,
-    obs: Option<Observer>,
-    children: Vec<ChildProcess>,
-    launcher: Launcher,
-    seen: Seen,
-}
-
-impl Drop for Run {
-    /// Also on a failed assertion: kill the children, close our nodes, remove
-    /// the run's resources.
-    fn drop(&mut self) {
-        self.children.clear();
-        self.obs = None;
-        self.ctl = None;
-        let _ = cleanup_run(&self.id);
-    }
-}
-
-impl Run {
-    fn new(name: &str) -> Run {
-        let id = unique_run(name);
-        let ctl = Some(RunControl::open(&id).unwrap());
-        let obs = Some(Observer::open(&id));
-        Run { id, ctl, obs, children: Vec::new(), launcher: Launcher::new().unwrap(), seen: Seen::default() }
-    }
-
-    fn ctl(&mut self) -> &mut RunControl {
-        self.ctl.as_mut().unwrap()
-    }
-
-    /// Waits until every process in `who` reported Finished, taking samples
-    /// meanwhile; then tells every process to stop.
-    fn wait_finished(&mut self, who: &[SenderId], timeout: Duration) {
-        let t0 = std::time::Instant::now();
-        loop {
-            self.obs.as_ref().unwrap().take(&mut self.seen);
-            let ctl = self.ctl.as_mut().unwrap();
-            match ctl.wait_finished(who, Duration::from_millis(20)) {
-                Ok(()) => break,
-                Err(RunControlError::NotFinished { .. }) if t0.elapsed() < timeout => continue,
-                Err(e) => panic!("{e}; {:?}", ctl.statuses().map(describe).collect::<Vec<_>>()),
-            }
-        }
-        self.obs.as_ref().unwrap().take(&mut self.seen);
-        self.ctl().stop().unwrap();
-    }
-
-    fn spawn_all(&mut self, mode: &str, steps: u64, null: bool) {
-        let c = common(&self.id, mode, steps, null);
-        self.children.push(self.launcher.spawn("savgs-plant", &c).unwrap());
-        for corner in ["FL", "FR", "RL", "RR"] {
-            let mut a = vec!["--corner".to_string(), corner.to_string()];
-            a.extend(c.iter().cloned());
-            self.children.push(self.launcher.spawn("savgs-drive", &a).unwrap());
-        }
-        self.children.push(self.launcher.spawn("savgs-supervisor", &c).unwrap());
-    }
-
-    fn wait_exit_ok(&mut self) {
-        for ch in &mut self.children {
-            let st = ch.wait_timeout(Duration::from_secs(30)).unwrap();
-            assert!(st.is_some_and(|s| s.success()), "{} exit: {st:?}", ch.name());
-        }
-    }
-
-    /// Ends the run: our own nodes go, then the run's resources, and checks
-    /// nothing of it is left.
-    fn finish(mut self, resources: RunResources) {
-        self.children.clear();
-        self.obs = None;
-        self.ctl = None;
-        cleanup_run(&self.id).unwrap();
-        let left = resources.leftovers();
-        assert!(left.is_empty(), "left behind: {left:?}");
-        let mut after = RunResources::snapshot(&self.id).unwrap();
-        after.nodes.retain(|n| !n.0.ends_with("/cleanup"));
-        assert!(after.services.is_empty() && after.nodes.is_empty(), "{after:?}");
-    }
-}
+use std::time::Duration;
 
 fn check_null_exchange(steps: u64, seen: &Seen) {
     let (plant, drives, refs) = (&seen.plant, &seen.drives, &seen.refs);
@@ -215,5 +58,117 @@ fn lockstep_null_model_exchanges_every_step_and_leaves_nothing() {
     assert_eq!(ps.last_step, steps, "{}", describe(&ps));
     assert_eq!(ps.lost_drive_samples, [0; 4], "{}", describe(&ps));
     assert_eq!(ps.lost_reference_samples, 0, "{}", describe(&ps));
+    run.finish(resources);
+}
+
+/// A drive killed before Start is declared lost at step 0 (after the
+/// lock-step deadline); its corner is Unpowered until a restarted drive of
+/// incarnation 2 answers, from then on it is driven again. The other corners
+/// never notice.
+#[test]
+fn killed_drive_goes_passive_and_a_restart_takes_the_corner_back() {
+    let steps = 20_000;
+    let mut run = Run::new("failsafe");
+    run.spawn_all("lockstep", steps, true);
+    run.ctl().wait_ready(&ALL, Duration::from_secs(30)).unwrap();
+    // children: plant, FL, FR, RL, RR, supervisor.
+    let st = run.children[1].kill().unwrap().unwrap();
+    assert!(!st.success());
+    run.ctl().start().unwrap();
+    // Wait for the plant to report the loss, then restart the drive.
+    let t0 = std::time::Instant::now();
+    loop {
+        run.obs.as_ref().unwrap().take(&mut run.seen);
+        let ctl = run.ctl();
+        ctl.wait(Duration::from_millis(20)).unwrap();
+        if ctl.latest(SenderId::Plant).is_some_and(|s| s.lost_drive_samples[0] > 0) {
+            break;
+        }
+        assert!(t0.elapsed() < Duration::from_secs(30), "the plant never declared drive FL lost");
+    }
+    let c = common(&run.id, "lockstep", steps, true);
+    let fl2 = run.spawn_drive("FL", 2, &c);
+    run.wait_finished(&ALL, Duration::from_secs(120));
+    for (i, ch) in run.children.iter_mut().enumerate() {
+        if i != 1 {
+            let st = ch.wait_timeout(Duration::from_secs(30)).unwrap();
+            assert!(st.is_some_and(|s| s.success()), "{} ({i}) exit: {st:?}", ch.name());
+        }
+    }
+    let ps = *run.ctl().latest(SenderId::Plant).unwrap();
+    assert_eq!(ps.lost_drive_samples, [1, 0, 0, 0], "{}", describe(&ps));
+    assert_eq!(ps.last_step, steps);
+    let fl = *run.ctl().latest(SenderId::DriveFL).unwrap();
+    assert_eq!(fl.header.incarnation, 2, "{}", describe(&fl));
+    assert_eq!(fl.state, ProcessState::Finished as u32);
+    assert!(fl2 > 5);
+
+    // What the plant applied, as the observer saw it (it may have missed
+    // samples if it fell behind; every sample seen must be consistent).
+    let plant = &run.seen.plant;
+    assert!(!plant.is_empty());
+    let back = plant
+        .iter()
+        .find(|s| s.link_drive[0] == LINK_TORQUE && s.header.step > 0)
+        .map(|s| s.header.step)
+        .expect("the restarted drive took the corner back");
+    for s in plant.iter().filter(|s| s.header.step > 0) {
+        let k = s.header.step;
+        if k < back {
+            assert_eq!(s.link_drive[0], LINK_UNPOWERED, "step {k}");
+            assert_eq!(s.drive_incarnation[0], 0);
+        } else {
+            assert_eq!(s.link_drive[0], LINK_TORQUE, "step {k}: once back, the corner stays driven");
+            assert_eq!(s.drive_incarnation[0], 2);
+            assert_eq!(s.link_torque_nm[0], NullDrive::torque(k - 1, 0));
+        }
+        for c in 1..4 {
+            assert_eq!(s.link_drive[c], LINK_TORQUE, "corner {c} step {k}");
+            assert_eq!(s.drive_incarnation[c], 1);
+            assert_eq!(s.link_torque_nm[c], NullDrive::torque(k - 1, c));
+        }
+    }
+    assert!(back < steps);
+    let resources = savgs_shell::launch::RunResources::snapshot(&run.id).unwrap();
+    run.finish(resources);
+}
+
+/// Real-time mode paced at 1 kHz: every step is published once, in order;
+/// each applied torque is either the drive's answer to the previous step or
+/// a held older one (a miss, counted). No timing is asserted.
+#[test]
+fn realtime_null_model_runs_every_period() {
+    let steps = 1500;
+    let mut run = Run::new("rt-null");
+    run.spawn_all("realtime", steps, true);
+    run.ctl().wait_ready(&ALL, Duration::from_secs(30)).unwrap();
+    let resources = RunResources::snapshot(&run.id).unwrap();
+    run.ctl().start().unwrap();
+    run.wait_finished(&ALL, Duration::from_secs(60));
+    run.wait_exit_ok();
+    let ps = *run.ctl().latest(SenderId::Plant).unwrap();
+    assert_eq!(ps.last_step, steps, "{}", describe(&ps));
+    assert_eq!(ps.steps_done, steps + 1, "{}", describe(&ps));
+    let plant = &run.seen.plant;
+    let mut last = None;
+    let mut misses_seen = 0u64;
+    for s in plant {
+        let k = s.header.step;
+        assert!(last.is_none_or(|l| k > l), "steps in order");
+        last = Some(k);
+        if k == 0 {
+            continue;
+        }
+        for c in 0..4 {
+            assert_eq!(s.link_drive[c], LINK_TORQUE);
+            let t = s.link_torque_nm[c];
+            if t != NullDrive::torque(k - 1, c) {
+                misses_seen += 1;
+                assert!(t < NullDrive::torque(k - 1, c) && (t - c as f64 * 0.25).fract() == 0.0, "held torque {t} at step {k}");
+            }
+        }
+    }
+    assert!(misses_seen <= ps.deadline_misses, "{misses_seen} held torques seen, {} misses counted", ps.deadline_misses);
+    eprintln!("real-time: {}", describe(&ps));
     run.finish(resources);
 }
