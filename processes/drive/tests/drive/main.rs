@@ -8,3 +8,4 @@ mod generating;
 mod maps;
 mod position;
 mod power;
+mod robust;
