@@ -9,18 +9,63 @@ use std::time::Instant;
 use savgs_ipc_types::{Columns, Header, PlantSample, SenderId};
 use savgs_logger::{Log, LogConfig};
 
+/// A plant sample whose every f64 field moves smoothly with time, each at
+/// its own frequency, like simulated signals (a constant or zero column
+/// would compress to nothing and flatter the figure).
 fn sample(step: u64) -> PlantSample {
-    let mut s = PlantSample { header: Header::new(SenderId::Plant, 1, step, step as f64 * 1e-3), ..Default::default() };
-    // Vary every f64 field so that the encoder sees realistic, non-constant data.
     let t = step as f64 * 1e-3;
-    s.speed_mps = 20.0 + t.sin();
-    s.pitch_rad = 0.01 * (3.0 * t).sin();
-    s.ax_mps2 = (7.0 * t).cos();
+    let mut k = 0.0;
+    let mut v = || {
+        k += 1.0;
+        1e3 * (k * 0.37) + (t * (1.0 + 0.13 * k)).sin() * 10.0_f64.powf(k % 5.0 - 2.0)
+    };
+    let mut s = PlantSample { header: Header::new(SenderId::Plant, 1, step, t), ..Default::default() };
+    s.header.send_time_ns = 1_700_000_000_000_000_000 + step * 1_000_123;
+    s.speed_mps = v();
+    s.speed_ref_mps = v();
+    s.ax_mps2 = v();
+    s.pitch_rad = v();
+    s.pitch_rate_rad_s = v();
+    s.roll_rad = v();
+    s.heave_m = v();
+    s.clearance_front_m = v();
+    s.clearance_rear_m = v();
+    s.clearance_front_axle_m = v();
+    s.clearance_rear_axle_m = v();
+    s.throttle = v();
+    s.brake = v();
+    s.energy_engine_in_j = v();
+    s.energy_link_port_in_j = v();
+    s.energy_aero_out_j = v();
+    s.energy_tire_slip_out_j = v();
+    s.energy_strut_damper_out_j = v();
+    s.energy_tire_radial_damping_out_j = v();
+    s.energy_differential_out_j = v();
+    s.energy_brakes_out_j = v();
+    s.energy_unpowered_link_friction_out_j = v();
+    s.energy_tire_rolling_out_j = v();
+    s.energy_link_lock_out_j = v();
+    s.energy_kinetic_j = v();
+    s.energy_gravitational_j = v();
+    s.energy_spring_j = v();
+    s.energy_error_j = v();
     for i in 0..4 {
-        s.link_angle_rad[i] = 0.1 * (t + i as f64).sin();
-        s.strut_force_n[i] = 3000.0 + 100.0 * (t * 5.0 + i as f64).cos();
-        s.tire_load_n[i] = 4000.0 + 50.0 * (t * 11.0).sin();
+        s.link_angle_rad[i] = v();
+        s.link_speed_rad_s[i] = v();
+        s.link_accel_rad_s2[i] = v();
+        s.strut_force_n[i] = v();
+        s.strut_length_m[i] = v();
+        s.tire_load_n[i] = v();
+        s.wishbone_angle_rad[i] = v();
+        s.wheel_speed_rad_s[i] = v();
+        s.tire_fx_n[i] = v();
+        s.installation_ratio[i] = v();
+        s.link_port_work_j[i] = v();
+        s.link_torque_nm[i] = v();
+        s.link_drive[i] = 1;
+        s.drive_incarnation[i] = 1;
     }
+    s.reference_valid = 1;
     s
 }
 

@@ -15,7 +15,8 @@ use arrow::record_batch::RecordBatch;
 use parquet::arrow::{parquet_to_arrow_schema, ArrowWriter};
 use parquet::basic::Compression;
 use parquet::file::metadata::{KeyValue, ParquetMetaDataReader};
-use parquet::file::properties::WriterProperties;
+use parquet::file::properties::{EnabledStatistics, WriterProperties};
+use parquet::schema::types::ColumnPath;
 use savgs_ipc_types::{Column, Value};
 use serde_json::Value as Json;
 
@@ -201,6 +202,12 @@ impl OpenSegment {
             // Simulated signals rarely repeat exactly: dictionaries cost time
             // and fall back to plain encoding anyway.
             .set_dictionary_enabled(false)
+            // Min/max statistics of every f64 column cost three quarters of
+            // the encoding time (measured with benches/write_rate.rs); the
+            // step column keeps them, so readers can still select a step
+            // range without decoding the other columns.
+            .set_statistics_enabled(EnabledStatistics::None)
+            .set_column_statistics_enabled(ColumnPath::from(crate::STEP_COLUMN), EnabledStatistics::Page)
             .set_max_row_group_size((segment_rows as usize).min(MAX_ROW_GROUP_ROWS))
             .build();
         let schema = schema::schema(columns);

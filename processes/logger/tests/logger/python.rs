@@ -29,6 +29,10 @@ out["pyarrow_deterministic"] = t.field("send_time_ns").metadata[b"savgs.determin
 import pyarrow as pa
 tab = pa.concat_tables([pq.read_table(f) for f in files])
 out["pyarrow"] = {"steps": tab.column("step").to_pylist(), "pitch_bits": bits(tab.column("pitch_rad").to_pylist())}
+md = pq.ParquetFile(files[0]).metadata.row_group(0)
+names = [md.column(i).path_in_schema for i in range(md.num_columns)]
+st = md.column(names.index("step")).statistics
+out["step_stats"] = [st.min, st.max] if st is not None and st.has_min_max else None
 dr = pq.read_table(sorted(glob.glob(d + "/drive-FL/*.parquet"))[0])
 out["pyarrow_bool"] = str(dr.schema.field("limit_power").type)
 try:
@@ -93,6 +97,8 @@ fn segments_open_in_pyarrow_pandas_and_polars() {
     assert_eq!(v["pyarrow_types"]["link_drive_fl"], "uint32");
     assert_eq!(v["pyarrow_deterministic"], "false");
     assert_eq!(v["pyarrow_bool"], "bool");
+    // The step column carries min/max statistics (for step-range pushdown).
+    assert_eq!(v["step_stats"], serde_json::json!([0, 999]));
     let want_steps: Vec<u64> = (0..2000).collect();
     let want_bits: Vec<u64> = want_steps.iter().map(|s| plant(*s).pitch_rad.to_bits()).collect();
     for reader in ["pyarrow", "pandas", "polars"] {
