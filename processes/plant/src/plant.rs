@@ -154,7 +154,7 @@ impl Plant {
         let ax = ex.dot(&Vector3::new(acc[0], acc[1], acc[2]));
         let clearance = self.clearance_points.map(|p| (x + pose.r * Vector3::new(p[0], p[1], p[2]))[2]);
         let (roll, pitch) = (s[IROLL], s[IPITCH]);
-        let (wr, wp, wy) = (s[NQ + IROLL], s[NQ + IPITCH], s[NQ + IYAW]);
+        let (wp, wy) = (s[NQ + IPITCH], s[NQ + IYAW]);
         let pitch_rate_body = wp * roll.cos() + wy * pitch.cos() * roll.sin();
         let mut corners = [CornerOutput::default(); 4];
         for c in Corner::ALL {
@@ -180,7 +180,6 @@ impl Plant {
         let energy_out = e(E_AERO) + e(E_SLIP) + e(E_ROLLING) + e(E_DAMPER) + e(E_TIRE_DAMPING) + e(E_DIFF) + e(E_BRAKES) + e(E_LINK_FRICTION) + self.lock_loss;
         let gravitational = aux.potential_gravity - self.pe0;
         let e_sys = aux.kinetic + gravitational + aux.spring;
-        let _ = wr;
         PlantOutput {
             step: self.step,
             t_s: self.step as f64 * self.dt,
@@ -392,7 +391,9 @@ fn equilibrium(model: &Model, z_cg: f64, v0: f64) -> Result<(State, f64), PlantE
         x -= dx;
         res = equilibrium_residual(model, &x, v0);
     }
-    if !(res.norm() < 1e-6 * scale) || !(-1e-9..=1.0).contains(&x[11]) {
+    // NaN-safe: a NaN residual is not converged.
+    let converged = res.norm() < 1e-6 * scale;
+    if !converged || !(-1e-9..=1.0).contains(&x[11]) {
         return Err(PlantError::Equilibrium { speed_mps: v0, message: format!("no equilibrium: residual {:.3e} N, throttle {:.3}", res.norm(), x[11]) });
     }
     Ok((equilibrium_state(model, &x, v0), x[11].max(0.0)))
