@@ -7,7 +7,7 @@
 //! longitudinal axis from the lateral axis. The link rotation theta of the
 //! controllers is `th_SL - th_SL_se`.
 
-use crate::dual::{d2, Real};
+use crate::dual::{Dual, Real};
 use savgs_config::vehicle::Axle;
 use std::f64::consts::PI;
 
@@ -197,9 +197,9 @@ impl CornerGeometry {
     /// Wheel centre (lateral, height) and its first and second derivatives
     /// with respect to th_LW.
     pub fn hub_derivatives(&self, th_lw: f64) -> ([f64; 2], [f64; 2], [f64; 2]) {
-        let (y, dy, ddy) = d2(|t| self.hub(t)[0], th_lw);
-        let (z, dz, ddz) = d2(|t| self.hub(t)[1], th_lw);
-        ([y, z], [dy, dz], [ddy, ddz])
+        let t = Dual { re: Dual::var(th_lw), du: Dual { re: 1.0, du: 0.0 } };
+        let [y, z] = self.hub(t);
+        ([y.re.re, z.re.re], [y.re.du, z.re.du], [y.du.du, z.du.du])
     }
 
     /// Installation ratio -dl_SD/dz_I (strut compression per unit of bump;
