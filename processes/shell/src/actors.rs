@@ -391,8 +391,10 @@ impl PlantLoop {
                         }
                     }
                 }
-                // A loss is news for the orchestrator now, not at the next period report.
+                // A loss is news for the orchestrator now, not at the next
+                // period report; a killed process's node is cleaned now.
                 self.status.publish().map_err(self.setup.ipc())?;
+                self._bus.node().try_cleanup_dead_nodes();
                 asked = Duration::ZERO;
                 last = Instant::now();
                 continue;

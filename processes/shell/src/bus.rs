@@ -61,6 +61,9 @@ impl Bus {
     /// Creates the node `savgs/<run-id>/<who>`. iceoryx2's own signal
     /// handling is off: the shell's stop flag (ctrlc) handles SIGINT/SIGTERM.
     pub fn open(run: &RunId, who: &str) -> Result<Bus, IpcError> {
+        // iceoryx2 warns on stderr that no config file exists (the defaults
+        // are what the run uses); IOX2_LOG_LEVEL still overrides.
+        set_log_level_from_env_or(LogLevel::Error);
         let name = run.node(who);
         let node_name = NodeName::new(&name).map_err(|e| IpcError::new(format!("node name {name}"), e))?;
         let node = NodeBuilder::new()

@@ -172,3 +172,92 @@ fn realtime_null_model_runs_every_period() {
     eprintln!("real-time: {}", describe(&ps));
     run.finish(resources);
 }
+
+/// The passive car: only the plant runs, every link Locked, nothing waited for.
+#[test]
+fn passive_case_runs_the_plant_alone() {
+    let steps = 300;
+    let mut run = Run::new("passive");
+    let c = common_case(&run.id, "lockstep", "passive", steps, true);
+    run.children.push(run.launcher.spawn("savgs-plant", &c).unwrap());
+    run.ctl().wait_ready(&[SenderId::Plant], Duration::from_secs(30)).unwrap();
+    let resources = RunResources::snapshot(&run.id).unwrap();
+    run.ctl().start().unwrap();
+    run.wait_finished(&[SenderId::Plant], Duration::from_secs(60));
+    run.wait_exit_ok();
+    let plant = &run.seen.plant;
+    assert_eq!(plant.iter().map(|s| s.header.step).collect::<Vec<_>>(), (0..=steps).collect::<Vec<_>>());
+    assert!(plant.iter().all(|s| s.link_drive == [savgs_ipc_types::LINK_LOCKED; 4] && s.drive_incarnation == [0; 4]));
+    run.finish(resources);
+}
+
+/// A supervisor killed before Start: the plant declares its reference of
+/// step 0 lost and stops waiting for it; from the step that would use it on,
+/// every drive gets no reference (and says so in its samples).
+#[test]
+fn lost_supervisor_gives_the_drives_no_reference() {
+    let steps = 200;
+    let mut run = Run::new("sup-lost");
+    run.spawn_all("lockstep", steps, true);
+    run.ctl().wait_ready(&ALL, Duration::from_secs(30)).unwrap();
+    let resources = RunResources::snapshot(&run.id).unwrap();
+    run.children[5].kill().unwrap();
+    run.ctl().start().unwrap();
+    let alive = &ALL[..5];
+    run.wait_finished(alive, Duration::from_secs(60));
+    for ch in run.children.iter_mut().take(5) {
+        let st = ch.wait_timeout(Duration::from_secs(30)).unwrap();
+        assert!(st.is_some_and(|s| s.success()), "{} exit: {st:?}", ch.name());
+    }
+    let ps = *run.ctl().latest(SenderId::Plant).unwrap();
+    assert_eq!(ps.lost_reference_samples, 1, "{}", describe(&ps));
+    assert_eq!(ps.lost_drive_samples, [0; 4], "{}", describe(&ps));
+    // d = 1: step 0 uses the initial reference, every later step none.
+    for (c, ds) in run.seen.drives.iter().enumerate() {
+        assert_eq!(ds.len() as u64, steps + 1, "drive {c}");
+        for s in ds {
+            let expect_valid = s.header.step == 0;
+            assert_eq!(s.reference_valid == 1, expect_valid, "drive {c} step {}", s.header.step);
+        }
+    }
+    assert!(run.seen.plant.iter().all(|s| (s.reference_valid == 1) == (s.header.step == 0)));
+    let fl = *run.ctl().latest(SenderId::DriveFL).unwrap();
+    assert_eq!(fl.lost_reference_samples, steps, "{}", describe(&fl));
+    run.finish(resources);
+}
+
+/// Bad input never panics: one line naming the process on stderr, exit 1
+/// (clap's usage errors exit 2).
+#[test]
+fn bad_arguments_fail_with_one_line_naming_the_process() {
+    let launcher = savgs_shell::Launcher::new().unwrap();
+    let run = unique_run("badargs");
+    let check = |bin: &str, args: Vec<String>, code: i32, starts: &str| {
+        let out = std::process::Command::new(launcher.binary(bin)).args(&args).output().unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(code), "{bin} {args:?}: {err}");
+        if code == 1 {
+            assert_eq!(err.trim_end().lines().count(), 1, "one line: {err}");
+        }
+        assert!(err.starts_with(starts), "{bin}: {err}");
+    };
+    let mut a = common(&run, "lockstep", 10, true);
+    a[1] = "bad id".into();
+    check("savgs-plant", a, 1, "plant: run id `bad id`");
+    let mut a = vec!["--corner".to_string(), "RL".to_string()];
+    a.extend(common(&run, "lockstep", 10, true));
+    a[5] = "/nonexistent/preset".into();
+    check("savgs-drive", a, 1, "drive RL: /nonexistent/preset/vehicle.toml");
+    let mut a = vec!["--corner".to_string(), "XX".to_string()];
+    a.extend(common(&run, "lockstep", 10, true));
+    check("savgs-drive", a, 2, "error: invalid value 'XX'");
+    let mut a = vec!["--offset".to_string(), "on".to_string()];
+    a.extend(common(&run, "lockstep", 10, true));
+    check("savgs-supervisor", a, 1, "supervisor: --offset on contradicts --case savgs");
+    let a = common_case(&run, "lockstep", "passive", 10, true);
+    let mut d = vec!["--corner".to_string(), "FL".to_string()];
+    d.extend(a);
+    check("savgs-drive", d, 1, "drive FL: the passive case has no drives");
+    let resources = RunResources::snapshot(&run).unwrap();
+    assert!(resources.services.is_empty() && resources.nodes.is_empty(), "{resources:?}");
+}
