@@ -27,7 +27,8 @@
 //! - `LinkDrive::Locked` freezes the link where it is (at rotation 0 in a
 //!   passive run); a link that is moving when it is locked loses its kinetic
 //!   energy, booked as `link_lock_out_j`. There is no end stop: a torque above
-//!   the strut's holding torque (~75 N m here) turns the link past 180 deg.
+//!   the strut's holding torque (about 95 N m front and 90 N m rear at rest,
+//!   more under load transfer) turns the link past 180 deg.
 //! - Ground clearance: chassis points on the centreline 1000 mm ahead of the
 //!   front axle (splitter lip) and 800 mm behind the rear axle (diffuser
 //!   exit), and below each axle; heave is measured from the design static
