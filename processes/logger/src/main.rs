@@ -16,11 +16,13 @@
 //! drive or supervisor that is dead at the end then leaves a gap at the end
 //! of its stream instead of a logger that never exits.
 
+use std::fmt::Debug;
 use std::path::PathBuf;
 use std::thread;
 use std::time::{Duration, Instant};
 
 use clap::Parser;
+use iceoryx2::prelude::ZeroCopySend;
 use crossbeam::channel::{self, Receiver, Sender};
 use savgs_config::sim::Sim;
 use savgs_config::{Corner, Suspension};
@@ -171,6 +173,7 @@ struct Ports {
     control: ControlRx,
     wake: WaitFor,
     status: StatusReporter,
+    receive_errors: [u64; SLOTS],
 }
 
 impl Ports {
@@ -188,35 +191,62 @@ impl Ports {
         let control = ControlRx::open(bus)?;
         let wake = bus.listener(&bus.wake()?, "plant/wake")?;
         let status = StatusReporter::open(bus, SenderId::Logger, incarnation)?;
-        Ok(Ports { plant, drives, reference, control, wake, status })
+        Ok(Ports { plant, drives, reference, control, wake, status, receive_errors: [0; SLOTS] })
     }
 
     /// Takes every buffered sample; returns how many.
     fn drain(&mut self, d: &mut Drain) -> Result<usize, IpcError> {
         let status = &mut self.status;
+        let errors = &mut self.receive_errors;
         let mut plant_due = false;
-        let n = self.plant.drain(|s| {
+        let mut total = drain_one(&self.plant, PLANT, d, &mut errors[PLANT], |d, s: PlantSample| {
             status.completed(s.header.step, s.header.sim_time_s);
             plant_due |= s.header.step % STATUS_EVERY == 0;
             d.send(PLANT, s.header.step, Msg::Plant(s));
-        })?;
-        d.check_overflow(PLANT, n);
-        let mut total = n;
+        });
         for (slot, rx) in &self.drives {
-            let n = rx.drain(|s| d.send(*slot, s.header.step, Msg::Drive(*slot, s)))?;
-            d.check_overflow(*slot, n);
-            total += n;
+            let slot = *slot;
+            total += drain_one(rx, slot, d, &mut errors[slot], |d, s: DriveSample| {
+                d.send(slot, s.header.step, Msg::Drive(slot, s))
+            });
         }
         if let Some(rx) = &self.reference {
-            let n = rx.drain(|s| d.send(SUPERVISOR, s.header.step, Msg::Reference(s)))?;
-            d.check_overflow(SUPERVISOR, n);
-            total += n;
+            total += drain_one(rx, SUPERVISOR, d, &mut errors[SUPERVISOR], |d, s: ReferenceSample| {
+                d.send(SUPERVISOR, s.header.step, Msg::Reference(s))
+            });
         }
         if plant_due {
             self.status.publish()?;
         }
         Ok(total)
     }
+}
+
+/// Drains one subscriber. A receive error (iceoryx2 could not connect to a
+/// publisher, e.g. a restarted drive's new one) ends this stream's drain for
+/// this round only: the logger goes on recording, and the samples it could
+/// not take show as a gap whose reason is the error.
+fn drain_one<T: Debug + ZeroCopySend + Copy>(
+    rx: &Rx<T>,
+    slot: usize,
+    d: &mut Drain,
+    errors: &mut u64,
+    mut f: impl FnMut(&mut Drain, T),
+) -> usize {
+    let mut n = 0;
+    let r = rx.drain(|s| {
+        f(d, s);
+        n += 1;
+    });
+    if let Err(e) = r {
+        *errors += 1;
+        if *errors <= ERRORS_PRINTED {
+            eprintln!("{WHO}: stream `{}`: {e}", slot_name(slot));
+        }
+        let _ = d.tx.try_send(Msg::Note(slot, format!("receive failed: {e}")));
+    }
+    d.check_overflow(slot, n);
+    n
 }
 
 /// Appends `sample` to slot `slot`, naming a sender restart as the reason of

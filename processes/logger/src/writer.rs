@@ -261,8 +261,12 @@ impl StreamWriter {
     /// The reason of the next gap, if the next sample reveals one (a sender
     /// restart, samples dropped before they reached the writer). Forgotten
     /// at the next recorded sample whether a gap appears or not.
+    /// The same reason noted again before the next sample is kept once.
     pub fn note_gap_reason(&mut self, reason: impl Into<String>) {
         let r = reason.into();
+        if self.pending_reason.as_deref().is_some_and(|p| p.split("; ").any(|x| x == r)) {
+            return;
+        }
         self.pending_reason = join_reasons(self.pending_reason.take(), Some(r));
     }
 

@@ -18,6 +18,8 @@ fn holes_duplicates_and_the_end_of_a_declared_run() {
         log.append(id, &synthetic(step)).unwrap();
     }
     log.note_gap_reason(id, "sender restarted (incarnation 1 -> 2)").unwrap();
+    // A reason noted again (a repeated receive error) is kept once.
+    log.note_gap_reason(id, "sender restarted (incarnation 1 -> 2)").unwrap();
     for step in 150..=201 {
         log.append(id, &synthetic(step)).unwrap();
     }
