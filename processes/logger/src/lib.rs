@@ -26,6 +26,17 @@
 //! logger rebuilds its state from the segments alone and records the span it
 //! lost as a gap.
 //!
+//! # Tests
+//! `cargo test --release -p savgs-logger`: unit tests next to the code;
+//! `tests/logger/` (one module per scenario: round trip, gaps, kill and
+//! restart, compare, errors, python); `tests/process.rs` runs the
+//! `savgs-logger` binary against a test publisher on real iceoryx2 services.
+//! The python test reads the segments with pyarrow, pandas and polars
+//! (`pip install pyarrow pandas polars`); it prints `SKIPPED` and its reason
+//! when python3 or pyarrow is missing. `cargo bench -p savgs-logger` prints
+//! the write rate; `cargo run --release -p savgs-logger --example compare --
+//! LOG_A LOG_B` compares two logs from the command line.
+//!
 //! # Modules
 //! - [`writer`]: [`Log`] (all streams of a run, the manifest) and
 //!   [`StreamWriter`] (one stream, its segments and accounting).
