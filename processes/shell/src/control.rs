@@ -115,6 +115,8 @@ pub struct RunControl {
     wake: Wake,
     inbox: Wake,
     latest: BTreeMap<u32, StatusSample>,
+    auto_stop: bool,
+    stop_sent: bool,
 }
 
 fn sender_name(id: u32) -> &'static str {
@@ -129,7 +131,17 @@ impl RunControl {
         let status_wait = bus.listener(&bus.status_event()?, "status")?;
         let wake = bus.notifier(&bus.wake()?, "plant/wake")?;
         let inbox = bus.notifier(&bus.inbox()?, "plant/inbox")?;
-        Ok(RunControl { bus, control, status_rx, status_wait, wake, inbox, latest: BTreeMap::new() })
+        Ok(RunControl {
+            bus,
+            control,
+            status_rx,
+            status_wait,
+            wake,
+            inbox,
+            latest: BTreeMap::new(),
+            auto_stop: true,
+            stop_sent: false,
+        })
     }
 
     pub fn bus(&self) -> &Bus {
@@ -153,8 +165,37 @@ impl RunControl {
     }
 
     /// Tells every process to stop; each reports Finished and exits 0.
-    pub fn stop(&self) -> Result<(), IpcError> {
+    /// A process that has finished its steps keeps its ports open until
+    /// Stop (so that the logger can read its last samples), see
+    /// [`RunControl::set_auto_stop`].
+    pub fn stop(&mut self) -> Result<(), IpcError> {
+        self.stop_sent = true;
         self.send(Command::Stop)
+    }
+
+    /// On by default: [`RunControl::poll`] sends Stop once the run is over,
+    /// i.e. the plant has Finished, the logger (if one reported) has Finished
+    /// or Failed, and every drive and the supervisor has Finished or Failed
+    /// or was declared lost by the plant. Turn it off to send Stop yourself.
+    pub fn set_auto_stop(&mut self, on: bool) {
+        self.auto_stop = on;
+    }
+
+    /// Whether the run is over in the sense of [`RunControl::set_auto_stop`].
+    pub fn run_over(&self) -> bool {
+        let done = |s: &StatusSample| s.state == ProcessState::Finished as u32 || s.state == ProcessState::Failed as u32;
+        let Some(plant) = self.latest(SenderId::Plant) else { return false };
+        if plant.state != ProcessState::Finished as u32 {
+            return false;
+        }
+        self.latest.values().all(|s| match SenderId::from_u32(s.header.sender) {
+            Some(SenderId::Plant) | Some(SenderId::Orchestrator) | None => true,
+            Some(SenderId::Supervisor) => done(s) || plant.lost_reference_samples > 0,
+            Some(id) => match id.corner_index() {
+                Some(c) => done(s) || plant.lost_drive_samples[c] > 0,
+                None => done(s),
+            },
+        })
     }
 
     /// Takes the statuses that arrived; returns how many. Also delivers the
@@ -162,14 +203,18 @@ impl RunControl {
     pub fn poll(&mut self) -> Result<usize, IpcError> {
         self.control.update_connections()?;
         let latest = &mut self.latest;
-        self.status_rx.drain(|s| {
+        let n = self.status_rx.drain(|s| {
             let keep = latest
                 .get(&s.header.sender)
                 .is_none_or(|old| s.header.incarnation >= old.header.incarnation);
             if keep {
                 latest.insert(s.header.sender, s);
             }
-        })
+        })?;
+        if self.auto_stop && !self.stop_sent && self.run_over() {
+            self.stop()?;
+        }
+        Ok(n)
     }
 
     /// Waits up to `timeout` for a status to arrive, then takes them all.
