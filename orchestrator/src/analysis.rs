@@ -30,6 +30,10 @@ pub struct RunData {
     pub energy_out: Vec<f64>,
     pub energy_sys_delta: Vec<f64>,
     pub energy_error: Vec<f64>,
+    /// Link-port coupling residual [J]: the work the drives booked (torque
+    /// times their extrapolated link speed) minus the work the plant
+    /// received (torque times the angle it turned). Part of energy_error.
+    pub port_residual: Vec<f64>,
 }
 
 impl RunData {
@@ -90,6 +94,8 @@ pub struct Summary {
     pub power_hold_per_actuator_w: f64,
     pub energy_input_j: f64,
     pub energy_error_max_j: f64,
+    /// Largest |link-port coupling residual| (part of E_err) [J].
+    pub energy_port_residual_max_j: f64,
     pub accel_time_s: f64,
     pub brake_mean_decel_g: f64,
     pub link_torque_peak_nm: f64,
@@ -243,6 +249,7 @@ pub fn summarize(m: &Maneuver, suspension: &str, d: &RunData, meta: &RunMeta, li
         power_hold_per_actuator_w: hold,
         energy_input_j: d.energy_in.last().copied().unwrap_or(0.0),
         energy_error_max_j: d.energy_error.iter().fold(0.0f64, |a, &b| a.max(b.abs())),
+        energy_port_residual_max_j: d.port_residual.iter().fold(0.0f64, |a, &b| a.max(b.abs())),
         accel_time_s: accel_time(m, d),
         brake_mean_decel_g: brake_mean_decel_g(m, d),
         link_torque_peak_nm: link_torque_peak,

@@ -13,7 +13,7 @@ use savgs_config::Corner;
 use savgs_logger::{read_stream, Table, STREAM_DRIVES, STREAM_PLANT};
 use std::path::Path;
 
-const PLANT_OUT: [&str; 7] = [
+const PLANT_OUT: [&str; 9] = [
     "energy_aero_out_j",
     "energy_tire_slip_out_j",
     "energy_strut_damper_out_j",
@@ -21,6 +21,8 @@ const PLANT_OUT: [&str; 7] = [
     "energy_differential_out_j",
     "energy_brakes_out_j",
     "energy_unpowered_link_friction_out_j",
+    "energy_tire_rolling_out_j",
+    "energy_link_lock_out_j",
 ];
 const PLANT_SYS: [&str; 3] = ["energy_kinetic_j", "energy_gravitational_j", "energy_spring_j"];
 const DRIVE_OUT: [&str; 6] = [
@@ -79,6 +81,8 @@ pub fn load(dir: &Path, with_drives: bool) -> Result<RunData, Error> {
     let mut e_in: Vec<f64> = engine.to_vec();
     let mut e_out = plant_out;
     let mut e_sys: Vec<f64> = plant_sys.iter().map(|e| e - plant_sys.first().copied().unwrap_or(0.0)).collect();
+    // Work the drives say they delivered minus work the plant received.
+    let mut port: Vec<f64> = col(&p, dir, "energy_link_port_in_j")?.iter().map(|w| -w).collect();
     if with_drives {
         for (i, name) in STREAM_DRIVES.iter().enumerate() {
             let t = read(name)?;
@@ -86,6 +90,7 @@ pub fn load(dir: &Path, with_drives: bool) -> Result<RunData, Error> {
             let dc = col(&t, dir, "energy_dc_in_j")?;
             let losses = sum_cols(&t, &DRIVE_OUT)?;
             let magnetic = col(&t, dir, "energy_magnetic_j")?;
+            let link_out = col(&t, dir, "energy_link_work_out_j")?;
             let power = col(&t, dir, "dc_power_w")?;
             // Drive sample with step s belongs to plant index s + 1.
             let mut pos = vec![None; n];
@@ -105,12 +110,14 @@ pub fn load(dir: &Path, with_drives: bool) -> Result<RunData, Error> {
                     e_in[k] += dc[j];
                     e_out[k] += losses[j];
                     e_sys[k] += magnetic[j];
+                    port[k] += link_out[j];
                 }
             }
             d.dc_power[i] = p_w;
         }
     }
     d.energy_error = (0..n).map(|k| e_in[k] - e_out[k] - e_sys[k]).collect();
+    d.port_residual = if with_drives { port } else { vec![0.0; n] };
     d.energy_in = e_in;
     d.energy_out = e_out;
     d.energy_sys_delta = e_sys;

@@ -69,7 +69,7 @@ fn envelopes_and_efficiency_are_consistent() {
     for (c, pk) in m.pmsm_continuous.iter().zip(&m.pmsm_peak) {
         assert!(pk.link_torque_nm >= c.link_torque_nm - 1e-9);
     }
-    assert_eq!(m.gearbox_continuous[0].link_torque_nm, 89.0);
+    assert_eq!(m.gearbox_continuous[0].link_torque_nm, p.actuator.link_torque_continuous_nm);
     assert_eq!(m.gearbox_peak[1].link_torque_nm, 205.0);
     let e = &m.efficiency;
     assert_eq!(e.efficiency.len(), e.link_speeds_rad_s.len() * e.link_torques_nm.len());
