@@ -261,3 +261,45 @@ fn bad_arguments_fail_with_one_line_naming_the_process() {
     let resources = RunResources::snapshot(&run).unwrap();
     assert!(resources.services.is_empty() && resources.nodes.is_empty(), "{resources:?}");
 }
+
+/// SIGTERM stops a process cleanly (exit 0, Finished); a process whose
+/// parent dies stops by itself (PR_SET_PDEATHSIG + getppid check), reports
+/// Failed with ParentDied and leaves no node behind.
+#[test]
+fn sigterm_and_parent_death_stop_the_processes() {
+    let mut run = Run::new("signals");
+    let c = common(&run.id, "lockstep", 100, true);
+    run.children.push(run.launcher.spawn("savgs-plant", &c).unwrap());
+    // The drive's parent is a shell that exits after a second.
+    let mut args = vec!["--corner".to_string(), "RR".to_string()];
+    args.extend(c.iter().cloned());
+    let drive = run.launcher.binary("savgs-drive");
+    let quoted: Vec<String> = args.iter().map(|a| format!("'{a}'")).collect();
+    let script = format!("SAVGS_PARENT_PID=$$ '{}' {} & sleep 1", drive.display(), quoted.join(" "));
+    let mut sh = std::process::Command::new("sh").arg("-c").arg(script).spawn().unwrap();
+    run.ctl().wait_ready(&[SenderId::Plant, SenderId::DriveRR], Duration::from_secs(30)).unwrap();
+    sh.wait().unwrap();
+    let t0 = std::time::Instant::now();
+    loop {
+        run.ctl().wait(Duration::from_millis(20)).unwrap();
+        let rr = run.ctl().latest(SenderId::DriveRR).copied().unwrap();
+        if rr.state == ProcessState::Failed as u32 {
+            assert_eq!(rr.error_code, savgs_ipc_types::ErrorCode::ParentDied as u32, "{}", describe(&rr));
+            break;
+        }
+        assert!(t0.elapsed() < Duration::from_secs(30), "drive RR ignored its parent's death: {}", describe(&rr));
+    }
+    run.children[0].terminate().unwrap();
+    let st = run.children[0].wait_timeout(Duration::from_secs(30)).unwrap();
+    assert!(st.is_some_and(|s| s.success()), "plant after SIGTERM: {st:?}");
+    run.ctl().poll().unwrap();
+    assert_eq!(run.ctl().latest(SenderId::Plant).unwrap().state, ProcessState::Finished as u32);
+    // The orphaned drive exits by itself: its node goes.
+    let t0 = std::time::Instant::now();
+    while RunResources::snapshot(&run.id).unwrap().nodes.iter().any(|n| n.0.ends_with("drive-RR")) {
+        assert!(t0.elapsed() < Duration::from_secs(30), "drive RR still alive");
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    let resources = RunResources::snapshot(&run.id).unwrap();
+    run.finish(resources);
+}
