@@ -268,6 +268,16 @@ pub struct RunResources {
     pub services: Vec<(String, String)>,
     /// (node name, node id used in its directory name).
     pub nodes: Vec<(String, String)>,
+    /// The processes of those nodes (this process excepted: it may hold the
+    /// nodes of other runs, e.g. parallel tests). iceoryx2 ids carry the
+    /// creator's pid, and every port's file in /dev/shm is named by one.
+    pub pids: Vec<u32>,
+}
+
+/// The pid inside an iceoryx2 unique id (`UniqueSystemId`: seconds,
+/// nanoseconds, pid, counter as four u32, little end first).
+fn pid_of_id(id: u128) -> u32 {
+    (id >> 64) as u32
 }
 
 impl RunResources {
@@ -287,6 +297,10 @@ impl RunResources {
         Node::<ipc::Service>::list(config, |s| {
             if let Some(name) = node_name_of(&s) {
                 if name.starts_with(&prefix) {
+                    let pid = pid_of_id(s.node_id().value());
+                    if pid != std::process::id() && !r.pids.contains(&pid) {
+                        r.pids.push(pid);
+                    }
                     r.nodes.push((name, s.node_id().value().to_string()));
                 }
             }
@@ -296,9 +310,28 @@ impl RunResources {
         Ok(r)
     }
 
+    /// Adds what `later` lists (e.g. a process restarted since).
+    pub fn merge(&mut self, later: RunResources) {
+        for s in later.services {
+            if !self.services.contains(&s) {
+                self.services.push(s);
+            }
+        }
+        for n in later.nodes {
+            if !self.nodes.contains(&n) {
+                self.nodes.push(n);
+            }
+        }
+        for p in later.pids {
+            if !self.pids.contains(&p) {
+                self.pids.push(p);
+            }
+        }
+    }
+
     /// Every file or directory under /dev/shm and the iceoryx2 root
     /// (/tmp/iceoryx2) whose name holds one of the run's service hashes or
-    /// node ids.
+    /// node ids, or an iceoryx2 id created by one of the run's processes.
     pub fn leftovers(&self) -> Vec<PathBuf> {
         let keys: Vec<&str> = self.services.iter().map(|s| s.1.as_str()).chain(self.nodes.iter().map(|n| n.1.as_str())).collect();
         let root = PathBuf::from(Config::global_config().global.root_path().to_string());
@@ -306,7 +339,12 @@ impl RunResources {
         for dir in [PathBuf::from("/dev/shm"), root] {
             walk(&dir, &mut |p| {
                 let name = p.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
-                if keys.iter().any(|k| name.contains(k)) {
+                let by_pid = name
+                    .split(|c: char| !c.is_ascii_digit())
+                    .filter(|d| d.len() >= 20)
+                    .filter_map(|d| d.parse::<u128>().ok())
+                    .any(|id| self.pids.contains(&pid_of_id(id)));
+                if by_pid || keys.iter().any(|k| name.contains(k)) {
                     found.push(p.to_path_buf());
                 }
             });

@@ -375,8 +375,14 @@ pub fn exit_with(result: Result<(), ProcessError>) -> i32 {
     match result {
         Ok(()) => exit_code::OK,
         Err(e) => {
-            eprintln!("{e}");
+            eprintln!("{}", one_line(&e.to_string()));
             e.exit_code()
         }
     }
+}
+
+/// A message on one line: the TOML parser's messages show the offending line
+/// over several lines; the orchestrator and the logs want one.
+pub fn one_line(message: &str) -> String {
+    message.split_whitespace().collect::<Vec<_>>().join(" ")
 }

@@ -49,6 +49,12 @@ fn lockstep_null_model_exchanges_every_step_and_leaves_nothing() {
     run.ctl().wait_ready(&ALL, Duration::from_secs(30)).unwrap();
     let resources = RunResources::snapshot(&run.id).unwrap();
     assert!(resources.services.len() >= 10, "{resources:?}");
+    // The leak check sees the live run's files in both places (so that an
+    // empty list after cleanup means something).
+    let live = resources.leftovers();
+    assert!(live.iter().any(|p| p.starts_with("/dev/shm")), "{live:?}");
+    assert!(live.iter().any(|p| p.starts_with("/tmp/iceoryx2/services")), "{live:?}");
+    assert!(live.iter().any(|p| p.starts_with("/tmp/iceoryx2/nodes")), "{live:?}");
     run.ctl().start().unwrap();
     run.wait_finished(&ALL, Duration::from_secs(60));
     run.wait_exit_ok();
@@ -71,6 +77,8 @@ fn killed_drive_goes_passive_and_a_restart_takes_the_corner_back() {
     let mut run = Run::new("failsafe");
     run.spawn_all("lockstep", steps, true);
     run.ctl().wait_ready(&ALL, Duration::from_secs(30)).unwrap();
+    let mut resources = RunResources::snapshot(&run.id).unwrap();
+    assert_eq!(resources.pids.len(), 6, "{resources:?}");
     // children: plant, FL, FR, RL, RR, supervisor.
     let st = run.children[1].kill().unwrap().unwrap();
     assert!(!st.success());
@@ -88,6 +96,14 @@ fn killed_drive_goes_passive_and_a_restart_takes_the_corner_back() {
     }
     let c = common(&run.id, "lockstep", steps, true);
     let fl2 = run.spawn_drive("FL", 2, &c);
+    let t0 = std::time::Instant::now();
+    while !run.ctl().latest(SenderId::DriveFL).is_some_and(|s| s.header.incarnation == 2) {
+        run.obs.as_ref().unwrap().take(&mut run.seen);
+        run.ctl().wait(Duration::from_millis(20)).unwrap();
+        assert!(t0.elapsed() < Duration::from_secs(30), "drive FL 2 never reported");
+    }
+    resources.merge(RunResources::snapshot(&run.id).unwrap());
+    assert_eq!(resources.pids.len(), 7, "{resources:?}");
     run.wait_finished(&ALL, Duration::from_secs(120));
     for (i, ch) in run.children.iter_mut().enumerate() {
         if i != 1 {
@@ -129,7 +145,6 @@ fn killed_drive_goes_passive_and_a_restart_takes_the_corner_back() {
         }
     }
     assert!(back < steps);
-    let resources = savgs_shell::launch::RunResources::snapshot(&run.id).unwrap();
     run.finish(resources);
 }
 
