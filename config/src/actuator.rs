@@ -93,6 +93,8 @@ pub struct Actuator {
     pub link_torque_continuous_nm: f64,
     /// Peak link-torque limit T_lss_max of eq. (22b) [N m] (Table II: 205).
     pub link_torque_peak_nm: f64,
+    /// |a_x| up to which the limits stay at their continuous values [m/s^2].
+    pub limit_blend_start_mps2: f64,
     /// |a_x| at the middle of the continuous-to-peak blend of the limits [m/s^2].
     pub limit_blend_mid_mps2: f64,
     /// Steepness of that blend (the a_x,th1 of an eq. (21a)-like arctangent) [s^2/m].
@@ -188,9 +190,17 @@ impl Validate for Actuator {
         if self.link_torque_peak_nm < self.link_torque_continuous_nm {
             return Err(ctx.invalid("link_torque_peak_nm", self.link_torque_peak_nm, "must be >= link_torque_continuous_nm"));
         }
+        ctx.range("limit_blend_start_mps2", self.limit_blend_start_mps2, 0.0, 50.0)?;
         ctx.range("limit_blend_mid_mps2", self.limit_blend_mid_mps2, 0.0, 50.0)?;
         ctx.range("limit_blend_steepness_s2_per_m", self.limit_blend_steepness_s2_per_m, 1e-3, 1e3)?;
         ctx.range("limit_blend_full_mps2", self.limit_blend_full_mps2, 0.1, 50.0)?;
+        if self.limit_blend_full_mps2 <= self.limit_blend_start_mps2 {
+            return Err(ctx.invalid(
+                "limit_blend_full_mps2",
+                self.limit_blend_full_mps2,
+                format!("must be greater than limit_blend_start_mps2 = {}", self.limit_blend_start_mps2),
+            ));
+        }
 
         ctx.range("max_input_speed_rpm", self.max_input_speed_rad_s * 30.0 / std::f64::consts::PI, 1.0, 1e5)?;
         ctx.range("motoring_speed_limit_rpm", self.motoring_speed_limit_rad_s * 30.0 / std::f64::consts::PI, 1.0, 1e5)?;

@@ -182,14 +182,15 @@ pub fn brake_mean_decel_g(m: &Maneuver, d: &RunData) -> f64 {
 
 /// Seconds during which any corner's |link torque| exceeded `t_cont`
 /// [N m]: (in all, while |a_x| <= 1 g). The torque at index k is the one
-/// held over the period ending at t_k.
+/// held over the period ending at t_k, decided by the drives from the
+/// sample at t_k-1: its a_x is the one the limits saw.
 pub fn torque_over(d: &RunData, t_cont: f64) -> (f64, f64) {
     let (mut all, mut low) = (0.0, 0.0);
     for k in 1..d.len() {
         let dt = d.t[k] - d.t[k - 1];
         if d.link_torque.iter().any(|v| !v.is_empty() && v[k].abs() > t_cont) {
             all += dt;
-            if d.ax[k].abs() <= 9.80665 {
+            if d.ax[k - 1].abs() <= 9.80665 {
                 low += dt;
             }
         }
@@ -314,7 +315,7 @@ mod tests {
         let mut d = RunData::default();
         for k in 0..11 {
             d.t.push(k as f64 * 0.1);
-            // Above 1 g for k >= 8.
+            // Above 1 g from k = 8 on: decides the torques from k = 9 on.
             d.ax.push(if k >= 8 { -10.5 } else { -5.0 });
         }
         d.link_torque[2] = (0..11).map(|k| if k == 3 || k == 9 { -120.0 } else { 50.0 }).collect();

@@ -56,16 +56,31 @@ impl Children {
         self.0.iter_mut().all(|(_, c)| matches!(c.try_wait(), Ok(Some(_))))
     }
 
-    fn kill_all(&mut self) {
+    /// SIGTERM to every child still running (each flushes and exits: the
+    /// logger closes its open segment), SIGKILL to those still alive after
+    /// `grace`.
+    fn shutdown(&mut self, grace: Duration) {
         for (_, c) in &mut self.0 {
-            let _ = c.kill();
+            if matches!(c.try_wait(), Ok(None)) {
+                let _ = c.terminate();
+            }
+        }
+        let t0 = Instant::now();
+        for (_, c) in &mut self.0 {
+            let left = grace.saturating_sub(t0.elapsed());
+            if !matches!(c.wait_timeout(left), Ok(Some(_))) {
+                let _ = c.kill();
+            }
         }
     }
 }
 
+/// Time a child gets to flush after SIGTERM before it is killed.
+const GRACE: Duration = Duration::from_secs(5);
+
 impl Drop for Children {
     fn drop(&mut self) {
-        self.kill_all();
+        self.shutdown(GRACE);
     }
 }
 

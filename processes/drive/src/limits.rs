@@ -13,6 +13,7 @@ pub struct Limits {
     pub i_peak: f64,
     pub t_cont: f64,
     pub t_peak: f64,
+    pub blend_start: f64,
     pub blend_mid: f64,
     pub blend_k: f64,
     pub blend_full: f64,
@@ -59,6 +60,7 @@ impl Limits {
             i_peak: a.current_peak_a,
             t_cont: a.link_torque_continuous_nm,
             t_peak: a.link_torque_peak_nm,
+            blend_start: a.limit_blend_start_mps2,
             blend_mid: a.limit_blend_mid_mps2,
             blend_k: a.limit_blend_steepness_s2_per_m,
             blend_full: a.limit_blend_full_mps2,
@@ -103,7 +105,10 @@ impl Limits {
             return 0.0;
         }
         let f = |x: f64| (self.blend_k * (x - self.blend_mid)).atan();
-        ((f(a) - f(0.0)) / (f(self.blend_full) - f(0.0))).clamp(0.0, 1.0)
+        if a <= self.blend_start {
+            return 0.0;
+        }
+        ((f(a) - f(self.blend_start)) / (f(self.blend_full) - f(self.blend_start))).clamp(0.0, 1.0)
     }
 
     /// I_max and T_lss_max for the period (eq. 22): held at continuous for
@@ -188,6 +193,7 @@ mod tests {
             i_peak: 24.0,
             t_cont: 89.0,
             t_peak: 205.0,
+            blend_start: 0.0,
             blend_mid: 7.0,
             blend_k: 1.5,
             blend_full: 9.0,
