@@ -118,6 +118,35 @@ impl Maneuver {
         }
     }
 
+    /// The manoeuvre as TOML, keys in the file's units: parsing it back gives
+    /// an equal manoeuvre (a sweep writes its variants with it, so every
+    /// process of a run reads the same file).
+    pub fn to_toml_string(&self) -> String {
+        let mut s = String::new();
+        let q = |v: &str| format!("{v:?}");
+        s += &format!("name = {}\n", q(&self.name));
+        s += &format!("description = {}\n", q(&self.description));
+        s += &format!("lead_in_s = {:?}\n", self.lead_in_s);
+        s += &format!("start_speed_kmh = {:?}\n", self.start_speed_mps * 3.6);
+        s += &format!("cruise_speed_kmh = {:?}\n", self.cruise_speed_mps * 3.6);
+        s += &format!("accel_duration_s = {:?}\n", self.accel_duration_s);
+        s += &format!("cruise_duration_s = {:?}\n", self.cruise_duration_s);
+        s += &format!("end_speed_kmh = {:?}\n", self.end_speed_mps * 3.6);
+        if let Some(d) = self.brake_duration_s {
+            s += &format!("brake_duration_s = {d:?}\n");
+        }
+        if let Some(g) = self.brake_decel_g {
+            s += &format!("brake_decel_g = {g:?}\n");
+        }
+        s += &format!("lead_out_s = {:?}\n", self.lead_out_s);
+        let env = match self.actuator_envelope {
+            ActuatorEnvelope::AccelerationBlend => "acceleration-blend",
+            ActuatorEnvelope::Continuous => "continuous",
+        };
+        s += &format!("actuator_envelope = {}\n", q(env));
+        s
+    }
+
     /// A copy with both ramps set to `seconds` (the manoeuvre-2 sweep).
     pub fn with_phase_duration(&self, seconds: f64) -> Maneuver {
         let mut m = self.clone();
@@ -125,6 +154,51 @@ impl Maneuver {
         m.brake_duration_s = Some(seconds);
         m.brake_decel_g = None;
         m
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn shipped(name: &str) -> Maneuver {
+        let p = Path::new(env!("CARGO_MANIFEST_DIR")).join("maneuvers").join(format!("{name}.toml"));
+        Maneuver::load(&p).unwrap()
+    }
+
+    #[test]
+    fn toml_round_trip_keeps_the_profile() {
+        for name in ["m1", "m2"] {
+            let m = shipped(name);
+            let back: Maneuver = crate::parse_str(&m.to_toml_string(), Path::new("round-trip.toml")).unwrap();
+            assert_eq!(back.name, m.name);
+            assert_eq!(back.actuator_envelope, m.actuator_envelope);
+            for i in 0..200 {
+                let t = i as f64 * 0.1;
+                let (a, b) = (m.reference(t), back.reference(t));
+                assert!((a.speed_mps - b.speed_mps).abs() < 1e-12 && (a.accel_mps2 - b.accel_mps2).abs() < 1e-12, "{name} t={t}");
+            }
+        }
+    }
+
+    #[test]
+    fn m1_profile_matches_the_paper() {
+        let m = shipped("m1");
+        let (a0, a1) = m.phase_bounds(Phase::Accelerate);
+        assert!((a1 - a0 - 6.5).abs() < 1e-12);
+        assert!((m.reference(a1 - 1e-9).speed_mps - 100.0 / 3.6).abs() < 1e-6);
+        let (b0, b1) = m.phase_bounds(Phase::Brake);
+        assert!(((100.0 / 3.6) / (b1 - b0) / 9.80665 - 1.1).abs() < 1e-12);
+        assert!((m.duration() - 15.0).abs() < 0.1, "{}", m.duration());
+    }
+
+    #[test]
+    fn sweep_variant_sets_both_ramps() {
+        let m = shipped("m2").with_phase_duration(7.0);
+        assert_eq!(m.accel_duration_s, 7.0);
+        assert_eq!(m.brake_duration(), 7.0);
+        let a = m.reference(m.lead_in_s + 1.0).accel_mps2;
+        assert!((a - (70.0 / 3.6) / 7.0).abs() < 1e-12);
     }
 }
 
