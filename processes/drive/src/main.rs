@@ -8,7 +8,7 @@
 mod convert;
 
 use savgs_ipc_types::SenderId;
-use savgs_shell::process::{exit_with, install_stop_handler};
+use savgs_shell::process::{exit_reporting, install_stop_handler};
 use savgs_shell::protocol::NullDrive;
 use savgs_shell::{DriveArgs, DriveLoop, ProcessError, Setup};
 
@@ -17,8 +17,7 @@ fn who(corner: savgs_config::Corner) -> &'static str {
     SenderId::drive(corner as usize).map(SenderId::name).unwrap_or("drive")
 }
 
-fn run() -> Result<(), ProcessError> {
-    let args = DriveArgs::from_env();
+fn run(args: &DriveArgs) -> Result<(), ProcessError> {
     let corner = args.corner;
     let who = who(corner);
     install_stop_handler(who)?;
@@ -38,5 +37,7 @@ fn run() -> Result<(), ProcessError> {
 }
 
 fn main() {
-    std::process::exit(exit_with(run()));
+    let args = DriveArgs::from_env();
+    let sender = SenderId::drive(args.corner as usize).expect("corner index 0..4");
+    std::process::exit(exit_reporting(run(&args), &args.common, sender));
 }

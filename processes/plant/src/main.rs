@@ -8,14 +8,13 @@
 mod convert;
 
 use savgs_ipc_types::SenderId;
-use savgs_shell::process::{exit_with, install_stop_handler};
+use savgs_shell::process::{exit_reporting, install_stop_handler};
 use savgs_shell::protocol::NullPlant;
 use savgs_shell::{PlantArgs, PlantLoop, ProcessError, Setup};
 
 const WHO: &str = "plant";
 
-fn run() -> Result<(), ProcessError> {
-    let args = PlantArgs::from_env();
+fn run(args: &PlantArgs) -> Result<(), ProcessError> {
     install_stop_handler(WHO)?;
     let setup = Setup::load(WHO, SenderId::Plant, &args.common)?;
     // Build the model before opening the services, so that a bad preset
@@ -37,5 +36,6 @@ fn run() -> Result<(), ProcessError> {
 }
 
 fn main() {
-    std::process::exit(exit_with(run()));
+    let args = PlantArgs::from_env();
+    std::process::exit(exit_reporting(run(&args), &args.common, SenderId::Plant));
 }

@@ -381,6 +381,31 @@ pub fn exit_with(result: Result<(), ProcessError>) -> i32 {
     }
 }
 
+/// Best effort, for an error before the process's loop opened its ports
+/// (bad preset, model construction): publishes Failed with the error's code
+/// on the run's status service, so that the orchestrator's readiness wait
+/// fails at once instead of timing out. Nothing happens for a bad run id.
+pub fn report_failure(run_id: &str, sender: SenderId, incarnation: u32, e: &ProcessError) {
+    let Ok(run) = RunId::new(run_id) else { return };
+    let who = format!("{}-failed", sender.name().replace(' ', "-"));
+    if let Ok(bus) = crate::bus::Bus::open(&run, &who) {
+        if let Ok(mut status) = crate::control::StatusReporter::open(&bus, sender, incarnation) {
+            status.fail(e.code());
+        }
+    }
+}
+
+/// [`exit_with`], after [`report_failure`] on an error (not for a parent
+/// that died: nobody is listening).
+pub fn exit_reporting(result: Result<(), ProcessError>, args: &CommonArgs, sender: SenderId) -> i32 {
+    if let Err(e) = &result {
+        if !matches!(e, ProcessError::ParentDied { .. }) {
+            report_failure(&args.run_id, sender, args.incarnation, e);
+        }
+    }
+    exit_with(result)
+}
+
 /// A message on one line: the TOML parser's messages show the offending line
 /// over several lines; the orchestrator and the logs want one.
 pub fn one_line(message: &str) -> String {

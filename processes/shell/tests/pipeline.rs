@@ -318,3 +318,25 @@ fn sigterm_and_parent_death_stop_the_processes() {
     let resources = RunResources::snapshot(&run.id).unwrap();
     run.finish(resources);
 }
+
+/// A process that cannot load its preset reports Failed (Config) on the
+/// run's status service, so the readiness wait fails at once, naming it.
+#[test]
+fn config_error_fails_the_readiness_wait() {
+    let mut run = Run::new("cfgfail");
+    let mut c = common(&run.id, "lockstep", 10, true);
+    c[3] = "/nonexistent/preset".into();
+    run.spawn_drive("RL", 1, &c);
+    let e = run.ctl().wait_ready(&[SenderId::DriveRL], Duration::from_secs(60)).unwrap_err();
+    match e {
+        savgs_shell::RunControlError::Failed { who, code, .. } => {
+            assert_eq!(who, "drive RL");
+            assert_eq!(code, Some(savgs_ipc_types::ErrorCode::Config));
+        }
+        other => panic!("{other}"),
+    }
+    let st = run.children[0].wait_timeout(Duration::from_secs(30)).unwrap();
+    assert_eq!(st.and_then(|s| s.code()), Some(1));
+    let resources = RunResources::snapshot(&run.id).unwrap();
+    run.finish(resources);
+}

@@ -8,14 +8,13 @@
 mod convert;
 
 use savgs_ipc_types::SenderId;
-use savgs_shell::process::{exit_with, install_stop_handler, OnOff};
+use savgs_shell::process::{exit_reporting, install_stop_handler, OnOff};
 use savgs_shell::protocol::NullSupervisor;
 use savgs_shell::{ProcessError, Setup, SupervisorArgs, SupervisorLoop};
 
 const WHO: &str = "supervisor";
 
-fn run() -> Result<(), ProcessError> {
-    let args = SupervisorArgs::from_env();
+fn run(args: &SupervisorArgs) -> Result<(), ProcessError> {
     install_stop_handler(WHO)?;
     let setup = Setup::load(WHO, SenderId::Supervisor, &args.common)?;
     if !setup.case.is_active() {
@@ -44,5 +43,6 @@ fn run() -> Result<(), ProcessError> {
 }
 
 fn main() {
-    std::process::exit(exit_with(run()));
+    let args = SupervisorArgs::from_env();
+    std::process::exit(exit_reporting(run(&args), &args.common, SenderId::Supervisor));
 }
