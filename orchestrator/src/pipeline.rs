@@ -75,6 +75,20 @@ impl Children {
     }
 }
 
+/// Pins process `pid` (0: this one) to `cpu`.
+pub(crate) fn pin(pid: libc::pid_t, cpu: usize) -> std::io::Result<()> {
+    // SAFETY: a zeroed cpu_set_t is the empty set; CPU_SET and
+    // sched_setaffinity only read and write that local set.
+    unsafe {
+        let mut set: libc::cpu_set_t = std::mem::zeroed();
+        libc::CPU_SET(cpu, &mut set);
+        if libc::sched_setaffinity(pid, std::mem::size_of::<libc::cpu_set_t>(), &set) != 0 {
+            return Err(std::io::Error::last_os_error());
+        }
+    }
+    Ok(())
+}
+
 /// Time a child gets to flush after SIGTERM before it is killed.
 const GRACE: Duration = Duration::from_secs(5);
 
@@ -103,7 +117,8 @@ fn run_inner(spec: &CaseSpec, run: &RunId, null_model: bool) -> Result<CaseOutco
     let mut control = RunControl::open(run).map_err(|e| spec.err(format!("orchestrator: {e}")))?;
     let mode = if spec.mode == Mode::Realtime { "realtime" } else { "lockstep" };
     let steps = spec.steps.to_string();
-    let mut common: Vec<OsString> = vec![
+    // Every process: the run, the preset, the case.
+    let base: Vec<OsString> = vec![
         "--run-id".into(),
         run.as_str().into(),
         "--preset".into(),
@@ -111,29 +126,18 @@ fn run_inner(spec: &CaseSpec, run: &RunId, null_model: bool) -> Result<CaseOutco
         "--case".into(),
         spec.suspension.name().into(),
     ];
-    if let Some(cpu) = spec.pin_cpu {
-        common.extend(["--cpu".into(), cpu.to_string().into()]);
-    }
     let roster = roster(spec);
     let mut children = Children(Vec::new());
     for (bin, _, corner) in &roster {
-        let mut args = common.clone();
+        let mut args = base.clone();
         if *bin == "savgs-logger" {
-            // The logger takes no --cpu/--mode; it records steps 0..=steps.
-            args = vec![
-                "--run-id".into(),
-                run.as_str().into(),
-                "--preset".into(),
-                spec.preset_dir.into(),
-                "--case".into(),
-                spec.suspension.name().into(),
-                "--out".into(),
-                log_dir.clone().into(),
-                "--expected-steps".into(),
-                (spec.steps + 1).to_string().into(),
-            ];
+            // The logger records steps 0..=steps; it takes no --cpu (pinned below).
+            args.extend(["--out".into(), log_dir.clone().into(), "--expected-steps".into(), (spec.steps + 1).to_string().into()]);
         } else {
             args.extend(["--maneuver".into(), spec.maneuver_file.into(), "--mode".into(), mode.into(), "--steps".into(), steps.clone().into()]);
+            if let Some(cpu) = spec.pin_cpu {
+                args.extend(["--cpu".into(), cpu.to_string().into()]);
+            }
             if null_model {
                 args.push("--null-model".into());
             }
@@ -142,6 +146,9 @@ fn run_inner(spec: &CaseSpec, run: &RunId, null_model: bool) -> Result<CaseOutco
             }
         }
         let child = launcher.spawn(bin, &args).map_err(|e| spec.err(format!("{}: {e}", who(bin, *corner))))?;
+        if let (Some(cpu), true, Some(pid)) = (spec.pin_cpu, *bin == "savgs-logger", child.pid()) {
+            pin(pid as libc::pid_t, cpu).map_err(|e| spec.err(format!("logger: cannot pin to CPU {cpu}: {e}")))?;
+        }
         children.0.push((who(bin, *corner), child));
     }
     let expected: Vec<SenderId> = roster.iter().map(|r| r.1).collect();

@@ -52,6 +52,9 @@ pub fn sample_counts(m: &Manifest) -> (u64, u64) {
 }
 
 pub fn run_case(spec: &CaseSpec) -> Result<CaseOutcome, Error> {
+    if let Some(cpu) = spec.pin_cpu {
+        crate::pipeline::pin(0, cpu).map_err(|e| spec.err(format!("orchestrator: cannot pin to CPU {cpu}: {e}")))?;
+    }
     match spec.mode {
         Mode::InProcess => crate::inprocess::run(spec),
         Mode::Lockstep | Mode::Realtime => crate::pipeline::run(spec, false),
