@@ -50,11 +50,12 @@ pub fn run(args: &BenchArgs) -> Result<(), Error> {
             steps,
             case_dir,
             pin_cpu: args.pin_cpu,
+            null_model: *null,
             progress: &bar,
             stop: &stop,
         };
         eprintln!("savgs bench: {what}, {steps} steps ...");
-        let outcome = if *null { crate::pipeline::run(&spec, true)? } else { run_case(&spec)? };
+        let outcome = run_case(&spec)?;
         let wall = outcome.meta.wall_time_s;
         rows.push(BenchRow {
             what: what.to_string(),

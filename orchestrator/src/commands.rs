@@ -120,6 +120,7 @@ fn run_one(
         steps,
         case_dir: case_dir.clone(),
         pin_cpu,
+        null_model: false,
         progress: bar,
         stop: &stop,
     };

@@ -98,11 +98,11 @@ impl Drop for Children {
     }
 }
 
-/// Runs the case through the processes. `null_model`: the benchmark floor
-/// (same exchange, no physics).
-pub fn run(spec: &CaseSpec, null_model: bool) -> Result<CaseOutcome, Error> {
+/// Runs the case through the processes (with `spec.null_model`: the
+/// benchmark floor, the same exchange without physics).
+pub fn run(spec: &CaseSpec) -> Result<CaseOutcome, Error> {
     let run = RunId::new(&paths::new_run_id(spec.suspension.name())).map_err(|e| spec.err(e))?;
-    let result = run_inner(spec, &run, null_model);
+    let result = run_inner(spec, &run);
     // Whatever happened, nothing of the run may outlive it.
     let cleanup = cleanup_run(&run);
     let outcome = result?;
@@ -110,7 +110,7 @@ pub fn run(spec: &CaseSpec, null_model: bool) -> Result<CaseOutcome, Error> {
     Ok(outcome)
 }
 
-fn run_inner(spec: &CaseSpec, run: &RunId, null_model: bool) -> Result<CaseOutcome, Error> {
+fn run_inner(spec: &CaseSpec, run: &RunId) -> Result<CaseOutcome, Error> {
     let t0 = Instant::now();
     let log_dir = spec.log_dir();
     let launcher = Launcher::new().map_err(|e| spec.err(e))?;
@@ -138,7 +138,7 @@ fn run_inner(spec: &CaseSpec, run: &RunId, null_model: bool) -> Result<CaseOutco
             if let Some(cpu) = spec.pin_cpu {
                 args.extend(["--cpu".into(), cpu.to_string().into()]);
             }
-            if null_model {
+            if spec.null_model {
                 args.push("--null-model".into());
             }
             if let Some(c) = corner {

@@ -23,6 +23,8 @@ pub struct CaseSpec<'a> {
     pub steps: u64,
     pub case_dir: PathBuf,
     pub pin_cpu: Option<usize>,
+    /// BENCHMARK ONLY: the pipeline's exchange without physics (the IPC floor).
+    pub null_model: bool,
     pub progress: &'a ProgressBar,
     pub stop: &'a AtomicBool,
 }
@@ -57,6 +59,7 @@ pub fn run_case(spec: &CaseSpec) -> Result<CaseOutcome, Error> {
     }
     match spec.mode {
         Mode::InProcess => crate::inprocess::run(spec),
-        Mode::Lockstep | Mode::Realtime => crate::pipeline::run(spec, false),
+        Mode::InProcess if spec.null_model => Err(spec.err("--null-model needs a pipeline mode")),
+        Mode::Lockstep | Mode::Realtime => crate::pipeline::run(spec),
     }
 }
