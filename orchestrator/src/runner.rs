@@ -58,8 +58,8 @@ pub fn run_case(spec: &CaseSpec) -> Result<CaseOutcome, Error> {
         crate::pipeline::pin(0, cpu).map_err(|e| spec.err(format!("orchestrator: cannot pin to CPU {cpu}: {e}")))?;
     }
     match spec.mode {
-        Mode::InProcess => crate::inprocess::run(spec),
         Mode::InProcess if spec.null_model => Err(spec.err("--null-model needs a pipeline mode")),
+        Mode::InProcess => crate::inprocess::run(spec),
         Mode::Lockstep | Mode::Realtime => crate::pipeline::run(spec),
     }
 }
