@@ -93,6 +93,10 @@ pub struct Actuator {
     pub link_torque_continuous_nm: f64,
     /// Peak link-torque limit T_lss_max of eq. (22b) [N m] (Table II: 205).
     pub link_torque_peak_nm: f64,
+    /// Guard band of Sat B2: the drive aims its torque bound this fraction
+    /// below T_lss_max so that the period-mean link torque, including the
+    /// current loops' transients, never exceeds the rating [%].
+    pub link_torque_guard_band_percent: f64,
     /// |a_x| up to which the limits stay at their continuous values [m/s^2].
     pub limit_blend_start_mps2: f64,
     /// |a_x| at the middle of the continuous-to-peak blend of the limits [m/s^2].
@@ -190,6 +194,7 @@ impl Validate for Actuator {
         if self.link_torque_peak_nm < self.link_torque_continuous_nm {
             return Err(ctx.invalid("link_torque_peak_nm", self.link_torque_peak_nm, "must be >= link_torque_continuous_nm"));
         }
+        ctx.range("link_torque_guard_band_percent", self.link_torque_guard_band_percent, 0.0, 10.0)?;
         ctx.range("limit_blend_start_mps2", self.limit_blend_start_mps2, 0.0, 50.0)?;
         ctx.range("limit_blend_mid_mps2", self.limit_blend_mid_mps2, 0.0, 50.0)?;
         ctx.range("limit_blend_steepness_s2_per_m", self.limit_blend_steepness_s2_per_m, 1e-3, 1e3)?;

@@ -190,9 +190,10 @@ impl Drive {
         let (w_r0, w_r1) = (g * w0, g * (w0 + acc * dt));
         let mut flags = 0u32;
 
-        // Sat B1 (22a) and Sat B2 (22b), blended by |a_x|.
+        // Sat B1 (22a) and Sat B2 (22b), blended by |a_x|; Sat B2 aims
+        // inside its guard band (the rated env.t_lss_max is reported).
         let env = self.limits.envelope(input.envelope, input.ax_mps2);
-        let bounds = limits::bounds(&self.pmsm, &self.gbx, env, w_r0, w_r1);
+        let bounds = limits::bounds(&self.pmsm, &self.gbx, self.limits.guarded(env), w_r0, w_r1);
 
         let (reference_used, i_dm_ref, i_qm1) = match cmd {
             Command::Position(r) => {

@@ -17,6 +17,8 @@ pub struct Limits {
     pub blend_mid: f64,
     pub blend_k: f64,
     pub blend_full: f64,
+    /// Guard band of Sat B2 as a fraction of T_lss_max.
+    pub t_guard: f64,
     /// w_m_max, w_g_max of eq. (23a), high-speed shaft [rad/s].
     pub w_m_max: f64,
     pub w_g_max: f64,
@@ -64,6 +66,7 @@ impl Limits {
             blend_mid: a.limit_blend_mid_mps2,
             blend_k: a.limit_blend_steepness_s2_per_m,
             blend_full: a.limit_blend_full_mps2,
+            t_guard: a.link_torque_guard_band_percent / 100.0,
             w_m_max: a.motoring_speed_limit_rad_s,
             w_g_max: a.generating_speed_limit_rad_s,
             k_w: a.speed_feedback_gain_a_s_per_rad,
@@ -122,6 +125,13 @@ impl Limits {
             i_max: self.i_cont + s * (self.i_peak - self.i_cont),
             t_lss_max: self.t_cont + s * (self.t_peak - self.t_cont),
         }
+    }
+
+    /// The envelope Sat B2 aims at (eq. 22b): T_lss_max less the guard
+    /// band, so that the period-mean torque, current transients included,
+    /// stays within the rated T_lss_max. I_max is unchanged.
+    pub fn guarded(&self, env: Envelope) -> Envelope {
+        Envelope { i_max: env.i_max, t_lss_max: env.t_lss_max * (1.0 - self.t_guard) }
     }
 
     /// g(M, w) = sgn(w_hss) [max(|w_hss|, w_hss_max) - w_hss_max] K_w
@@ -197,6 +207,7 @@ mod tests {
             blend_mid: 7.0,
             blend_k: 1.5,
             blend_full: 9.0,
+            t_guard: 0.005,
             w_m_max: 628.3,
             w_g_max: 200.0,
             k_w: 2.0,
@@ -220,6 +231,15 @@ mod tests {
             assert!(s >= last);
             last = s;
         }
+    }
+
+    #[test]
+    fn guard_band_lowers_only_the_torque_bound() {
+        let l = limits();
+        let env = l.envelope(ActuatorEnvelope::Continuous, 0.0);
+        let g = l.guarded(env);
+        assert_eq!(g.i_max, env.i_max);
+        assert!((g.t_lss_max - 89.0 * 0.995).abs() < 1e-12);
     }
 
     #[test]

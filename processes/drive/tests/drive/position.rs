@@ -90,3 +90,22 @@ fn emergency_braking_reaches_but_never_exceeds_the_peak_torque() {
     println!("4.3 m/s^2: max |T_lss| {:.3} N m", r.max_torque);
     assert!(r.max_torque <= p.actuator.link_torque_continuous_nm * 1.1);
 }
+
+#[test]
+fn the_period_mean_link_torque_never_exceeds_its_rating() {
+    // Sat B2 aims inside its guard band, so the current loops' transients
+    // (measured +0.11 % over the bound without the band) stay below the
+    // rated continuous and peak torques, not just near them.
+    let p = preset();
+    let (cont, peak) = (p.actuator.link_torque_continuous_nm, p.actuator.link_torque_peak_nm);
+    for (ax, envelope, limit) in [
+        (0.0, ActuatorEnvelope::AccelerationBlend, cont),
+        (-10.8, ActuatorEnvelope::Continuous, cont),
+        (-1.1 * 9.80665, ActuatorEnvelope::AccelerationBlend, peak),
+    ] {
+        let r = run(&STEPS, 0.8, 40.0, ax, envelope);
+        println!("a_x {ax}, {envelope:?}: max |T_lss| {:.4} N m (rating {limit})", r.max_torque);
+        assert!(r.max_torque <= limit, "{} > {limit}", r.max_torque);
+        assert!(r.max_torque > 0.98 * limit, "limit not reached: {}", r.max_torque);
+    }
+}
