@@ -340,3 +340,46 @@ fn config_error_fails_the_readiness_wait() {
     let resources = RunResources::snapshot(&run.id).unwrap();
     run.finish(resources);
 }
+
+/// A stall of the whole machine (every process of the run stopped with
+/// SIGSTOP for longer than the lock-step deadline, the plant continued
+/// first) is not blamed on any drive: the plant sees that it did not run
+/// itself and extends the deadlines.
+#[test]
+fn a_machine_wide_stall_is_not_a_lost_drive() {
+    let steps = 200_000;
+    let mut run = Run::new("stall");
+    run.spawn_all("lockstep", steps, true);
+    run.ctl().wait_ready(&ALL, Duration::from_secs(30)).unwrap();
+    let resources = RunResources::snapshot(&run.id).unwrap();
+    run.ctl().start().unwrap();
+    std::thread::sleep(Duration::from_millis(200));
+    let pids: Vec<i32> = run.children.iter().map(|c| c.pid().unwrap() as i32).collect();
+    let signal = |pid: i32, sig: i32| {
+        // SAFETY: kill on our own children's pids with a valid signal.
+        assert_eq!(unsafe { libc::kill(pid, sig) }, 0);
+    };
+    for &p in &pids {
+        signal(p, libc::SIGSTOP);
+    }
+    let deadline = savgs_config::Preset::load(&root().join(savgs_config::DEFAULT_PRESET_DIR)).unwrap().sim.lockstep_deadline_s;
+    std::thread::sleep(Duration::from_secs_f64(deadline * 2.0 + 0.2));
+    signal(pids[0], libc::SIGCONT);
+    std::thread::sleep(Duration::from_millis(20));
+    for &p in &pids[1..] {
+        signal(p, libc::SIGCONT);
+    }
+    // The rest of the run is not needed: stop it.
+    std::thread::sleep(Duration::from_millis(200));
+    run.ctl().stop().unwrap();
+    for ch in &mut run.children {
+        let st = ch.wait_timeout(Duration::from_secs(30)).unwrap();
+        assert!(st.is_some_and(|s| s.success()), "{} exit: {st:?}", ch.name());
+    }
+    run.ctl().poll().unwrap();
+    let ps = *run.ctl().latest(SenderId::Plant).unwrap();
+    assert!(ps.last_step > 0 && ps.last_step < steps, "{}", describe(&ps));
+    assert_eq!(ps.lost_drive_samples, [0; 4], "{}", describe(&ps));
+    assert_eq!(ps.lost_reference_samples, 0, "{}", describe(&ps));
+    run.finish(resources);
+}
