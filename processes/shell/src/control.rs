@@ -9,6 +9,9 @@ use savgs_ipc_types::{
 use std::collections::BTreeMap;
 use std::time::{Duration, Instant};
 
+/// How long a failing process keeps its status port open after reporting.
+pub const FAIL_LINGER: Duration = Duration::from_millis(500);
+
 /// A process's status on the run's status service.
 pub struct StatusReporter {
     tx: Tx<StatusSample>,
@@ -41,11 +44,16 @@ impl StatusReporter {
     }
 
     /// Reports Failed with `code`; errors while reporting are ignored (the
-    /// process is failing already, and its exit code says so).
+    /// process is failing already, and its exit code says so). The process
+    /// is about to exit, and a subscriber cannot read a sample whose
+    /// publisher is gone: the port stays open [`FAIL_LINGER`] so that the
+    /// orchestrator (woken by the status event) takes it first.
     pub fn fail(&mut self, code: ErrorCode) {
         self.status.state = ProcessState::Failed as u32;
         self.status.error_code = code as u32;
-        let _ = self.publish();
+        if self.publish().is_ok() {
+            std::thread::sleep(FAIL_LINGER);
+        }
     }
 
     /// Records step `k` as completed.
