@@ -140,7 +140,7 @@ fn finish(status: &mut StatusReporter, r: Result<Outcome, ProcessError>, ipc: im
 /// The plant process's ports.
 pub struct PlantLoop {
     setup: Setup,
-    _bus: Bus,
+    bus: Bus,
     tx: Tx<PlantSample>,
     wake: Wake,
     inbox: WaitFor,
@@ -169,7 +169,7 @@ impl PlantLoop {
         let control = ControlRx::open(&bus).map_err(&ipc)?;
         status.set_state(ProcessState::Ready).map_err(&ipc)?;
         drop(ipc);
-        Ok(PlantLoop { setup, _bus: bus, tx, wake, inbox, drives, refs, status, control })
+        Ok(PlantLoop { setup, bus, tx, wake, inbox, drives, refs, status, control })
     }
 
     /// Waits for Start, runs every step, reports Finished (or Failed).
@@ -394,7 +394,7 @@ impl PlantLoop {
                 // A loss is news for the orchestrator now, not at the next
                 // period report; a killed process's node is cleaned now.
                 self.status.publish().map_err(self.setup.ipc())?;
-                self._bus.node().try_cleanup_dead_nodes();
+                self.bus.node().try_cleanup_dead_nodes();
                 asked = Duration::ZERO;
                 last = Instant::now();
                 continue;

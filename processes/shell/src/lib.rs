@@ -21,6 +21,31 @@
 //! process entries, by the orchestrator's in-process runner, and by this
 //! crate's tests, so every one of them runs the same code.
 
+//! # The orchestrator's side
+//!
+//! ```no_run
+//! # fn main() -> Result<(), Box<dyn std::error::Error>> {
+//! use savgs_ipc_types::SenderId;
+//! use savgs_shell::{cleanup_run, Launcher, RunControl, RunId};
+//! use std::time::Duration;
+//! let run = RunId::new("example-1")?;
+//! let mut control = RunControl::open(&run)?; // before spawning: no status is missed
+//! let launcher = Launcher::new()?; // binaries next to the current executable
+//! let args = ["--run-id", "example-1", "--maneuver", "config/maneuvers/m1.toml", "--case", "passive"];
+//! let mut plant = launcher.spawn("savgs-plant", &args)?; // killed on drop
+//! control.wait_ready(&[SenderId::Plant], Duration::from_secs(20))?;
+//! control.start()?;
+//! // Auto-stop: once the plant (and the logger, drives, supervisor that
+//! // reported) are finished, `wait`/`poll` send Stop and the processes exit.
+//! while plant.try_wait()?.is_none() {
+//!     control.wait(Duration::from_millis(100))?;
+//! }
+//! drop(control);
+//! cleanup_run(&run)?; // nothing of the run is left in /dev/shm or /tmp/iceoryx2
+//! # Ok(())
+//! # }
+//! ```
+
 pub mod actors;
 pub mod bus;
 pub mod control;
