@@ -383,3 +383,54 @@ fn a_machine_wide_stall_is_not_a_lost_drive() {
     assert_eq!(ps.lost_reference_samples, 0, "{}", describe(&ps));
     run.finish(resources);
 }
+
+/// A supervisor restarted (incarnation 2) after being declared lost: the
+/// plant accepts it again and the drives get references again.
+#[test]
+fn restarted_supervisor_resumes_the_references() {
+    let steps = 20_000;
+    let mut run = Run::new("sup-restart");
+    run.spawn_all("lockstep", steps, true);
+    run.ctl().wait_ready(&ALL, Duration::from_secs(30)).unwrap();
+    let mut resources = RunResources::snapshot(&run.id).unwrap();
+    run.children[5].kill().unwrap();
+    run.ctl().start().unwrap();
+    let t0 = std::time::Instant::now();
+    while !run.ctl().latest(SenderId::Plant).is_some_and(|s| s.lost_reference_samples > 0) {
+        run.obs.as_ref().unwrap().take(&mut run.seen);
+        run.ctl().wait(Duration::from_millis(20)).unwrap();
+        assert!(t0.elapsed() < Duration::from_secs(30), "the plant never declared the supervisor lost");
+    }
+    let mut c = common(&run.id, "lockstep", steps, true);
+    c.extend(["--incarnation".to_string(), "2".to_string()]);
+    run.children.push(run.launcher.spawn("savgs-supervisor", &c).unwrap());
+    let t0 = std::time::Instant::now();
+    while !run.ctl().latest(SenderId::Supervisor).is_some_and(|s| s.header.incarnation == 2) {
+        run.obs.as_ref().unwrap().take(&mut run.seen);
+        run.ctl().wait(Duration::from_millis(20)).unwrap();
+        assert!(t0.elapsed() < Duration::from_secs(30), "supervisor 2 never reported");
+    }
+    resources.merge(RunResources::snapshot(&run.id).unwrap());
+    let who: Vec<SenderId> = ALL.to_vec();
+    run.wait_finished(&who, Duration::from_secs(120));
+    let ps = *run.ctl().latest(SenderId::Plant).unwrap();
+    assert_eq!(ps.lost_reference_samples, 1, "{}", describe(&ps));
+    assert_eq!(ps.lost_drive_samples, [0; 4], "{}", describe(&ps));
+    // Once the plant has a reference again, it stays valid, and the drives
+    // use references of incarnation 2's making (10 * step + corner).
+    let plant = &run.seen.plant;
+    let back = plant.iter().find(|s| s.header.step > 0 && s.reference_valid == 1).map(|s| s.header.step).expect("references resumed");
+    assert!(plant.iter().filter(|s| s.header.step >= back).all(|s| s.reference_valid == 1));
+    for (c, ds) in run.seen.drives.iter().enumerate() {
+        for s in ds.iter().filter(|s| s.header.step >= back) {
+            assert_eq!(s.reference_valid, 1, "drive {c} step {}", s.header.step);
+            assert_eq!(s.reference_in_rad, NullSupervisor::reference(s.header.step - 1, c));
+        }
+    }
+    // Every process but the killed supervisor (index 5) exits cleanly.
+    for (i, ch) in run.children.iter_mut().enumerate().filter(|(i, _)| *i != 5) {
+        let st = ch.wait_timeout(Duration::from_secs(30)).unwrap();
+        assert!(st.is_some_and(|s| s.success()), "{} ({i}) exit: {st:?}", ch.name());
+    }
+    run.finish(resources);
+}
