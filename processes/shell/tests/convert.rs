@@ -326,3 +326,24 @@ fn lockstep_physics_run_is_bit_identical_to_in_process() {
     assert!(p_ref.last().unwrap().link_angle_rad.iter().any(|a| *a != 0.0) || d_ref.iter().any(|d| d[0].link_torque_nm != 0.0));
     run.finish(resources);
 }
+
+/// Real-time mode with the real physics: every period is published once, in
+/// order, and the run finishes (no timing is asserted).
+#[test]
+fn realtime_physics_run_finishes() {
+    let steps = 500;
+    let mut run = Run::new("rt-physics");
+    run.spawn_all("realtime", steps, false);
+    run.ctl().wait_ready(&ALL, Duration::from_secs(60)).unwrap();
+    let resources = savgs_shell::launch::RunResources::snapshot(&run.id).unwrap();
+    run.ctl().start().unwrap();
+    run.wait_finished(&ALL, Duration::from_secs(120));
+    run.wait_exit_ok();
+    let ps = *run.ctl().latest(SenderId::Plant).unwrap();
+    assert_eq!(ps.last_step, steps, "{}", savgs_shell::control::describe(&ps));
+    let seen: Vec<u64> = run.seen.plant.iter().map(|s| s.header.step).collect();
+    assert!(seen.windows(2).all(|w| w[1] > w[0]), "in order");
+    assert!(run.seen.plant.iter().all(|s| s.pitch_rad.is_finite()));
+    eprintln!("real-time physics: {}", savgs_shell::control::describe(&ps));
+    run.finish(resources);
+}

@@ -434,3 +434,20 @@ fn restarted_supervisor_resumes_the_references() {
     }
     run.finish(resources);
 }
+
+/// Every process pinned to CPU 0 (`--cpu 0`): the same exchange, step for step.
+#[test]
+fn lockstep_pinned_to_one_cpu_exchanges_every_step() {
+    let steps = 400;
+    let mut run = Run::new("pinned");
+    let mut c = common(&run.id, "lockstep", steps, true);
+    c.extend(["--cpu".to_string(), "0".to_string()]);
+    run.spawn_all_with(&c);
+    run.ctl().wait_ready(&ALL, Duration::from_secs(30)).unwrap();
+    let resources = RunResources::snapshot(&run.id).unwrap();
+    run.ctl().start().unwrap();
+    run.wait_finished(&ALL, Duration::from_secs(60));
+    run.wait_exit_ok();
+    check_null_exchange(steps, &run.seen);
+    run.finish(resources);
+}

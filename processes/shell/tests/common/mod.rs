@@ -141,6 +141,11 @@ impl Run {
 
     pub fn spawn_all(&mut self, mode: &str, steps: u64, null: bool) {
         let c = common(&self.id, mode, steps, null);
+        self.spawn_all_with(&c);
+    }
+
+    pub fn spawn_all_with(&mut self, c: &[String]) {
+        let c = c.to_vec();
         self.children.push(self.launcher.spawn("savgs-plant", &c).unwrap());
         for corner in ["FL", "FR", "RL", "RR"] {
             self.spawn_drive(corner, 1, &c);
