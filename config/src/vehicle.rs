@@ -214,6 +214,9 @@ pub struct Brakes {
     /// longitudinal slip -abs_slip_start to zero at -abs_slip_end [-].
     pub abs_slip_start: f64,
     pub abs_slip_end: f64,
+    /// Time constant of the hydraulic pressure build-up: the applied brake
+    /// follows the pedal as a first-order lag (0: instantaneous) [s].
+    pub pressure_time_constant_s: f64,
 }
 
 #[derive(Debug, Clone, PartialEq, Deserialize)]
@@ -225,6 +228,10 @@ pub struct Driver {
     pub ki_per_s2: f64,
     /// Brake pedal held while the reference is at rest [-].
     pub hold_brake: f64,
+    /// Preview of the planned deceleration: while the reference brakes now
+    /// or within this time, the driver feeds forward the reference
+    /// acceleration this far ahead (anticipating the brake lag) [s].
+    pub brake_anticipation_s: f64,
 }
 
 /// Underbody points where the ground clearance is measured.
@@ -411,6 +418,7 @@ impl Validate for Brakes {
         if self.abs_slip_end <= self.abs_slip_start {
             return Err(ctx.invalid("abs_slip_end", self.abs_slip_end, "must exceed abs_slip_start"));
         }
+        ctx.range("pressure_time_constant_s", self.pressure_time_constant_s, 0.0, 1.0)?;
         Ok(())
     }
 }
@@ -419,7 +427,8 @@ impl Validate for Driver {
     fn validate(&self, ctx: &Ctx) -> Result<(), ConfigError> {
         ctx.range("kp_per_s", self.kp_per_s, 0.0, 100.0)?;
         ctx.range("ki_per_s2", self.ki_per_s2, 0.0, 100.0)?;
-        ctx.range("hold_brake", self.hold_brake, 0.0, 1.0)
+        ctx.range("hold_brake", self.hold_brake, 0.0, 1.0)?;
+        ctx.range("brake_anticipation_s", self.brake_anticipation_s, 0.0, 1.0)
     }
 }
 

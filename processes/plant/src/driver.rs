@@ -1,7 +1,9 @@
 //! The driver: tracks the manoeuvre's reference speed with throttle and
 //! brake: feedforward of the reference acceleration (and of the estimated
 //! resistance) plus PI on the speed error, sampled once per actuator period
-//! like an ECU, with conditional integration as anti-windup.
+//! like an ECU, with conditional integration as anti-windup. In braking
+//! the feedforward previews the reference by the brake anticipation time,
+//! as a driver who knows the brake pressure lag of the car.
 
 use savgs_config::maneuver::SpeedRef;
 use savgs_config::vehicle::Driver as DriverParams;
@@ -57,9 +59,25 @@ impl Driver {
         }
     }
 
-    /// One period of `dt` seconds: pedals for reference `r` at speed `v`.
-    pub fn update(&mut self, r: &SpeedRef, v: f64, dt: f64) -> Pedals {
+    /// The reference acceleration to feed forward: `ahead` is the reference
+    /// `brake_anticipation_s` later. While either brakes (a < 0) the
+    /// driver anticipates the brake lag and uses `ahead` (onset and release
+    /// alike), except into a stop: a driver does not release the brake
+    /// before the car stands. Otherwise (throttle, no lag) the present value.
+    pub fn feedforward_accel(now: &SpeedRef, ahead: &SpeedRef) -> f64 {
+        let ahead_at_rest = ahead.speed_mps == 0.0 && ahead.accel_mps2 == 0.0;
+        if (now.accel_mps2 < 0.0 || ahead.accel_mps2 < 0.0) && !ahead_at_rest {
+            ahead.accel_mps2
+        } else {
+            now.accel_mps2
+        }
+    }
+
+    /// One period of `dt` seconds: pedals for reference `r` (and `ahead`,
+    /// the reference `brake_anticipation_s` later) at speed `v`.
+    pub fn update(&mut self, r: &SpeedRef, ahead: &SpeedRef, v: f64, dt: f64) -> Pedals {
         let m = self.model;
+        let r = &SpeedRef { speed_mps: r.speed_mps, accel_mps2: Self::feedforward_accel(r, ahead) };
         if r.speed_mps == 0.0 && r.accel_mps2 == 0.0 && v.abs() < 0.3 {
             // At rest, or finishing a stop the reference has already ended:
             // keep the pedal where it was until the car stands, then hold it.
@@ -82,5 +100,27 @@ impl Driver {
         }
         self.last = pedals;
         pedals
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn r(v: f64, a: f64) -> SpeedRef {
+        SpeedRef { speed_mps: v, accel_mps2: a }
+    }
+
+    #[test]
+    fn the_driver_anticipates_braking_but_not_throttle_nor_the_stop() {
+        // Brake onset ahead: anticipated.
+        assert_eq!(Driver::feedforward_accel(&r(27.8, 0.0), &r(27.0, -10.8)), -10.8);
+        // Brake release into a cruise ahead: anticipated.
+        assert_eq!(Driver::feedforward_accel(&r(14.0, -2.0), &r(13.9, 0.0)), 0.0);
+        // Into a stop: the brake is held until the car stands.
+        assert_eq!(Driver::feedforward_accel(&r(0.5, -10.8), &r(0.0, 0.0)), -10.8);
+        // Throttle onset: no lag, no anticipation.
+        assert_eq!(Driver::feedforward_accel(&r(0.0, 0.0), &r(0.4, 4.3)), 0.0);
+        assert_eq!(Driver::feedforward_accel(&r(10.0, 4.3), &r(10.4, 4.3)), 4.3);
     }
 }

@@ -24,6 +24,11 @@ pub struct Plant {
     substeps: u32,
     inputs: Inputs,
     pedals: Pedals,
+    /// The brake actually applied (0..1 of full torque): the pedal through
+    /// the hydraulic pressure lag, see [`brake_pressure_step`].
+    brake_applied: f64,
+    /// exp(-dt / tau) of that lag for one actuator period.
+    brake_decay: f64,
     /// Exact actuator work per link: sum of T (theta_end - theta_start).
     port_work: [f64; 4],
     lock_loss: f64,
@@ -38,6 +43,22 @@ pub struct Plant {
 }
 
 const ALL_LOCKED: [LinkDrive; 4] = [LinkDrive::Locked; 4];
+
+/// exp(-dt / tau), the per-period decay of a first-order lag (0 when tau = 0).
+fn brake_decay(tau_s: f64, dt: f64) -> f64 {
+    if tau_s > 0.0 {
+        (-dt / tau_s).exp()
+    } else {
+        0.0
+    }
+}
+
+/// One period of the brake pressure build-up: the applied brake b follows
+/// the pedal u as tau db/dt = u - b, discretised exactly for u held over
+/// the period (decay = exp(-dt / tau)). The brake torques then scale with b.
+fn brake_pressure_step(b: f64, u: f64, decay: f64) -> f64 {
+    u + (b - u) * decay
+}
 
 impl Plant {
     /// The plant at its static equilibrium at the manoeuvre's start speed
@@ -78,6 +99,8 @@ impl Plant {
             substeps: preset.sim.plant_substeps,
             inputs,
             pedals: Pedals { throttle, brake: 0.0 },
+            brake_applied: 0.0,
+            brake_decay: brake_decay(veh.brakes.pressure_time_constant_s, 1.0 / preset.sim.actuator_rate_hz),
             port_work: [0.0; 4],
             lock_loss: 0.0,
             e_sys0: aux.kinetic + aux.spring,
@@ -106,7 +129,8 @@ impl Plant {
         let t = self.step as f64 * self.dt;
         let reference = self.maneuver.reference(t);
         let speed = self.output.speed_mps;
-        self.pedals = self.driver.update(&reference, speed, self.dt);
+        let ahead = self.maneuver.reference(t + self.driver.params.brake_anticipation_s);
+        self.pedals = self.driver.update(&reference, &ahead, speed, self.dt);
         let mut theta0 = [0.0; 4];
         for (c, d) in input.links.iter().enumerate() {
             let iv = NQ + ilink(c);
@@ -116,7 +140,8 @@ impl Plant {
             }
             theta0[c] = self.state[ilink(c)];
         }
-        self.inputs = Inputs { throttle: self.pedals.throttle, brake: self.pedals.brake, links: input.links };
+        self.brake_applied = brake_pressure_step(self.brake_applied, self.pedals.brake, self.brake_decay);
+        self.inputs = Inputs { throttle: self.pedals.throttle, brake: self.brake_applied, links: input.links };
         let h = self.dt / self.substeps as f64;
         let mut aux = Aux::default();
         for _ in 0..self.substeps {
@@ -403,6 +428,20 @@ fn equilibrium(model: &Model, z_cg: f64, v0: f64) -> Result<(State, f64), PlantE
 mod tests {
     use super::*;
     use std::path::Path;
+
+    #[test]
+    fn brake_pressure_lag_is_the_exact_first_order_response() {
+        let (tau, dt) = (0.1, 1e-3);
+        let decay = brake_decay(tau, dt);
+        let mut b = 0.0;
+        for _ in 0..100 {
+            b = brake_pressure_step(b, 0.6, decay);
+        }
+        // After one time constant: 63.2 % of the step.
+        assert!((b - 0.6 * (1.0 - (-1.0f64).exp())).abs() < 1e-12, "{b}");
+        // tau = 0: the brake follows the pedal at once.
+        assert_eq!(brake_pressure_step(0.0, 0.6, brake_decay(0.0, dt)), 0.6);
+    }
 
     /// A plant thrown into 3-D motion (roll, yaw, sideslip, heave, pitch,
     /// wheel hop, spinning wheels and links): the books must still close to
