@@ -158,6 +158,9 @@ pub fn run(args: &RunArgs) -> Result<RunResult, Error> {
     );
     let mut results = Vec::new();
     for &case in &cases {
+        if stop_flag().load(Ordering::SeqCst) {
+            return Err(Error::Interrupted { run_dir });
+        }
         let bar = multi.add(ProgressBar::new(steps));
         bar.set_style(bar_style());
         bar.set_prefix(format!("{} {}", setup.maneuver.name, case.name()));
@@ -165,7 +168,9 @@ pub fn run(args: &RunArgs) -> Result<RunResult, Error> {
         bar.finish();
         match r {
             Ok(r) => results.push(r),
-            Err(Error::Interrupted { .. }) => return Err(Error::Interrupted { run_dir }),
+            // Whatever a stop request made fail (a readiness barrier cut
+            // short, a process that saw its peers go), the run was interrupted.
+            Err(_) if stop_flag().load(Ordering::SeqCst) => return Err(Error::Interrupted { run_dir }),
             Err(e) => return Err(e),
         }
     }

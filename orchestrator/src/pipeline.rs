@@ -168,15 +168,20 @@ fn run_inner(spec: &CaseSpec, run: &RunId) -> Result<CaseOutcome, Error> {
                 spec.progress.set_position(s.last_step);
             }
         }
-        if let Some(f) = children.failed() {
-            let statuses: Vec<String> = control.statuses().map(savgs_shell::control::describe).collect();
-            return Err(spec.err(format!("{f}; process states: {}; the log up to the failure is in {}", statuses.join("; "), log_dir.display())));
-        }
+        // Ctrl-C reaches every process of the terminal's group at once: once
+        // it is seen, children exiting (some before others notice) is the
+        // stop, not a failure.
         if spec.stop.load(Ordering::SeqCst) && !stop_sent {
             let plant_done = control.latest(SenderId::Plant).is_some_and(|s| s.state == ProcessState::Finished as u32);
             interrupted = !plant_done;
             let _ = control.stop();
             stop_sent = true;
+        }
+        if !stop_sent {
+            if let Some(f) = children.failed() {
+                let statuses: Vec<String> = control.statuses().map(savgs_shell::control::describe).collect();
+                return Err(spec.err(format!("{f}; process states: {}; the log up to the failure is in {}", statuses.join("; "), log_dir.display())));
+            }
         }
         if children.all_exited() {
             break;
