@@ -64,6 +64,8 @@ pub struct RunMeta {
     pub samples_expected: u64,
     pub samples_recorded: u64,
     pub deadline_misses: u64,
+    /// Processes the orchestrator restarted after they died.
+    pub process_restarts: u64,
 }
 
 /// summary.json: the keys documented in the README.
@@ -107,6 +109,7 @@ pub struct Summary {
     pub samples_expected: u64,
     pub samples_recorded: u64,
     pub deadline_misses: u64,
+    pub process_restarts: u64,
 }
 
 /// The window of a phase taken as its steady part: the phase less its first
@@ -259,6 +262,7 @@ pub fn summarize(m: &Maneuver, suspension: &str, d: &RunData, meta: &RunMeta, li
         samples_expected: meta.samples_expected,
         samples_recorded: meta.samples_recorded,
         deadline_misses: meta.deadline_misses,
+        process_restarts: meta.process_restarts,
     }
 }
 

@@ -119,6 +119,7 @@ pub fn run(spec: &CaseSpec) -> Result<CaseOutcome, Error> {
             samples_expected,
             samples_recorded,
             deadline_misses: 0,
+            process_restarts: 0,
         },
     })
 }

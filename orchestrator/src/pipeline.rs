@@ -1,6 +1,15 @@
 //! The process pipeline: spawn the logger, supervisor, four drives and the
 //! plant for one case, hold a readiness barrier, start, supervise, stop, and
 //! clean every iceoryx2 resource of the run.
+//!
+//! Supervision (architecture.md, fail-safe): a drive, the supervisor or the
+//! logger that dies is restarted with the next incarnation, at most
+//! [`MAX_RESTARTS`] times each. Meanwhile the plant runs the dead drive's
+//! corner passive (the link reverts to rotation 0) and the drives ramp to 0
+//! without references; the restarted process joins the running exchange
+//! (bumpless: a drive starts from the measured link angle). The logger
+//! records the lost span as a gap. A dead plant ends the run with an error
+//! and the log up to the loss.
 
 use crate::analysis::RunMeta;
 use crate::cli::Mode;
@@ -12,8 +21,77 @@ use savgs_ipc_types::{ProcessState, SenderId};
 use savgs_logger::Manifest;
 use savgs_shell::{cleanup_run, ChildProcess, Launcher, RunControl, RunId};
 use std::ffi::OsString;
+use std::path::{Path, PathBuf};
+use std::process::ExitStatus;
 use std::sync::atomic::Ordering;
 use std::time::{Duration, Instant};
+
+/// Restarts per process and case before the run is given up.
+pub const MAX_RESTARTS: u32 = 3;
+/// Time a child gets to flush after SIGTERM before it is killed.
+const GRACE: Duration = Duration::from_secs(5);
+
+/// One process of the case.
+struct Proc {
+    /// `plant`, `drive RL`, ...: names it in messages and in its log file.
+    who: String,
+    bin: &'static str,
+    sender: SenderId,
+    /// Arguments less `--incarnation`.
+    args: Vec<OsString>,
+    log: PathBuf,
+    incarnation: u32,
+    restarts: u32,
+    child: ChildProcess,
+    /// Set once it exited and was dealt with.
+    done: Option<ExitStatus>,
+}
+
+impl Proc {
+    fn spawn(launcher: &Launcher, bin: &str, args: &[OsString], incarnation: u32, log: &Path) -> Result<ChildProcess, String> {
+        let mut a = args.to_vec();
+        a.extend(["--incarnation".into(), incarnation.to_string().into()]);
+        launcher.spawn_logged(bin, &a, log).map_err(|e| e.to_string())
+    }
+
+    /// The last lines the process wrote.
+    fn tail(&self) -> String {
+        let text = std::fs::read_to_string(&self.log).unwrap_or_default();
+        let lines: Vec<&str> = text.lines().rev().take(3).collect();
+        lines.into_iter().rev().collect::<Vec<_>>().join(" / ")
+    }
+}
+
+/// All processes of a case; on drop every one still running gets SIGTERM,
+/// then SIGKILL after [`GRACE`] (the logger closes its open segment).
+struct Procs(Vec<Proc>);
+
+impl Procs {
+    fn all_exited(&mut self) -> bool {
+        self.0.iter_mut().all(|p| p.done.is_some() || matches!(p.child.try_wait(), Ok(Some(_))))
+    }
+
+    fn shutdown(&mut self, grace: Duration) {
+        for p in &mut self.0 {
+            if matches!(p.child.try_wait(), Ok(None)) {
+                let _ = p.child.terminate();
+            }
+        }
+        let t0 = Instant::now();
+        for p in &mut self.0 {
+            let left = grace.saturating_sub(t0.elapsed());
+            if !matches!(p.child.wait_timeout(left), Ok(Some(_))) {
+                let _ = p.child.kill();
+            }
+        }
+    }
+}
+
+impl Drop for Procs {
+    fn drop(&mut self) {
+        self.shutdown(GRACE);
+    }
+}
 
 /// The processes of a case, in start order (the logger first, so that it
 /// subscribes before any sample exists; the plant, time master, last).
@@ -36,45 +114,6 @@ fn who(name: &str, corner: Option<Corner>) -> String {
     }
 }
 
-/// All children of a case; killed on drop (a failure anywhere stops them all).
-struct Children(Vec<(String, ChildProcess)>);
-
-impl Children {
-    /// The first child that exited unsuccessfully, with its status.
-    fn failed(&mut self) -> Option<String> {
-        for (name, child) in &mut self.0 {
-            if let Ok(Some(status)) = child.try_wait() {
-                if !status.success() {
-                    return Some(format!("{name} exited with {status}"));
-                }
-            }
-        }
-        None
-    }
-
-    fn all_exited(&mut self) -> bool {
-        self.0.iter_mut().all(|(_, c)| matches!(c.try_wait(), Ok(Some(_))))
-    }
-
-    /// SIGTERM to every child still running (each flushes and exits: the
-    /// logger closes its open segment), SIGKILL to those still alive after
-    /// `grace`.
-    fn shutdown(&mut self, grace: Duration) {
-        for (_, c) in &mut self.0 {
-            if matches!(c.try_wait(), Ok(None)) {
-                let _ = c.terminate();
-            }
-        }
-        let t0 = Instant::now();
-        for (_, c) in &mut self.0 {
-            let left = grace.saturating_sub(t0.elapsed());
-            if !matches!(c.wait_timeout(left), Ok(Some(_))) {
-                let _ = c.kill();
-            }
-        }
-    }
-}
-
 /// Pins process `pid` (0: this one) to `cpu`.
 pub(crate) fn pin(pid: libc::pid_t, cpu: usize) -> std::io::Result<()> {
     // SAFETY: a zeroed cpu_set_t is the empty set; CPU_SET and
@@ -87,15 +126,6 @@ pub(crate) fn pin(pid: libc::pid_t, cpu: usize) -> std::io::Result<()> {
         }
     }
     Ok(())
-}
-
-/// Time a child gets to flush after SIGTERM before it is killed.
-const GRACE: Duration = Duration::from_secs(5);
-
-impl Drop for Children {
-    fn drop(&mut self) {
-        self.shutdown(GRACE);
-    }
 }
 
 /// Runs the case through the processes (with `spec.null_model`: the
@@ -116,7 +146,6 @@ fn run_inner(spec: &CaseSpec, run: &RunId) -> Result<CaseOutcome, Error> {
     let launcher = Launcher::new().map_err(|e| spec.err(e))?;
     let mut control = RunControl::open(run).map_err(|e| spec.err(format!("orchestrator: {e}")))?;
     let mode = if spec.mode == Mode::Realtime { "realtime" } else { "lockstep" };
-    let steps = spec.steps.to_string();
     // Every process: the run, the preset, the case.
     let base: Vec<OsString> = vec![
         "--run-id".into(),
@@ -126,15 +155,17 @@ fn run_inner(spec: &CaseSpec, run: &RunId) -> Result<CaseOutcome, Error> {
         "--case".into(),
         spec.suspension.name().into(),
     ];
-    let roster = roster(spec);
-    let mut children = Children(Vec::new());
-    for (bin, _, corner) in &roster {
+    // Each process's stdout and stderr: <case>/processes/<who>.log.
+    let proc_dir = spec.case_dir.join("processes");
+    std::fs::create_dir_all(&proc_dir).map_err(Error::io(&proc_dir))?;
+    let mut procs = Procs(Vec::new());
+    for (bin, sender, corner) in roster(spec) {
         let mut args = base.clone();
-        if *bin == "savgs-logger" {
+        if bin == "savgs-logger" {
             // The logger records steps 0..=steps; it takes no --cpu (pinned below).
             args.extend(["--out".into(), log_dir.clone().into(), "--expected-steps".into(), (spec.steps + 1).to_string().into()]);
         } else {
-            args.extend(["--maneuver".into(), spec.maneuver_file.into(), "--mode".into(), mode.into(), "--steps".into(), steps.clone().into()]);
+            args.extend(["--maneuver".into(), spec.maneuver_file.into(), "--mode".into(), mode.into(), "--steps".into(), spec.steps.to_string().into()]);
             if let Some(cpu) = spec.pin_cpu {
                 args.extend(["--cpu".into(), cpu.to_string().into()]);
             }
@@ -145,22 +176,31 @@ fn run_inner(spec: &CaseSpec, run: &RunId) -> Result<CaseOutcome, Error> {
                 args.extend(["--corner".into(), c.name().into()]);
             }
         }
-        let child = launcher.spawn(bin, &args).map_err(|e| spec.err(format!("{}: {e}", who(bin, *corner))))?;
-        if let (Some(cpu), true, Some(pid)) = (spec.pin_cpu, *bin == "savgs-logger", child.pid()) {
-            pin(pid as libc::pid_t, cpu).map_err(|e| spec.err(format!("logger: cannot pin to CPU {cpu}: {e}")))?;
-        }
-        children.0.push((who(bin, *corner), child));
+        let who = who(bin, corner);
+        let log = proc_dir.join(format!("{}.log", who.replace(' ', "-")));
+        let child = Proc::spawn(&launcher, bin, &args, 1, &log).map_err(|e| spec.err(format!("{who}: {e}")))?;
+        let p = Proc { who, bin, sender, args, log, incarnation: 1, restarts: 0, child, done: None };
+        p.pin_logger(spec)?;
+        procs.0.push(p);
     }
-    let expected: Vec<SenderId> = roster.iter().map(|r| r.1).collect();
+    let expected: Vec<SenderId> = procs.0.iter().map(|p| p.sender).collect();
     let startup = Duration::from_secs_f64(spec.preset.sim.startup_timeout_s);
     control.wait_ready(&expected, startup).map_err(|e| {
-        let exited = children.failed().map(|f| format!(" ({f})")).unwrap_or_default();
-        spec.err(format!("readiness barrier: {e}{exited}"))
+        let exited: Vec<String> = procs
+            .0
+            .iter_mut()
+            .filter_map(|p| match p.child.try_wait() {
+                Ok(Some(s)) => Some(format!("{} exited with {s}: {}", p.who, p.tail())),
+                _ => None,
+            })
+            .collect();
+        spec.err(format!("readiness barrier: {e}{}", if exited.is_empty() { String::new() } else { format!(" ({})", exited.join("; ")) }))
     })?;
     control.start().map_err(|e| spec.err(format!("start: {e}")))?;
 
     let mut interrupted = false;
     let mut stop_sent = false;
+    let mut restarts = 0u64;
     loop {
         control.wait(Duration::from_millis(100)).map_err(|e| spec.err(format!("status: {e}")))?;
         if let Some(s) = control.latest(SenderId::Plant) {
@@ -177,13 +217,49 @@ fn run_inner(spec: &CaseSpec, run: &RunId) -> Result<CaseOutcome, Error> {
             let _ = control.stop();
             stop_sent = true;
         }
-        if !stop_sent {
-            if let Some(f) = children.failed() {
+        let run_over = control.latest(SenderId::Plant).is_some_and(|s| s.state == ProcessState::Finished as u32);
+        for p in &mut procs.0 {
+            if p.done.is_some() {
+                continue;
+            }
+            let Ok(Some(status)) = p.child.try_wait() else { continue };
+            p.done = Some(status);
+            if status.success() || stop_sent || run_over {
+                continue;
+            }
+            let tail = p.tail();
+            if p.bin == "savgs-plant" || p.restarts >= MAX_RESTARTS {
+                let why = if p.bin == "savgs-plant" { "the plant is the time master" } else { "restarts exhausted" };
                 let statuses: Vec<String> = control.statuses().map(savgs_shell::control::describe).collect();
-                return Err(spec.err(format!("{f}; process states: {}; the log up to the failure is in {}", statuses.join("; "), log_dir.display())));
+                return Err(spec.err(format!(
+                    "{} exited with {status}: {tail} ({why}; its log: {}); process states: {}; the log up to the failure is in {}",
+                    p.who,
+                    p.log.display(),
+                    statuses.join("; "),
+                    log_dir.display()
+                )));
+            }
+            p.restarts += 1;
+            p.incarnation += 1;
+            restarts += 1;
+            p.child = Proc::spawn(&launcher, p.bin, &p.args, p.incarnation, &p.log).map_err(|e| spec.err(format!("{}: restart: {e}", p.who)))?;
+            p.done = None;
+            p.pin_logger(spec)?;
+            let event = format!(
+                "{}: {} exited with {status}; restarted as incarnation {} (its corner or stream is lost meanwhile; see {})",
+                spec.suspension.name(),
+                p.who,
+                p.incarnation,
+                p.log.display()
+            );
+            note_event(&spec.case_dir, &event);
+            if spec.progress.is_hidden() {
+                eprintln!("savgs: {event}");
+            } else {
+                spec.progress.println(event);
             }
         }
-        if children.all_exited() {
+        if procs.all_exited() {
             break;
         }
     }
@@ -211,6 +287,26 @@ fn run_inner(spec: &CaseSpec, run: &RunId) -> Result<CaseOutcome, Error> {
             samples_expected,
             samples_recorded,
             deadline_misses,
+            process_restarts: restarts,
         },
     })
+}
+
+/// Appends a supervision event to `<case>/events.log`: a restart is part
+/// of the run's record, not only of the terminal's.
+fn note_event(case_dir: &Path, event: &str) {
+    use std::io::Write;
+    if let Ok(mut f) = std::fs::OpenOptions::new().create(true).append(true).open(case_dir.join("events.log")) {
+        let _ = writeln!(f, "{} {event}", paths::utc_stamp());
+    }
+}
+
+impl Proc {
+    /// The logger takes no --cpu: with --pin-cpu it is pinned from here.
+    fn pin_logger(&self, spec: &CaseSpec) -> Result<(), Error> {
+        if let (Some(cpu), true, Some(pid)) = (spec.pin_cpu, self.bin == "savgs-logger", self.child.pid()) {
+            pin(pid as libc::pid_t, cpu).map_err(|e| spec.err(format!("logger: cannot pin to CPU {cpu}: {e}")))?;
+        }
+        Ok(())
+    }
 }

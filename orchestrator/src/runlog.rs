@@ -42,6 +42,21 @@ fn corner_col(t: &Table, dir: &Path, stem: &str, c: Corner, unit: &str) -> Resul
     Ok(col(t, dir, &format!("{stem}_{}{unit}", c.name().to_ascii_lowercase()))?.to_vec())
 }
 
+/// A cumulative ledger column of a stream whose sender may have restarted:
+/// each new incarnation's ledger starts at 0, so the previous incarnation's
+/// last total is carried over.
+fn carry_over(v: &[f64], incarnation: &[u32]) -> Vec<f64> {
+    let mut out = Vec::with_capacity(v.len());
+    let mut offset = 0.0;
+    for i in 0..v.len() {
+        if i > 0 && incarnation[i] != incarnation[i - 1] {
+            offset += v[i - 1];
+        }
+        out.push(offset + v[i]);
+    }
+    out
+}
+
 /// Reads the plant stream (and the four drive streams if `with_drives`).
 pub fn load(dir: &Path, with_drives: bool) -> Result<RunData, Error> {
     let read = |s: &str| read_stream(dir, s).map_err(|e| Error::Log { path: dir.join(s), message: e.to_string() });
@@ -87,10 +102,11 @@ pub fn load(dir: &Path, with_drives: bool) -> Result<RunData, Error> {
         for (i, name) in STREAM_DRIVES.iter().enumerate() {
             let t = read(name)?;
             let dsteps = t.steps();
-            let dc = col(&t, dir, "energy_dc_in_j")?;
-            let losses = sum_cols(&t, &DRIVE_OUT)?;
+            let incarnation = t.u32("incarnation").ok_or_else(|| Error::Log { path: dir.join(name), message: "no u32 column `incarnation`".into() })?;
+            let dc = carry_over(col(&t, dir, "energy_dc_in_j")?, incarnation);
+            let losses = carry_over(&sum_cols(&t, &DRIVE_OUT)?, incarnation);
             let magnetic = col(&t, dir, "energy_magnetic_j")?;
-            let link_out = col(&t, dir, "energy_link_work_out_j")?;
+            let link_out = carry_over(col(&t, dir, "energy_link_work_out_j")?, incarnation);
             let power = col(&t, dir, "dc_power_w")?;
             // Drive sample with step s belongs to plant index s + 1.
             let mut pos = vec![None; n];
@@ -122,4 +138,16 @@ pub fn load(dir: &Path, with_drives: bool) -> Result<RunData, Error> {
     d.energy_out = e_out;
     d.energy_sys_delta = e_sys;
     Ok(d)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::carry_over;
+
+    #[test]
+    fn a_restarted_ledger_continues_from_the_last_total() {
+        let v = [1.0, 2.0, 3.0, 0.5, 1.5];
+        let inc = [1, 1, 1, 2, 2];
+        assert_eq!(carry_over(&v, &inc), vec![1.0, 2.0, 3.0, 3.5, 4.5]);
+    }
 }

@@ -73,16 +73,35 @@ impl Launcher {
     /// PR_SET_PDEATHSIG fires when the *thread* that spawned the child
     /// exits: spawn from a thread that lives as long as the run.
     pub fn spawn<S: AsRef<OsStr>>(&self, name: &str, args: &[S]) -> Result<ChildProcess, LaunchError> {
+        self.spawn_inner(name, args, None)
+    }
+
+    /// As [`Launcher::spawn`], with the child's stdout and stderr appended
+    /// to `log` (created), so that a run keeps each process's messages.
+    pub fn spawn_logged<S: AsRef<OsStr>>(&self, name: &str, args: &[S], log: &Path) -> Result<ChildProcess, LaunchError> {
+        let open = || std::fs::OpenOptions::new().create(true).append(true).open(log);
+        let spawn_err = |source| LaunchError::Spawn { name: name.to_string(), path: log.to_path_buf(), source };
+        let out = open().map_err(spawn_err)?;
+        let err = open().map_err(spawn_err)?;
+        self.spawn_inner(name, args, Some((out, err)))
+    }
+
+    fn spawn_inner<S: AsRef<OsStr>>(
+        &self,
+        name: &str,
+        args: &[S],
+        log: Option<(std::fs::File, std::fs::File)>,
+    ) -> Result<ChildProcess, LaunchError> {
         let path = self.binary(name);
         if !path.is_file() {
             return Err(LaunchError::NotFound { name: name.to_string(), path });
         }
-        let child = Command::new(&path)
-            .args(args)
-            .env(PARENT_PID_ENV, std::process::id().to_string())
-            .stdin(Stdio::null())
-            .spawn()
-            .map_err(|source| LaunchError::Spawn { name: name.to_string(), path: path.clone(), source })?;
+        let mut cmd = Command::new(&path);
+        cmd.args(args).env(PARENT_PID_ENV, std::process::id().to_string()).stdin(Stdio::null());
+        if let Some((out, err)) = log {
+            cmd.stdout(out).stderr(err);
+        }
+        let child = cmd.spawn().map_err(|source| LaunchError::Spawn { name: name.to_string(), path: path.clone(), source })?;
         Ok(ChildProcess { child: Some(child), name: name.to_string() })
     }
 }
