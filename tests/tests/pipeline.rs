@@ -131,3 +131,54 @@ fn ctrl_c_stops_every_process_and_leaves_a_readable_log() {
     assert!(manifest.stream("plant").is_some());
     assert_clean(&before, "Ctrl-C");
 }
+
+/// The children of `parent` whose command line contains every one of `words`.
+fn children_matching(parent: i32, words: &[&str]) -> Vec<i32> {
+    let mut v = Vec::new();
+    for e in std::fs::read_dir("/proc").unwrap().flatten() {
+        let Ok(pid) = e.file_name().to_string_lossy().parse::<i32>() else { continue };
+        let Ok(stat) = std::fs::read_to_string(format!("/proc/{pid}/stat")) else { continue };
+        // Fields after the parenthesised command: state, ppid, ...
+        let Some(rest) = stat.rsplit(')').next() else { continue };
+        let ppid: i32 = rest.split_whitespace().nth(1).and_then(|s| s.parse().ok()).unwrap_or(0);
+        if ppid != parent {
+            continue;
+        }
+        let cmd = std::fs::read(format!("/proc/{pid}/cmdline")).unwrap_or_default();
+        let cmd = String::from_utf8_lossy(&cmd).replace('\0', " ");
+        if words.iter().all(|w| cmd.contains(w)) {
+            v.push(pid);
+        }
+    }
+    v
+}
+
+#[test]
+fn a_killed_drive_is_restarted_and_the_run_completes() {
+    let _g = serial();
+    let before = iox_entries();
+    let dir = TempDir::new("kill-drive");
+    let mut child = Guarded::spawn(savgs(&["run", "--suspension", "savgs-offset", "--quiet", "--out", dir.path().to_str().unwrap()]), "savgs run");
+    let plant = dir.path().join("savgs-offset/log/plant");
+    let t0 = std::time::Instant::now();
+    while !std::fs::read_dir(&plant).map(|rd| rd.flatten().any(|e| e.path().extension().is_some_and(|x| x == "parquet"))).unwrap_or(false) {
+        assert!(t0.elapsed() < Duration::from_secs(120), "the run never wrote a segment");
+        assert!(child.child.try_wait().unwrap().is_none(), "the run ended before the drive could be killed");
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    let drives = children_matching(child.pid(), &["savgs-drive", "--corner RL"]);
+    assert_eq!(drives.len(), 1, "drive RL of this run: {drives:?}");
+    unsafe {
+        libc::kill(drives[0], libc::SIGKILL);
+    }
+    let status = child.wait(LIMIT);
+    assert!(status.success(), "the run failed after a drive was killed: {status}");
+    let s = read_json(&dir.path().join("savgs-offset/summary.json"));
+    assert_eq!(s["process_restarts"], 1, "{s}");
+    let events = std::fs::read_to_string(dir.path().join("savgs-offset/events.log")).unwrap();
+    assert!(events.contains("drive RL") && events.contains("incarnation 2"), "{events}");
+    // The plant took the restarted drive back: its incarnation drove RL at the end.
+    let table = savgs_logger::read_stream(&dir.path().join("savgs-offset/log"), "plant").unwrap();
+    assert_eq!(*table.u32("drive_incarnation_rl").unwrap().last().unwrap(), 2);
+    assert_clean(&before, "killed drive");
+}
