@@ -109,7 +109,8 @@ pub struct PlantOutput {
     /// Ground clearance of the underbody below the front and rear axles [m].
     pub clearance_front_axle_m: f64,
     pub clearance_rear_axle_m: f64,
-    /// Driver commands, 0..1.
+    /// Driver commands (pedals), 0..1; the brake acting on the wheels lags
+    /// the brake pedal by the pressure build-up.
     pub throttle: f64,
     pub brake: f64,
     pub corners: [CornerOutput; 4],

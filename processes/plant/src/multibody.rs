@@ -127,7 +127,10 @@ pub struct Model {
 /// Inputs held over one actuator period.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Inputs {
+    /// Throttle pedal, 0..1 (the engine torque follows it at once).
     pub throttle: f64,
+    /// Brake applied, 0..1 of full torque: the pedal after the hydraulic
+    /// pressure lag (`Brakes::pressure_time_constant_s`).
     pub brake: f64,
     pub links: [LinkDrive; 4],
 }
