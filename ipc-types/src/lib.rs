@@ -12,7 +12,7 @@
 use iceoryx2::prelude::ZeroCopySend;
 
 /// Bumped whenever the layout or meaning of any sample changes.
-pub const PROTOCOL_VERSION: u32 = 1;
+pub const PROTOCOL_VERSION: u32 = 2;
 
 /// Who sent a sample.
 #[derive(Debug, Clone, Copy, PartialEq, ZeroCopySend)]
@@ -604,6 +604,9 @@ pub struct StatusSample {
     /// Real-time mode: periods the plant itself overran by a whole period
     /// (the schedule was re-anchored).
     pub overruns: u64,
+    /// Lock-step plant: times the logger fell more than the back-pressure
+    /// window behind for a whole deadline (its streams get gaps).
+    pub logger_waits_timed_out: u64,
 }
 
 header_columns!(StatusSample {
@@ -618,6 +621,7 @@ header_columns!(StatusSample {
     s ["stall_rechecks"] U64 false |x, i| x.stall_rechecks;
     s ["max_wait_ns"] U64 false |x, i| x.max_wait_ns;
     s ["overruns"] U64 false |x, i| x.overruns;
+    s ["logger_waits_timed_out"] U64 false |x, i| x.logger_waits_timed_out;
 });
 
 /// What the orchestrator asks of the processes ([`ControlSample::command`]).

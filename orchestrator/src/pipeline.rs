@@ -265,7 +265,9 @@ fn run_inner(spec: &CaseSpec, run: &RunId) -> Result<CaseOutcome, Error> {
     }
     control.poll().map_err(|e| spec.err(format!("status: {e}")))?;
     let plant = control.latest(SenderId::Plant).copied();
-    let mut deadline_misses = plant.map(|s| s.deadline_misses + s.lost_drive_samples.iter().sum::<u64>() + s.lost_reference_samples).unwrap_or(0);
+    let mut deadline_misses = plant
+        .map(|s| s.deadline_misses + s.lost_drive_samples.iter().sum::<u64>() + s.lost_reference_samples + s.logger_waits_timed_out)
+        .unwrap_or(0);
     for c in Corner::ALL {
         if let Some(s) = control.latest(SenderId::drive(c as usize).expect("corner")) {
             deadline_misses += s.lost_reference_samples;

@@ -18,6 +18,8 @@
 
 use std::fmt::Debug;
 use std::path::PathBuf;
+use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::Arc;
 use std::thread;
 use std::time::{Duration, Instant};
 
@@ -28,7 +30,7 @@ use savgs_config::sim::Sim;
 use savgs_config::{Corner, Suspension};
 use savgs_ipc_types::{Columns, DriveSample, ErrorCode, PlantSample, ProcessState, ReferenceSample, SenderId};
 use savgs_logger::{Log, LogConfig, Manifest, StreamId, WriteError, STREAM_DRIVES, STREAM_PLANT, STREAM_SUPERVISOR};
-use savgs_shell::bus::{Bus, IpcError, Rx, WaitFor, MAX_BUFFER};
+use savgs_shell::bus::{event_id, Bus, IpcError, Rx, WaitFor, Wake, MAX_BUFFER};
 use savgs_shell::control::{ControlRx, StatusReporter};
 use savgs_shell::process::{exit_code, install_stop_handler, stop_requested, CaseArg, ProcessError, StopReason};
 use savgs_shell::RunId;
@@ -42,8 +44,6 @@ const SLICE: Duration = Duration::from_millis(20);
 /// hundred times a second in batches instead of once per step on a 2-core
 /// machine shared with the control loop.
 const BATCH_PAUSE: Duration = Duration::from_millis(2);
-/// Status is published every this many plant samples.
-const STATUS_EVERY: u64 = 1000;
 /// Write errors printed in full; later ones are only counted.
 const ERRORS_PRINTED: u64 = 20;
 
@@ -172,12 +172,19 @@ struct Ports {
     reference: Option<Rx<ReferenceSample>>,
     control: ControlRx,
     wake: WaitFor,
+    /// Tells the plant the logger moved on (lock-step back-pressure: the
+    /// plant stays within `LOG_WINDOW` steps of the logger).
+    inbox: Wake,
     status: StatusReporter,
     receive_errors: [u64; SLOTS],
+    /// 1 + the last plant step the writer thread has written (0: none yet).
+    written: Arc<AtomicU64>,
+    /// `written` as last reported on the status service.
+    reported: u64,
 }
 
 impl Ports {
-    fn open(bus: &Bus, case: Suspension, incarnation: u32) -> Result<Ports, IpcError> {
+    fn open(bus: &Bus, case: Suspension, incarnation: u32, written: Arc<AtomicU64>) -> Result<Ports, IpcError> {
         let plant = bus.subscriber(&bus.plant_state()?, MAX_BUFFER, "plant/state")?;
         let mut drives = Vec::new();
         let mut reference = None;
@@ -190,18 +197,19 @@ impl Ports {
         }
         let control = ControlRx::open(bus)?;
         let wake = bus.listener(&bus.wake()?, "plant/wake")?;
+        let inbox = bus.notifier(&bus.inbox()?, "plant/inbox")?;
         let status = StatusReporter::open(bus, SenderId::Logger, incarnation)?;
-        Ok(Ports { plant, drives, reference, control, wake, status, receive_errors: [0; SLOTS] })
+        Ok(Ports { plant, drives, reference, control, wake, inbox, status, receive_errors: [0; SLOTS], written, reported: 0 })
     }
 
     /// Takes every buffered sample; returns how many.
     fn drain(&mut self, d: &mut Drain) -> Result<usize, IpcError> {
         let status = &mut self.status;
         let errors = &mut self.receive_errors;
-        let mut plant_due = false;
+        let mut plant_new = false;
         let mut total = drain_one(&self.plant, PLANT, d, &mut errors[PLANT], |d, s: PlantSample| {
             status.completed(s.header.step, s.header.sim_time_s);
-            plant_due |= s.header.step % STATUS_EVERY == 0;
+            plant_new = true;
             d.send(PLANT, s.header.step, Msg::Plant(s));
         });
         for (slot, rx) in &self.drives {
@@ -215,8 +223,16 @@ impl Ports {
                 d.send(SUPERVISOR, s.header.step, Msg::Reference(s))
             });
         }
-        if plant_due {
+        // The logger's progress is the last plant step its writer has
+        // written (the writer, not the draining, is what can fall behind
+        // when the cores are busy); the lock-step plant keeps within a
+        // window of it. Reported whenever it moves or new samples came.
+        let written = self.written.load(Ordering::Acquire);
+        if plant_new || written != self.reported {
+            self.status.status.last_step = written.checked_sub(1).unwrap_or(u64::MAX);
             self.status.publish()?;
+            self.inbox.notify(event_id::SAMPLE)?;
+            self.reported = written;
         }
         Ok(total)
     }
@@ -270,12 +286,16 @@ fn append<T: Columns>(
 }
 
 /// The writer thread: every message into the log, then finish it.
-fn write_all(mut log: Log, ids: [Option<StreamId>; SLOTS], rx: Receiver<Msg>) -> Result<Manifest, WriteError> {
+fn write_all(mut log: Log, ids: [Option<StreamId>; SLOTS], rx: Receiver<Msg>, written: Arc<AtomicU64>) -> Result<Manifest, WriteError> {
     let mut incarnation = [0u32; SLOTS];
     let mut errors = 0u64;
     for msg in rx {
         let r = match msg {
-            Msg::Plant(s) => append(&mut log, ids[PLANT], &mut incarnation[PLANT], s.header.incarnation, &s),
+            Msg::Plant(s) => {
+                let r = append(&mut log, ids[PLANT], &mut incarnation[PLANT], s.header.incarnation, &s);
+                written.fetch_max(s.header.step + 1, Ordering::Release);
+                r
+            }
             Msg::Drive(slot, s) => append(&mut log, ids[slot], &mut incarnation[slot], s.header.incarnation, &s),
             Msg::Reference(s) => {
                 append(&mut log, ids[SUPERVISOR], &mut incarnation[SUPERVISOR], s.header.incarnation, &s)
@@ -347,11 +367,12 @@ fn run(args: Args) -> Result<End, (LoggerError, Option<StatusReporter>)> {
     log.write_manifest().map_err(|e| fail(e.into()))?;
 
     let bus = Bus::open(&run, WHO).map_err(|e| fail(e.into()))?;
-    let mut ports = Ports::open(&bus, case, args.incarnation).map_err(|e| fail(e.into()))?;
+    let written = Arc::new(AtomicU64::new(0));
+    let mut ports = Ports::open(&bus, case, args.incarnation, written.clone()).map_err(|e| fail(e.into()))?;
     let (tx, rx) = channel::bounded(CHANNEL_CAPACITY);
     let writer = thread::Builder::new()
         .name("savgs-logger-writer".into())
-        .spawn(move || write_all(log, ids, rx))
+        .spawn(move || write_all(log, ids, rx, written))
         .map_err(|e| fail(LoggerError::Setup(format!("cannot start the writer thread: {e}"))))?;
     let mut drain = Drain { tx, dropped: [0; SLOTS], last_step: [None; SLOTS] };
 
@@ -430,7 +451,11 @@ fn record(
                 return Ok(End::Complete);
             }
         }
-        if n == 0 {
+        // While the writer trails what was drained, its progress is news for
+        // a plant that may be holding at the back-pressure window: look
+        // again after a batch pause instead of waiting for a sample.
+        let writer_behind = drain.last_step[PLANT].is_some_and(|l| ports.written.load(Ordering::Acquire) < l + 1);
+        if n == 0 && !writer_behind {
             // A signal ends the wait early (the shell maps EINTR to a
             // timeout); the stop flag is checked next round.
             ports.wake.wait(SLICE)?;

@@ -23,7 +23,7 @@
 //! torque and counts a deadline miss; a drive that misses for longer than
 //! the lock-step deadline is lost (Unpowered) as in lock-step.
 
-use crate::bus::{event_id, Bus, IpcError, Rx, Tx, WaitFor, Wake, ACTOR_BUFFER};
+use crate::bus::{event_id, Bus, IpcError, Rx, Tx, WaitFor, Wake, ACTOR_BUFFER, MAX_BUFFER};
 use crate::control::{ControlRx, StatusReporter};
 use crate::process::{stop_requested, Mode, ProcessError, Setup, StopReason};
 use crate::protocol::{
@@ -32,7 +32,7 @@ use crate::protocol::{
 };
 use crate::rt::{sleep_until, MonoNs};
 use savgs_config::Corner;
-use savgs_ipc_types::{DriveSample, PlantSample, ProcessState, ReferenceSample, SenderId};
+use savgs_ipc_types::{DriveSample, PlantSample, ProcessState, ReferenceSample, SenderId, StatusSample};
 use std::time::{Duration, Instant};
 
 /// Longest single wait: bounds how late a stop request is seen.
@@ -148,6 +148,29 @@ pub struct PlantLoop {
     refs: Rx<ReferenceSample>,
     status: StatusReporter,
     control: ControlRx,
+    /// The logger's progress (its status samples), for lock-step
+    /// back-pressure.
+    logger_rx: Rx<StatusSample>,
+    logger: LoggerProgress,
+}
+
+/// Lock-step: the plant publishes step k only while the logger has taken
+/// plant step k - LOG_WINDOW or later, so that no subscriber buffer of the
+/// logger (MAX_BUFFER samples) can overflow however the two cores are
+/// shared. Simulated values never depend on it; a logger that does not
+/// catch up within the lock-step deadline is not waited for again until it
+/// moves (a dead logger costs one deadline, and the restarted one records
+/// the lost span as a gap). Real-time mode never waits for the logger.
+pub const LOG_WINDOW: u64 = 256;
+
+#[derive(Debug, Clone, Copy, Default)]
+struct LoggerProgress {
+    incarnation: u32,
+    /// Last plant step the logger reported taking.
+    last_step: Option<u64>,
+    /// The logger missed the deadline at this reported step: not waited for
+    /// until it reports a later one.
+    lagging_at: Option<Option<u64>>,
 }
 
 impl PlantLoop {
@@ -167,9 +190,10 @@ impl PlantLoop {
         let refs = bus.subscriber(&bus.reference().map_err(&ipc)?, ACTOR_BUFFER, "supervisor/reference").map_err(&ipc)?;
         let mut status = StatusReporter::open(&bus, SenderId::Plant, setup.incarnation).map_err(&ipc)?;
         let control = ControlRx::open(&bus).map_err(&ipc)?;
+        let logger_rx = bus.subscriber(&bus.status().map_err(&ipc)?, MAX_BUFFER, "status").map_err(&ipc)?;
         status.set_state(ProcessState::Ready).map_err(&ipc)?;
         drop(ipc);
-        Ok(PlantLoop { setup, bus, tx, wake, inbox, drives, refs, status, control })
+        Ok(PlantLoop { setup, bus, tx, wake, inbox, drives, refs, status, control, logger_rx, logger: LoggerProgress::default() })
     }
 
     /// Waits for Start, runs every step, reports Finished (or Failed).
@@ -213,6 +237,8 @@ impl PlantLoop {
             finish_plant_sample(&mut sample, self.setup.incarnation, &links, &drive_inc, valid);
             if realtime {
                 sleep_until(t_next, || stop_requested().is_some());
+            } else if let Some(o) = self.wait_logger(k)? {
+                return Ok(o);
             }
             self.tx.send(&sample).map_err(self.setup.ipc())?;
             self.wake.notify(event_id::SAMPLE).map_err(self.setup.ipc())?;
@@ -283,6 +309,47 @@ impl PlantLoop {
             }
         }
         Ok(Outcome::Finished)
+    }
+
+    /// Lock-step back-pressure (see [`LOG_WINDOW`]): returns once the logger
+    /// is within the window of step `k`, has missed the deadline, or a stop
+    /// was asked for (Some).
+    fn wait_logger(&mut self, k: u64) -> Result<Option<Outcome>, ProcessError> {
+        if k <= LOG_WINDOW {
+            return Ok(None);
+        }
+        let t0 = Instant::now();
+        let deadline = self.setup.deadline();
+        loop {
+            let lp = &mut self.logger;
+            self.logger_rx
+                .drain(|s| {
+                    if s.header.sender == SenderId::Logger as u32 && s.header.incarnation >= lp.incarnation && s.last_step != u64::MAX {
+                        lp.incarnation = s.header.incarnation;
+                        lp.last_step = Some(lp.last_step.map_or(s.last_step, |l| l.max(s.last_step)));
+                    }
+                })
+                .map_err(self.setup.ipc())?;
+            if let Some(at) = self.logger.lagging_at {
+                if self.logger.last_step == at {
+                    return Ok(None);
+                }
+                self.logger.lagging_at = None;
+            }
+            if self.logger.last_step.is_some_and(|l| l + LOG_WINDOW >= k) {
+                return Ok(None);
+            }
+            let waited = t0.elapsed();
+            if waited >= deadline {
+                self.logger.lagging_at = Some(self.logger.last_step);
+                self.status.status.logger_waits_timed_out += 1;
+                return Ok(None);
+            }
+            self.inbox.wait((deadline - waited).min(SLICE)).map_err(self.setup.ipc())?;
+            if let Some(o) = check_stop(self.setup.who, &mut self.control, &self.setup.ipc())? {
+                return Ok(Some(o));
+            }
+        }
     }
 
     /// Takes the samples of step `k` that are in; everything else is stale.
