@@ -165,6 +165,9 @@ pub const LOG_WINDOW: u64 = 256;
 
 #[derive(Debug, Clone, Copy, Default)]
 struct LoggerProgress {
+    /// A logger status was seen: a run without a logger (the IPC floor
+    /// benchmark, tests of the exchange) is never held.
+    seen: bool,
     incarnation: u32,
     /// Last plant step the logger reported taking.
     last_step: Option<u64>,
@@ -324,12 +327,18 @@ impl PlantLoop {
             let lp = &mut self.logger;
             self.logger_rx
                 .drain(|s| {
-                    if s.header.sender == SenderId::Logger as u32 && s.header.incarnation >= lp.incarnation && s.last_step != u64::MAX {
+                    if s.header.sender == SenderId::Logger as u32 && s.header.incarnation >= lp.incarnation {
+                        lp.seen = true;
                         lp.incarnation = s.header.incarnation;
-                        lp.last_step = Some(lp.last_step.map_or(s.last_step, |l| l.max(s.last_step)));
+                        if s.last_step != u64::MAX {
+                            lp.last_step = Some(lp.last_step.map_or(s.last_step, |l| l.max(s.last_step)));
+                        }
                     }
                 })
                 .map_err(self.setup.ipc())?;
+            if !self.logger.seen {
+                return Ok(None);
+            }
             if let Some(at) = self.logger.lagging_at {
                 if self.logger.last_step == at {
                     return Ok(None);
