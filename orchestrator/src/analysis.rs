@@ -90,6 +90,11 @@ pub struct Summary {
     pub clearance_variation_rear_axle_mm: f64,
     pub power_peak_w: f64,
     pub power_peak_regen_w: f64,
+    /// When the peak power was drawn [s].
+    pub power_peak_time_s: f64,
+    /// The peak leaving out 0.25 s either side of the end of braking (the
+    /// car coming to rest) [W].
+    pub power_peak_away_from_stop_w: f64,
     pub power_mean_w: f64,
     /// Mean DC power per actuator over the lead-in's last half, when the
     /// links hold their reference at rest (the offset's holding power) [W].
@@ -213,6 +218,14 @@ pub fn summarize(m: &Maneuver, suspension: &str, d: &RunData, meta: &RunMeta, li
     let brake_peak_window = (b0, b1 + 1.0);
     let (a0, a1) = m.phase_bounds(Phase::Accelerate);
     let power: Vec<f64> = (0..d.len()).map(|k| d.total_dc_power(k)).collect();
+    let stop = m.phase_bounds(Phase::Brake).1;
+    let (peak_time, peak_away) = if d.has_drives() && !power.is_empty() {
+        let k = (0..power.len()).fold(0, |a, k| if power[k] > power[a] { k } else { a });
+        let away = (0..power.len()).filter(|&k| (d.t[k] - stop).abs() > 0.25).map(|k| power[k]).fold(f64::NEG_INFINITY, f64::max);
+        (d.t[k], away)
+    } else {
+        (0.0, 0.0)
+    };
     let (power_peak, power_regen, power_mean, hold) = if d.has_drives() && !power.is_empty() {
         let peak = power.iter().copied().fold(f64::NEG_INFINITY, f64::max);
         let regen = -power.iter().copied().fold(f64::INFINITY, f64::min);
@@ -249,6 +262,8 @@ pub fn summarize(m: &Maneuver, suspension: &str, d: &RunData, meta: &RunMeta, li
         clearance_variation_rear_axle_mm: range_over(&d.t, &d.clearance_rear_axle, event) * 1e3,
         power_peak_w: power_peak,
         power_peak_regen_w: power_regen,
+        power_peak_time_s: peak_time,
+        power_peak_away_from_stop_w: peak_away,
         power_mean_w: power_mean,
         power_hold_per_actuator_w: hold,
         energy_input_j: d.energy_in.last().copied().unwrap_or(0.0),

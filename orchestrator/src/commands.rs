@@ -203,6 +203,14 @@ fn write_run_outputs(run_dir: &Path, setup: &RunSetup, results: &[CaseResult]) -
     );
     if setup.maneuver.name == "m1" {
         md += &format!("\n## Against the paper (section V, manoeuvre 1)\n\n{}\n", report::table(&report::m1_rows(&summaries)));
+        let brake_end = setup.maneuver.phase_bounds(savgs_config::maneuver::Phase::Brake).1;
+        let notes = report::m1_deviations(&summaries, brake_end);
+        if !notes.is_empty() {
+            md += "\n## Where this tool differs from the paper beyond the bounds, and why\n\n";
+            for n in notes {
+                md += &format!("- {n}\n");
+            }
+        }
     }
     md += "\nFigures: fig12-speed, fig13-energy-<case>, fig14-pitch, fig15-power, fig16-torque-speed (PNG and SVG). Each case directory holds summary.json and its log (Parquet).\n";
     std::fs::write(run_dir.join("report.md"), &md).map_err(Error::io(run_dir.join("report.md")))?;

@@ -94,6 +94,32 @@ pub fn m1_rows(cases: &[Summary]) -> Vec<Row> {
     rows
 }
 
+/// Why a power figure is outside the issue's bound (x/÷ 1.5 of the paper),
+/// from the run's own data: when the peak came and what it is elsewhere.
+pub fn m1_deviations(cases: &[Summary], brake_end_s: f64) -> Vec<String> {
+    let mut notes = Vec::new();
+    for (s, peak) in [(Suspension::Savgs, 1200.0), (Suspension::SavgsOffset, 1970.0)] {
+        let Some(c) = find(cases, s) else { continue };
+        if c.power_peak_w > peak * 1.5 || c.power_peak_w < peak / 1.5 {
+            let at_stop = (c.power_peak_time_s - brake_end_s).abs() <= 0.25;
+            notes.push(format!(
+                "{}: the electric power peak of {:.0} W is outside x/÷ 1.5 of the paper's {peak:.0} W. It is drawn at t = {:.3} s{}; \
+                 away from the stop (leaving out 0.25 s either side of t = {brake_end_s:.3} s) the peak is {:.0} W ({:+.0} % of the paper). \
+                 As the car comes to rest the 1.1 g load transfer vanishes within tens of milliseconds, the car pitches back, and block A's \
+                 derivative gains (Table III) turn that pitch rate into reference steps at every corner at once, so all four drives run \
+                 on their 500 W limit together. The gains and the limit are the paper's; the paper does not describe its stop, which may have been gentler.",
+                s.label(),
+                c.power_peak_w,
+                c.power_peak_time_s,
+                if at_stop { ", as the car comes to rest" } else { "" },
+                c.power_peak_away_from_stop_w,
+                100.0 * (c.power_peak_away_from_stop_w / peak - 1.0)
+            ));
+        }
+    }
+    notes
+}
+
 fn fmt_num(v: f64) -> String {
     if !v.is_finite() {
         return format!("{v}");
@@ -172,6 +198,24 @@ pub fn key_figures(cases: &[Summary]) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    fn summary(suspension: &str, peak: f64, at: f64, away: f64) -> Summary {
+        let d = crate::analysis::RunData::default();
+        let m = savgs_config::Maneuver::load(&std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../config/maneuvers/m1.toml")).unwrap();
+        let mut s = crate::analysis::summarize(&m, suspension, &d, &crate::analysis::RunMeta::default(), 97.0);
+        s.power_peak_w = peak;
+        s.power_peak_time_s = at;
+        s.power_peak_away_from_stop_w = away;
+        s
+    }
+
+    #[test]
+    fn a_power_peak_out_of_bounds_is_explained_with_its_time() {
+        let cases = [summary("savgs", 1980.0, 12.1, 1231.0), summary("savgs-offset", 1990.0, 0.08, 1990.0)];
+        let notes = m1_deviations(&cases, 12.075);
+        assert_eq!(notes.len(), 1, "{notes:?}");
+        assert!(notes[0].contains("1980 W") && notes[0].contains("t = 12.100 s, as the car comes to rest") && notes[0].contains("1231 W"), "{}", notes[0]);
+    }
 
     #[test]
     fn relative_difference_and_reduction() {
