@@ -265,6 +265,25 @@ fn run_inner(spec: &CaseSpec, run: &RunId) -> Result<CaseOutcome, Error> {
     }
     control.poll().map_err(|e| spec.err(format!("status: {e}")))?;
     let plant = control.latest(SenderId::Plant).copied();
+    // A plant that stopped before its last step was stopped: by Ctrl-C
+    // (its SIGINT reaches the children too, and they may all have exited
+    // before this process's handler ran) or by a signal from elsewhere.
+    let plant_last = plant.map(|s| s.last_step).filter(|&l| l != u64::MAX);
+    if plant_last.is_none_or(|l| l < spec.steps) && !interrupted {
+        let t = Instant::now();
+        while !spec.stop.load(Ordering::SeqCst) && t.elapsed() < Duration::from_millis(500) {
+            std::thread::sleep(Duration::from_millis(10));
+        }
+        if !spec.stop.load(Ordering::SeqCst) {
+            return Err(spec.err(format!(
+                "the plant stopped at step {} of {} without a stop request from here (a signal from outside?); the log up to there is in {}",
+                plant_last.map_or("none".to_string(), |l| l.to_string()),
+                spec.steps,
+                log_dir.display()
+            )));
+        }
+        interrupted = true;
+    }
     let mut deadline_misses = plant
         .map(|s| s.deadline_misses + s.lost_drive_samples.iter().sum::<u64>() + s.lost_reference_samples + s.logger_waits_timed_out)
         .unwrap_or(0);

@@ -111,14 +111,7 @@ fn ctrl_c_stops_every_process_and_leaves_a_readable_log() {
     let before = iox_entries();
     let dir = TempDir::new("ctrl-c");
     let mut child = Guarded::spawn(savgs(&["run", "--suspension", "savgs", "--quiet", "--out", dir.path().to_str().unwrap()]), "savgs run");
-    // Wait until the run is stepping: the first closed plant segment.
-    let plant = dir.path().join("savgs/log/plant");
-    let t0 = std::time::Instant::now();
-    while !std::fs::read_dir(&plant).map(|rd| rd.flatten().any(|e| e.path().extension().is_some_and(|x| x == "parquet"))).unwrap_or(false) {
-        assert!(t0.elapsed() < Duration::from_secs(120), "the run never wrote a segment");
-        assert!(child.child.try_wait().unwrap().is_none(), "the run ended before it could be interrupted");
-        std::thread::sleep(Duration::from_millis(50));
-    }
+    wait_until_stepping(&mut child, &dir.path().join("savgs/log"));
     // As a terminal does: SIGINT to the whole foreground process group.
     unsafe {
         libc::kill(-child.pid(), libc::SIGINT);
@@ -159,13 +152,7 @@ fn a_killed_drive_is_restarted_and_the_run_completes() {
     let before = iox_entries();
     let dir = TempDir::new("kill-drive");
     let mut child = Guarded::spawn(savgs(&["run", "--suspension", "savgs-offset", "--quiet", "--out", dir.path().to_str().unwrap()]), "savgs run");
-    let plant = dir.path().join("savgs-offset/log/plant");
-    let t0 = std::time::Instant::now();
-    while !std::fs::read_dir(&plant).map(|rd| rd.flatten().any(|e| e.path().extension().is_some_and(|x| x == "parquet"))).unwrap_or(false) {
-        assert!(t0.elapsed() < Duration::from_secs(120), "the run never wrote a segment");
-        assert!(child.child.try_wait().unwrap().is_none(), "the run ended before the drive could be killed");
-        std::thread::sleep(Duration::from_millis(20));
-    }
+    wait_until_stepping(&mut child, &dir.path().join("savgs-offset/log"));
     let drives = children_matching(child.pid(), &["savgs-drive", "--corner RL"]);
     assert_eq!(drives.len(), 1, "drive RL of this run: {drives:?}");
     unsafe {

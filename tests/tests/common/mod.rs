@@ -195,3 +195,18 @@ pub fn read_json(p: &Path) -> serde_json::Value {
     let text = std::fs::read_to_string(p).unwrap_or_else(|e| panic!("{}: {e}", p.display()));
     serde_json::from_str(&text).unwrap_or_else(|e| panic!("{}: {e}", p.display()))
 }
+
+/// Waits until the run of `child` is stepping: its log in `log_dir` holds a
+/// closed plant segment. Panics if the run ends first or takes over 2 min.
+pub fn wait_until_stepping(child: &mut Guarded, log_dir: &Path) {
+    let plant = log_dir.join("plant");
+    let t0 = Instant::now();
+    let has_segment = || {
+        std::fs::read_dir(&plant).map(|rd| rd.flatten().any(|e| e.path().extension().is_some_and(|x| x == "parquet"))).unwrap_or(false)
+    };
+    while !has_segment() {
+        assert!(t0.elapsed() < Duration::from_secs(120), "{}: the run never wrote a segment", child.what);
+        assert!(child.child.try_wait().unwrap().is_none(), "{}: the run ended before it was stepping", child.what);
+        std::thread::sleep(Duration::from_millis(20));
+    }
+}
