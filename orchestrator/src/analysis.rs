@@ -209,7 +209,7 @@ pub fn torque_over(d: &RunData, t_cont: f64) -> (f64, f64) {
 /// `link_torque_continuous_nm`: the gearbox's continuous rating (Fig. 16).
 pub fn summarize(m: &Maneuver, suspension: &str, d: &RunData, meta: &RunMeta, link_torque_continuous_nm: f64) -> Summary {
     let deg = |v: f64| v.to_degrees();
-    let (_, t_end) = (0.0, d.t.last().copied().unwrap_or(0.0));
+    let t_end = d.t.last().copied().unwrap_or(0.0);
     let event = event_window(m);
     let accel = steady_window(m, Phase::Accelerate);
     let brake = steady_window(m, Phase::Brake);
