@@ -219,22 +219,17 @@ pub fn summarize(m: &Maneuver, suspension: &str, d: &RunData, meta: &RunMeta, li
     let (a0, a1) = m.phase_bounds(Phase::Accelerate);
     let power: Vec<f64> = (0..d.len()).map(|k| d.total_dc_power(k)).collect();
     let stop = m.phase_bounds(Phase::Brake).1;
-    let (peak_time, peak_away) = if d.has_drives() && !power.is_empty() {
+    // One pass over the total DC power of the drives for every power figure.
+    let (power_peak, peak_time, peak_away, power_regen, power_mean, hold) = if d.has_drives() && !power.is_empty() {
         let k = (0..power.len()).fold(0, |a, k| if power[k] > power[a] { k } else { a });
         let away = (0..power.len()).filter(|&k| (d.t[k] - stop).abs() > 0.25).map(|k| power[k]).fold(f64::NEG_INFINITY, f64::max);
-        (d.t[k], away)
-    } else {
-        (0.0, 0.0)
-    };
-    let (power_peak, power_regen, power_mean, hold) = if d.has_drives() && !power.is_empty() {
-        let peak = power.iter().copied().fold(f64::NEG_INFINITY, f64::max);
         let regen = -power.iter().copied().fold(f64::INFINITY, f64::min);
         let mean = power.iter().sum::<f64>() / power.len() as f64;
         let (l0, l1) = m.phase_bounds(Phase::LeadIn);
         let hold = mean_over(&d.t, &power, (l0 + 0.5 * (l1 - l0), l1)) / 4.0;
-        (peak, regen.max(0.0), mean, hold)
+        (power[k], d.t[k], away, regen.max(0.0), mean, hold)
     } else {
-        (0.0, 0.0, 0.0, 0.0)
+        (0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
     };
     let (over_all, over_low) = torque_over(d, link_torque_continuous_nm);
     let link_torque_peak = d

@@ -89,7 +89,7 @@ pub fn fig14_pitch(dir: &Path, cases: &[(Suspension, &RunData)]) -> Result<Vec<P
         .iter()
         .map(|(c, d)| {
             let y: Vec<f64> = d.pitch.iter().map(|p| p * scale).collect();
-            let style = if *c == Suspension::Passive { Style::Solid } else if *c == Suspension::Savgs { Style::Dashed } else { Style::Solid };
+            let style = if *c == Suspension::Savgs { Style::Dashed } else { Style::Solid };
             Line::new(c.label(), decimate(&d.t, &y, stride(d)), color(*c), style)
         })
         .collect();

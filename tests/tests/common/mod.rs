@@ -144,8 +144,9 @@ pub fn iox_entries() -> BTreeSet<String> {
     set
 }
 
-/// Process ids whose command name starts with `savgs` and whose session is
-/// ours (so a user's own run elsewhere on the machine does not count).
+/// Process ids whose command name starts with `savgs` (the run's binaries
+/// are `savgs-*`; cargo's test harnesses of the crates, `savgs_*`, are not)
+/// and whose session is ours (a user's own run elsewhere does not count).
 pub fn savgs_processes() -> Vec<(i32, String)> {
     let mut v = Vec::new();
     let own_sid = unsafe { libc::getsid(0) };
@@ -154,7 +155,7 @@ pub fn savgs_processes() -> Vec<(i32, String)> {
             let Ok(pid) = e.file_name().to_string_lossy().parse::<i32>() else { continue };
             let Ok(comm) = std::fs::read_to_string(format!("/proc/{pid}/comm")) else { continue };
             let comm = comm.trim().to_string();
-            if comm.starts_with("savgs") && comm != "savgs_tests" && !comm.starts_with("savgs-tests") && !comm.starts_with("pipeline") {
+            if comm.starts_with("savgs") && !comm.starts_with("savgs_") {
                 // SAFETY: getsid on any pid is harmless.
                 if unsafe { libc::getsid(pid) } == own_sid {
                     v.push((pid, comm));
