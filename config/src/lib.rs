@@ -21,6 +21,7 @@
 pub mod actuator;
 pub mod control;
 pub mod maneuver;
+pub mod overrides;
 pub mod sim;
 pub mod units;
 pub mod vehicle;
@@ -29,6 +30,7 @@ use std::fmt;
 use std::path::{Path, PathBuf};
 
 pub use maneuver::Maneuver;
+pub use overrides::Override;
 
 /// Why a configuration could not be used.
 #[derive(Debug, thiserror::Error)]
@@ -53,6 +55,9 @@ pub enum ConfigError {
         value: String,
         allowed: String,
     },
+    /// A `--set FILE.KEY=VALUE` that cannot be applied.
+    #[error("--set {arg}: {message}")]
+    Override { arg: String, message: String },
 }
 
 /// Where a value being validated lives: the file and the dotted key prefix.
@@ -104,7 +109,7 @@ impl Ctx {
         if value.is_finite() {
             Ok(())
         } else {
-            Err(self.invalid(key, value, "must be a finite number"))
+            Err(self.invalid(key, num(value), "must be a finite number"))
         }
     }
 
@@ -114,7 +119,7 @@ impl Ctx {
         if value > 0.0 {
             Ok(())
         } else {
-            Err(self.invalid(key, value, "must be > 0"))
+            Err(self.invalid(key, num(value), "must be > 0"))
         }
     }
 
@@ -124,7 +129,7 @@ impl Ctx {
         if value >= 0.0 {
             Ok(())
         } else {
-            Err(self.invalid(key, value, "must be >= 0"))
+            Err(self.invalid(key, num(value), "must be >= 0"))
         }
     }
 
@@ -134,8 +139,24 @@ impl Ctx {
         if (lo..=hi).contains(&value) {
             Ok(())
         } else {
-            Err(self.invalid(key, value, format!("must be in [{lo}, {hi}]")))
+            Err(self.invalid(key, num(value), format!("must be in [{lo}, {hi}]")))
         }
+    }
+}
+
+/// A value for a message, as written in a file: 12 significant digits, so
+/// that a converted unit (500 deg -> rad -> deg) reads 500, not
+/// 500.00000000000006.
+pub fn num(v: f64) -> String {
+    if !v.is_finite() || v == 0.0 {
+        return v.to_string();
+    }
+    let digits = (11 - v.abs().log10().floor() as i32).clamp(0, 30) as usize;
+    let s = format!("{v:.digits$}");
+    if s.contains('.') {
+        s.trim_end_matches('0').trim_end_matches('.').to_string()
+    } else {
+        s
     }
 }
 
@@ -151,6 +172,26 @@ pub fn load_file<T: serde::de::DeserializeOwned + Validate>(path: &Path) -> Resu
         source,
     })?;
     parse_str(&text, path)
+}
+
+/// Reads `path`, applies the overrides that name `file` (`control`, ...),
+/// and parses and validates the result. Returns the value and the text it
+/// was parsed from (the original text if no override names `file`). Errors
+/// in an overridden file name the overrides beside the file.
+pub fn load_file_with<T: serde::de::DeserializeOwned + Validate>(path: &Path, file: &str, overrides: &[Override]) -> Result<(T, String), ConfigError> {
+    let text = std::fs::read_to_string(path).map_err(|source| ConfigError::Read {
+        file: path.to_path_buf(),
+        source,
+    })?;
+    let edited = overrides::apply(&text, path, file, overrides)?;
+    let mine: Vec<&str> = overrides.iter().filter(|o| o.file == file).map(|o| o.arg.as_str()).collect();
+    let shown = if mine.is_empty() {
+        path.to_path_buf()
+    } else {
+        PathBuf::from(format!("{} (with --set {})", path.display(), mine.join(", --set ")))
+    };
+    let value = parse_str(&edited, &shown)?;
+    Ok((value, edited))
 }
 
 /// Parses TOML text (attributed to `path` in errors) into `T` and validates it.
@@ -181,15 +222,20 @@ impl Preset {
     /// Loads and validates every file of the preset directory `dir`, then the
     /// checks that span files.
     pub fn load(dir: &Path) -> Result<Preset, ConfigError> {
-        let preset = Preset {
-            dir: dir.to_path_buf(),
-            vehicle: load_file(&dir.join("vehicle.toml"))?,
-            actuator: load_file(&dir.join("actuator.toml"))?,
-            control: load_file(&dir.join("control.toml"))?,
-            sim: load_file(&dir.join("sim.toml"))?,
-        };
+        Ok(Preset::load_with(dir, &[])?.0)
+    }
+
+    /// [`Preset::load`] with `--set` overrides applied (those that name a
+    /// preset file). Also returns the text each file was parsed from, in
+    /// [`PRESET_FILES`] order: what a run directory's snapshot holds.
+    pub fn load_with(dir: &Path, overrides: &[Override]) -> Result<(Preset, [String; 4]), ConfigError> {
+        let (vehicle, t_vehicle) = load_file_with(&dir.join("vehicle.toml"), "vehicle", overrides)?;
+        let (actuator, t_actuator) = load_file_with(&dir.join("actuator.toml"), "actuator", overrides)?;
+        let (control, t_control) = load_file_with(&dir.join("control.toml"), "control", overrides)?;
+        let (sim, t_sim) = load_file_with(&dir.join("sim.toml"), "sim", overrides)?;
+        let preset = Preset { dir: dir.to_path_buf(), vehicle, actuator, control, sim };
         preset.cross_check()?;
-        Ok(preset)
+        Ok((preset, [t_vehicle, t_actuator, t_control, t_sim]))
     }
 
     /// Checks that involve more than one file.
@@ -305,5 +351,20 @@ impl Suspension {
 impl fmt::Display for Suspension {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         f.write_str(self.name())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::num;
+
+    #[test]
+    fn values_in_messages_read_as_written() {
+        assert_eq!(num(500.00000000000006), "500");
+        assert_eq!(num(0.1 + 0.2), "0.3");
+        assert_eq!(num(-2.5e-7), "-0.00000025");
+        assert_eq!(num(123456.75), "123456.75");
+        assert_eq!(num(f64::NAN), "NaN");
+        assert_eq!(num(0.0), "0");
     }
 }

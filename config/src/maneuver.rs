@@ -68,6 +68,12 @@ impl Maneuver {
         crate::load_file(path)
     }
 
+    /// [`Maneuver::load`] with the `--set maneuver.KEY=VALUE` overrides
+    /// applied; also returns the text it was parsed from.
+    pub fn load_with(path: &Path, overrides: &[crate::Override]) -> Result<(Maneuver, String), ConfigError> {
+        crate::load_file_with(path, "maneuver", overrides)
+    }
+
     pub fn brake_duration(&self) -> f64 {
         match (self.brake_duration_s, self.brake_decel_g) {
             (Some(d), _) => d,

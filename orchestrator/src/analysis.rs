@@ -95,6 +95,10 @@ pub struct Summary {
     /// The peak leaving out 0.25 s either side of the end of braking (the
     /// car coming to rest) [W].
     pub power_peak_away_from_stop_w: f64,
+    /// Each drive's DC power at the peak, FL FR RL RR [W].
+    pub power_peak_corners_w: [f64; 4],
+    /// Each link's angle at the peak, FL FR RL RR [deg].
+    pub power_peak_link_angles_deg: [f64; 4],
     pub power_mean_w: f64,
     /// Mean DC power per actuator over the lead-in's last half, when the
     /// links hold their reference at rest (the offset's holding power) [W].
@@ -227,10 +231,14 @@ pub fn summarize(m: &Maneuver, suspension: &str, d: &RunData, meta: &RunMeta, li
         let mean = power.iter().sum::<f64>() / power.len() as f64;
         let (l0, l1) = m.phase_bounds(Phase::LeadIn);
         let hold = mean_over(&d.t, &power, (l0 + 0.5 * (l1 - l0), l1)) / 4.0;
-        (power[k], d.t[k], away, regen.max(0.0), mean, hold)
+        (power[k], (k, d.t[k]), away, regen.max(0.0), mean, hold)
     } else {
-        (0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+        (0.0, (0, 0.0), 0.0, 0.0, 0.0, 0.0)
     };
+    let (peak_k, peak_time) = peak_time;
+    let at_peak = |v: &[Vec<f64>; 4], scale: f64| std::array::from_fn(|i| v[i].get(peak_k).map_or(0.0, |x| x * scale));
+    let power_peak_corners_w = at_peak(&d.dc_power, 1.0);
+    let power_peak_link_angles_deg = at_peak(&d.link_angle, 180.0 / std::f64::consts::PI);
     let (over_all, over_low) = torque_over(d, link_torque_continuous_nm);
     let link_torque_peak = d
         .link_torque
@@ -259,6 +267,8 @@ pub fn summarize(m: &Maneuver, suspension: &str, d: &RunData, meta: &RunMeta, li
         power_peak_regen_w: power_regen,
         power_peak_time_s: peak_time,
         power_peak_away_from_stop_w: peak_away,
+        power_peak_corners_w,
+        power_peak_link_angles_deg,
         power_mean_w: power_mean,
         power_hold_per_actuator_w: hold,
         energy_input_j: d.energy_in.last().copied().unwrap_or(0.0),

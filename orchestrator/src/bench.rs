@@ -25,10 +25,11 @@ pub fn run(args: &BenchArgs) -> Result<(), Error> {
     if !(args.seconds.is_finite() && args.seconds > 0.0) {
         return Err(Error::Argument { arg: "--seconds", message: format!("{}: must be positive", args.seconds) });
     }
-    let setup = RunSetup::load(args.common.preset.as_deref(), "m1")?;
+    let mut setup = RunSetup::load(&args.common, "m1")?;
     let rate = setup.preset.sim.actuator_rate_hz;
     let steps = (args.seconds * rate).round() as u64;
     let dir = paths::create_run_dir(args.common.out.as_deref())?;
+    setup.snapshot(&dir)?;
     let stop = stop_flag();
     let bar = ProgressBar::hidden();
     let mut rows = Vec::new();

@@ -1,7 +1,7 @@
 //! The `savgs` command line.
 
 use clap::{Args, Parser, Subcommand, ValueEnum};
-use savgs_config::Suspension;
+use savgs_config::{ConfigError, Override, Suspension};
 use std::path::PathBuf;
 
 #[derive(Debug, Parser)]
@@ -63,6 +63,22 @@ pub struct CommonOut {
     /// Run directory (default: runs/<UTC time>/).
     #[arg(long, value_name = "DIR")]
     pub out: Option<PathBuf>,
+    /// Change one value of the preset or the manoeuvre for this run, without
+    /// editing files: FILE.KEY=VALUE, FILE one of vehicle, actuator, control,
+    /// sim, maneuver; repeatable. E.g. `--set control.theta_max_deg=150`,
+    /// `--set maneuver.brake_decel_g=0.9`. The key must exist; the value is
+    /// validated like the file's own. The run directory's config/ holds the
+    /// edited files.
+    #[arg(long = "set", value_name = "FILE.KEY=VALUE", value_parser = parse_override)]
+    pub set: Vec<Override>,
+}
+
+fn parse_override(s: &str) -> Result<Override, String> {
+    s.parse::<Override>().map_err(|e| match e {
+        // clap names the argument and its value already.
+        ConfigError::Override { message, .. } => message,
+        other => other.to_string(),
+    })
 }
 
 #[derive(Debug, Clone, Args)]

@@ -7,7 +7,7 @@ use crate::figures::{self, SweepPoint};
 use crate::runner::{self, CaseSpec};
 use crate::{paths, report, runlog};
 use indicatif::{MultiProgress, ProgressBar, ProgressDrawTarget, ProgressStyle};
-use savgs_config::{Maneuver, Preset, Suspension};
+use savgs_config::{Maneuver, Override, Preset, Suspension};
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, OnceLock};
@@ -79,19 +79,73 @@ fn write_json(path: &Path, value: &impl serde::Serialize) -> Result<(), Error> {
 
 /// Everything a case needs that does not change between cases.
 pub struct RunSetup {
+    /// The preset directory as given (`--preset`) or the shipped one.
+    pub source_preset_dir: PathBuf,
+    /// Where the processes load the preset from: the run directory's
+    /// snapshot once [`RunSetup::snapshot`] has run, so that `--set`
+    /// overrides reach every process and the run directory holds what ran.
     pub preset_dir: PathBuf,
     pub preset: Preset,
+    /// The text of each preset file after the overrides ([`savgs_config::PRESET_FILES`] order).
+    pub preset_texts: [String; 4],
+    pub source_maneuver_file: PathBuf,
+    /// Like `preset_dir`: the snapshot's copy once [`RunSetup::snapshot`] has run.
     pub maneuver_file: PathBuf,
     pub maneuver: Maneuver,
+    pub maneuver_text: String,
+    /// The `--set` overrides applied, in the order given.
+    pub overrides: Vec<Override>,
 }
 
 impl RunSetup {
-    pub fn load(preset: Option<&Path>, maneuver: &str) -> Result<RunSetup, Error> {
-        let preset_dir = paths::preset_dir(preset)?;
-        let preset = Preset::load(&preset_dir)?;
-        let maneuver_file = paths::maneuver_file(maneuver)?;
-        let maneuver = Maneuver::load(&maneuver_file)?;
-        Ok(RunSetup { preset_dir, preset, maneuver_file, maneuver })
+    /// Loads the preset and the manoeuvre with the `--set` overrides of
+    /// `common` applied. Every error (a bad file, key, value or override)
+    /// comes before anything is written.
+    pub fn load(common: &CommonOut, maneuver: &str) -> Result<RunSetup, Error> {
+        let source_preset_dir = paths::preset_dir(common.preset.as_deref())?;
+        let (preset, preset_texts) = Preset::load_with(&source_preset_dir, &common.set)?;
+        let source_maneuver_file = paths::maneuver_file(maneuver)?;
+        let (maneuver, maneuver_text) = Maneuver::load_with(&source_maneuver_file, &common.set)?;
+        Ok(RunSetup {
+            preset_dir: source_preset_dir.clone(),
+            source_preset_dir,
+            preset,
+            preset_texts,
+            maneuver_file: source_maneuver_file.clone(),
+            source_maneuver_file,
+            maneuver,
+            maneuver_text,
+            overrides: common.set.clone(),
+        })
+    }
+
+    /// Writes the preset and the manoeuvre as loaded (overrides applied,
+    /// comments kept; byte for byte the sources without overrides) into
+    /// `<run>/config/`, and points the processes at that copy.
+    pub fn snapshot(&mut self, run_dir: &Path) -> Result<(), Error> {
+        let dst = run_dir.join("config");
+        let preset = dst.join("preset");
+        std::fs::create_dir_all(&preset).map_err(Error::io(&preset))?;
+        for (f, text) in savgs_config::PRESET_FILES.iter().zip(&self.preset_texts) {
+            let path = preset.join(f);
+            std::fs::write(&path, text).map_err(Error::io(&path))?;
+        }
+        let name = self.source_maneuver_file.file_name().map(|s| s.to_os_string()).unwrap_or_else(|| "maneuver.toml".into());
+        let maneuver = dst.join(name);
+        std::fs::write(&maneuver, &self.maneuver_text).map_err(Error::io(&maneuver))?;
+        self.preset_dir = preset;
+        self.maneuver_file = maneuver;
+        Ok(())
+    }
+
+    /// One line for reports: the source preset and the overrides, if any.
+    pub fn describe_preset(&self) -> String {
+        if self.overrides.is_empty() {
+            self.source_preset_dir.display().to_string()
+        } else {
+            let sets: Vec<String> = self.overrides.iter().map(|o| format!("`--set {}`", o.arg)).collect();
+            format!("{} with {}", self.source_preset_dir.display(), sets.join(", "))
+        }
     }
 }
 
@@ -137,19 +191,22 @@ fn run_one(
 
 /// `savgs run`.
 pub fn run(args: &RunArgs) -> Result<RunResult, Error> {
-    let setup = RunSetup::load(args.common.preset.as_deref(), &args.maneuver)?;
+    let mut setup = RunSetup::load(&args.common, &args.maneuver)?;
     let cases = dedup(&args.suspension);
     if cases.is_empty() {
         return Err(Error::Argument { arg: "--suspension", message: "give at least one of passive, savgs, savgs-offset".into() });
     }
     let steps = steps_for(&setup.preset, &setup.maneuver, args.duration)?;
     let run_dir = paths::create_run_dir(args.common.out.as_deref())?;
-    paths::snapshot_config(&run_dir, &setup.preset_dir, &setup.maneuver_file)?;
+    setup.snapshot(&run_dir)?;
     let multi = MultiProgress::with_draw_target(if args.quiet { ProgressDrawTarget::hidden() } else { ProgressDrawTarget::stderr() });
+    for o in &setup.overrides {
+        eprintln!("savgs run: --set {}", o.arg);
+    }
     eprintln!(
         "savgs run: {} ({}), {} steps at {} Hz, {} mode, cases {}; run directory {}",
         setup.maneuver.name,
-        setup.maneuver_file.display(),
+        setup.source_maneuver_file.display(),
         steps,
         setup.preset.sim.actuator_rate_hz,
         args.mode.name(),
@@ -198,13 +255,18 @@ fn write_run_outputs(run_dir: &Path, setup: &RunSetup, results: &[CaseResult]) -
         run_dir.display(),
         setup.maneuver.name,
         setup.maneuver.description,
-        setup.preset_dir.display(),
+        setup.describe_preset(),
         table
     );
     if setup.maneuver.name == "m1" {
         md += &format!("\n## Against the paper (section V, manoeuvre 1)\n\n{}\n", report::table(&report::m1_rows(&summaries)));
-        let brake_end = setup.maneuver.phase_bounds(savgs_config::maneuver::Phase::Brake).1;
-        let notes = report::m1_deviations(&summaries, brake_end);
+        let ctx = report::NoteContext {
+            brake_end_s: setup.maneuver.phase_bounds(savgs_config::maneuver::Phase::Brake).1,
+            power_limit_w: setup.preset.actuator.power_limit_w,
+            blend_uses_abs_ax: setup.preset.control.blend_uses_abs_ax,
+            theta_max_deg: setup.preset.control.theta_max_rad.to_degrees(),
+        };
+        let notes = report::m1_deviations(&summaries, &ctx);
         if !notes.is_empty() {
             md += "\n## Where this tool differs from the paper beyond the bounds, and why\n\n";
             for n in notes {
@@ -242,7 +304,7 @@ pub struct SweepFile {
 
 /// `savgs sweep`.
 pub fn sweep(args: &SweepArgs) -> Result<(), Error> {
-    let setup = RunSetup::load(args.common.preset.as_deref(), &args.maneuver)?;
+    let mut setup = RunSetup::load(&args.common, &args.maneuver)?;
     let cases = dedup(&args.suspension);
     if cases.is_empty() || args.durations.is_empty() {
         return Err(Error::Argument { arg: "--suspension/--durations", message: "give at least one suspension and one duration".into() });
@@ -254,7 +316,10 @@ pub fn sweep(args: &SweepArgs) -> Result<(), Error> {
     }
     let jobs = args.jobs.unwrap_or_else(|| std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1)).max(1);
     let run_dir = paths::create_run_dir(args.common.out.as_deref())?;
-    paths::snapshot_config(&run_dir, &setup.preset_dir, &setup.maneuver_file)?;
+    setup.snapshot(&run_dir)?;
+    for o in &setup.overrides {
+        eprintln!("savgs sweep: --set {}", o.arg);
+    }
     let mut work = Vec::new();
     for &d in &args.durations {
         let m = setup.maneuver.with_phase_duration(d);

@@ -15,9 +15,14 @@ fn write(path: &Path, text: &str) -> Result<(), Error> {
     std::fs::write(path, text).map_err(Error::io(path))
 }
 
+/// The preset with the `--set` overrides applied; a command without a
+/// manoeuvre rejects `--set maneuver.*`.
 fn load_preset(common: &CommonOut) -> Result<(PathBuf, Preset), Error> {
+    if let Some(o) = common.set.iter().find(|o| o.file == "maneuver") {
+        return Err(savgs_config::ConfigError::Override { arg: o.arg.clone(), message: "this command runs no manoeuvre".into() }.into());
+    }
     let dir = paths::preset_dir(common.preset.as_deref())?;
-    let preset = Preset::load(&dir)?;
+    let (preset, _) = Preset::load_with(&dir, &common.set)?;
     Ok((dir, preset))
 }
 

@@ -121,23 +121,6 @@ pub fn create_run_dir(out: Option<&Path>) -> Result<PathBuf, PathError> {
     Ok(dir)
 }
 
-/// Copies the preset's files and the manoeuvre file into `<run>/config/`,
-/// byte for byte: the snapshot that reproduces the run.
-pub fn snapshot_config(run_dir: &Path, preset_dir: &Path, maneuver_file: &Path) -> Result<(), PathError> {
-    let dst = run_dir.join("config");
-    let io = |path: &Path| {
-        let path = path.to_path_buf();
-        move |source| PathError::Io { path, source }
-    };
-    std::fs::create_dir_all(dst.join("preset")).map_err(io(&dst))?;
-    for f in savgs_config::PRESET_FILES {
-        std::fs::copy(preset_dir.join(f), dst.join("preset").join(f)).map_err(io(&preset_dir.join(f)))?;
-    }
-    let name = maneuver_file.file_name().map(|s| s.to_os_string()).unwrap_or_else(|| "maneuver.toml".into());
-    std::fs::copy(maneuver_file, dst.join(name)).map_err(io(maneuver_file))?;
-    Ok(())
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -94,28 +94,63 @@ pub fn m1_rows(cases: &[Summary]) -> Vec<Row> {
     rows
 }
 
-/// Why a power figure is outside the issue's bound (x/÷ 1.5 of the paper),
-/// from the run's own data: when the peak came and what it is elsewhere.
-pub fn m1_deviations(cases: &[Summary], brake_end_s: f64) -> Vec<String> {
+/// The model settings a deviation note refers to.
+#[derive(Debug, Clone, Copy)]
+pub struct NoteContext {
+    /// The end of braking: when the car comes to rest [s].
+    pub brake_end_s: f64,
+    /// P_max of eq. (25) per actuator [W].
+    pub power_limit_w: f64,
+    /// control.toml `blend_uses_abs_ax`.
+    pub blend_uses_abs_ax: bool,
+    /// Sat A's upper bound [deg].
+    pub theta_max_deg: f64,
+}
+
+/// For each SAVGS case whose power peak is outside x/÷ 1.5 of the paper's,
+/// a note that says when it is drawn and by which drives, from the run's
+/// own data, and the model choice behind it where the data show it.
+pub fn m1_deviations(cases: &[Summary], ctx: &NoteContext) -> Vec<String> {
     let mut notes = Vec::new();
+    let stop = ctx.brake_end_s;
     for (s, peak) in [(Suspension::Savgs, 1200.0), (Suspension::SavgsOffset, 1970.0)] {
         let Some(c) = find(cases, s) else { continue };
-        if c.power_peak_w > peak * 1.5 || c.power_peak_w < peak / 1.5 {
-            let at_stop = (c.power_peak_time_s - brake_end_s).abs() <= 0.25;
-            notes.push(format!(
-                "{}: the electric power peak of {:.0} W is outside x/÷ 1.5 of the paper's {peak:.0} W. It is drawn at t = {:.3} s{}; \
-                 away from the stop (leaving out 0.25 s either side of t = {brake_end_s:.3} s) the peak is {:.0} W ({:+.0} % of the paper). \
-                 As the car comes to rest the 1.1 g load transfer vanishes within tens of milliseconds, the car pitches back, and block A's \
-                 derivative gains (Table III) turn that pitch rate into reference steps at every corner at once, so all four drives run \
-                 on their 500 W limit together. The gains and the limit are the paper's; the paper does not describe its stop, which may have been gentler.",
-                s.label(),
-                c.power_peak_w,
-                c.power_peak_time_s,
-                if at_stop { ", as the car comes to rest" } else { "" },
-                c.power_peak_away_from_stop_w,
-                100.0 * (c.power_peak_away_from_stop_w / peak - 1.0)
-            ));
+        if c.power_peak_w <= peak * 1.5 && c.power_peak_w >= peak / 1.5 {
+            continue;
         }
+        let at_stop = (c.power_peak_time_s - stop).abs() <= 0.25;
+        let on_limit = c.power_peak_corners_w.iter().filter(|&&p| p >= 0.9 * ctx.power_limit_w).count();
+        let corners: Vec<String> = savgs_config::Corner::ALL
+            .iter()
+            .map(|k| format!("{k} {:.0} W at {:.0} deg", c.power_peak_corners_w[*k as usize], c.power_peak_link_angles_deg[*k as usize]))
+            .collect();
+        let mut note = format!(
+            "{}: the electric power peak of {:.0} W is outside x/÷ 1.5 of the paper's {peak:.0} W. It is drawn at t = {:.3} s{}, \
+             with {on_limit} of the four drives within 10 % of their {:.0} W limit ({}). Away from the stop (leaving out 0.25 s either \
+             side of t = {stop:.3} s) the peak is {:.0} W ({:+.0} % of the paper).",
+            s.label(),
+            c.power_peak_w,
+            c.power_peak_time_s,
+            if at_stop { ", as the car comes to rest" } else { "" },
+            ctx.power_limit_w,
+            corners.join(", "),
+            c.power_peak_away_from_stop_w,
+            100.0 * (c.power_peak_away_from_stop_w / peak - 1.0)
+        );
+        if at_stop && on_limit == 4 && ctx.blend_uses_abs_ax {
+            note += &format!(
+                " The cause is a documented model choice: the blend f of eq. (21a) uses |a_x| (control.toml `blend_uses_abs_ax = true`; \
+                 model.md section 5: braking must behave like accelerating). While braking, f follows the measured link angle, so the \
+                 front links integrate towards Sat A's {:.0} deg. When the car stands, |a_x| falls to zero within tens of milliseconds, \
+                 f returns to theta_off, and the front drives accelerate their links back at full power while block A's derivative \
+                 gains (Table III) drive the rear links against the pitch rebound: all four at once. How abrupt the stop is does not \
+                 matter (README, Known deviations: brake smoothing 0.3 to 3 rad/s changes the peak by under 1 %). The paper's signed \
+                 a_x (`--set control.blend_uses_abs_ax=false`) keeps this peak near the paper's but gives up the integrating action \
+                 in braking, and with it the braking result; the README gives the measured figures of both.",
+                ctx.theta_max_deg
+            );
+        }
+        notes.push(note);
     }
     notes
 }
@@ -209,12 +244,28 @@ mod tests {
         s
     }
 
+    fn ctx(abs: bool) -> NoteContext {
+        NoteContext { brake_end_s: 12.075, power_limit_w: 500.0, blend_uses_abs_ax: abs, theta_max_deg: 170.0 }
+    }
+
     #[test]
-    fn a_power_peak_out_of_bounds_is_explained_with_its_time() {
-        let cases = [summary("savgs", 1980.0, 12.1, 1231.0), summary("savgs-offset", 1990.0, 0.08, 1990.0)];
-        let notes = m1_deviations(&cases, 12.075);
+    fn a_power_peak_out_of_bounds_is_explained_with_its_time_and_drives() {
+        let mut a = summary("savgs", 1980.0, 12.1, 1231.0);
+        a.power_peak_corners_w = [496.0, 496.0, 494.0, 494.0];
+        a.power_peak_link_angles_deg = [166.0, 166.0, 2.0, 2.0];
+        let cases = [a.clone(), summary("savgs-offset", 1990.0, 0.08, 1990.0)];
+        let notes = m1_deviations(&cases, &ctx(true));
         assert_eq!(notes.len(), 1, "{notes:?}");
-        assert!(notes[0].contains("1980 W") && notes[0].contains("t = 12.100 s, as the car comes to rest") && notes[0].contains("1231 W"), "{}", notes[0]);
+        let n = &notes[0];
+        assert!(n.contains("1980 W") && n.contains("t = 12.100 s, as the car comes to rest") && n.contains("1231 W"), "{n}");
+        assert!(n.contains("4 of the four drives") && n.contains("FL 496 W at 166 deg") && n.contains("RR 494 W at 2 deg"), "{n}");
+        assert!(n.contains("blend_uses_abs_ax = true") && n.contains("Sat A's 170 deg"), "{n}");
+        // The cause is named only where the data show it.
+        let signed = m1_deviations(&cases, &ctx(false));
+        assert!(!signed[0].contains("The cause"), "{}", signed[0]);
+        a.power_peak_corners_w = [496.0, 496.0, 300.0, 300.0];
+        let two = m1_deviations(&[a], &ctx(true));
+        assert!(two[0].contains("2 of the four drives") && !two[0].contains("The cause"), "{}", two[0]);
     }
 
     #[test]

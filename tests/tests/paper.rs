@@ -95,9 +95,26 @@ fn m1_power_mean_with_offset_within_a_factor_of_1_5_of_the_paper() {
 }
 
 #[test]
-#[ignore = "issue 5 open: measured 1980 W against 800..1800 W; all four drives sit on their 500 W limit for 13 ms as the car comes to rest (Table III's Kd turns the pitch rebound into reference jumps); away from the stop the peak is 1231 W"]
+#[ignore = "issue 5 open: measured 1980 W against 800..1800 W. As the car comes to rest all four drives sit on their 500 W limit for about 11 ms: the |a_x| blend of eq. (21a) sends the front links back from Sat A while Table III's Kd drives the rear links against the pitch rebound. Away from the stop the peak is 1231 W. The paper's signed a_x meets this bound but not the braking one (see m1_the_signed_ax_blend_trades_the_braking_result_for_the_power_peak)"]
 fn m1_power_peak_without_offset_within_a_factor_of_1_5_of_the_paper() {
     power_within_a_factor_of_1_5("savgs", "power_peak_w", 1200.0);
+}
+
+/// The finding behind the one unmet manoeuvre-1 bound, kept as a test so
+/// that it is re-measured whenever the model changes: with the paper's
+/// literal signed a_x in eq. (21a) the no-offset power peak is within the
+/// bound, but the steady braking pitch is no longer halved. If a change
+/// ever makes both hold, this fails, and the default should be revisited.
+#[test]
+fn m1_the_signed_ax_blend_trades_the_braking_result_for_the_power_peak() {
+    static CELL: OnceLock<PathBuf> = OnceLock::new();
+    let dir = shared_run(&CELL, "m1-signed-ax", &["run", "--suspension", "passive,savgs", "--mode", "in-process", "--set", "control.blend_uses_abs_ax=false"]);
+    let s = read_json(&dir.join("savgs/summary.json"));
+    let passive = read_json(&dir.join("passive/summary.json"));
+    let peak = f(&s, "power_peak_w");
+    assert!((800.0..=1800.0).contains(&peak), "signed a_x: power peak {peak:.0} W, expected within x/÷ 1.5 of 1200 W");
+    let reduction = 1.0 - f(&s, "pitch_brake_mean_deg").abs() / f(&passive, "pitch_brake_mean_deg").abs();
+    assert!(reduction < 0.5, "signed a_x: steady braking pitch reduced {:.0} %: both bounds hold now; revisit blend_uses_abs_ax", 100.0 * reduction);
 }
 
 #[test]

@@ -54,6 +54,55 @@ fn lockstep_is_bit_identical_to_in_process_pinned_to_one_core() {
     bit_identical(Some("0"));
 }
 
+/// `--set` reaches every process: the processes load the run directory's
+/// edited snapshot, so lock-step stays bit-identical to the in-process run
+/// of the same override, and the override shows in the supervisor's log.
+#[test]
+fn a_set_override_reaches_every_process() {
+    let _g = serial();
+    let before = iox_entries();
+    let a = TempDir::new("set-lockstep");
+    let b = TempDir::new("set-inprocess");
+    for (mode, out) in [("lockstep", a.path()), ("in-process", b.path())] {
+        let out = out.to_str().unwrap();
+        let args = ["run", "--suspension", "savgs-offset", "--duration", "1", "--mode", mode, "--set", "control.theta_offset_deg=60", "--quiet", "--out", out];
+        run_ok(&args, &format!("savgs run --set ({mode})"));
+    }
+    if let Err(d) = savgs_logger::compare_logs(&a.path().join("savgs-offset/log"), &b.path().join("savgs-offset/log")) {
+        panic!("lock-step and in-process logs differ under --set: {d}");
+    }
+    let control = std::fs::read_to_string(a.path().join("config/preset/control.toml")).unwrap();
+    assert!(control.contains("theta_offset_deg = 60") && control.contains("# savgs: --set control.theta_offset_deg=60 applied to"), "{control}");
+    // At rest, once the links have reached the offset, the blend of eq. (21a)
+    // is theta_off: 60 deg here, against the preset's 90.
+    let sup = savgs_logger::read_stream(&a.path().join("savgs-offset/log"), "supervisor").unwrap();
+    let blend = sup.f64("blend_fl_rad").unwrap().last().copied().unwrap().to_degrees();
+    assert!((blend - 60.0).abs() < 2.0, "blend {blend:.2} deg at the end, expected about 60 deg (theta_off)");
+    assert!(std::fs::read_to_string(a.path().join("report.md")).unwrap().contains("`--set control.theta_offset_deg=60`"));
+    assert_clean(&before, "--set override");
+}
+
+/// A `--set` the tool cannot apply is an exit-2 error naming the argument
+/// and the key, before any run directory is made.
+#[test]
+fn a_bad_set_override_names_the_argument_and_writes_nothing() {
+    let dir = TempDir::new("set-bad");
+    let out = dir.path().join("run");
+    for (arg, says) in [
+        ("control.theta_mx_deg=150", "no key `theta_mx_deg`"),
+        ("control.theta_max_deg=500", "theta_max_deg"),
+        ("maneuver.brake_decel_g=fast", "brake_decel_g"),
+        ("tyres.mu=1", "unknown file `tyres`"),
+    ] {
+        let o = savgs(&["run", "--set", arg, "--quiet", "--out", out.to_str().unwrap()]).output().unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "--set {arg}: {err}");
+        assert!(err.contains(arg.split('=').next().unwrap()) && err.contains(says), "--set {arg}: {err}");
+        assert!(!err.contains("panicked"), "--set {arg}: {err}");
+        assert!(!out.exists(), "--set {arg}: a run directory was made");
+    }
+}
+
 #[test]
 fn main_job_writes_every_output() {
     let _g = serial();
@@ -66,7 +115,7 @@ fn main_job_writes_every_output() {
     let keys = [
         "maneuver", "suspension", "mode", "actuator_rate_hz", "sim_time_s", "wall_time_s", "steps", "pitch_max_deg", "pitch_min_deg",
         "pitch_accel_mean_deg", "pitch_brake_mean_deg", "pitch_brake_peak_deg", "clearance_variation_front_mm", "clearance_variation_rear_mm",
-        "power_peak_w", "power_peak_regen_w", "power_mean_w", "energy_input_j", "energy_error_max_j", "samples_expected", "samples_recorded",
+        "power_peak_w", "power_peak_regen_w", "power_peak_corners_w", "power_peak_link_angles_deg", "power_mean_w", "energy_input_j", "energy_error_max_j", "samples_expected", "samples_recorded",
         "deadline_misses",
     ];
     for case in ["passive", "savgs", "savgs-offset"] {
