@@ -146,12 +146,15 @@ fn mean_over(t: &[f64], v: &[f64], window: (f64, f64)) -> f64 {
     }
 }
 
+/// The smallest value in the window; NaN (null in summary.json, "-" in the
+/// tables) if the run did not reach it (`--duration`).
 fn min_over(t: &[f64], v: &[f64], window: (f64, f64)) -> f64 {
-    indices(t, window).map(|i| v[i]).fold(f64::INFINITY, f64::min)
+    indices(t, window).map(|i| v[i]).reduce(f64::min).unwrap_or(f64::NAN)
 }
 
+/// The largest value in the window; NaN if the run did not reach it.
 fn max_over(t: &[f64], v: &[f64], window: (f64, f64)) -> f64 {
-    indices(t, window).map(|i| v[i]).fold(f64::NEG_INFINITY, f64::max)
+    indices(t, window).map(|i| v[i]).reduce(f64::max).unwrap_or(f64::NAN)
 }
 
 fn range_over(t: &[f64], v: &[f64], window: (f64, f64)) -> f64 {

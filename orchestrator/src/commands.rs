@@ -214,9 +214,10 @@ pub fn run(args: &RunArgs) -> Result<RunResult, Error> {
         run_dir.display()
     );
     let mut results = Vec::new();
+    let mut failures: Vec<(Suspension, String)> = Vec::new();
     for &case in &cases {
         if stop_flag().load(Ordering::SeqCst) {
-            return Err(Error::Interrupted { run_dir });
+            break;
         }
         let bar = multi.add(ProgressBar::new(steps));
         bar.set_style(bar_style());
@@ -227,16 +228,44 @@ pub fn run(args: &RunArgs) -> Result<RunResult, Error> {
             Ok(r) => results.push(r),
             // Whatever a stop request made fail (a readiness barrier cut
             // short, a process that saw its peers go), the run was interrupted.
-            Err(_) if stop_flag().load(Ordering::SeqCst) => return Err(Error::Interrupted { run_dir }),
-            Err(e) => return Err(e),
+            Err(_) if stop_flag().load(Ordering::SeqCst) => break,
+            Err(e) => {
+                let e = without_case(&e, case);
+                multi.suspend(|| eprintln!("savgs run: case {}: {e}; going on with the other cases", case.name()));
+                failures.push((case, e));
+            }
         }
     }
-    write_run_outputs(&run_dir, &setup, &results)?;
+    // The cases that completed are written up whatever happened to the others.
+    if !results.is_empty() {
+        write_run_outputs(&run_dir, &setup, &results, &failures)?;
+    }
+    if stop_flag().load(Ordering::SeqCst) {
+        return Err(Error::Interrupted { run_dir });
+    }
+    if !failures.is_empty() {
+        let names: Vec<&str> = failures.iter().map(|f| f.0.name()).collect();
+        return Err(Error::Case {
+            case: names.join(", "),
+            message: format!(
+                "{}{}",
+                failures.iter().map(|f| if failures.len() > 1 { format!("{}: {}", f.0.name(), f.1) } else { f.1.clone() }).collect::<Vec<_>>().join("; "),
+                if results.is_empty() { String::new() } else { format!("; report.md in {} holds the cases that completed", run_dir.display()) }
+            ),
+        });
+    }
     Ok(RunResult { run_dir, cases: results })
 }
 
+/// An error's message without the `case <name>: ` it starts with when it
+/// is listed under its case already.
+fn without_case(e: &Error, case: Suspension) -> String {
+    let msg = e.to_string();
+    msg.strip_prefix(&format!("case {}: ", case.name())).map(str::to_string).unwrap_or(msg)
+}
+
 /// The run-level figures and report.md, and the table on stdout.
-fn write_run_outputs(run_dir: &Path, setup: &RunSetup, results: &[CaseResult]) -> Result<(), Error> {
+fn write_run_outputs(run_dir: &Path, setup: &RunSetup, results: &[CaseResult], failures: &[(Suspension, String)]) -> Result<(), Error> {
     let pairs: Vec<(Suspension, &RunData)> = results.iter().map(|r| (r.suspension, &r.data)).collect();
     if let Some(first) = results.first() {
         figures::fig12_speed(run_dir, &first.data)?;
@@ -274,6 +303,12 @@ fn write_run_outputs(run_dir: &Path, setup: &RunSetup, results: &[CaseResult]) -
             }
         }
     }
+    if !failures.is_empty() {
+        md += "\n## Failed cases\n\n";
+        for (case, e) in failures {
+            md += &format!("- {}: {e}\n", case.name());
+        }
+    }
     md += "\nFigures: fig12-speed, fig13-energy-<case>, fig14-pitch, fig15-power, fig16-torque-speed (PNG and SVG). Each case directory holds summary.json and its log (Parquet).\n";
     std::fs::write(run_dir.join("report.md"), &md).map_err(Error::io(run_dir.join("report.md")))?;
     println!("{table}");
@@ -300,6 +335,18 @@ pub struct SweepFile {
     pub runs_wall_time_sum_s: f64,
     pub wall_time_ratio: f64,
     pub runs: Vec<SweepEntry>,
+    /// Runs that failed, each with its error; the other runs are complete.
+    pub failed: Vec<SweepFailure>,
+    /// Runs not started because of Ctrl-C.
+    pub not_run: usize,
+}
+
+/// One failed run of a sweep.
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct SweepFailure {
+    pub phase_duration_s: f64,
+    pub suspension: String,
+    pub error: String,
 }
 
 /// `savgs sweep`.
@@ -337,11 +384,12 @@ pub fn sweep(args: &SweepArgs) -> Result<(), Error> {
     overall.set_prefix("sweep");
     eprintln!("savgs sweep: {} runs, {} at a time; run directory {}", work.len(), jobs, run_dir.display());
     let t0 = Instant::now();
+    let total = work.len();
     let queue = crossbeam::queue::SegQueue::new();
     for (i, w) in work.into_iter().enumerate() {
         queue.push((i, w));
     }
-    let results: std::sync::Mutex<Vec<(usize, f64, Result<CaseResult, Error>)>> = std::sync::Mutex::new(Vec::new());
+    let results: std::sync::Mutex<Vec<(usize, f64, Suspension, Result<CaseResult, Error>)>> = std::sync::Mutex::new(Vec::new());
     std::thread::scope(|s| {
         for _ in 0..jobs {
             s.spawn(|| {
@@ -356,7 +404,12 @@ pub fn sweep(args: &SweepArgs) -> Result<(), Error> {
                     let r = run_one(&setup, &m, &file, c, args.mode, steps, dir, None, &bar);
                     bar.finish_and_clear();
                     overall.inc(1);
-                    results.lock().expect("no panics while holding the lock").push((i, d, r));
+                    if let Err(e) = &r {
+                        if !stop_flag().load(Ordering::SeqCst) {
+                            multi.suspend(|| eprintln!("savgs sweep: ramp {d} s {}: {}; the sweep goes on", c.name(), without_case(e, c)));
+                        }
+                    }
+                    results.lock().expect("no panics while holding the lock").push((i, d, c, r));
                 }
             });
         }
@@ -365,21 +418,29 @@ pub fn sweep(args: &SweepArgs) -> Result<(), Error> {
     let wall = t0.elapsed().as_secs_f64();
     let mut results = results.into_inner().expect("threads joined");
     results.sort_by_key(|r| r.0);
+    let interrupted = stop_flag().load(Ordering::SeqCst);
     let mut entries = Vec::new();
     let mut points = Vec::new();
-    for (_, d, r) in results {
-        let r = r?;
-        points.push(SweepPoint {
-            phase_duration_s: d,
-            suspension: r.suspension,
-            pitch_max_rad: r.summary.pitch_max_deg.to_radians(),
-            pitch_min_rad: r.summary.pitch_min_deg.to_radians(),
-        });
-        entries.push(SweepEntry { phase_duration_s: d, summary: r.summary });
+    let mut failed = Vec::new();
+    for (_, d, c, r) in results {
+        match r {
+            Ok(r) => {
+                points.push(SweepPoint {
+                    phase_duration_s: d,
+                    suspension: r.suspension,
+                    pitch_max_rad: r.summary.pitch_max_deg.to_radians(),
+                    pitch_min_rad: r.summary.pitch_min_deg.to_radians(),
+                });
+                entries.push(SweepEntry { phase_duration_s: d, summary: r.summary });
+            }
+            // A run cut short by Ctrl-C did not fail: it counts as not run.
+            Err(_) if interrupted => {}
+            Err(e) => failed.push(SweepFailure { phase_duration_s: d, suspension: c.name().to_string(), error: without_case(&e, c) }),
+        }
     }
-    if stop_flag().load(Ordering::SeqCst) {
-        return Err(Error::Interrupted { run_dir });
-    }
+    let not_run = total - entries.len() - failed.len();
+    // Whatever failed or was interrupted, the runs that completed are
+    // written up: sweep.json, Fig. 17 and report.md, marked incomplete.
     let sum: f64 = entries.iter().map(|e| e.summary.wall_time_s).sum();
     let file = SweepFile {
         maneuver: setup.maneuver.name.clone(),
@@ -388,13 +449,33 @@ pub fn sweep(args: &SweepArgs) -> Result<(), Error> {
         runs_wall_time_sum_s: sum,
         wall_time_ratio: if sum > 0.0 { wall / sum } else { f64::NAN },
         runs: entries,
+        failed,
+        not_run,
     };
     write_json(&run_dir.join("sweep.json"), &file)?;
-    figures::fig17_sweep(&run_dir, &points)?;
+    if !points.is_empty() {
+        figures::fig17_sweep(&run_dir, &points)?;
+    }
     let md = crate::report::sweep_report(&file);
     std::fs::write(run_dir.join("report.md"), &md).map_err(Error::io(run_dir.join("report.md")))?;
+    if interrupted {
+        return Err(Error::Interrupted { run_dir });
+    }
     println!("{md}");
     println!("run directory: {}", run_dir.display());
+    if !file.failed.is_empty() {
+        let which: Vec<String> = file.failed.iter().map(|f| format!("ramp {} s {}", f.phase_duration_s, f.suspension)).collect();
+        return Err(Error::Case {
+            case: "sweep".into(),
+            message: format!(
+                "{} of {total} runs failed ({}); sweep.json, fig17 and report.md in {} hold the other {} and each failure's error",
+                file.failed.len(),
+                which.join(", "),
+                run_dir.display(),
+                file.runs.len()
+            ),
+        });
+    }
     Ok(())
 }
 

@@ -155,9 +155,10 @@ pub fn m1_deviations(cases: &[Summary], ctx: &NoteContext) -> Vec<String> {
     notes
 }
 
+/// A value for a table: "-" for a figure the run did not reach (NaN).
 fn fmt_num(v: f64) -> String {
     if !v.is_finite() {
-        return format!("{v}");
+        return "-".into();
     }
     let a = v.abs();
     if a >= 1e5 {
@@ -329,5 +330,14 @@ pub fn sweep_report(file: &crate::commands::SweepFile) -> String {
         file.runs_wall_time_sum_s,
         file.wall_time_ratio
     );
+    if !file.failed.is_empty() || file.not_run > 0 {
+        let _ = write!(md, "\n## Incomplete sweep\n\n");
+        for f in &file.failed {
+            let _ = writeln!(md, "- ramp {} s, {}: failed: {}", f.phase_duration_s, f.suspension, f.error);
+        }
+        if file.not_run > 0 {
+            let _ = writeln!(md, "- {} runs not run (interrupted)", file.not_run);
+        }
+    }
     md
 }

@@ -13,13 +13,15 @@ use std::time::Duration;
 const LIMIT: Duration = Duration::from_secs(2400);
 
 /// Runs `savgs ARGS --out <dir>` once, under the process lock, checking
-/// that nothing is left behind. The directory lives for the test binary.
+/// that nothing is left behind. The directory lives for the test binary and
+/// is removed when it exits (kept if a test failed).
 fn shared_run(cell: &'static OnceLock<PathBuf>, tag: &str, args: &[&str]) -> &'static Path {
     cell.get_or_init(|| {
         let _g = serial();
         let before = iox_entries();
         let dir = std::env::temp_dir().join(format!("savgs-paper-{tag}-{}", std::process::id()));
         let _ = std::fs::remove_dir_all(&dir);
+        remove_at_exit(&dir);
         let mut all: Vec<&str> = args.to_vec();
         let out = dir.to_str().unwrap().to_string();
         all.extend(["--quiet", "--out", &out]);

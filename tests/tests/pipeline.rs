@@ -103,6 +103,61 @@ fn a_bad_set_override_names_the_argument_and_writes_nothing() {
     }
 }
 
+/// A bin directory with every process binary but `savgs-drive`: the
+/// passive case (plant and logger only) runs, every SAVGS case fails.
+fn bin_dir_without_drive(dir: &Path) -> std::path::PathBuf {
+    let bins = dir.join("bin");
+    std::fs::create_dir_all(&bins).unwrap();
+    for b in ["savgs-plant", "savgs-logger", "savgs-supervisor"] {
+        std::os::unix::fs::symlink(bin(b), bins.join(b)).unwrap();
+    }
+    bins
+}
+
+/// One case that cannot run does not cost the others: they run, report.md
+/// and their summaries are written, and the exit is 1 naming the case.
+#[test]
+fn a_failed_case_keeps_the_others_and_names_itself() {
+    let _g = serial();
+    let before = iox_entries();
+    let dir = TempDir::new("failed-case");
+    let out = dir.path().join("run");
+    let mut cmd = savgs(&["run", "--suspension", "savgs,passive", "--duration", "1.5", "--quiet", "--out", out.to_str().unwrap()]);
+    cmd.env("SAVGS_BIN_DIR", bin_dir_without_drive(dir.path())).stderr(std::process::Stdio::piped());
+    let o = cmd.output().unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert!(err.contains("case savgs") && err.contains("savgs-drive") && err.contains("report.md"), "{err}");
+    assert_all_recorded(&out.join("passive/summary.json"));
+    let report = std::fs::read_to_string(out.join("report.md")).unwrap();
+    assert!(report.contains("| | passive |") && report.contains("## Failed cases") && report.contains("- savgs: "), "{report}");
+    assert_clean(&before, "failed case");
+}
+
+/// A sweep with failed runs still writes sweep.json, Fig. 17 and report.md
+/// for the runs that completed, lists each failure, and exits 1.
+#[test]
+fn a_sweep_with_failed_runs_keeps_the_others() {
+    let _g = serial();
+    let before = iox_entries();
+    let dir = TempDir::new("failed-sweep");
+    let out = dir.path().join("sweep");
+    let mut cmd = savgs(&["sweep", "m2", "--durations", "3", "--suspension", "passive,savgs", "--quiet", "--out", out.to_str().unwrap()]);
+    cmd.env("SAVGS_BIN_DIR", bin_dir_without_drive(dir.path())).stdout(std::process::Stdio::null()).stderr(std::process::Stdio::piped());
+    let o = cmd.output().unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert!(err.contains("1 of 2 runs failed") && err.contains("ramp 3 s savgs"), "{err}");
+    let sweep = read_json(&out.join("sweep.json"));
+    assert_eq!(sweep["runs"].as_array().unwrap().len(), 1, "{sweep}");
+    assert_eq!(sweep["runs"][0]["suspension"], "passive");
+    assert_eq!(sweep["failed"][0]["suspension"], "savgs");
+    assert!(sweep["failed"][0]["error"].as_str().unwrap().contains("savgs-drive"), "{sweep}");
+    assert!(out.join("fig17-sweep.png").is_file() && out.join("fig17-sweep.svg").is_file());
+    assert!(std::fs::read_to_string(out.join("report.md")).unwrap().contains("## Incomplete sweep"));
+    assert_clean(&before, "failed sweep");
+}
+
 #[test]
 fn main_job_writes_every_output() {
     let _g = serial();

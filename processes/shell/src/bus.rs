@@ -68,6 +68,7 @@ impl Bus {
         let node_name = NodeName::new(&name).map_err(|e| IpcError::new(format!("node name {name}"), e))?;
         let node = NodeBuilder::new()
             .name(&node_name)
+            .config(&run.iox_config()?)
             .signal_handling_mode(SignalHandlingMode::Disabled)
             .create::<ipc::Service>()
             .map_err(|e| IpcError::new(format!("create node {name}"), e))?;

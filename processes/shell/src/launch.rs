@@ -191,6 +191,9 @@ pub enum CleanupError {
     /// Nodes of the run are still alive: stop the processes first.
     #[error("run {run}: nodes still alive: {nodes}")]
     StillRunning { run: String, nodes: String },
+    /// A file or directory of the run's iceoryx2 domain could not be removed.
+    #[error("cannot remove {path}: {source}")]
+    Remove { path: PathBuf, source: std::io::Error },
 }
 
 /// What [`cleanup_run`] removed.
@@ -200,6 +203,9 @@ pub struct CleanupReport {
     pub dead_nodes_cleaned: u64,
     /// Services of the run that no node owned any more and were removed.
     pub services_removed: Vec<String>,
+    /// What was left of the run's iceoryx2 domain once iceoryx2 had cleaned
+    /// up (its node counter in /dev/shm, the empty root directory), removed.
+    pub domain_entries_removed: Vec<PathBuf>,
 }
 
 fn node_name_of(state: &NodeState<ipc::Service>) -> Option<String> {
@@ -211,15 +217,41 @@ fn node_name_of(state: &NodeState<ipc::Service>) -> Option<String> {
 }
 
 /// Removes every iceoryx2 resource of the run: the stale resources of dead
-/// nodes (iceoryx2's own cleanup, which keeps /dev/shm and /tmp/iceoryx2
-/// consistent), then any service of the run left without a live node. Fails
-/// if a node of the run is still alive. Safe to call when nothing is left.
+/// nodes (iceoryx2's own cleanup, which keeps its files and directories
+/// consistent), then any service of the run left without a live node, then
+/// what is left of the run's own domain ([`RunId::iox_config`]): its node
+/// counter in /dev/shm and its root directory. Fails, removing nothing of
+/// the domain, if a node of the run is still alive. Safe to call when
+/// nothing is left.
 pub fn cleanup_run(run: &RunId) -> Result<CleanupReport, CleanupError> {
+    let mut report = cleanup_services(run)?;
+    // No node of the run is alive and the cleaner's node is gone: the domain
+    // is the run's alone, so whatever iceoryx2 keeps of it can go.
+    let prefix = run.shm_prefix();
+    if let Ok(entries) = std::fs::read_dir("/dev/shm") {
+        for e in entries.flatten() {
+            if e.file_name().to_string_lossy().starts_with(&prefix) {
+                let p = e.path();
+                std::fs::remove_file(&p).map_err(|source| CleanupError::Remove { path: p.clone(), source })?;
+                report.domain_entries_removed.push(p);
+            }
+        }
+    }
+    let root = run.iox_root();
+    if root.exists() {
+        std::fs::remove_dir_all(&root).map_err(|source| CleanupError::Remove { path: root.clone(), source })?;
+        report.domain_entries_removed.push(root);
+    }
+    Ok(report)
+}
+
+fn cleanup_services(run: &RunId) -> Result<CleanupReport, CleanupError> {
     let prefix = run.prefix();
     let mut report = CleanupReport::default();
     let cleaner_name = run.node("cleanup");
     let node = NodeBuilder::new()
         .name(&NodeName::new(&cleaner_name).map_err(|e| IpcError::new("node name", e))?)
+        .config(&run.iox_config()?)
         .signal_handling_mode(SignalHandlingMode::Disabled)
         .create::<ipc::Service>()
         .map_err(|e| IpcError::new(format!("create node {cleaner_name}"), e))?;
@@ -291,6 +323,10 @@ pub struct RunResources {
     /// nodes of other runs, e.g. parallel tests). iceoryx2 ids carry the
     /// creator's pid, and every port's file in /dev/shm is named by one.
     pub pids: Vec<u32>,
+    /// The start of the name of the run's files in /dev/shm.
+    pub shm_prefix: String,
+    /// The run's iceoryx2 root directory.
+    pub root: PathBuf,
 }
 
 /// The pid inside an iceoryx2 unique id (`UniqueSystemId`: seconds,
@@ -303,8 +339,8 @@ impl RunResources {
     /// Lists the run's services and nodes now.
     pub fn snapshot(run: &RunId) -> Result<RunResources, IpcError> {
         let prefix = run.prefix();
-        let config = Config::global_config();
-        let mut r = RunResources::default();
+        let config = &run.iox_config()?;
+        let mut r = RunResources { shm_prefix: run.shm_prefix(), root: run.iox_root(), ..RunResources::default() };
         ipc::Service::list(config, |s| {
             let name = s.static_details.name().as_str();
             if name.starts_with(&prefix) {
@@ -348,14 +384,19 @@ impl RunResources {
         }
     }
 
-    /// Every file or directory under /dev/shm and the iceoryx2 root
-    /// (/tmp/iceoryx2) whose name holds one of the run's service hashes or
-    /// node ids, or an iceoryx2 id created by one of the run's processes.
+    /// Everything of the run that is still there: its root directory, every
+    /// file in /dev/shm named with its prefix, and every file or directory
+    /// under /dev/shm and iceoryx2's default root (/tmp/iceoryx2) whose name
+    /// holds one of the run's service hashes or node ids, or an iceoryx2 id
+    /// created by one of the run's processes.
     pub fn leftovers(&self) -> Vec<PathBuf> {
         let keys: Vec<&str> = self.services.iter().map(|s| s.1.as_str()).chain(self.nodes.iter().map(|n| n.1.as_str())).collect();
-        let root = PathBuf::from(Config::global_config().global.root_path().to_string());
+        let default_root = PathBuf::from(Config::global_config().global.root_path().to_string());
         let mut found = Vec::new();
-        for dir in [PathBuf::from("/dev/shm"), root] {
+        if self.root.exists() {
+            found.push(self.root.clone());
+        }
+        for dir in [PathBuf::from("/dev/shm"), self.root.clone(), default_root] {
             walk(&dir, &mut |p| {
                 let name = p.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
                 let by_pid = name
@@ -363,7 +404,8 @@ impl RunResources {
                     .filter(|d| d.len() >= 20)
                     .filter_map(|d| d.parse::<u128>().ok())
                     .any(|id| self.pids.contains(&pid_of_id(id)));
-                if by_pid || keys.iter().any(|k| name.contains(k)) {
+                let by_prefix = !self.shm_prefix.is_empty() && name.starts_with(&self.shm_prefix);
+                if by_pid || by_prefix || keys.iter().any(|k| name.contains(k)) {
                     found.push(p.to_path_buf());
                 }
             });

@@ -1,7 +1,10 @@
 //! Run ids and the names of a run's iceoryx2 services and nodes.
 
+use crate::bus::IpcError;
+use iceoryx2::prelude::{Config, FileName, Path as IoxPath, SemanticString};
 use savgs_config::Corner;
 use std::fmt;
+use std::path::PathBuf;
 
 /// Longest accepted run id (service names stay well inside iceoryx2's limit).
 pub const RUN_ID_MAX_LEN: usize = 64;
@@ -41,6 +44,41 @@ impl RunId {
 
     pub fn as_str(&self) -> &str {
         &self.0
+    }
+
+    /// The run's own iceoryx2 domain. Every shared-memory file of the run is
+    /// named `sv<tag>_...` in /dev/shm ([`RunId::shm_prefix`]), and its node
+    /// and service directories live under `/tmp/savgs-<tag>/`
+    /// ([`RunId::iox_root`]), `<tag>` being [`RunId::domain_tag`]: nothing goes to iceoryx2's shared default
+    /// (/tmp/iceoryx2, `iox2_` files), runs in parallel share nothing, not
+    /// even iceoryx2's per-domain node counter, and once the run's processes
+    /// are gone [`crate::cleanup_run`] can remove all of it. Every process of
+    /// the run derives the same domain from the run id it is given.
+    pub fn iox_config(&self) -> Result<Config, IpcError> {
+        let mut c = Config::global_config().clone();
+        c.global.prefix = FileName::new(self.shm_prefix().as_bytes()).map_err(|e| IpcError::new(format!("run {}: iceoryx2 prefix", self.0), e))?;
+        let root = format!("{}/", self.iox_root().display());
+        c.global.set_root_path(&IoxPath::new(root.as_bytes()).map_err(|e| IpcError::new(format!("run {}: iceoryx2 root {root}", self.0), e))?);
+        Ok(c)
+    }
+
+    /// 12 hex digits of a 64-bit FNV-1a hash of the run id: short, because
+    /// iceoryx2's event sockets live under the root directory and a Unix
+    /// socket path may not exceed 107 bytes (the whole run id in both the
+    /// root and the prefix made them too long).
+    pub fn domain_tag(&self) -> String {
+        let h = self.0.bytes().fold(0xcbf2_9ce4_8422_2325u64, |h, b| (h ^ u64::from(b)).wrapping_mul(0x0000_0100_0000_01b3));
+        format!("{:012x}", h >> 16)
+    }
+
+    /// `sv<tag>_`: the start of the name of every file of the run in /dev/shm.
+    pub fn shm_prefix(&self) -> String {
+        format!("sv{}_", self.domain_tag())
+    }
+
+    /// `/tmp/savgs-<tag>`: the run's iceoryx2 root directory.
+    pub fn iox_root(&self) -> PathBuf {
+        PathBuf::from(format!("/tmp/savgs-{}", self.domain_tag()))
     }
 
     /// `savgs/<run-id>/`: the prefix of every service and node of the run.

@@ -51,10 +51,16 @@ fn lockstep_null_model_exchanges_every_step_and_leaves_nothing() {
     assert!(resources.services.len() >= 10, "{resources:?}");
     // The leak check sees the live run's files in both places (so that an
     // empty list after cleanup means something).
+    // The run has its own iceoryx2 domain: its /dev/shm files carry its
+    // prefix, its directories are under its own root, and nothing is in
+    // iceoryx2's default /tmp/iceoryx2.
     let live = resources.leftovers();
-    assert!(live.iter().any(|p| p.starts_with("/dev/shm")), "{live:?}");
-    assert!(live.iter().any(|p| p.starts_with("/tmp/iceoryx2/services")), "{live:?}");
-    assert!(live.iter().any(|p| p.starts_with("/tmp/iceoryx2/nodes")), "{live:?}");
+    let shm = run.id.shm_prefix();
+    let root = run.id.iox_root();
+    assert!(live.iter().any(|p| p.starts_with("/dev/shm") && p.file_name().unwrap().to_string_lossy().starts_with(&shm)), "{live:?}");
+    assert!(live.iter().any(|p| p.starts_with(root.join("services"))), "{live:?}");
+    assert!(live.iter().any(|p| p.starts_with(root.join("nodes"))), "{live:?}");
+    assert!(!live.iter().any(|p| p.starts_with("/tmp/iceoryx2")), "{live:?}");
     run.ctl().start().unwrap();
     run.wait_finished(&ALL, Duration::from_secs(60));
     run.wait_exit_ok();
@@ -275,6 +281,11 @@ fn bad_arguments_fail_with_one_line_naming_the_process() {
     check("savgs-drive", d, 1, "drive FL: the passive case has no drives");
     let resources = RunResources::snapshot(&run).unwrap();
     assert!(resources.services.is_empty() && resources.nodes.is_empty(), "{resources:?}");
+    // A process that failed after opening its node leaves the run's domain
+    // (iceoryx2's node counter, the root directory) for cleanup_run.
+    savgs_shell::cleanup_run(&run).unwrap();
+    let left = resources.leftovers();
+    assert!(left.is_empty(), "left behind: {left:?}");
 }
 
 /// SIGTERM stops a process cleanly (exit 0, Finished); a process whose

@@ -116,32 +116,77 @@ impl Drop for Guarded {
     }
 }
 
-/// The iceoryx2 entries on the machine: /dev/shm/iox2_* (less iceoryx2's
-/// own global management segment) and every file under /tmp/iceoryx2.
+/// The iceoryx2 entries on the machine: /dev/shm/iox2_* (iceoryx2's default
+/// domain) and /dev/shm/sv<tag>_* (a run's own domain), /tmp/iceoryx2 and
+/// every /tmp/savgs-<tag> root, with everything under them.
 pub fn iox_entries() -> BTreeSet<String> {
+    fn is_tag(s: &str) -> bool {
+        s.len() == 12 && s.chars().all(|c| c.is_ascii_hexdigit())
+    }
     let mut set = BTreeSet::new();
     if let Ok(rd) = std::fs::read_dir("/dev/shm") {
         for e in rd.flatten() {
             let n = e.file_name().to_string_lossy().into_owned();
-            if n.starts_with("iox2") && !n.ends_with("global_mgmt") {
+            // iceoryx2's default domain (`iox2_`, its node counter included)
+            // and the runs' own domains (`sv<tag>_`).
+            let run_domain = n.strip_prefix("sv").and_then(|r| r.split_once('_')).is_some_and(|(tag, _)| is_tag(tag));
+            if n.starts_with("iox2") || run_domain {
                 set.insert(format!("/dev/shm/{n}"));
             }
         }
     }
     fn walk(p: &Path, set: &mut BTreeSet<String>) {
+        if !p.exists() {
+            return;
+        }
+        set.insert(p.display().to_string());
         if let Ok(rd) = std::fs::read_dir(p) {
             for e in rd.flatten() {
-                let path = e.path();
-                if path.is_dir() {
-                    walk(&path, set);
-                } else {
-                    set.insert(path.display().to_string());
-                }
+                walk(&e.path(), set);
             }
         }
     }
     walk(Path::new("/tmp/iceoryx2"), &mut set);
+    if let Ok(rd) = std::fs::read_dir("/tmp") {
+        for e in rd.flatten() {
+            let n = e.file_name().to_string_lossy().into_owned();
+            if n.strip_prefix("savgs-").is_some_and(is_tag) {
+                walk(&e.path(), &mut set);
+            }
+        }
+    }
     set
+}
+
+/// Directories that live as long as the test binary (runs shared by several
+/// tests): removed when it exits, unless a test panicked (then kept and
+/// named, for inspection).
+pub fn remove_at_exit(dir: &Path) {
+    static DIRS: Mutex<Vec<PathBuf>> = Mutex::new(Vec::new());
+    static PANICKED: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
+    static INSTALL: std::sync::Once = std::sync::Once::new();
+    extern "C" fn at_exit() {
+        let dirs = std::mem::take(&mut *DIRS.lock().unwrap_or_else(|e| e.into_inner()));
+        for d in dirs {
+            if PANICKED.load(std::sync::atomic::Ordering::SeqCst) {
+                eprintln!("kept for inspection: {}", d.display());
+            } else {
+                let _ = std::fs::remove_dir_all(&d);
+            }
+        }
+    }
+    INSTALL.call_once(|| {
+        let previous = std::panic::take_hook();
+        std::panic::set_hook(Box::new(move |info| {
+            PANICKED.store(true, std::sync::atomic::Ordering::SeqCst);
+            previous(info);
+        }));
+        // SAFETY: at_exit is a plain function that only touches statics.
+        unsafe {
+            libc::atexit(at_exit);
+        }
+    });
+    DIRS.lock().unwrap_or_else(|e| e.into_inner()).push(dir.to_path_buf());
 }
 
 /// Process ids whose command name starts with `savgs` (the run's binaries
