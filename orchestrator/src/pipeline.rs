@@ -19,7 +19,7 @@ use crate::runner::{sample_counts, CaseOutcome, CaseSpec};
 use savgs_config::Corner;
 use savgs_ipc_types::{ProcessState, SenderId};
 use savgs_logger::Manifest;
-use savgs_shell::{cleanup_run, ChildProcess, Launcher, RunControl, RunId};
+use savgs_shell::{cleanup_run, cleanup_stale_domains, ChildProcess, Launcher, RunControl, RunId};
 use std::ffi::OsString;
 use std::path::{Path, PathBuf};
 use std::process::ExitStatus;
@@ -128,9 +128,26 @@ pub(crate) fn pin(pid: libc::pid_t, cpu: usize) -> std::io::Result<()> {
     Ok(())
 }
 
+/// Once per orchestrator: removes what runs whose orchestrator was killed
+/// left of their iceoryx2 domains (architecture.md: stale shared memory is
+/// cleaned on the next start). Domains changed within the last minute are
+/// left alone: they may belong to a run that is starting.
+fn remove_stale_domains_once() {
+    static ONCE: std::sync::Once = std::sync::Once::new();
+    ONCE.call_once(|| match cleanup_stale_domains(Duration::from_secs(60)) {
+        Ok(v) if !v.is_empty() => {
+            let list: Vec<String> = v.iter().map(|d| d.to_string()).collect();
+            eprintln!("savgs: removed the iceoryx2 leftovers of {} earlier run(s) that did not end cleanly: {}", v.len(), list.join("; "));
+        }
+        Ok(_) => {}
+        Err(e) => eprintln!("savgs: could not check for leftovers of earlier runs: {e}"),
+    });
+}
+
 /// Runs the case through the processes (with `spec.null_model`: the
 /// benchmark floor, the same exchange without physics).
 pub fn run(spec: &CaseSpec) -> Result<CaseOutcome, Error> {
+    remove_stale_domains_once();
     let run = RunId::new(&paths::new_run_id(spec.suspension.name())).map_err(|e| spec.err(e))?;
     let result = run_inner(spec, &run);
     // Whatever happened, nothing of the run may outlive it.

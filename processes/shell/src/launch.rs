@@ -245,6 +245,101 @@ pub fn cleanup_run(run: &RunId) -> Result<CleanupReport, CleanupError> {
     Ok(report)
 }
 
+/// Removes the run domains on this machine that no live process uses any
+/// more: those of runs whose orchestrator was killed before it could clean
+/// up (architecture.md: "stale shared memory is cleaned on the next
+/// start"). A domain is stale when none of its nodes is alive and it has
+/// not changed for `min_age` (a run that is starting has files before its
+/// first node). Returns what was removed, one entry per domain.
+pub fn cleanup_stale_domains(min_age: Duration) -> Result<Vec<StaleDomain>, CleanupError> {
+    let old_enough = |p: &Path| {
+        std::fs::metadata(p).and_then(|m| m.modified()).ok().and_then(|t| t.elapsed().ok()).is_some_and(|age| age >= min_age)
+    };
+    let mut removed = Vec::new();
+    let mut tags = Vec::new();
+    if let Ok(entries) = std::fs::read_dir("/tmp") {
+        for e in entries.flatten() {
+            let name = e.file_name().to_string_lossy().into_owned();
+            if let Some(tag) = name.strip_prefix("savgs-").filter(|t| crate::run::is_domain_tag(t)) {
+                tags.push(tag.to_string());
+            }
+        }
+    }
+    let mut shm_tags = Vec::new();
+    if let Ok(entries) = std::fs::read_dir("/dev/shm") {
+        for e in entries.flatten() {
+            let name = e.file_name().to_string_lossy().into_owned();
+            if let Some(tag) = name.strip_prefix("sv").and_then(|r| r.split_once('_')).map(|(t, _)| t.to_string()).filter(|t| crate::run::is_domain_tag(t)) {
+                if !shm_tags.contains(&tag) {
+                    shm_tags.push(tag);
+                }
+            }
+        }
+    }
+    for tag in shm_tags {
+        if !tags.contains(&tag) {
+            tags.push(tag);
+        }
+    }
+    for tag in tags {
+        let root = crate::run::domain_root(&tag);
+        let prefix = crate::run::domain_shm_prefix(&tag);
+        let shm: Vec<PathBuf> = std::fs::read_dir("/dev/shm")
+            .map(|rd| rd.flatten().filter(|e| e.file_name().to_string_lossy().starts_with(&prefix)).map(|e| e.path()).collect())
+            .unwrap_or_default();
+        let recent = [root.clone(), root.join("nodes")].iter().chain(shm.iter()).any(|p| p.exists() && !old_enough(p));
+        if recent {
+            continue;
+        }
+        if root.exists() {
+            let config = crate::run::domain_config(&tag)?;
+            let mut alive = false;
+            Node::<ipc::Service>::list(&config, |s| {
+                if matches!(s, NodeState::Alive(_)) {
+                    alive = true;
+                    return CallbackProgression::Stop;
+                }
+                CallbackProgression::Continue
+            })
+            .map_err(|e| IpcError::new(format!("list nodes of {}", root.display()), e))?;
+            if alive {
+                continue;
+            }
+        }
+        for p in &shm {
+            std::fs::remove_file(p).map_err(|source| CleanupError::Remove { path: p.clone(), source })?;
+        }
+        let root_removed = root.exists();
+        if root_removed {
+            std::fs::remove_dir_all(&root).map_err(|source| CleanupError::Remove { path: root.clone(), source })?;
+        }
+        removed.push(StaleDomain { root, root_removed, shm_prefix: prefix, shm_files: shm.len() });
+    }
+    Ok(removed)
+}
+
+/// One run domain [`cleanup_stale_domains`] removed.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct StaleDomain {
+    /// `/tmp/savgs-<tag>`.
+    pub root: PathBuf,
+    /// Whether the root directory existed (and was removed).
+    pub root_removed: bool,
+    /// `sv<tag>_`.
+    pub shm_prefix: String,
+    /// Files `/dev/shm/sv<tag>_*` removed.
+    pub shm_files: usize,
+}
+
+impl std::fmt::Display for StaleDomain {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        if self.root_removed {
+            write!(f, "{} and ", self.root.display())?;
+        }
+        write!(f, "{} files /dev/shm/{}*", self.shm_files, self.shm_prefix)
+    }
+}
+
 fn cleanup_services(run: &RunId) -> Result<CleanupReport, CleanupError> {
     let prefix = run.prefix();
     let mut report = CleanupReport::default();

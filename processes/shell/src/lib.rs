@@ -58,7 +58,7 @@ pub mod run;
 pub use actors::{DriveLoop, Outcome, PlantLoop, SupervisorLoop};
 pub use bus::{Bus, IpcError};
 pub use control::{RunControl, RunControlError};
-pub use launch::{cleanup_run, ChildProcess, Launcher};
+pub use launch::{cleanup_run, cleanup_stale_domains, ChildProcess, Launcher, StaleDomain};
 pub use process::{CommonArgs, DriveArgs, PlantArgs, ProcessError, Setup, SupervisorArgs};
 pub use protocol::{initial_links, LinkCmd, ReferenceLine};
 pub use run::RunId;

@@ -6,6 +6,30 @@ use savgs_config::Corner;
 use std::fmt;
 use std::path::PathBuf;
 
+/// The iceoryx2 configuration of the run domain `tag` (see [`RunId::iox_config`]).
+pub fn domain_config(tag: &str) -> Result<Config, IpcError> {
+    let mut c = Config::global_config().clone();
+    c.global.prefix = FileName::new(domain_shm_prefix(tag).as_bytes()).map_err(|e| IpcError::new("iceoryx2 prefix", e))?;
+    let root = format!("{}/", domain_root(tag).display());
+    c.global.set_root_path(&IoxPath::new(root.as_bytes()).map_err(|e| IpcError::new(format!("iceoryx2 root {root}"), e))?);
+    Ok(c)
+}
+
+/// `sv<tag>_`.
+pub fn domain_shm_prefix(tag: &str) -> String {
+    format!("sv{tag}_")
+}
+
+/// `/tmp/savgs-<tag>`.
+pub fn domain_root(tag: &str) -> PathBuf {
+    PathBuf::from(format!("/tmp/savgs-{tag}"))
+}
+
+/// Whether `s` is a domain tag: 12 lower-case hex digits.
+pub fn is_domain_tag(s: &str) -> bool {
+    s.len() == 12 && s.bytes().all(|b| b.is_ascii_digit() || (b'a'..=b'f').contains(&b))
+}
+
 /// Longest accepted run id (service names stay well inside iceoryx2's limit).
 pub const RUN_ID_MAX_LEN: usize = 64;
 
@@ -55,11 +79,7 @@ impl RunId {
     /// are gone [`crate::cleanup_run`] can remove all of it. Every process of
     /// the run derives the same domain from the run id it is given.
     pub fn iox_config(&self) -> Result<Config, IpcError> {
-        let mut c = Config::global_config().clone();
-        c.global.prefix = FileName::new(self.shm_prefix().as_bytes()).map_err(|e| IpcError::new(format!("run {}: iceoryx2 prefix", self.0), e))?;
-        let root = format!("{}/", self.iox_root().display());
-        c.global.set_root_path(&IoxPath::new(root.as_bytes()).map_err(|e| IpcError::new(format!("run {}: iceoryx2 root {root}", self.0), e))?);
-        Ok(c)
+        domain_config(&self.domain_tag()).map_err(|e| IpcError { what: format!("run {}: {}", self.0, e.what), detail: e.detail })
     }
 
     /// 12 hex digits of a 64-bit FNV-1a hash of the run id: short, because
@@ -73,12 +93,12 @@ impl RunId {
 
     /// `sv<tag>_`: the start of the name of every file of the run in /dev/shm.
     pub fn shm_prefix(&self) -> String {
-        format!("sv{}_", self.domain_tag())
+        domain_shm_prefix(&self.domain_tag())
     }
 
     /// `/tmp/savgs-<tag>`: the run's iceoryx2 root directory.
     pub fn iox_root(&self) -> PathBuf {
-        PathBuf::from(format!("/tmp/savgs-{}", self.domain_tag()))
+        domain_root(&self.domain_tag())
     }
 
     /// `savgs/<run-id>/`: the prefix of every service and node of the run.

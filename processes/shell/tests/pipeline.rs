@@ -462,3 +462,37 @@ fn lockstep_pinned_to_one_cpu_exchanges_every_step() {
     check_null_exchange(steps, &run.seen);
     run.finish(resources);
 }
+
+/// The domain of a run whose processes were all SIGKILLed (its orchestrator
+/// among them, so nobody ran cleanup_run) is removed by the next start's
+/// cleanup_stale_domains; a domain with a live node is kept.
+#[test]
+fn stale_domains_of_killed_runs_are_removed_and_live_ones_kept() {
+    let mut run = Run::new("stale");
+    let c = common(&run.id, "lockstep", 100, true);
+    run.children.push(run.launcher.spawn("savgs-plant", &c).unwrap());
+    run.ctl().wait_ready(&[SenderId::Plant], Duration::from_secs(30)).unwrap();
+    let root = run.id.iox_root();
+    assert!(root.is_dir(), "{}", root.display());
+    // Live nodes (the plant, our RunControl): kept, however old.
+    let removed = savgs_shell::cleanup_stale_domains(Duration::ZERO).unwrap();
+    assert!(!removed.iter().any(|d| d.root == root), "a live domain was removed: {removed:?}");
+    assert!(root.is_dir());
+    // The plant dies without cleaning up; our own nodes close; nobody runs cleanup_run.
+    run.children[0].kill().unwrap();
+    run.children.clear();
+    run.ctl = None;
+    run.obs = None;
+    assert!(root.is_dir(), "the domain should outlive a killed run");
+    // Younger than min_age: kept (a run that is starting looks the same).
+    let removed = savgs_shell::cleanup_stale_domains(Duration::from_secs(3600)).unwrap();
+    assert!(!removed.iter().any(|d| d.root == root), "{removed:?}");
+    std::thread::sleep(Duration::from_millis(1200));
+    let removed = savgs_shell::cleanup_stale_domains(Duration::from_secs(1)).unwrap();
+    let mine = removed.iter().find(|d| d.root == root).unwrap_or_else(|| panic!("{removed:?}"));
+    assert!(mine.root_removed && mine.shm_files > 0, "{mine:?}");
+    assert!(!root.exists());
+    let prefix = run.id.shm_prefix();
+    let left: Vec<String> = std::fs::read_dir("/dev/shm").unwrap().flatten().map(|e| e.file_name().to_string_lossy().into_owned()).filter(|n| n.starts_with(&prefix)).collect();
+    assert!(left.is_empty(), "{left:?}");
+}
