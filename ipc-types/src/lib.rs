@@ -12,7 +12,7 @@
 use iceoryx2::prelude::ZeroCopySend;
 
 /// Bumped whenever the layout or meaning of any sample changes.
-pub const PROTOCOL_VERSION: u32 = 2;
+pub const PROTOCOL_VERSION: u32 = 3;
 
 /// Who sent a sample.
 #[derive(Debug, Clone, Copy, PartialEq, ZeroCopySend)]
@@ -632,11 +632,16 @@ pub enum Command {
     Start = 1,
     /// Stop now, report Finished and exit 0.
     Stop = 2,
+    /// The process `ControlSample::source` of incarnation
+    /// `ControlSample::source_incarnation` has died (the orchestrator saw it
+    /// exit): its samples will not come, so the plant takes its corner (or
+    /// the references) as lost at once instead of at the deadline.
+    SourceLost = 3,
 }
 
 impl Command {
     pub fn from_u32(v: u32) -> Option<Command> {
-        [Command::Start, Command::Stop].into_iter().find(|c| *c as u32 == v)
+        [Command::Start, Command::Stop, Command::SourceLost].into_iter().find(|c| *c as u32 == v)
     }
 }
 
@@ -648,11 +653,17 @@ pub struct ControlSample {
     pub header: Header,
     /// [`Command`] as u32.
     pub command: u32,
+    /// [`Command::SourceLost`]: the [`SenderId`] (as u32) of the dead process; 0 otherwise.
+    pub source: u32,
+    /// [`Command::SourceLost`]: the incarnation that died; 0 otherwise.
+    pub source_incarnation: u32,
     pub _pad: u32,
 }
 
 header_columns!(ControlSample {
     s ["command"] U32 true |x, i| x.command;
+    s ["source"] U32 true |x, i| x.source;
+    s ["source_incarnation"] U32 true |x, i| x.source_incarnation;
 });
 
 impl Default for Header {

@@ -219,7 +219,8 @@ fn run_inner(spec: &CaseSpec, run: &RunId) -> Result<CaseOutcome, Error> {
     let mut stop_sent = false;
     let mut restarts = 0u64;
     loop {
-        control.wait(Duration::from_millis(100)).map_err(|e| spec.err(format!("status: {e}")))?;
+        // 20 ms: how soon a dead process is seen, and the plant told (below).
+        control.wait(Duration::from_millis(20)).map_err(|e| spec.err(format!("status: {e}")))?;
         if let Some(s) = control.latest(SenderId::Plant) {
             if s.last_step != u64::MAX {
                 spec.progress.set_position(s.last_step);
@@ -245,6 +246,11 @@ fn run_inner(spec: &CaseSpec, run: &RunId) -> Result<CaseOutcome, Error> {
                 continue;
             }
             let tail = p.tail();
+            // A dead drive makes no torque and a dead supervisor no
+            // references: the plant takes them as lost now, not at the deadline.
+            if matches!(p.bin, "savgs-drive" | "savgs-supervisor") {
+                control.source_lost(p.sender, p.incarnation).map_err(|e| spec.err(format!("telling the plant that {} died: {e}", p.who)))?;
+            }
             if p.bin == "savgs-plant" || p.restarts >= MAX_RESTARTS {
                 let why = if p.bin == "savgs-plant" { "the plant is the time master" } else { "restarts exhausted" };
                 let statuses: Vec<String> = control.statuses().map(savgs_shell::control::describe).collect();

@@ -270,6 +270,20 @@ fn a_killed_drive_is_restarted_and_the_run_completes() {
     assert!(events.contains("drive RL") && events.contains("incarnation 2"), "{events}");
     // The plant took the restarted drive back: its incarnation drove RL at the end.
     let table = savgs_logger::read_stream(&dir.path().join("savgs-offset/log"), "plant").unwrap();
-    assert_eq!(*table.u32("drive_incarnation_rl").unwrap().last().unwrap(), 2);
+    let inc = table.u32("drive_incarnation_rl").unwrap();
+    assert_eq!(*inc.last().unwrap(), 2);
+    // Fail-safe reversion in between: told by the orchestrator that the
+    // drive died, the plant ran RL unpowered (no torque; the strut drives the
+    // link towards rotation 0) until incarnation 2 answered, without waiting
+    // for the lock-step deadline. Every other corner stayed driven.
+    let mode = table.u32("link_drive_rl").unwrap();
+    let first2 = inc.iter().position(|&i| i == 2).unwrap();
+    let unpowered: Vec<usize> = (0..mode.len()).filter(|&k| mode[k] == savgs_ipc_types::LINK_UNPOWERED).collect();
+    assert!(!unpowered.is_empty(), "RL was never unpowered between its incarnations");
+    assert!(unpowered.iter().all(|&k| k < first2 && inc[k] == 0), "unpowered steps {unpowered:?}, incarnation 2 from step {first2}");
+    assert!(inc[..unpowered[0]].iter().skip(1).all(|&i| i == 1), "incarnation 1 until the loss");
+    for c in ["fl", "fr", "rr"] {
+        assert!(table.u32(&format!("link_drive_{c}")).unwrap().iter().all(|&m| m == savgs_ipc_types::LINK_TORQUE), "{c} left torque mode");
+    }
     assert_clean(&before, "killed drive");
 }

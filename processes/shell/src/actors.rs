@@ -85,6 +85,33 @@ fn check_stop(who: &'static str, control: &mut ControlRx, ipc: &impl Fn(IpcError
     Ok(None)
 }
 
+/// The orchestrator's news of dead processes (its last [`ControlRx::poll`]):
+/// a drive or the supervisor that died is lost now, without waiting for its
+/// deadline. Only a higher incarnation brings it back, as after a deadline.
+fn apply_losses(control: &ControlRx, drive_src: &mut [Source; 4], sup_src: &mut Source, status: &mut savgs_ipc_types::StatusSample) -> bool {
+    let seen = control.seen();
+    let mut changed = false;
+    for c in 0..4 {
+        let dead = seen.lost_drive[c];
+        if let Source::Active(i) = drive_src[c] {
+            if dead > 0 && dead >= i {
+                drive_src[c] = Source::Lost(dead);
+                status.lost_drive_samples[c] += 1;
+                changed = true;
+            }
+        }
+    }
+    if let Source::Active(i) = *sup_src {
+        let dead = seen.lost_supervisor;
+        if dead > 0 && dead >= i {
+            *sup_src = Source::Lost(dead);
+            status.lost_reference_samples += 1;
+            changed = true;
+        }
+    }
+    changed
+}
+
 /// Waits for Start (or Stop) on the control service; `listener` is the
 /// event the orchestrator notifies after a control sample. `running` tells
 /// a process (re)started mid-run that the run is on already (the plant
@@ -296,6 +323,9 @@ impl PlantLoop {
             if let Some(o) = check_stop(who, &mut self.control, &self.setup.ipc())? {
                 return Ok(o);
             }
+            if apply_losses(&self.control, &mut drive_src, &mut sup_src, &mut self.status.status) {
+                self.status.publish().map_err(self.setup.ipc())?;
+            }
             if k == self.setup.steps {
                 break;
             }
@@ -479,6 +509,9 @@ impl PlantLoop {
             self.inbox.wait(asked).map_err(self.setup.ipc())?;
             if let Some(o) = check_stop(self.setup.who, &mut self.control, &self.setup.ipc())? {
                 return Ok(Some(o));
+            }
+            if apply_losses(&self.control, drive_src, sup_src, &mut self.status.status) {
+                self.status.publish().map_err(self.setup.ipc())?;
             }
         }
     }

@@ -70,6 +70,11 @@ impl StatusReporter {
 pub struct Commands {
     pub started: bool,
     pub stopped: bool,
+    /// Per corner (FL FR RL RR), the highest drive incarnation reported
+    /// dead by [`Command::SourceLost`]; 0 for none.
+    pub lost_drive: [u32; 4],
+    /// The highest supervisor incarnation reported dead; 0 for none.
+    pub lost_supervisor: u32,
 }
 
 /// The control subscriber of a process.
@@ -83,12 +88,27 @@ impl ControlRx {
         Ok(ControlRx { rx: bus.subscriber(&bus.control()?, 16, "control")?, seen: Commands::default() })
     }
 
+    /// What the last [`ControlRx::poll`] left: every command seen so far.
+    pub fn seen(&self) -> Commands {
+        self.seen
+    }
+
     /// Takes every pending command (no allocation).
     pub fn poll(&mut self) -> Result<Commands, IpcError> {
         let seen = &mut self.seen;
         self.rx.drain(|c| match Command::from_u32(c.command) {
             Some(Command::Start) => seen.started = true,
             Some(Command::Stop) => seen.stopped = true,
+            Some(Command::SourceLost) => match SenderId::from_u32(c.source) {
+                Some(SenderId::Supervisor) => seen.lost_supervisor = seen.lost_supervisor.max(c.source_incarnation),
+                Some(s) => {
+                    if let Some(corner) = s.corner_index() {
+                        let l = &mut seen.lost_drive[corner];
+                        *l = (*l).max(c.source_incarnation);
+                    }
+                }
+                None => {}
+            },
             None => {}
         })?;
         Ok(self.seen)
@@ -157,14 +177,28 @@ impl RunControl {
     }
 
     fn send(&self, command: Command) -> Result<(), IpcError> {
+        self.send_sample(command, 0, 0)
+    }
+
+    fn send_sample(&self, command: Command, source: u32, source_incarnation: u32) -> Result<(), IpcError> {
         let s = ControlSample {
             header: Header::new(SenderId::Orchestrator, 1, 0, 0.0),
             command: command as u32,
+            source,
+            source_incarnation,
             _pad: 0,
         };
         self.control.send(&s)?;
         self.wake.notify(event_id::CONTROL)?;
         self.inbox.notify(event_id::CONTROL)
+    }
+
+    /// Tells the plant that process `who` of `incarnation` has died (a drive
+    /// or the supervisor), so that it takes the corner or the references as
+    /// lost now rather than at the deadline: a dead actuator unit makes no
+    /// torque. The plant accepts the next incarnation as usual.
+    pub fn source_lost(&self, who: SenderId, incarnation: u32) -> Result<(), IpcError> {
+        self.send_sample(Command::SourceLost, who as u32, incarnation)
     }
 
     /// Tells every process to begin stepping.

@@ -496,3 +496,49 @@ fn stale_domains_of_killed_runs_are_removed_and_live_ones_kept() {
     let left: Vec<String> = std::fs::read_dir("/dev/shm").unwrap().flatten().map(|e| e.file_name().to_string_lossy().into_owned()).filter(|n| n.starts_with(&prefix)).collect();
     assert!(left.is_empty(), "{left:?}");
 }
+
+/// A drive the orchestrator reports dead (RunControl::source_lost, sent when
+/// it sees the process exit) is lost at once: with a lock-step deadline of a
+/// minute, the plant still declares the corner lost and runs it unpowered
+/// within the test's 30 s, which only the report can have caused.
+#[test]
+fn a_drive_reported_dead_is_lost_at_once_not_at_the_deadline() {
+    let steps = 5_000;
+    let preset = std::env::temp_dir().join(format!("savgs-shell-test-preset-{}", std::process::id()));
+    std::fs::create_dir_all(&preset).unwrap();
+    let src = root().join(savgs_config::DEFAULT_PRESET_DIR);
+    for f in savgs_config::PRESET_FILES {
+        let mut text = std::fs::read_to_string(src.join(f)).unwrap();
+        if f == "sim.toml" {
+            text = text.replace("lockstep_deadline_ms = 500.0", "lockstep_deadline_ms = 60000.0");
+            assert!(text.contains("lockstep_deadline_ms = 60000.0"));
+        }
+        std::fs::write(preset.join(f), text).unwrap();
+    }
+    let mut run = Run::new("reported-dead");
+    let mut c = common(&run.id, "lockstep", steps, true);
+    c[3] = preset.display().to_string();
+    run.spawn_all_with(&c);
+    run.ctl().wait_ready(&ALL, Duration::from_secs(30)).unwrap();
+    let resources = RunResources::snapshot(&run.id).unwrap();
+    run.ctl().start().unwrap();
+    // Let the exchange run, then kill drive FL (children: plant, FL, ...) and report it.
+    let t0 = std::time::Instant::now();
+    while !run.ctl().latest(SenderId::Plant).is_some_and(|s| s.last_step != u64::MAX && s.last_step > 100) {
+        run.ctl().wait(Duration::from_millis(20)).unwrap();
+        assert!(t0.elapsed() < Duration::from_secs(30), "the plant never got going");
+    }
+    run.children[1].kill().unwrap();
+    run.ctl().source_lost(SenderId::DriveFL, 1).unwrap();
+    let others = [SenderId::Plant, SenderId::DriveFR, SenderId::DriveRL, SenderId::DriveRR, SenderId::Supervisor];
+    run.wait_finished(&others, Duration::from_secs(30));
+    let ps = *run.ctl().latest(SenderId::Plant).unwrap();
+    assert_eq!(ps.lost_drive_samples, [1, 0, 0, 0], "{}", describe(&ps));
+    assert_eq!(ps.last_step, steps, "{}", describe(&ps));
+    let plant = &run.seen.plant;
+    let last = plant.iter().max_by_key(|s| s.header.step).expect("plant samples seen");
+    assert_eq!(last.link_drive[0], LINK_UNPOWERED, "FL at the end: {:?}", last.link_drive);
+    assert_eq!(&last.link_drive[1..], &[LINK_TORQUE; 3]);
+    let _ = std::fs::remove_dir_all(&preset);
+    run.finish(resources);
+}
