@@ -12,7 +12,7 @@
 use iceoryx2::prelude::ZeroCopySend;
 
 /// Bumped whenever the layout or meaning of any sample changes.
-pub const PROTOCOL_VERSION: u32 = 3;
+pub const PROTOCOL_VERSION: u32 = 4;
 
 /// Who sent a sample.
 #[derive(Debug, Clone, Copy, PartialEq, ZeroCopySend)]
@@ -329,6 +329,11 @@ pub struct PlantSample {
     pub _pad: u32,
     /// The torque applied over that period [N m] (0 unless `LINK_TORQUE`).
     pub link_torque_nm: [f64; 4],
+    /// Real-time mode: how late the plant woke for this step's period, the
+    /// overshoot of clock_nanosleep(TIMER_ABSTIME) past t0 + k * period, or
+    /// the overrun if the previous step ran past it (what cyclictest
+    /// measures for a bare thread) [ns]. 0 in lock-step.
+    pub wake_late_ns: u64,
 }
 
 header_columns!(PlantSample {
@@ -375,6 +380,7 @@ header_columns!(PlantSample {
     c ["drive_incarnation", ""] U32 true |x, i| x.drive_incarnation[i];
     s ["reference_valid"] Bool true |x, i| x.reference_valid != 0;
     c ["link_torque", "_nm"] F64 true |x, i| x.link_torque_nm[i];
+    s ["wake_late_ns"] U64 false |x, i| x.wake_late_ns;
 });
 
 /// `DriveSample::limit_flags` bits, the same as `savgs_drive::LimitFlags`

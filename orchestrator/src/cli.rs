@@ -26,6 +26,9 @@ pub enum Command {
     /// Throughput side by side: in-process, lock-step pipeline and the bare
     /// IPC floor, in one run.
     Bench(BenchArgs),
+    /// Timing jitter of the real-time pipeline against the OS baseline
+    /// (cyclictest), side by side in one run.
+    Jitter(JitterArgs),
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -137,6 +140,22 @@ pub struct StudyArgs {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
 pub enum Study {
     LinkLength,
+}
+
+#[derive(Debug, Clone, Args)]
+pub struct JitterArgs {
+    /// Seconds of each measurement (the pipeline runs manoeuvre 1 for as
+    /// long, at most its 15 s).
+    #[arg(long, default_value = "15")]
+    pub seconds: f64,
+    /// The case the pipeline runs.
+    #[arg(long, value_parser = parse_suspension, default_value = "savgs")]
+    pub suspension: Suspension,
+    #[command(flatten)]
+    pub common: CommonOut,
+    /// Pin cyclictest and every process to this CPU (default: unpinned).
+    #[arg(long, value_name = "N")]
+    pub pin_cpu: Option<usize>,
 }
 
 #[derive(Debug, Clone, Args)]

@@ -23,6 +23,9 @@ pub enum Error {
     Case { case: String, message: String },
     #[error("log {path}: {message}")]
     Log { path: PathBuf, message: String },
+    /// An external tool the command needs is missing or failed.
+    #[error("{tool}: {message}")]
+    Tool { tool: &'static str, message: String },
     #[error("interrupted (Ctrl-C): every process was stopped; the logs written so far are complete and readable in {run_dir}")]
     Interrupted { run_dir: PathBuf },
 }

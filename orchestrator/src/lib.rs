@@ -9,6 +9,7 @@
 //! - [`plot`]: PNG + SVG figures; [`figures`], [`maps`]: the paper's figures.
 //! - [`report`]: report.md against the paper.
 //! - [`paths`]: the shipped config, run directories, run ids.
+//! - [`bench`], [`jitter`]: throughput and timing jitter side by side.
 
 pub mod analysis;
 pub mod bench;
@@ -17,6 +18,7 @@ pub mod commands;
 pub mod error;
 pub mod figures;
 pub mod inprocess;
+pub mod jitter;
 pub mod maps;
 pub mod paths;
 pub mod pipeline;

@@ -15,6 +15,7 @@ fn main() -> ExitCode {
         Command::Study(args) => savgs_orchestrator::commands::study(&args),
         Command::Maps(args) => savgs_orchestrator::commands::maps(&args),
         Command::Bench(args) => savgs_orchestrator::commands::bench(&args),
+        Command::Jitter(args) => savgs_orchestrator::jitter::run(&args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

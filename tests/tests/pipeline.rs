@@ -158,6 +158,31 @@ fn a_sweep_with_failed_runs_keeps_the_others() {
     assert_clean(&before, "failed sweep");
 }
 
+/// `savgs jitter` measures the OS baseline (cyclictest) and the real-time
+/// pipeline in one run and writes both side by side. No time is asserted:
+/// only that every figure is there, consistent, and nothing is left behind.
+#[test]
+fn jitter_writes_the_pipeline_beside_the_os_baseline() {
+    let _g = serial();
+    let before = iox_entries();
+    let dir = TempDir::new("jitter");
+    run_ok(&["jitter", "--seconds", "2", "--out", dir.path().to_str().unwrap()], "savgs jitter");
+    let j = read_json(&dir.path().join("jitter.json"));
+    for source in ["os_baseline", "plant_wake"] {
+        let l = &j[source];
+        let samples = l["samples"].as_u64().unwrap();
+        assert!(samples > 1000, "{source}: {samples} samples in 2 s at 1 kHz");
+        let q: Vec<f64> = ["min_us", "p50_us", "p90_us", "p99_us", "p999_us", "max_us"].iter().map(|k| l[*k].as_f64().unwrap()).collect();
+        assert!(q.windows(2).all(|w| w[0] <= w[1]) && q[0] >= 0.0, "{source}: percentiles out of order {q:?}");
+    }
+    assert_eq!(j["drive_answer"].as_array().unwrap().len(), 4, "{j}");
+    assert!(j["ratio_p50"].as_f64().unwrap() > 0.0);
+    let md = std::fs::read_to_string(dir.path().join("jitter.md")).unwrap();
+    assert!(md.contains("OS baseline (cyclictest)") && md.contains("pipeline: plant wake-up"), "{md}");
+    assert!(dir.path().join("fig-jitter.png").is_file() && dir.path().join("fig-jitter.svg").is_file());
+    assert_clean(&before, "jitter");
+}
+
 #[test]
 fn main_job_writes_every_output() {
     let _g = serial();

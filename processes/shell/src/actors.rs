@@ -262,9 +262,11 @@ impl PlantLoop {
         let miss_limit = (self.setup.preset.sim.lockstep_deadline_s / self.setup.dt_s).ceil().max(1.0) as u64;
         let mut misses = [0u64; 4];
         let mut t_next = MonoNs::now();
+        let mut wake_late_ns = 0u64;
         for k in 0..=self.setup.steps {
             let valid = d == 0 || k < d || ref_ok[((k - d) % REFERENCE_RING as u64) as usize];
             finish_plant_sample(&mut sample, self.setup.incarnation, &links, &drive_inc, valid);
+            sample.wake_late_ns = wake_late_ns;
             if realtime {
                 sleep_until(t_next, || stop_requested().is_some());
             } else if let Some(o) = self.wait_logger(k)? {
@@ -279,6 +281,8 @@ impl PlantLoop {
             if realtime {
                 t_next = t_next.add(period);
                 sleep_until(t_next, || stop_requested().is_some());
+                // The next sample is published on this wake-up.
+                wake_late_ns = MonoNs::now().0.saturating_sub(t_next.0);
                 self.inbox.clear().map_err(self.setup.ipc())?;
                 self.collect(k, &mut drive_src, &mut sup_src, &mut got, &mut got_ref)?;
                 for c in 0..4 {

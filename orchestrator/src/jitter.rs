@@ -1,0 +1,364 @@
+//! `savgs jitter`: the pipeline's timing jitter against the OS baseline, in
+//! one run on one machine.
+//!
+//! 1. OS baseline: `cyclictest` (Debian's rt-tests) with one thread at the
+//!    actuator period, the scheduling class the plant runs in (SCHED_OTHER),
+//!    for the same time, pinned where the pipeline is: how late a bare
+//!    thread wakes from clock_nanosleep(TIMER_ABSTIME).
+//! 2. The pipeline: a real-time run of manoeuvre 1 through every process;
+//!    the plant's wake-up lateness for each period (`wake_late_ns` of the
+//!    plant log, the same quantity), and each drive's answer latency (its
+//!    sample's send time less the plant sample's, same step).
+//!
+//! Outputs: jitter.json, jitter.md (percentiles side by side, ratios to the
+//! baseline) and fig-jitter.{png,svg} (the distributions).
+
+use crate::cli::{JitterArgs, Mode};
+use crate::commands::{stop_flag, RunSetup};
+use crate::error::Error;
+use crate::paths;
+use crate::plot::{self, Line, Panel, Style};
+use crate::runner::{run_case, CaseSpec};
+use indicatif::ProgressBar;
+use savgs_config::Corner;
+use std::fmt::Write;
+use std::path::Path;
+use std::process::Command;
+
+/// Latency figures of one source [us].
+#[derive(Debug, Clone, serde::Serialize, PartialEq)]
+pub struct Latencies {
+    pub what: String,
+    pub samples: u64,
+    pub min_us: f64,
+    pub p50_us: f64,
+    pub p90_us: f64,
+    pub p99_us: f64,
+    pub p999_us: f64,
+    pub max_us: f64,
+    /// Share of samples later than one actuator period.
+    pub over_one_period: f64,
+    /// The distribution for the figure: (latency us, share of samples at
+    /// or below it), at most a few hundred points.
+    #[serde(skip)]
+    pub cdf: Vec<(f64, f64)>,
+}
+
+impl Latencies {
+    /// From a histogram of (bucket us, count) with buckets in ascending
+    /// order; `overflow` samples lie beyond the last bucket, up to `max_us`.
+    pub fn from_histogram(what: &str, buckets: &[(f64, u64)], overflow: u64, max_us: f64, period_us: f64) -> Option<Latencies> {
+        let n: u64 = buckets.iter().map(|b| b.1).sum::<u64>() + overflow;
+        if n == 0 {
+            return None;
+        }
+        let quantile = |q: f64| {
+            let target = (q * n as f64).ceil().max(1.0) as u64;
+            let mut seen = 0u64;
+            for &(us, c) in buckets {
+                seen += c;
+                if seen >= target {
+                    return us;
+                }
+            }
+            max_us
+        };
+        let min_us = buckets.iter().find(|b| b.1 > 0).map_or(max_us, |b| b.0);
+        let over: u64 = buckets.iter().filter(|b| b.0 > period_us).map(|b| b.1).sum::<u64>() + overflow;
+        // A point wherever the share has grown by 1/400 since the last one,
+        // and at the last occupied bucket: the steep parts keep their shape.
+        let mut cdf: Vec<(f64, f64)> = Vec::new();
+        let mut seen = 0u64;
+        let mut last_share = -1.0;
+        let in_buckets = n - overflow;
+        for &(us, c) in buckets {
+            if c == 0 {
+                continue;
+            }
+            if cdf.is_empty() {
+                cdf.push((us, 0.0));
+            }
+            seen += c;
+            let share = seen as f64 / n as f64;
+            if share - last_share >= 1.0 / 400.0 || seen == in_buckets {
+                cdf.push((us, share));
+                last_share = share;
+            }
+        }
+        Some(Latencies {
+            what: what.to_string(),
+            samples: n,
+            min_us,
+            p50_us: quantile(0.5),
+            p90_us: quantile(0.9),
+            p99_us: quantile(0.99),
+            p999_us: quantile(0.999),
+            max_us: max_us.max(min_us),
+            over_one_period: over as f64 / n as f64,
+            cdf,
+        })
+    }
+
+    /// From individual samples [us], in 1 us buckets like cyclictest's.
+    pub fn from_samples(what: &str, samples_us: &[f64], period_us: f64) -> Option<Latencies> {
+        let max = samples_us.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        if samples_us.is_empty() || !max.is_finite() {
+            return None;
+        }
+        let top = (max.max(0.0).floor() as usize).min(1_000_000);
+        let mut counts = vec![0u64; top + 1];
+        for &s in samples_us {
+            counts[(s.max(0.0).floor() as usize).min(top)] += 1;
+        }
+        let buckets: Vec<(f64, u64)> = counts.iter().enumerate().map(|(us, &c)| (us as f64, c)).collect();
+        Latencies::from_histogram(what, &buckets, 0, max, period_us)
+    }
+}
+
+/// Parses `cyclictest -q -h N` output: the histogram lines `UUUUUU CCCCCC`,
+/// `# Histogram Overflows: N`, `# Max Latencies: N`.
+pub fn parse_cyclictest(text: &str, period_us: f64) -> Result<Latencies, String> {
+    let mut buckets = Vec::new();
+    let mut overflow = 0u64;
+    let mut max = None;
+    for line in text.lines() {
+        let line = line.trim();
+        if let Some(rest) = line.strip_prefix("# Histogram Overflows:") {
+            overflow = rest.split_whitespace().next().and_then(|v| v.parse().ok()).ok_or_else(|| format!("bad line `{line}`"))?;
+        } else if let Some(rest) = line.strip_prefix("# Max Latencies:") {
+            max = rest.split_whitespace().next().and_then(|v| v.parse::<f64>().ok());
+        } else if !line.starts_with('#') && !line.is_empty() {
+            let mut it = line.split_whitespace();
+            if let (Some(a), Some(b), None) = (it.next(), it.next(), it.next()) {
+                if let (Ok(us), Ok(c)) = (a.parse::<f64>(), b.parse::<u64>()) {
+                    buckets.push((us, c));
+                }
+            }
+        }
+    }
+    let max = max.ok_or("no `# Max Latencies` line (was -q -h given?)")?;
+    Latencies::from_histogram("OS baseline (cyclictest)", &buckets, overflow, max, period_us).ok_or_else(|| "no samples in the histogram".to_string())
+}
+
+fn cyclictest(period_us: f64, seconds: f64, cpu: Option<usize>, hist_us: u64) -> Result<Latencies, Error> {
+    let mut cmd = Command::new("cyclictest");
+    cmd.args(["-q", "-m", "-t", "1"])
+        .arg(format!("-i{}", period_us.round() as u64))
+        .arg(format!("-D{}", seconds.ceil() as u64))
+        .arg(format!("-h{hist_us}"));
+    if let Some(c) = cpu {
+        cmd.arg(format!("-a{c}"));
+    }
+    let out = cmd.output().map_err(|e| Error::Tool {
+        tool: "cyclictest",
+        message: format!("cannot run it ({e}); it is Debian's rt-tests (`apt-get install rt-tests`; scripts/setup installs it)"),
+    })?;
+    if !out.status.success() {
+        return Err(Error::Tool { tool: "cyclictest", message: format!("exited with {}: {}", out.status, String::from_utf8_lossy(&out.stderr).trim()) });
+    }
+    parse_cyclictest(&String::from_utf8_lossy(&out.stdout), period_us).map_err(|m| Error::Tool { tool: "cyclictest", message: m })
+}
+
+/// jitter.json.
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct JitterFile {
+    pub seconds: f64,
+    pub period_us: f64,
+    pub pin_cpu: Option<usize>,
+    pub os_baseline: Latencies,
+    pub plant_wake: Latencies,
+    /// The plant's wake-up lateness over the baseline's, per figure.
+    pub ratio_p50: f64,
+    pub ratio_p99: f64,
+    pub ratio_max: f64,
+    pub drive_answer: Vec<Latencies>,
+    /// Real-time misses of the pipeline run (summary key `deadline_misses`).
+    pub deadline_misses: u64,
+    pub samples_expected: u64,
+    pub samples_recorded: u64,
+}
+
+fn read_u64(log: &Path, stream: &str, col: &str) -> Result<(Vec<u64>, Vec<u64>), Error> {
+    let t = savgs_logger::read_stream(log, stream).map_err(|e| Error::Log { path: log.to_path_buf(), message: format!("{stream}: {e}") })?;
+    let v = t.u64(col).ok_or_else(|| Error::Log { path: log.to_path_buf(), message: format!("{stream}: no column {col}") })?.to_vec();
+    Ok((t.steps().to_vec(), v))
+}
+
+/// `savgs jitter`.
+pub fn run(args: &JitterArgs) -> Result<(), Error> {
+    if !(args.seconds.is_finite() && (1.0..=3600.0).contains(&args.seconds)) {
+        return Err(Error::Argument { arg: "--seconds", message: format!("{}: must be in [1, 3600]", args.seconds) });
+    }
+    let mut setup = RunSetup::load(&args.common, "m1")?;
+    let rate = setup.preset.sim.actuator_rate_hz;
+    let period_us = 1e6 / rate;
+    let seconds = args.seconds.min(setup.maneuver.duration());
+    let steps = (seconds * rate).round() as u64;
+    let dir = paths::create_run_dir(args.common.out.as_deref())?;
+    setup.snapshot(&dir)?;
+
+    eprintln!("savgs jitter: OS baseline, cyclictest at {period_us} us for {seconds} s ...");
+    let os = cyclictest(period_us, seconds, args.pin_cpu, 100_000)?;
+
+    eprintln!("savgs jitter: the pipeline in real time ({}, {steps} steps) ...", args.suspension.name());
+    let stop = stop_flag();
+    let bar = ProgressBar::hidden();
+    let case_dir = dir.join(args.suspension.name());
+    std::fs::create_dir_all(&case_dir).map_err(Error::io(&case_dir))?;
+    let spec = CaseSpec {
+        preset: &setup.preset,
+        preset_dir: &setup.preset_dir,
+        maneuver: &setup.maneuver,
+        maneuver_file: &setup.maneuver_file,
+        suspension: args.suspension,
+        mode: Mode::Realtime,
+        steps,
+        case_dir: case_dir.clone(),
+        pin_cpu: args.pin_cpu,
+        null_model: false,
+        progress: &bar,
+        stop: &stop,
+    };
+    let outcome = run_case(&spec)?;
+    if outcome.interrupted {
+        return Err(Error::Interrupted { run_dir: dir });
+    }
+    let (plant_steps, late) = read_u64(&outcome.log_dir, "plant", "wake_late_ns")?;
+    // Step 0 is published at t0 itself: no wake-up to measure.
+    let late_us: Vec<f64> = plant_steps.iter().zip(&late).filter(|(k, _)| **k > 0).map(|(_, &ns)| ns as f64 * 1e-3).collect();
+    let plant = Latencies::from_samples("pipeline: plant wake-up", &late_us, period_us)
+        .ok_or_else(|| Error::Log { path: outcome.log_dir.clone(), message: "plant: no real-time samples".into() })?;
+    let (_, plant_send) = read_u64(&outcome.log_dir, "plant", "send_time_ns")?;
+    let sent: std::collections::HashMap<u64, u64> = plant_steps.iter().copied().zip(plant_send).collect();
+    let mut drives = Vec::new();
+    if args.suspension.is_active() {
+        for c in Corner::ALL {
+            let stream = format!("drive-{}", c.name());
+            let (steps, send) = read_u64(&outcome.log_dir, &stream, "send_time_ns")?;
+            let answer: Vec<f64> = steps
+                .iter()
+                .zip(&send)
+                .filter_map(|(k, &t)| sent.get(k).map(|&p| t.saturating_sub(p) as f64 * 1e-3))
+                .collect();
+            if let Some(l) = Latencies::from_samples(&format!("drive {c} answer (its send - the plant's)"), &answer, period_us) {
+                drives.push(l);
+            }
+        }
+    }
+    let ratio = |a: f64, b: f64| if b > 0.0 { a / b } else { f64::NAN };
+    let file = JitterFile {
+        seconds,
+        period_us,
+        pin_cpu: args.pin_cpu,
+        ratio_p50: ratio(plant.p50_us, os.p50_us),
+        ratio_p99: ratio(plant.p99_us, os.p99_us),
+        ratio_max: ratio(plant.max_us, os.max_us),
+        os_baseline: os,
+        plant_wake: plant,
+        drive_answer: drives,
+        deadline_misses: outcome.meta.deadline_misses,
+        samples_expected: outcome.meta.samples_expected,
+        samples_recorded: outcome.meta.samples_recorded,
+    };
+    let json = serde_json::to_string_pretty(&file).map_err(|e| Error::Log { path: dir.join("jitter.json"), message: e.to_string() })?;
+    std::fs::write(dir.join("jitter.json"), json + "\n").map_err(Error::io(dir.join("jitter.json")))?;
+    let md = report(&file);
+    std::fs::write(dir.join("jitter.md"), &md).map_err(Error::io(dir.join("jitter.md")))?;
+    figure(&dir, &file)?;
+    println!("{md}");
+    println!("run directory: {}", dir.display());
+    Ok(())
+}
+
+/// jitter.md.
+pub fn report(f: &JitterFile) -> String {
+    let mut md = format!(
+        "# Timing jitter: the pipeline against the OS baseline\n\n{} s at a {} us period, {}. Both at SCHED_OTHER, as the plant runs. \
+         Latency: how late a wake-up from clock_nanosleep(TIMER_ABSTIME) came (the plant: also a period its previous step overran).\n\n",
+        f.seconds,
+        f.period_us,
+        f.pin_cpu.map_or("unpinned".to_string(), |c| format!("every process and cyclictest on CPU {c}"))
+    );
+    md += "| source | samples | min (us) | p50 (us) | p90 (us) | p99 (us) | p99.9 (us) | max (us) | later than one period |\n|---|---|---|---|---|---|---|---|---|\n";
+    for l in std::iter::once(&f.os_baseline).chain(std::iter::once(&f.plant_wake)).chain(&f.drive_answer) {
+        let _ = writeln!(
+            md,
+            "| {} | {} | {:.0} | {:.0} | {:.0} | {:.0} | {:.0} | {:.0} | {:.3} % |",
+            l.what,
+            l.samples,
+            l.min_us,
+            l.p50_us,
+            l.p90_us,
+            l.p99_us,
+            l.p999_us,
+            l.max_us,
+            100.0 * l.over_one_period
+        );
+    }
+    let _ = write!(
+        md,
+        "\nPlant wake-up over the OS baseline: p50 x{:.2}, p99 x{:.2}, max x{:.2}.\nReal-time misses of the pipeline run: {}; samples recorded {} of {}.\n",
+        f.ratio_p50, f.ratio_p99, f.ratio_max, f.deadline_misses, f.samples_recorded, f.samples_expected
+    );
+    md
+}
+
+fn figure(dir: &Path, f: &JitterFile) -> Result<(), Error> {
+    let mut lines = vec![
+        Line::new(&f.os_baseline.what, f.os_baseline.cdf.clone(), 0, Style::Solid),
+        Line::new(&f.plant_wake.what, f.plant_wake.cdf.clone(), 1, Style::Solid),
+    ];
+    if let Some(d) = f.drive_answer.first() {
+        lines.push(Line::new(&d.what, d.cdf.clone(), 2, Style::Dashed));
+    }
+    // Up to the slowest p99.9: the tail beyond is in the table.
+    let x_max = [f.os_baseline.p999_us, f.plant_wake.p999_us].into_iter().fold(1.0f64, f64::max) * 1.2;
+    for l in &mut lines {
+        l.points.retain(|p| p.0 <= x_max);
+    }
+    let panel = Panel {
+        title: "Wake-up latency: share of periods at or below".into(),
+        x_label: "latency (us)".into(),
+        y_label: "share of samples (-)".into(),
+        lines,
+        y_range: Some((0.0, 1.0)),
+        cells: Vec::new(),
+    };
+    plot::save(&dir.join("fig-jitter"), &[panel], 900, 500)?;
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn percentiles_from_a_histogram() {
+        // 100 samples: 50 at 10 us, 40 at 20 us, 9 at 30 us, 1 overflow at 5000 us.
+        let b = [(10.0, 50), (20.0, 40), (30.0, 9)];
+        let l = Latencies::from_histogram("x", &b, 1, 5000.0, 1000.0).unwrap();
+        assert_eq!((l.samples, l.min_us, l.p50_us, l.p90_us, l.p99_us), (100, 10.0, 10.0, 20.0, 30.0));
+        assert_eq!((l.p999_us, l.max_us), (5000.0, 5000.0));
+        assert!((l.over_one_period - 0.01).abs() < 1e-12);
+        assert!(Latencies::from_histogram("x", &[], 0, 0.0, 1000.0).is_none());
+    }
+
+    #[test]
+    fn samples_bucket_like_cyclictest() {
+        let s: Vec<f64> = (0..1000).map(|i| i as f64 * 0.5).collect();
+        let l = Latencies::from_samples("x", &s, 100.0).unwrap();
+        assert_eq!(l.samples, 1000);
+        assert_eq!(l.p50_us, 249.0);
+        assert_eq!(l.max_us, 499.5);
+        assert!((l.over_one_period - 0.798).abs() < 1e-9, "{}", l.over_one_period);
+    }
+
+    #[test]
+    fn parses_cyclictest_output() {
+        let text = "000000 000000\n000025 000003\n000026 000001\n# Total: 000000005\n# Min Latencies: 00025\n# Avg Latencies: 00072\n# Max Latencies: 01706\n# Histogram Overflows: 00001\n# Histogram Overflow at cycle number:\n# Thread 0: 00004\n";
+        let l = parse_cyclictest(text, 1000.0).unwrap();
+        assert_eq!((l.samples, l.min_us, l.p50_us, l.max_us), (5, 25.0, 25.0, 1706.0));
+        assert!((l.over_one_period - 0.2).abs() < 1e-12);
+        assert!(parse_cyclictest("garbage", 1000.0).is_err());
+    }
+}
