@@ -29,6 +29,11 @@ pub struct Sim {
     pub reference_ramp_rad_per_s: f64,
     /// Rows per logger segment (one Parquet file each).
     pub log_segment_rows: u32,
+    /// Restarts of one process per case. A drive or the supervisor that dies
+    /// once more is not restarted: its corner stays unpowered (the
+    /// references stop) for the rest of the run. The plant is never
+    /// restarted, and a logger past its restarts fails the run.
+    pub max_restarts: u32,
 }
 
 impl Validate for Sim {
@@ -45,6 +50,9 @@ impl Validate for Sim {
         ctx.positive("reference_ramp_deg_per_s", self.reference_ramp_rad_per_s)?;
         if !(10..=10_000_000).contains(&self.log_segment_rows) {
             return Err(ctx.invalid("log_segment_rows", self.log_segment_rows, "must be in [10, 10000000]"));
+        }
+        if self.max_restarts > 100 {
+            return Err(ctx.invalid("max_restarts", self.max_restarts, "must be in [0, 100]"));
         }
         Ok(())
     }

@@ -66,6 +66,9 @@ pub struct RunMeta {
     pub deadline_misses: u64,
     /// Processes the orchestrator restarted after they died.
     pub process_restarts: u64,
+    /// Drives or supervisors that died past `max_restarts` and were left
+    /// out for the rest of the run (fail-safe).
+    pub processes_given_up: u64,
 }
 
 /// summary.json: the keys documented in the README.
@@ -119,6 +122,7 @@ pub struct Summary {
     pub samples_recorded: u64,
     pub deadline_misses: u64,
     pub process_restarts: u64,
+    pub processes_given_up: u64,
 }
 
 /// The window of a phase taken as its steady part: the phase less its first
@@ -286,6 +290,7 @@ pub fn summarize(m: &Maneuver, suspension: &str, d: &RunData, meta: &RunMeta, li
         samples_recorded: meta.samples_recorded,
         deadline_misses: meta.deadline_misses,
         process_restarts: meta.process_restarts,
+        processes_given_up: meta.processes_given_up,
     }
 }
 

@@ -120,6 +120,7 @@ pub fn run(spec: &CaseSpec) -> Result<CaseOutcome, Error> {
             samples_recorded,
             deadline_misses: 0,
             process_restarts: 0,
+            processes_given_up: 0,
         },
     })
 }

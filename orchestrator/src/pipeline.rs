@@ -4,7 +4,9 @@
 //!
 //! Supervision (architecture.md, fail-safe): a drive, the supervisor or the
 //! logger that dies is restarted with the next incarnation, at most
-//! [`MAX_RESTARTS`] times each. Meanwhile the plant runs the dead drive's
+//! `max_restarts` (sim.toml) times each; past that a drive's corner stays
+//! unpowered and the supervisor's references stop for the rest of the run,
+//! and a logger fails the run. Meanwhile the plant runs the dead drive's
 //! corner passive (the link reverts to rotation 0) and the drives ramp to 0
 //! without references; the restarted process joins the running exchange
 //! (bumpless: a drive starts from the measured link angle). The logger
@@ -26,8 +28,6 @@ use std::process::ExitStatus;
 use std::sync::atomic::Ordering;
 use std::time::{Duration, Instant};
 
-/// Restarts per process and case before the run is given up.
-pub const MAX_RESTARTS: u32 = 3;
 /// Time a child gets to flush after SIGTERM before it is killed.
 const GRACE: Duration = Duration::from_secs(5);
 
@@ -218,6 +218,7 @@ fn run_inner(spec: &CaseSpec, run: &RunId) -> Result<CaseOutcome, Error> {
     let mut interrupted = false;
     let mut stop_sent = false;
     let mut restarts = 0u64;
+    let mut given_up = 0u64;
     loop {
         // 20 ms: how soon a dead process is seen, and the plant told (below).
         control.wait(Duration::from_millis(20)).map_err(|e| spec.err(format!("status: {e}")))?;
@@ -251,8 +252,32 @@ fn run_inner(spec: &CaseSpec, run: &RunId) -> Result<CaseOutcome, Error> {
             if matches!(p.bin, "savgs-drive" | "savgs-supervisor") {
                 control.source_lost(p.sender, p.incarnation).map_err(|e| spec.err(format!("telling the plant that {} died: {e}", p.who)))?;
             }
-            if p.bin == "savgs-plant" || p.restarts >= MAX_RESTARTS {
-                let why = if p.bin == "savgs-plant" { "the plant is the time master" } else { "restarts exhausted" };
+            let exhausted = p.restarts >= spec.preset.sim.max_restarts;
+            if exhausted && matches!(p.bin, "savgs-drive" | "savgs-supervisor") {
+                // Fail-safe for the rest of the run: the plant has it as lost.
+                given_up += 1;
+                let what = if p.bin == "savgs-drive" { "its corner stays unpowered" } else { "the drives ramp to rotation 0 and hold without references" };
+                let event = format!(
+                    "{}: {} exited with {status}; not restarted (max_restarts = {} reached): {what} for the rest of the run (see {})",
+                    spec.suspension.name(),
+                    p.who,
+                    spec.preset.sim.max_restarts,
+                    p.log.display()
+                );
+                note_event(&spec.case_dir, &event);
+                if spec.progress.is_hidden() {
+                    eprintln!("savgs: {event}");
+                } else {
+                    spec.progress.println(event);
+                }
+                continue;
+            }
+            if p.bin == "savgs-plant" || exhausted {
+                let why = if p.bin == "savgs-plant" {
+                    "the plant is the time master".to_string()
+                } else {
+                    format!("max_restarts = {} reached; the recording would be incomplete", spec.preset.sim.max_restarts)
+                };
                 let statuses: Vec<String> = control.statuses().map(savgs_shell::control::describe).collect();
                 return Err(spec.err(format!(
                     "{} exited with {status}: {tail} ({why}; its log: {}); process states: {}; the log up to the failure is in {}",
@@ -332,6 +357,7 @@ fn run_inner(spec: &CaseSpec, run: &RunId) -> Result<CaseOutcome, Error> {
             samples_recorded,
             deadline_misses,
             process_restarts: restarts,
+            processes_given_up: given_up,
         },
     })
 }

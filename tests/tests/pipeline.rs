@@ -103,6 +103,37 @@ fn a_bad_set_override_names_the_argument_and_writes_nothing() {
     }
 }
 
+/// A drive that dies past `max_restarts` is not restarted: its corner stays
+/// unpowered to the end, the run completes, and the summary says so.
+#[test]
+fn a_drive_dead_past_max_restarts_leaves_its_corner_unpowered_and_the_run_completes() {
+    let _g = serial();
+    let before = iox_entries();
+    let dir = TempDir::new("given-up");
+    let mut child = Guarded::spawn(
+        savgs(&["run", "--suspension", "savgs", "--set", "sim.max_restarts=0", "--quiet", "--out", dir.path().to_str().unwrap()]),
+        "savgs run",
+    );
+    wait_until_stepping(&mut child, &dir.path().join("savgs/log"));
+    let drives = children_matching(child.pid(), &["savgs-drive", "--corner FR"]);
+    assert_eq!(drives.len(), 1, "drive FR of this run: {drives:?}");
+    unsafe {
+        libc::kill(drives[0], libc::SIGKILL);
+    }
+    let status = child.wait(LIMIT);
+    assert!(status.success(), "the run failed after a drive was given up: {status}");
+    let s = read_json(&dir.path().join("savgs/summary.json"));
+    assert_eq!((s["process_restarts"].as_u64(), s["processes_given_up"].as_u64()), (Some(0), Some(1)), "{s}");
+    let events = std::fs::read_to_string(dir.path().join("savgs/events.log")).unwrap();
+    assert!(events.contains("drive FR") && events.contains("not restarted (max_restarts = 0 reached)"), "{events}");
+    let table = savgs_logger::read_stream(&dir.path().join("savgs/log"), "plant").unwrap();
+    let mode = table.u32("link_drive_fr").unwrap();
+    let lost = mode.iter().position(|&m| m == savgs_ipc_types::LINK_UNPOWERED).expect("FR went unpowered");
+    assert!(mode[lost..].iter().all(|&m| m == savgs_ipc_types::LINK_UNPOWERED), "FR came back without a restart");
+    assert_eq!(table.steps().last().copied(), Some(s["steps"].as_u64().unwrap()), "the plant ran to the end");
+    assert_clean(&before, "given-up drive");
+}
+
 /// A bin directory with every process binary but `savgs-drive`: the
 /// passive case (plant and logger only) runs, every SAVGS case fails.
 fn bin_dir_without_drive(dir: &Path) -> std::path::PathBuf {
