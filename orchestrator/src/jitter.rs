@@ -23,7 +23,7 @@ use indicatif::ProgressBar;
 use savgs_config::Corner;
 use std::fmt::Write;
 use std::path::Path;
-use std::process::Command;
+use std::process::{Command, Stdio};
 
 /// Latency figures of one source [us].
 #[derive(Debug, Clone, serde::Serialize, PartialEq)]
@@ -145,18 +145,46 @@ fn cyclictest(period_us: f64, seconds: f64, cpu: Option<usize>, hist_us: u64) ->
     cmd.args(["-q", "-m", "-t", "1"])
         .arg(format!("-i{}", period_us.round() as u64))
         .arg(format!("-D{}", seconds.ceil() as u64))
-        .arg(format!("-h{hist_us}"));
+        .arg(format!("-h{hist_us}"))
+        .stdin(Stdio::null())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped());
     if let Some(c) = cpu {
         cmd.arg(format!("-a{c}"));
     }
-    let out = cmd.output().map_err(|e| Error::Tool {
-        tool: "cyclictest",
-        message: format!("cannot run it ({e}); it is Debian's rt-tests (`apt-get install rt-tests`; scripts/setup installs it)"),
-    })?;
-    if !out.status.success() {
-        return Err(Error::Tool { tool: "cyclictest", message: format!("exited with {}: {}", out.status, String::from_utf8_lossy(&out.stderr).trim()) });
+    let tool_err = |message: String| Error::Tool { tool: "cyclictest", message };
+    let mut child = cmd
+        .spawn()
+        .map_err(|e| tool_err(format!("cannot run it ({e}); it is Debian's rt-tests (`apt-get install rt-tests`; scripts/setup installs it)")))?;
+    // Its output (the histogram, about 1 MB) is read while it runs, so that
+    // a full pipe never blocks it; a stop request kills it.
+    let mut stdout = child.stdout.take().expect("piped");
+    let reader = std::thread::spawn(move || {
+        let mut text = String::new();
+        let _ = std::io::Read::read_to_string(&mut stdout, &mut text);
+        text
+    });
+    let stop = stop_flag();
+    let status = loop {
+        if let Some(st) = child.try_wait().map_err(|e| tool_err(format!("wait: {e}")))? {
+            break st;
+        }
+        if stop.load(std::sync::atomic::Ordering::SeqCst) {
+            let _ = child.kill();
+            let _ = child.wait();
+            return Err(tool_err("stopped by Ctrl-C".into()));
+        }
+        std::thread::sleep(std::time::Duration::from_millis(50));
+    };
+    let text = reader.join().unwrap_or_default();
+    if !status.success() {
+        let mut err = String::new();
+        if let Some(mut e) = child.stderr.take() {
+            let _ = std::io::Read::read_to_string(&mut e, &mut err);
+        }
+        return Err(tool_err(format!("exited with {status}: {}", err.trim())));
     }
-    parse_cyclictest(&String::from_utf8_lossy(&out.stdout), period_us).map_err(|m| Error::Tool { tool: "cyclictest", message: m })
+    parse_cyclictest(&text, period_us).map_err(tool_err)
 }
 
 /// jitter.json.
@@ -189,6 +217,8 @@ pub fn run(args: &JitterArgs) -> Result<(), Error> {
     if !(args.seconds.is_finite() && (1.0..=3600.0).contains(&args.seconds)) {
         return Err(Error::Argument { arg: "--seconds", message: format!("{}: must be in [1, 3600]", args.seconds) });
     }
+    // The Ctrl-C handler, before any child: a stop ends cyclictest too.
+    let stop = stop_flag();
     let mut setup = RunSetup::load(&args.common, "m1")?;
     let rate = setup.preset.sim.actuator_rate_hz;
     let period_us = 1e6 / rate;
@@ -198,10 +228,14 @@ pub fn run(args: &JitterArgs) -> Result<(), Error> {
     setup.snapshot(&dir)?;
 
     eprintln!("savgs jitter: OS baseline, cyclictest at {period_us} us for {seconds} s ...");
-    let os = cyclictest(period_us, seconds, args.pin_cpu, 100_000)?;
+    let os = cyclictest(period_us, seconds, args.pin_cpu, 100_000);
+    // Ctrl-C: no second measurement.
+    if stop.load(std::sync::atomic::Ordering::SeqCst) {
+        return Err(Error::Interrupted { run_dir: dir });
+    }
+    let os = os?;
 
     eprintln!("savgs jitter: the pipeline in real time ({}, {steps} steps) ...", args.suspension.name());
-    let stop = stop_flag();
     let bar = ProgressBar::hidden();
     let case_dir = dir.join(args.suspension.name());
     std::fs::create_dir_all(&case_dir).map_err(Error::io(&case_dir))?;
