@@ -34,6 +34,9 @@ pub struct RunData {
     /// times their extrapolated link speed) minus the work the plant
     /// received (torque times the angle it turned). Part of energy_error.
     pub port_residual: Vec<f64>,
+    /// Real-time mode: how late the plant woke for each step [us] (plant
+    /// column `wake_late_ns`; 0 in lock-step, empty in-process).
+    pub wake_late_us: Vec<f64>,
 }
 
 impl RunData {
@@ -123,6 +126,14 @@ pub struct Summary {
     pub deadline_misses: u64,
     pub process_restarts: u64,
     pub processes_given_up: u64,
+    /// Real-time runs: the plant's wake-up lateness over the run, p50, p99
+    /// and max [us], and the share of periods it woke more than one period
+    /// late; null in the other modes (`savgs jitter` sets them beside the
+    /// OS baseline).
+    pub rt_wake_late_p50_us: f64,
+    pub rt_wake_late_p99_us: f64,
+    pub rt_wake_late_max_us: f64,
+    pub rt_wake_late_over_one_period: f64,
 }
 
 /// The window of a phase taken as its steady part: the phase less its first
@@ -247,6 +258,12 @@ pub fn summarize(m: &Maneuver, suspension: &str, d: &RunData, meta: &RunMeta, li
     let power_peak_corners_w = at_peak(&d.dc_power, 1.0);
     let power_peak_link_angles_deg = at_peak(&d.link_angle, 180.0 / std::f64::consts::PI);
     let (over_all, over_low) = torque_over(d, link_torque_continuous_nm);
+    // Step 0 is published at t0 itself: no wake-up to measure.
+    let rt = if meta.mode == "realtime" && d.wake_late_us.len() > 1 {
+        crate::jitter::Latencies::from_samples("plant wake-up", &d.wake_late_us[1..], 1e6 / meta.actuator_rate_hz)
+    } else {
+        None
+    };
     let link_torque_peak = d
         .link_torque
         .iter()
@@ -291,6 +308,10 @@ pub fn summarize(m: &Maneuver, suspension: &str, d: &RunData, meta: &RunMeta, li
         deadline_misses: meta.deadline_misses,
         process_restarts: meta.process_restarts,
         processes_given_up: meta.processes_given_up,
+        rt_wake_late_p50_us: rt.as_ref().map_or(f64::NAN, |l| l.p50_us),
+        rt_wake_late_p99_us: rt.as_ref().map_or(f64::NAN, |l| l.p99_us),
+        rt_wake_late_max_us: rt.as_ref().map_or(f64::NAN, |l| l.max_us),
+        rt_wake_late_over_one_period: rt.as_ref().map_or(f64::NAN, |l| l.over_one_period),
     }
 }
 

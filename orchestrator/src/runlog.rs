@@ -73,6 +73,7 @@ pub fn load(dir: &Path, with_drives: bool) -> Result<RunData, Error> {
         clearance_rear: col(&p, dir, "clearance_rear_m")?.to_vec(),
         clearance_front_axle: col(&p, dir, "clearance_front_axle_m")?.to_vec(),
         clearance_rear_axle: col(&p, dir, "clearance_rear_axle_m")?.to_vec(),
+        wake_late_us: p.u64("wake_late_ns").map(|v| v.iter().map(|&ns| ns as f64 * 1e-3).collect()).unwrap_or_default(),
         ..RunData::default()
     };
     for c in Corner::ALL {

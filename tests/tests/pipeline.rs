@@ -103,6 +103,22 @@ fn a_bad_set_override_names_the_argument_and_writes_nothing() {
     }
 }
 
+/// A real-time run's summary carries the plant's wake-up lateness.
+#[test]
+fn a_realtime_summary_has_the_wake_up_lateness() {
+    let _g = serial();
+    let before = iox_entries();
+    let dir = TempDir::new("rt-summary");
+    run_ok(&["run", "--suspension", "savgs", "--mode", "realtime", "--duration", "1.5", "--quiet", "--out", dir.path().to_str().unwrap()], "savgs run realtime");
+    let s = read_json(&dir.path().join("savgs/summary.json"));
+    assert_eq!(s["mode"], "realtime");
+    let q: Vec<f64> = ["rt_wake_late_p50_us", "rt_wake_late_p99_us", "rt_wake_late_max_us"].iter().map(|k| s[*k].as_f64().unwrap_or(f64::NAN)).collect();
+    assert!(q.iter().all(|v| v.is_finite() && *v >= 0.0) && q.windows(2).all(|w| w[0] <= w[1]), "{q:?} in {s}");
+    let over = s["rt_wake_late_over_one_period"].as_f64().unwrap();
+    assert!((0.0..=1.0).contains(&over), "{over}");
+    assert_clean(&before, "realtime summary");
+}
+
 /// A drive that dies past `max_restarts` is not restarted: its corner stays
 /// unpowered to the end, the run completes, and the summary says so.
 #[test]
@@ -237,6 +253,7 @@ fn main_job_writes_every_output() {
         }
         assert_eq!(s["mode"], "lockstep");
         assert_eq!(s["suspension"], case);
+        assert!(s["rt_wake_late_p50_us"].is_null() && s["rt_wake_late_max_us"].is_null(), "lock-step has no wake-up lateness: {s}");
         assert_all_recorded(&p);
         assert!(dir.path().join(case).join(format!("fig13-energy-{case}.png")).is_file());
     }
