@@ -170,12 +170,12 @@ fn cyclictest(period_us: f64, seconds: f64, cpu: Option<usize>, hist_us: u64) ->
             break st;
         }
         if stop.load(std::sync::atomic::Ordering::SeqCst) {
-            let _ = child.kill();
-            let _ = child.wait();
+            stop_cyclictest(&mut child);
             return Err(tool_err("stopped by Ctrl-C".into()));
         }
         std::thread::sleep(std::time::Duration::from_millis(50));
     };
+    remove_cyclictest_shm(child.id());
     let text = reader.join().unwrap_or_default();
     if !status.success() {
         let mut err = String::new();
@@ -185,6 +185,27 @@ fn cyclictest(period_us: f64, seconds: f64, cpu: Option<usize>, hist_us: u64) ->
         return Err(tool_err(format!("exited with {status}: {}", err.trim())));
     }
     parse_cyclictest(&text, period_us).map_err(tool_err)
+}
+
+/// cyclictest keeps its statistics in /dev/shm/cyclictest<pid> and removes
+/// the file when it ends on SIGINT or SIGTERM, not on SIGKILL: ask first,
+/// kill only if it does not go within a second, and remove what is left.
+fn stop_cyclictest(child: &mut std::process::Child) {
+    // SAFETY: kill(2) on our own child's pid.
+    unsafe {
+        libc::kill(child.id() as libc::pid_t, libc::SIGTERM);
+    }
+    let t0 = std::time::Instant::now();
+    while matches!(child.try_wait(), Ok(None)) && t0.elapsed() < std::time::Duration::from_secs(1) {
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    let _ = child.kill();
+    let _ = child.wait();
+    remove_cyclictest_shm(child.id());
+}
+
+fn remove_cyclictest_shm(pid: u32) {
+    let _ = std::fs::remove_file(format!("/dev/shm/cyclictest{pid}"));
 }
 
 /// jitter.json.

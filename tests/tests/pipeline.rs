@@ -213,6 +213,7 @@ fn jitter_writes_the_pipeline_beside_the_os_baseline() {
     let _g = serial();
     let before = iox_entries();
     let dir = TempDir::new("jitter");
+    let cyclic_before: Vec<String> = std::fs::read_dir("/dev/shm").unwrap().flatten().map(|e| e.file_name().to_string_lossy().into_owned()).collect();
     run_ok(&["jitter", "--seconds", "2", "--out", dir.path().to_str().unwrap()], "savgs jitter");
     let j = read_json(&dir.path().join("jitter.json"));
     for source in ["os_baseline", "plant_wake"] {
@@ -227,6 +228,9 @@ fn jitter_writes_the_pipeline_beside_the_os_baseline() {
     let md = std::fs::read_to_string(dir.path().join("jitter.md")).unwrap();
     assert!(md.contains("OS baseline (cyclictest)") && md.contains("pipeline: plant wake-up"), "{md}");
     assert!(dir.path().join("fig-jitter.png").is_file() && dir.path().join("fig-jitter.svg").is_file());
+    // cyclictest's own statistics file goes with it.
+    let left: Vec<String> = std::fs::read_dir("/dev/shm").unwrap().flatten().map(|e| e.file_name().to_string_lossy().into_owned()).filter(|n| n.starts_with("cyclictest") && !cyclic_before.contains(n)).collect();
+    assert!(left.is_empty(), "{left:?}");
     assert_clean(&before, "jitter");
 }
 
