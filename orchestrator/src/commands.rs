@@ -328,6 +328,8 @@ pub struct SweepEntry {
 #[derive(Debug, Clone, serde::Serialize)]
 pub struct SweepFile {
     pub maneuver: String,
+    /// The preset, with the `--set` overrides if any.
+    pub preset: String,
     pub jobs: usize,
     pub wall_time_s: f64,
     /// Sum of the runs' own wall times [s]: the sweep's wall time divided by
@@ -444,6 +446,7 @@ pub fn sweep(args: &SweepArgs) -> Result<(), Error> {
     let sum: f64 = entries.iter().map(|e| e.summary.wall_time_s).sum();
     let file = SweepFile {
         maneuver: setup.maneuver.name.clone(),
+        preset: setup.describe_preset(),
         jobs,
         wall_time_s: wall,
         runs_wall_time_sum_s: sum,

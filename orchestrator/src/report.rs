@@ -292,7 +292,7 @@ pub fn sweep_report(file: &crate::commands::SweepFile) -> String {
     durations.sort_by(f64::total_cmp);
     durations.dedup();
     let get = |d: f64, s: Suspension| file.runs.iter().find(|e| e.phase_duration_s == d && e.summary.suspension == s.name()).map(|e| &e.summary);
-    let mut md = format!("# SAVGS sweep: {}\n\nPitch positive nose-up; peak = largest |pitch| of the run.\n\n", file.maneuver);
+    let mut md = format!("# SAVGS sweep: {}\n\nPreset: {}.\nPitch positive nose-up; peak = largest |pitch| of the run.\n\n", file.maneuver, file.preset);
     md += "| ramp (s) | passive max/min (deg) | savgs max/min (deg) | savgs-offset max/min (deg) | offset beats no offset |\n|---|---|---|---|---|\n";
     for &d in &durations {
         let cell = |s: Suspension| get(d, s).map(|x| format!("{:.3} / {:.3}", x.pitch_max_deg, x.pitch_min_deg)).unwrap_or_else(|| "-".into());
@@ -319,7 +319,9 @@ pub fn sweep_report(file: &crate::commands::SweepFile) -> String {
                 rows.push(Row::new(format!("M2 {d} s: rear clearance variation reduction"), Some(100.0 * (1.0 - 31.0 / 79.0)), "61 %", reduction(p.clearance_variation_rear_mm, c.clearance_variation_rear_mm), "%"));
             }
         }
-        let _ = write!(md, "\n## Against the paper ({d} s ramps)\n\n{}", table(&rows));
+        if !rows.is_empty() {
+            let _ = write!(md, "\n## Against the paper ({d} s ramps)\n\n{}", table(&rows));
+        }
     }
     let _ = write!(
         md,
