@@ -384,7 +384,9 @@ pub fn sweep(args: &SweepArgs) -> Result<(), Error> {
     let overall = multi.add(ProgressBar::new(work.len() as u64));
     overall.set_style(ProgressStyle::with_template("{prefix:>24} [{bar:30}] {pos}/{len} runs {elapsed_precise} eta {eta}").expect("valid template"));
     overall.set_prefix("sweep");
-    eprintln!("savgs sweep: {} runs, {} at a time; run directory {}", work.len(), jobs, run_dir.display());
+    // No more workers than runs.
+    let jobs = jobs.min(work.len().max(1));
+    eprintln!("savgs sweep: {} run(s), {} at a time; run directory {}", work.len(), jobs, run_dir.display());
     let t0 = Instant::now();
     let total = work.len();
     let queue = crossbeam::queue::SegQueue::new();
