@@ -663,11 +663,20 @@ impl DriveLoop {
                     self.wait_reference(&mut line, k)?
                 } else {
                     let valid = plant.reference_valid != 0;
-                    let r = line.reference_for(k, c, valid);
-                    if r.is_none() {
-                        self.f.status.status.lost_reference_samples += 1;
+                    match (line.reference_for(k, c, valid), line.source_step(k)) {
+                        (Some(r), _) => Some(r),
+                        // The plant has the reference of step j (it says so),
+                        // this drive not yet. It was published before the
+                        // plant sample, so it is on its way: wait for it, up
+                        // to the deadline. (Seen once, around a restarted
+                        // supervisor's first samples; the cause is not
+                        // confirmed.)
+                        (None, Some(j)) if valid => self.wait_reference(&mut line, j)?,
+                        (None, _) => {
+                            self.f.status.status.lost_reference_samples += 1;
+                            None
+                        }
                     }
-                    r
                 };
                 let model = model.as_mut().expect("made above");
                 let mut out = model.step(&plant, reference).map_err(|message| ProcessError::Model { who, message })?;
@@ -685,8 +694,10 @@ impl DriveLoop {
         }
     }
 
-    /// Delay 0 only: the reference of step k comes within the step; waits
-    /// up to the lock-step deadline (the supervisor notifies `plant/wake` too).
+    /// The reference computed from step k: with delay 0 it comes within the
+    /// step; with a delay, when the plant has it and this drive not yet.
+    /// Waits up to the lock-step deadline (the supervisor notifies
+    /// `plant/wake` too).
     fn wait_reference(&mut self, line: &mut ReferenceLine, k: u64) -> Result<Option<f64>, ProcessError> {
         let c = self.corner as usize;
         let t0 = Instant::now();
