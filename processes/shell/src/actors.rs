@@ -660,7 +660,7 @@ impl DriveLoop {
                     model = Some(mk(&plant).map_err(|message| ProcessError::Model { who, message })?);
                 }
                 let reference = if d == 0 {
-                    self.wait_reference(&mut line, k)?
+                    self.wait_reference(&mut line, k, self.setup.deadline())?
                 } else {
                     let valid = plant.reference_valid != 0;
                     match (line.reference_for(k, c, valid), line.source_step(k)) {
@@ -670,8 +670,9 @@ impl DriveLoop {
                         // plant sample, so it is on its way: wait for it, up
                         // to the deadline. (Seen once, around a restarted
                         // supervisor's first samples; the cause is not
-                        // confirmed.)
-                        (None, Some(j)) if valid => self.wait_reference(&mut line, j)?,
+                        // confirmed.) Half the deadline: the plant waits the
+                        // whole of it for this drive's answer.
+                        (None, Some(j)) if valid => self.wait_reference(&mut line, j, self.setup.deadline() / 2)?,
                         (None, _) => {
                             self.f.status.status.lost_reference_samples += 1;
                             None
@@ -696,12 +697,10 @@ impl DriveLoop {
 
     /// The reference computed from step k: with delay 0 it comes within the
     /// step; with a delay, when the plant has it and this drive not yet.
-    /// Waits up to the lock-step deadline (the supervisor notifies
-    /// `plant/wake` too).
-    fn wait_reference(&mut self, line: &mut ReferenceLine, k: u64) -> Result<Option<f64>, ProcessError> {
+    /// Waits up to `deadline` (the supervisor notifies `plant/wake` too).
+    fn wait_reference(&mut self, line: &mut ReferenceLine, k: u64, deadline: Duration) -> Result<Option<f64>, ProcessError> {
         let c = self.corner as usize;
         let t0 = Instant::now();
-        let deadline = self.setup.deadline();
         let ipc = self.setup.ipc();
         loop {
             self.f.ref_rx.drain(|r| line.push(r)).map_err(&ipc)?;
