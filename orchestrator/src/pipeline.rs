@@ -264,12 +264,7 @@ fn run_inner(spec: &CaseSpec, run: &RunId) -> Result<CaseOutcome, Error> {
                     spec.preset.sim.max_restarts,
                     p.log.display()
                 );
-                note_event(&spec.case_dir, &event);
-                if spec.progress.is_hidden() {
-                    eprintln!("savgs: {event}");
-                } else {
-                    spec.progress.println(event);
-                }
+                announce(spec, event);
                 continue;
             }
             if p.bin == "savgs-plant" || exhausted {
@@ -300,12 +295,7 @@ fn run_inner(spec: &CaseSpec, run: &RunId) -> Result<CaseOutcome, Error> {
                 p.incarnation,
                 p.log.display()
             );
-            note_event(&spec.case_dir, &event);
-            if spec.progress.is_hidden() {
-                eprintln!("savgs: {event}");
-            } else {
-                spec.progress.println(event);
-            }
+            announce(spec, event);
         }
         if procs.all_exited() {
             break;
@@ -360,6 +350,17 @@ fn run_inner(spec: &CaseSpec, run: &RunId) -> Result<CaseOutcome, Error> {
             processes_given_up: given_up,
         },
     })
+}
+
+/// A supervision event: appended to `<case>/events.log` and shown (above
+/// the progress bar, or on stderr without one).
+fn announce(spec: &CaseSpec, event: String) {
+    note_event(&spec.case_dir, &event);
+    if spec.progress.is_hidden() {
+        eprintln!("savgs: {event}");
+    } else {
+        spec.progress.println(event);
+    }
 }
 
 /// Appends a supervision event to `<case>/events.log`: a restart is part

@@ -227,22 +227,41 @@ pub fn cleanup_run(run: &RunId) -> Result<CleanupReport, CleanupError> {
     let mut report = cleanup_services(run)?;
     // No node of the run is alive and the cleaner's node is gone: the domain
     // is the run's alone, so whatever iceoryx2 keeps of it can go.
-    let prefix = run.shm_prefix();
+    let tag = run.domain_tag();
+    let shm = shm_files_by_domain().remove(&tag).unwrap_or_default();
+    let root_removed = remove_domain(&tag, &shm)?;
+    report.domain_entries_removed = shm;
+    if root_removed {
+        report.domain_entries_removed.push(run.iox_root());
+    }
+    Ok(report)
+}
+
+/// The files of every run domain in /dev/shm, by domain tag.
+fn shm_files_by_domain() -> std::collections::BTreeMap<String, Vec<PathBuf>> {
+    let mut by_tag: std::collections::BTreeMap<String, Vec<PathBuf>> = Default::default();
     if let Ok(entries) = std::fs::read_dir("/dev/shm") {
         for e in entries.flatten() {
-            if e.file_name().to_string_lossy().starts_with(&prefix) {
-                let p = e.path();
-                std::fs::remove_file(&p).map_err(|source| CleanupError::Remove { path: p.clone(), source })?;
-                report.domain_entries_removed.push(p);
+            if let Some(tag) = crate::run::shm_domain_tag(&e.file_name().to_string_lossy()) {
+                by_tag.entry(tag.to_string()).or_default().push(e.path());
             }
         }
     }
-    let root = run.iox_root();
-    if root.exists() {
-        std::fs::remove_dir_all(&root).map_err(|source| CleanupError::Remove { path: root.clone(), source })?;
-        report.domain_entries_removed.push(root);
+    by_tag
+}
+
+/// Removes a run domain: its files `shm` in /dev/shm and its root directory.
+/// Returns whether the root existed.
+fn remove_domain(tag: &str, shm: &[PathBuf]) -> Result<bool, CleanupError> {
+    for p in shm {
+        std::fs::remove_file(p).map_err(|source| CleanupError::Remove { path: p.clone(), source })?;
     }
-    Ok(report)
+    let root = crate::run::domain_root(tag);
+    let existed = root.exists();
+    if existed {
+        std::fs::remove_dir_all(&root).map_err(|source| CleanupError::Remove { path: root.clone(), source })?;
+    }
+    Ok(existed)
 }
 
 /// Removes the run domains on this machine that no live process uses any
@@ -255,38 +274,19 @@ pub fn cleanup_stale_domains(min_age: Duration) -> Result<Vec<StaleDomain>, Clea
     let old_enough = |p: &Path| {
         std::fs::metadata(p).and_then(|m| m.modified()).ok().and_then(|t| t.elapsed().ok()).is_some_and(|age| age >= min_age)
     };
-    let mut removed = Vec::new();
-    let mut tags = Vec::new();
+    let mut shm_by_tag = shm_files_by_domain();
+    let mut tags: std::collections::BTreeSet<String> = shm_by_tag.keys().cloned().collect();
     if let Ok(entries) = std::fs::read_dir("/tmp") {
         for e in entries.flatten() {
-            let name = e.file_name().to_string_lossy().into_owned();
-            if let Some(tag) = name.strip_prefix("savgs-").filter(|t| crate::run::is_domain_tag(t)) {
-                tags.push(tag.to_string());
+            if let Some(tag) = crate::run::root_domain_tag(&e.file_name().to_string_lossy()) {
+                tags.insert(tag.to_string());
             }
         }
     }
-    let mut shm_tags = Vec::new();
-    if let Ok(entries) = std::fs::read_dir("/dev/shm") {
-        for e in entries.flatten() {
-            let name = e.file_name().to_string_lossy().into_owned();
-            if let Some(tag) = name.strip_prefix("sv").and_then(|r| r.split_once('_')).map(|(t, _)| t.to_string()).filter(|t| crate::run::is_domain_tag(t)) {
-                if !shm_tags.contains(&tag) {
-                    shm_tags.push(tag);
-                }
-            }
-        }
-    }
-    for tag in shm_tags {
-        if !tags.contains(&tag) {
-            tags.push(tag);
-        }
-    }
+    let mut removed = Vec::new();
     for tag in tags {
         let root = crate::run::domain_root(&tag);
-        let prefix = crate::run::domain_shm_prefix(&tag);
-        let shm: Vec<PathBuf> = std::fs::read_dir("/dev/shm")
-            .map(|rd| rd.flatten().filter(|e| e.file_name().to_string_lossy().starts_with(&prefix)).map(|e| e.path()).collect())
-            .unwrap_or_default();
+        let shm = shm_by_tag.remove(&tag).unwrap_or_default();
         let recent = [root.clone(), root.join("nodes")].iter().chain(shm.iter()).any(|p| p.exists() && !old_enough(p));
         if recent {
             continue;
@@ -306,14 +306,8 @@ pub fn cleanup_stale_domains(min_age: Duration) -> Result<Vec<StaleDomain>, Clea
                 continue;
             }
         }
-        for p in &shm {
-            std::fs::remove_file(p).map_err(|source| CleanupError::Remove { path: p.clone(), source })?;
-        }
-        let root_removed = root.exists();
-        if root_removed {
-            std::fs::remove_dir_all(&root).map_err(|source| CleanupError::Remove { path: root.clone(), source })?;
-        }
-        removed.push(StaleDomain { root, root_removed, shm_prefix: prefix, shm_files: shm.len() });
+        let root_removed = remove_domain(&tag, &shm)?;
+        removed.push(StaleDomain { root, root_removed, shm_prefix: crate::run::domain_shm_prefix(&tag), shm_files: shm.len() });
     }
     Ok(removed)
 }

@@ -30,6 +30,16 @@ pub fn is_domain_tag(s: &str) -> bool {
     s.len() == 12 && s.bytes().all(|b| b.is_ascii_digit() || (b'a'..=b'f').contains(&b))
 }
 
+/// The domain tag of a /dev/shm file of a run domain (`sv<tag>_...`).
+pub fn shm_domain_tag(file_name: &str) -> Option<&str> {
+    file_name.strip_prefix("sv").and_then(|r| r.split_once('_')).map(|(t, _)| t).filter(|t| is_domain_tag(t))
+}
+
+/// The domain tag of a run domain's root directory name in /tmp (`savgs-<tag>`).
+pub fn root_domain_tag(dir_name: &str) -> Option<&str> {
+    dir_name.strip_prefix("savgs-").filter(|t| is_domain_tag(t))
+}
+
 /// Longest accepted run id (service names stay well inside iceoryx2's limit).
 pub const RUN_ID_MAX_LEN: usize = 64;
 

@@ -120,17 +120,13 @@ impl Drop for Guarded {
 /// domain) and /dev/shm/sv<tag>_* (a run's own domain), /tmp/iceoryx2 and
 /// every /tmp/savgs-<tag> root, with everything under them.
 pub fn iox_entries() -> BTreeSet<String> {
-    fn is_tag(s: &str) -> bool {
-        s.len() == 12 && s.chars().all(|c| c.is_ascii_hexdigit())
-    }
     let mut set = BTreeSet::new();
     if let Ok(rd) = std::fs::read_dir("/dev/shm") {
         for e in rd.flatten() {
             let n = e.file_name().to_string_lossy().into_owned();
             // iceoryx2's default domain (`iox2_`, its node counter included)
             // and the runs' own domains (`sv<tag>_`).
-            let run_domain = n.strip_prefix("sv").and_then(|r| r.split_once('_')).is_some_and(|(tag, _)| is_tag(tag));
-            if n.starts_with("iox2") || run_domain {
+            if n.starts_with("iox2") || savgs_shell::run::shm_domain_tag(&n).is_some() {
                 set.insert(format!("/dev/shm/{n}"));
             }
         }
@@ -150,7 +146,7 @@ pub fn iox_entries() -> BTreeSet<String> {
     if let Ok(rd) = std::fs::read_dir("/tmp") {
         for e in rd.flatten() {
             let n = e.file_name().to_string_lossy().into_owned();
-            if n.strip_prefix("savgs-").is_some_and(is_tag) {
+            if savgs_shell::run::root_domain_tag(&n).is_some() {
                 walk(&e.path(), &mut set);
             }
         }
