@@ -227,10 +227,15 @@ pub struct JitterFile {
     pub samples_recorded: u64,
 }
 
-fn read_u64(log: &Path, stream: &str, col: &str) -> Result<(Vec<u64>, Vec<u64>), Error> {
-    let t = savgs_logger::read_stream(log, stream).map_err(|e| Error::Log { path: log.to_path_buf(), message: format!("{stream}: {e}") })?;
-    let v = t.u64(col).ok_or_else(|| Error::Log { path: log.to_path_buf(), message: format!("{stream}: no column {col}") })?.to_vec();
-    Ok((t.steps().to_vec(), v))
+/// The steps of a stream and its u64 columns `cols`, from one read of the stream.
+fn read_u64<const N: usize>(log: &Path, stream: &str, cols: [&str; N]) -> Result<(Vec<u64>, [Vec<u64>; N]), Error> {
+    let err = |message: String| Error::Log { path: log.to_path_buf(), message };
+    let t = savgs_logger::read_stream(log, stream).map_err(|e| err(format!("{stream}: {e}")))?;
+    let mut out: [Vec<u64>; N] = std::array::from_fn(|_| Vec::new());
+    for (o, col) in out.iter_mut().zip(cols) {
+        *o = t.u64(col).ok_or_else(|| err(format!("{stream}: no column {col}")))?.to_vec();
+    }
+    Ok((t.steps().to_vec(), out))
 }
 
 /// `savgs jitter`.
@@ -278,18 +283,17 @@ pub fn run(args: &JitterArgs) -> Result<(), Error> {
     if outcome.interrupted {
         return Err(Error::Interrupted { run_dir: dir });
     }
-    let (plant_steps, late) = read_u64(&outcome.log_dir, "plant", "wake_late_ns")?;
+    let (plant_steps, [late, plant_send]) = read_u64(&outcome.log_dir, "plant", ["wake_late_ns", "send_time_ns"])?;
     // Step 0 is published at t0 itself: no wake-up to measure.
     let late_us: Vec<f64> = plant_steps.iter().zip(&late).filter(|(k, _)| **k > 0).map(|(_, &ns)| ns as f64 * 1e-3).collect();
     let plant = Latencies::from_samples("pipeline: plant wake-up", &late_us, period_us)
         .ok_or_else(|| Error::Log { path: outcome.log_dir.clone(), message: "plant: no real-time samples".into() })?;
-    let (_, plant_send) = read_u64(&outcome.log_dir, "plant", "send_time_ns")?;
     let sent: std::collections::HashMap<u64, u64> = plant_steps.iter().copied().zip(plant_send).collect();
     let mut drives = Vec::new();
     if args.suspension.is_active() {
         for c in Corner::ALL {
             let stream = format!("drive-{}", c.name());
-            let (steps, send) = read_u64(&outcome.log_dir, &stream, "send_time_ns")?;
+            let (steps, [send]) = read_u64(&outcome.log_dir, &stream, ["send_time_ns"])?;
             let answer: Vec<f64> = steps
                 .iter()
                 .zip(&send)
