@@ -38,6 +38,11 @@ pub struct Supervisor {
     /// Whether the blend of eq. (21a) uses |a_x| (so braking behaves like
     /// accelerating) instead of the signed a_x the paper writes.
     pub blend_uses_abs_ax: bool,
+    /// Time constant of a first-order low-pass on the measured a_x before
+    /// the blend of eq. (21a) [s] (file: `ax_filter_ms`); 0 reads a_x
+    /// directly, as the paper's controller does.
+    #[serde(rename = "ax_filter_ms", deserialize_with = "units::ms")]
+    pub ax_filter_s: f64,
 }
 
 impl Validate for PitchGains {
@@ -56,6 +61,7 @@ impl Validate for Supervisor {
         ctx.range("theta_max_deg", self.theta_max_rad.to_degrees(), 1.0, 180.0)?;
         ctx.range("theta_offset_deg", self.theta_offset_rad.to_degrees(), 0.0, 180.0)?;
         ctx.positive("ax_th1_s2_per_m", self.ax_th1_s2_per_m)?;
-        ctx.range("ax_th2_mps2", self.ax_th2_mps2, 0.0, 20.0)
+        ctx.range("ax_th2_mps2", self.ax_th2_mps2, 0.0, 20.0)?;
+        ctx.range("ax_filter_ms", self.ax_filter_s * 1e3, 0.0, 2000.0)
     }
 }

@@ -137,16 +137,22 @@ pub fn m1_deviations(cases: &[Summary], ctx: &NoteContext) -> Vec<String> {
             c.power_peak_away_from_stop_w,
             100.0 * (c.power_peak_away_from_stop_w / peak - 1.0)
         );
-        if at_stop && on_limit == 4 && ctx.blend_uses_abs_ax {
+        // Near a dead centre of the link (0 or 180 deg), where eq. (19)
+        // gives the strut little torque on it: within 30 deg of either.
+        let near_dead_centre = c.power_peak_link_angles_deg.iter().all(|&a| a <= 30.0 || a >= 150.0);
+        if s == Suspension::Savgs && at_stop && on_limit == 4 && near_dead_centre && ctx.blend_uses_abs_ax {
             note += &format!(
                 " The cause is a documented model choice: the blend f of eq. (21a) uses |a_x| (control.toml `blend_uses_abs_ax = true`; \
                  model.md section 5: braking must behave like accelerating). While braking, f follows the measured link angle, so the \
-                 front links integrate towards Sat A's {:.0} deg. When the car stands, |a_x| falls to zero within tens of milliseconds, \
-                 f returns to theta_off, and the front drives accelerate their links back at full power while block A's derivative \
-                 gains (Table III) drive the rear links against the pitch rebound: all four at once. How abrupt the stop is does not \
-                 matter (README, Known deviations: brake smoothing 0.3 to 3 rad/s changes the peak by under 1 %). The paper's signed \
-                 a_x (`--set control.blend_uses_abs_ax=false`) keeps this peak near the paper's but gives up the integrating action \
-                 in braking, and with it the braking result; the README gives the measured figures of both.",
+                 front links integrate towards Sat A's {:.0} deg, and without the offset the rear links stay at 0 deg. As the car \
+                 stands the chassis pitches back, and block A's derivative gains (Table III) move both axles' references at once: the \
+                 front links down from Sat A, the rear links up from 0 deg. Both sit near a dead centre of the link, where the \
+                 strut's torque on it is small (eq. 19), so all four drives motor on their power limit. The return of f to theta_off \
+                 is not what triggers it, nor how abrupt the stop is (README, Known deviations: a 400 ms low-pass on the a_x the blend \
+                 reads, or brake smoothing from 0.3 to 3 rad/s, changes the peak by under 1 %). With the paper's signed a_x \
+                 (`--set control.blend_uses_abs_ax=false`) the front links brake at about 80 deg, where the strut's torque is \
+                 largest, and regenerate as they come down, so the peak stays near the paper's; but the integrating action in \
+                 braking is gone, and with it the braking result. The README gives the measured figures of both.",
                 ctx.theta_max_deg
             );
         }
@@ -265,8 +271,12 @@ mod tests {
         let signed = m1_deviations(&cases, &ctx(false));
         assert!(!signed[0].contains("The cause"), "{}", signed[0]);
         a.power_peak_corners_w = [496.0, 496.0, 300.0, 300.0];
-        let two = m1_deviations(&[a], &ctx(true));
+        let two = m1_deviations(&[a.clone()], &ctx(true));
         assert!(two[0].contains("2 of the four drives") && !two[0].contains("The cause"), "{}", two[0]);
+        a.power_peak_corners_w = [496.0; 4];
+        a.power_peak_link_angles_deg = [90.0, 90.0, 2.0, 2.0];
+        let mid = m1_deviations(&[a], &ctx(true));
+        assert!(!mid[0].contains("The cause"), "{}", mid[0]);
     }
 
     #[test]

@@ -58,6 +58,9 @@ pub struct Supervisor {
     front: PitchPid,
     rear: PitchPid,
     dt_s: f64,
+    /// The low-passed a_x the blend reads [m/s^2] (`None` before the first
+    /// sample: the filter starts at the first reading, not at zero).
+    ax_filtered: Option<f64>,
 }
 
 impl Supervisor {
@@ -70,6 +73,7 @@ impl Supervisor {
             front: PitchPid { gains: config.front, integral: 0.0 },
             rear: PitchPid { gains: config.rear, integral: 0.0 },
             dt_s,
+            ax_filtered: None,
         }
     }
 
@@ -83,7 +87,8 @@ impl Supervisor {
         let error_rate = -input.pitch_rate_rad_s;
         let delta_front = self.front.step(error, error_rate, self.dt_s);
         let delta_rear = -self.rear.step(error, error_rate, self.dt_s);
-        let ax = if self.config.blend_uses_abs_ax { input.ax_mps2.abs() } else { input.ax_mps2 };
+        let ax = self.filter_ax(input.ax_mps2);
+        let ax = if self.config.blend_uses_abs_ax { ax.abs() } else { ax };
         let mut out = SupervisorOutput::default();
         for corner in Corner::ALL {
             let i = corner as usize;
@@ -96,6 +101,22 @@ impl Supervisor {
             out.reference_rad[i] = (f + delta).clamp(0.0, self.config.theta_max_rad);
         }
         out
+    }
+
+    /// The a_x the blend of eq. (21a) reads: the measurement itself, or
+    /// with `ax_filter_ms` > 0 its first-order low-pass, discretised
+    /// exactly for a zero-order-hold input (x += (1 - e^(-dt/tau)) (u - x)).
+    fn filter_ax(&mut self, ax: f64) -> f64 {
+        let tau = self.config.ax_filter_s;
+        if tau <= 0.0 {
+            return ax;
+        }
+        let x = match self.ax_filtered {
+            None => ax,
+            Some(x) => x + (1.0 - (-self.dt_s / tau).exp()) * (ax - x),
+        };
+        self.ax_filtered = Some(x);
+        x
     }
 }
 
@@ -113,6 +134,7 @@ mod tests {
             ax_th1_s2_per_m: 3.0,
             ax_th2_mps2: 1.5,
             blend_uses_abs_ax: true,
+            ax_filter_s: 0.0,
         }
     }
 
@@ -172,5 +194,29 @@ mod tests {
         let acc = a.step(&SupervisorInput { ax_mps2: 8.0, ..input });
         let brk = b.step(&SupervisorInput { ax_mps2: -8.0, ..input });
         assert_eq!(acc.blend_rad, brk.blend_rad);
+    }
+
+    #[test]
+    fn ax_filter_is_a_first_order_lag_from_the_first_reading() {
+        let mut cfg = config();
+        cfg.ax_filter_s = 0.1;
+        let mut s = Supervisor::new(&cfg, false, 1e-3);
+        let input = SupervisorInput { link_angle_rad: [0.3; 4], ..Default::default() };
+        // The first reading sets the state: no lag from zero at start.
+        let first = s.step(&SupervisorInput { ax_mps2: 2.0, ..input });
+        assert_eq!(first.blend_rad[0], blend(0.3, 0.0, 2.0, 3.0, 1.5));
+        // A step from 2 to 10 m/s^2: after one time constant (100 periods)
+        // the filtered a_x is 10 - 8/e.
+        let mut out = first;
+        for _ in 0..100 {
+            out = s.step(&SupervisorInput { ax_mps2: 10.0, ..input });
+        }
+        let ax = 10.0 - 8.0 * (-1.0f64).exp();
+        assert!((out.blend_rad[0] - blend(0.3, 0.0, ax, 3.0, 1.5)).abs() < 1e-12);
+        // Without the filter the step reaches the blend at once.
+        let mut direct = Supervisor::new(&config(), false, 1e-3);
+        direct.step(&SupervisorInput { ax_mps2: 2.0, ..input });
+        let now = direct.step(&SupervisorInput { ax_mps2: 10.0, ..input });
+        assert_eq!(now.blend_rad[0], blend(0.3, 0.0, 10.0, 3.0, 1.5));
     }
 }
