@@ -18,6 +18,13 @@ pub struct Sim {
     /// that sample counts as lost and the corner goes passive [s].
     #[serde(rename = "lockstep_deadline_ms", deserialize_with = "units::ms")]
     pub lockstep_deadline_s: f64,
+    /// Real time: how long a drive's or the supervisor's samples may stop,
+    /// counted in periods the plant itself ran (a VM stall does not count),
+    /// before it is declared lost: the drive's corner goes unpowered (its
+    /// last torque was held until then), the supervisor's references stop
+    /// being valid [s].
+    #[serde(rename = "realtime_watchdog_ms", deserialize_with = "units::ms")]
+    pub realtime_watchdog_s: f64,
     /// Wall-clock time the orchestrator waits for every process to report
     /// ready before step 0 [s].
     #[serde(rename = "startup_timeout_ms", deserialize_with = "units::ms")]
@@ -46,6 +53,14 @@ impl Validate for Sim {
             return Err(ctx.invalid("supervisor_delay_steps", self.supervisor_delay_steps, "must be in [0, 100]"));
         }
         ctx.range("lockstep_deadline_ms", self.lockstep_deadline_s * 1e3, 1.0, 60_000.0)?;
+        ctx.range("realtime_watchdog_ms", self.realtime_watchdog_s * 1e3, 0.1, 60_000.0)?;
+        if self.realtime_watchdog_s * self.actuator_rate_hz < 2.0 - 1e-9 {
+            return Err(ctx.invalid(
+                "realtime_watchdog_ms",
+                crate::num(self.realtime_watchdog_s * 1e3),
+                format!("must be at least two actuator periods ({} ms at actuator_rate_hz = {})", crate::num(2e3 / self.actuator_rate_hz), crate::num(self.actuator_rate_hz)),
+            ));
+        }
         ctx.range("startup_timeout_ms", self.startup_timeout_s * 1e3, 100.0, 600_000.0)?;
         ctx.positive("reference_ramp_deg_per_s", self.reference_ramp_rad_per_s)?;
         if !(10..=10_000_000).contains(&self.log_segment_rows) {

@@ -78,8 +78,11 @@ fn malformed_other_files_name_their_key() {
     let s = shipped("sim.toml");
     expect_error::<Sim>("zero substeps", &edit(&s, "plant_substeps = 10", "plant_substeps = 0"), "plant_substeps");
     expect_error::<Sim>("negative substeps", &edit(&s, "plant_substeps = 10", "plant_substeps = -10"), "plant_substeps");
+    expect_error::<Sim>("watchdog under two periods", &edit(&s, "realtime_watchdog_ms = 20.0", "realtime_watchdog_ms = 1.5"), "at least two actuator periods");
+    expect_error::<Sim>("missing watchdog", &edit(&s, "realtime_watchdog_ms = 20.0\n", ""), "realtime_watchdog_ms");
     let c = shipped("control.toml");
     expect_error::<Supervisor>("theta_max above 180", &edit(&c, "theta_max_deg = 170.0", "theta_max_deg = 200.0"), "theta_max_deg");
+    expect_error::<Supervisor>("negative a_x filter", &edit(&c, "ax_filter_ms = 0.0", "ax_filter_ms = -10.0"), "ax_filter_ms");
     let m = std::fs::read_to_string(root().join("maneuvers/m1.toml")).unwrap();
     expect_error::<Maneuver>("negative speed", &edit(&m, "cruise_speed_kmh = 100.0", "cruise_speed_kmh = -5.0"), "cruise_speed_kmh");
     expect_error::<Maneuver>("unknown key", &format!("{m}\nlaunch_control = true\n"), "launch_control");

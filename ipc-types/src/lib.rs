@@ -12,7 +12,7 @@
 use iceoryx2::prelude::ZeroCopySend;
 
 /// Bumped whenever the layout or meaning of any sample changes.
-pub const PROTOCOL_VERSION: u32 = 4;
+pub const PROTOCOL_VERSION: u32 = 5;
 
 /// Who sent a sample.
 #[derive(Debug, Clone, Copy, PartialEq, ZeroCopySend)]
@@ -613,6 +613,13 @@ pub struct StatusSample {
     /// Lock-step plant: times the logger fell more than the back-pressure
     /// window behind for a whole deadline (its streams get gaps).
     pub logger_waits_timed_out: u64,
+    /// Plant: the incarnation of each drive (FL FR RL RR) it last declared
+    /// lost, by deadline, watchdog or the orchestrator's report; 0 if none.
+    /// The orchestrator resets a process whose live incarnation is here.
+    pub lost_drive_incarnation: [u32; 4],
+    /// Plant: the supervisor's incarnation it last declared lost; 0 if none.
+    pub lost_supervisor_incarnation: u32,
+    pub _pad: u32,
 }
 
 header_columns!(StatusSample {
@@ -628,6 +635,8 @@ header_columns!(StatusSample {
     s ["max_wait_ns"] U64 false |x, i| x.max_wait_ns;
     s ["overruns"] U64 false |x, i| x.overruns;
     s ["logger_waits_timed_out"] U64 false |x, i| x.logger_waits_timed_out;
+    c ["lost_drive_incarnation", ""] U32 false |x, i| x.lost_drive_incarnation[i];
+    s ["lost_supervisor_incarnation"] U32 false |x, i| x.lost_supervisor_incarnation;
 });
 
 /// What the orchestrator asks of the processes ([`ControlSample::command`]).

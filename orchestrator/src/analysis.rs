@@ -72,6 +72,9 @@ pub struct RunMeta {
     /// Drives or supervisors that died past `max_restarts` and were left
     /// out for the rest of the run (fail-safe).
     pub processes_given_up: u64,
+    /// Drives or supervisors the plant declared lost while they still ran
+    /// (hung or too slow): killed and restarted by the orchestrator.
+    pub processes_reset: u64,
 }
 
 /// summary.json: the keys documented in the README.
@@ -126,6 +129,7 @@ pub struct Summary {
     pub deadline_misses: u64,
     pub process_restarts: u64,
     pub processes_given_up: u64,
+    pub processes_reset: u64,
     /// Real-time runs: the plant's wake-up lateness over the run, p50, p99
     /// and max [us], and the share of periods it woke more than one period
     /// late; null in the other modes (`savgs jitter` sets them beside the
@@ -308,6 +312,7 @@ pub fn summarize(m: &Maneuver, suspension: &str, d: &RunData, meta: &RunMeta, li
         deadline_misses: meta.deadline_misses,
         process_restarts: meta.process_restarts,
         processes_given_up: meta.processes_given_up,
+        processes_reset: meta.processes_reset,
         rt_wake_late_p50_us: rt.as_ref().map_or(f64::NAN, |l| l.p50_us),
         rt_wake_late_p99_us: rt.as_ref().map_or(f64::NAN, |l| l.p99_us),
         rt_wake_late_max_us: rt.as_ref().map_or(f64::NAN, |l| l.max_us),

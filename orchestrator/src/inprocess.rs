@@ -121,6 +121,7 @@ pub fn run(spec: &CaseSpec) -> Result<CaseOutcome, Error> {
             deadline_misses: 0,
             process_restarts: 0,
             processes_given_up: 0,
+            processes_reset: 0,
         },
     })
 }

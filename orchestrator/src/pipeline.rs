@@ -219,6 +219,7 @@ fn run_inner(spec: &CaseSpec, run: &RunId) -> Result<CaseOutcome, Error> {
     let mut stop_sent = false;
     let mut restarts = 0u64;
     let mut given_up = 0u64;
+    let mut resets = 0u64;
     loop {
         // 20 ms: how soon a dead process is seen, and the plant told (below).
         control.wait(Duration::from_millis(20)).map_err(|e| spec.err(format!("status: {e}")))?;
@@ -237,6 +238,41 @@ fn run_inner(spec: &CaseSpec, run: &RunId) -> Result<CaseOutcome, Error> {
             stop_sent = true;
         }
         let run_over = control.latest(SenderId::Plant).is_some_and(|s| s.state == ProcessState::Finished as u32);
+        // A drive or the supervisor that the plant declared lost (deadline
+        // or real-time watchdog) while its process still runs is hung or
+        // too slow; the plant ignores it until a higher incarnation
+        // answers. Reset it, as a watchdog resets an ECU: SIGKILL here, and
+        // the loop below restarts it like any process that died.
+        if !stop_sent && !run_over {
+            if let Some(ps) = control.latest(SenderId::Plant).copied() {
+                for p in &mut procs.0 {
+                    let lost = match (p.bin, p.sender.corner_index()) {
+                        ("savgs-drive", Some(c)) => ps.lost_drive_incarnation[c],
+                        ("savgs-supervisor", _) => ps.lost_supervisor_incarnation,
+                        _ => continue,
+                    };
+                    if p.done.is_some() || lost != p.incarnation || !matches!(p.child.try_wait(), Ok(None)) {
+                        continue;
+                    }
+                    resets += 1;
+                    let limit = if spec.mode == Mode::Realtime {
+                        format!("realtime_watchdog_ms = {}", savgs_config::num(spec.preset.sim.realtime_watchdog_s * 1e3))
+                    } else {
+                        format!("lockstep_deadline_ms = {}", savgs_config::num(spec.preset.sim.lockstep_deadline_s * 1e3))
+                    };
+                    announce(
+                        spec,
+                        format!(
+                            "{}: {} (incarnation {}) was declared lost by the plant while still running (silent for {limit}): killed, to be restarted",
+                            spec.suspension.name(),
+                            p.who,
+                            p.incarnation
+                        ),
+                    );
+                    p.child.kill().map_err(|e| spec.err(format!("{}: reset: {e}", p.who)))?;
+                }
+            }
+        }
         for p in &mut procs.0 {
             if p.done.is_some() {
                 continue;
@@ -348,6 +384,7 @@ fn run_inner(spec: &CaseSpec, run: &RunId) -> Result<CaseOutcome, Error> {
             deadline_misses,
             process_restarts: restarts,
             processes_given_up: given_up,
+            processes_reset: resets,
         },
     })
 }

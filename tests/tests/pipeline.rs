@@ -364,3 +364,136 @@ fn a_killed_drive_is_restarted_and_the_run_completes() {
     }
     assert_clean(&before, "killed drive");
 }
+
+/// The last step drive `corner` (e.g. "FL") answered as `incarnation`.
+fn last_answer(log: &Path, corner: &str, incarnation: u32) -> u64 {
+    let t = savgs_logger::read_stream(log, &format!("drive-{corner}")).unwrap();
+    let inc = t.u32("incarnation").unwrap();
+    t.steps().iter().zip(inc).filter(|(_, &i)| i == incarnation).map(|(&k, _)| k).max().expect("the drive answered")
+}
+
+/// A drive that hangs (SIGSTOP: alive, silent) in lock-step: the plant
+/// declares it lost at the deadline and runs its corner unpowered; the
+/// orchestrator, seeing a lost drive whose process still runs, kills it
+/// and restarts it, and incarnation 2 drives the corner to the end.
+#[test]
+fn a_hung_drive_is_declared_lost_then_reset_and_restarted() {
+    let _g = serial();
+    let before = iox_entries();
+    let dir = TempDir::new("hung-drive");
+    let mut child = Guarded::spawn(savgs(&["run", "--suspension", "savgs-offset", "--quiet", "--out", dir.path().to_str().unwrap()]), "savgs run");
+    let log = dir.path().join("savgs-offset/log");
+    wait_until_stepping(&mut child, &log);
+    let drives = children_matching(child.pid(), &["savgs-drive", "--corner RL"]);
+    assert_eq!(drives.len(), 1, "drive RL of this run: {drives:?}");
+    // SAFETY: kill(2) on a child of our child; the group kill of Guarded's
+    // drop removes it if the test fails before the orchestrator does.
+    unsafe {
+        libc::kill(drives[0], libc::SIGSTOP);
+    }
+    let status = child.wait(LIMIT);
+    assert!(status.success(), "the run failed after a drive hung: {status}");
+    let s = read_json(&dir.path().join("savgs-offset/summary.json"));
+    assert_eq!((s["processes_reset"].as_u64(), s["process_restarts"].as_u64()), (Some(1), Some(1)), "{s}");
+    let events = std::fs::read_to_string(dir.path().join("savgs-offset/events.log")).unwrap();
+    assert!(
+        events.contains("drive RL (incarnation 1) was declared lost by the plant while still running (silent for lockstep_deadline_ms = 500)")
+            && events.contains("restarted as incarnation 2"),
+        "{events}"
+    );
+    let table = savgs_logger::read_stream(&log, "plant").unwrap();
+    let inc = table.u32("drive_incarnation_rl").unwrap();
+    let mode = table.u32("link_drive_rl").unwrap();
+    assert_eq!(*inc.last().unwrap(), 2, "incarnation 2 drove RL at the end");
+    // Lock-step: the plant sample after the hung drive's last answer (step
+    // k1) carries that answer's torque; from the next one the corner is
+    // unpowered (simulated time does not run while the plant waits) until
+    // incarnation 2 answers.
+    let k1 = last_answer(&log, "RL", 1) as usize;
+    let first2 = inc.iter().position(|&i| i == 2).unwrap();
+    assert!(mode[1..=k1 + 1].iter().all(|&m| m == savgs_ipc_types::LINK_TORQUE), "RL driven until its last answer at step {k1}");
+    assert!(first2 > k1 + 2, "the corner was never unpowered: incarnation 2 from {first2}, last answer {k1}");
+    assert!(
+        mode[k1 + 2..first2].iter().all(|&m| m == savgs_ipc_types::LINK_UNPOWERED),
+        "RL unpowered from step {} to incarnation 2 at {first2}: {:?}",
+        k1 + 2,
+        &mode[k1..first2.min(k1 + 12)]
+    );
+    assert_clean(&before, "hung drive");
+}
+
+/// In real time a hung drive's last torque is held only for
+/// `realtime_watchdog_ms` (20 periods of the preset), counted in periods
+/// the plant ran; then its corner is unpowered, and the orchestrator resets
+/// the drive as in lock-step.
+#[test]
+fn a_hung_drive_in_real_time_is_unpowered_after_the_watchdog() {
+    let _g = serial();
+    let before = iox_entries();
+    let dir = TempDir::new("hung-drive-rt");
+    let mut child = Guarded::spawn(
+        savgs(&["run", "--suspension", "savgs", "--mode", "realtime", "--duration", "5", "--quiet", "--out", dir.path().to_str().unwrap()]),
+        "savgs run realtime",
+    );
+    let log = dir.path().join("savgs/log");
+    wait_until_stepping(&mut child, &log);
+    let drives = children_matching(child.pid(), &["savgs-drive", "--corner FL"]);
+    assert_eq!(drives.len(), 1, "drive FL of this run: {drives:?}");
+    // SAFETY: as above.
+    unsafe {
+        libc::kill(drives[0], libc::SIGSTOP);
+    }
+    let status = child.wait(LIMIT);
+    assert!(status.success(), "the run failed after a drive hung: {status}");
+    let s = read_json(&dir.path().join("savgs/summary.json"));
+    assert_eq!(s["processes_reset"].as_u64(), Some(1), "{s}");
+    let events = std::fs::read_to_string(dir.path().join("savgs/events.log")).unwrap();
+    assert!(events.contains("drive FL (incarnation 1) was declared lost by the plant while still running (silent for realtime_watchdog_ms = 20)"), "{events}");
+    let table = savgs_logger::read_stream(&log, "plant").unwrap();
+    let steps = table.steps();
+    let mode = table.u32("link_drive_fl").unwrap();
+    let k1 = last_answer(&log, "FL", 1);
+    let row = |k: u64| steps.iter().position(|&s| s == k).expect("the plant logged the step");
+    let unpowered = (row(k1)..mode.len()).find(|&r| mode[r] == savgs_ipc_types::LINK_UNPOWERED).expect("FL went unpowered");
+    let held = steps[unpowered] - k1;
+    // 20 periods of misses; a period or two either way for where the last
+    // answer fell, and the step at which the plant logs the loss.
+    assert!((17..=23).contains(&held), "FL's torque was held for {held} periods after its last answer (step {k1})");
+    assert_clean(&before, "hung drive, real time");
+}
+
+/// A hung supervisor in lock-step: declared lost at the deadline (the drives
+/// get no valid reference and ramp towards rotation 0), reset by the
+/// orchestrator, and the references of incarnation 2 are valid to the end.
+#[test]
+fn a_hung_supervisor_is_declared_lost_then_reset_and_restarted() {
+    let _g = serial();
+    let before = iox_entries();
+    let dir = TempDir::new("hung-supervisor");
+    let mut child = Guarded::spawn(savgs(&["run", "--suspension", "savgs-offset", "--quiet", "--out", dir.path().to_str().unwrap()]), "savgs run");
+    let log = dir.path().join("savgs-offset/log");
+    wait_until_stepping(&mut child, &log);
+    let sup = children_matching(child.pid(), &["savgs-supervisor"]);
+    assert_eq!(sup.len(), 1, "the supervisor of this run: {sup:?}");
+    // SAFETY: as in a_hung_drive_is_declared_lost_then_reset_and_restarted.
+    unsafe {
+        libc::kill(sup[0], libc::SIGSTOP);
+    }
+    let status = child.wait(LIMIT);
+    assert!(status.success(), "the run failed after the supervisor hung: {status}");
+    let s = read_json(&dir.path().join("savgs-offset/summary.json"));
+    assert_eq!((s["processes_reset"].as_u64(), s["process_restarts"].as_u64()), (Some(1), Some(1)), "{s}");
+    let events = std::fs::read_to_string(dir.path().join("savgs-offset/events.log")).unwrap();
+    assert!(
+        events.contains("supervisor (incarnation 1) was declared lost by the plant while still running") && events.contains("restarted as incarnation 2"),
+        "{events}"
+    );
+    let table = savgs_logger::read_stream(&log, "plant").unwrap();
+    let valid = table.bool("reference_valid").unwrap();
+    let gap = valid.iter().position(|&v| !v).expect("the references were lost for a while");
+    let back = gap + valid[gap..].iter().position(|&v| v).expect("the references came back");
+    assert!(valid[back..].iter().all(|&v| v), "valid again from step {back} to the end");
+    let sup_log = savgs_logger::read_stream(&log, "supervisor").unwrap();
+    assert_eq!(sup_log.u32("incarnation").unwrap().last().copied(), Some(2));
+    assert_clean(&before, "hung supervisor");
+}

@@ -20,8 +20,10 @@
 //! Real-time (mode 2): the plant publishes at t0 + k * period
 //! (clock_nanosleep, TIMER_ABSTIME) and takes at t0 + (k+1) * period the
 //! samples of step k that are in; a missing drive sample holds the previous
-//! torque and counts a deadline miss; a drive that misses for longer than
-//! the lock-step deadline is lost (Unpowered) as in lock-step.
+//! torque and counts a deadline miss; a drive that misses for
+//! `realtime_watchdog_ms` (sim.toml), counted in periods the plant ran, is
+//! lost (Unpowered) as in lock-step, and a supervisor that misses as long
+//! is lost too (the drives ramp to rotation 0).
 
 use crate::bus::{event_id, Bus, IpcError, Rx, Tx, WaitFor, Wake, ACTOR_BUFFER, MAX_BUFFER};
 use crate::control::{ControlRx, StatusReporter};
@@ -73,6 +75,27 @@ impl Source {
     }
 }
 
+/// Declares drive `c` lost: its corner is Unpowered until a higher
+/// incarnation answers. The status records which incarnation, so that the
+/// orchestrator can reset a lost drive that is still running (hung). A
+/// drive never heard from is incarnation 1: incarnations start at 1.
+fn lose_drive(src: &mut Source, c: usize, status: &mut StatusSample) {
+    if let Source::Active(i) = *src {
+        *src = Source::Lost(i);
+        status.lost_drive_incarnation[c] = i.max(1);
+    }
+    status.lost_drive_samples[c] += 1;
+}
+
+/// Declares the supervisor lost, as [`lose_drive`] a drive.
+fn lose_supervisor(src: &mut Source, status: &mut StatusSample) {
+    if let Source::Active(i) = *src {
+        *src = Source::Lost(i);
+        status.lost_supervisor_incarnation = i.max(1);
+    }
+    status.lost_reference_samples += 1;
+}
+
 fn check_stop(who: &'static str, control: &mut ControlRx, ipc: &impl Fn(IpcError) -> ProcessError) -> Result<Option<Outcome>, ProcessError> {
     match stop_requested() {
         Some(StopReason::ParentDied) => return Err(ProcessError::ParentDied { who }),
@@ -88,15 +111,17 @@ fn check_stop(who: &'static str, control: &mut ControlRx, ipc: &impl Fn(IpcError
 /// The orchestrator's news of dead processes (its last [`ControlRx::poll`]):
 /// a drive or the supervisor that died is lost now, without waiting for its
 /// deadline. Only a higher incarnation brings it back, as after a deadline.
-fn apply_losses(control: &ControlRx, drive_src: &mut [Source; 4], sup_src: &mut Source, status: &mut savgs_ipc_types::StatusSample) -> bool {
+fn apply_losses(control: &ControlRx, drive_src: &mut [Source; 4], sup_src: &mut Source, status: &mut StatusSample) -> bool {
     let seen = control.seen();
     let mut changed = false;
     for c in 0..4 {
         let dead = seen.lost_drive[c];
         if let Source::Active(i) = drive_src[c] {
             if dead > 0 && dead >= i {
-                drive_src[c] = Source::Lost(dead);
-                status.lost_drive_samples[c] += 1;
+                // The reported incarnation, which may be newer than the
+                // last one heard from.
+                drive_src[c] = Source::Active(dead);
+                lose_drive(&mut drive_src[c], c, status);
                 changed = true;
             }
         }
@@ -104,8 +129,8 @@ fn apply_losses(control: &ControlRx, drive_src: &mut [Source; 4], sup_src: &mut 
     if let Source::Active(i) = *sup_src {
         let dead = seen.lost_supervisor;
         if dead > 0 && dead >= i {
-            *sup_src = Source::Lost(dead);
-            status.lost_reference_samples += 1;
+            *sup_src = Source::Active(dead);
+            lose_supervisor(sup_src, status);
             changed = true;
         }
     }
@@ -259,8 +284,10 @@ impl PlantLoop {
         let deadline_drive = if d == 0 { 2 * deadline_sup } else { deadline_sup };
         let period = self.setup.period();
         let realtime = self.setup.mode == Mode::Realtime;
-        let miss_limit = (self.setup.preset.sim.lockstep_deadline_s / self.setup.dt_s).ceil().max(1.0) as u64;
+        // The real-time watchdog, in periods the plant ran.
+        let miss_limit = (self.setup.preset.sim.realtime_watchdog_s / self.setup.dt_s - 1e-9).ceil().max(1.0) as u64;
         let mut misses = [0u64; 4];
+        let mut sup_misses = 0u64;
         let mut t_next = MonoNs::now();
         let mut wake_late_ns = 0u64;
         for k in 0..=self.setup.steps {
@@ -285,22 +312,40 @@ impl PlantLoop {
                 wake_late_ns = MonoNs::now().0.saturating_sub(t_next.0);
                 self.inbox.clear().map_err(self.setup.ipc())?;
                 self.collect(k, &mut drive_src, &mut sup_src, &mut got, &mut got_ref)?;
+                let mut lost = false;
                 for c in 0..4 {
-                    if let Source::Active(i) = drive_src[c] {
+                    if matches!(drive_src[c], Source::Active(_)) {
                         if got[c].is_none() {
                             self.status.status.deadline_misses += 1;
                             misses[c] += 1;
                             if misses[c] >= miss_limit {
-                                drive_src[c] = Source::Lost(i);
-                                self.status.status.lost_drive_samples[c] += 1;
+                                lose_drive(&mut drive_src[c], c, &mut self.status.status);
+                                lost = true;
                             }
                         } else {
                             misses[c] = 0;
                         }
+                    } else {
+                        misses[c] = 0;
                     }
                 }
-                if matches!(sup_src, Source::Active(_)) && !got_ref {
-                    self.status.status.deadline_misses += 1;
+                if matches!(sup_src, Source::Active(_)) {
+                    if got_ref {
+                        sup_misses = 0;
+                    } else {
+                        self.status.status.deadline_misses += 1;
+                        sup_misses += 1;
+                        if sup_misses >= miss_limit {
+                            lose_supervisor(&mut sup_src, &mut self.status.status);
+                            lost = true;
+                        }
+                    }
+                } else {
+                    sup_misses = 0;
+                }
+                if lost {
+                    // News for the orchestrator now, not at the next report.
+                    self.status.publish().map_err(self.setup.ipc())?;
                 }
             } else {
                 let stop = self.wait_answers(k, t_pub, deadline_sup, deadline_drive, &mut drive_src, &mut sup_src, &mut got, &mut got_ref)?;
@@ -488,16 +533,9 @@ impl PlantLoop {
                 for b in 0..5u8 {
                     if after & (1 << b) != 0 && dl(b) <= now {
                         if b == 4 {
-                            if let Source::Active(i) = *sup_src {
-                                *sup_src = Source::Lost(i);
-                            }
-                            self.status.status.lost_reference_samples += 1;
+                            lose_supervisor(sup_src, &mut self.status.status);
                         } else {
-                            let c = b as usize;
-                            if let Source::Active(i) = drive_src[c] {
-                                drive_src[c] = Source::Lost(i);
-                            }
-                            self.status.status.lost_drive_samples[c] += 1;
+                            lose_drive(&mut drive_src[b as usize], b as usize, &mut self.status.status);
                         }
                     }
                 }
