@@ -126,16 +126,7 @@ fn a_drive_dead_past_max_restarts_leaves_its_corner_unpowered_and_the_run_comple
     let _g = serial();
     let before = iox_entries();
     let dir = TempDir::new("given-up");
-    let mut child = Guarded::spawn(
-        savgs(&["run", "--suspension", "savgs", "--set", "sim.max_restarts=0", "--quiet", "--out", dir.path().to_str().unwrap()]),
-        "savgs run",
-    );
-    wait_until_stepping(&mut child, &dir.path().join("savgs/log"));
-    let drives = children_matching(child.pid(), &["savgs-drive", "--corner FR"]);
-    assert_eq!(drives.len(), 1, "drive FR of this run: {drives:?}");
-    unsafe {
-        libc::kill(drives[0], libc::SIGKILL);
-    }
+    let mut child = run_and_signal(&dir, &["run", "--suspension", "savgs", "--set", "sim.max_restarts=0"], "savgs", &["savgs-drive", "--corner FR"], libc::SIGKILL);
     let status = child.wait(LIMIT);
     assert!(status.success(), "the run failed after a drive was given up: {status}");
     let s = read_json(&dir.path().join("savgs/summary.json"));
@@ -327,18 +318,31 @@ fn children_matching(parent: i32, words: &[&str]) -> Vec<i32> {
     v
 }
 
+/// Starts `savgs run` with `args` and `--quiet --out dir`, waits until
+/// `case` is stepping, and sends `sig` to the one child of the run whose
+/// command line holds every one of `words` (a drive, the supervisor).
+/// Guarded's drop kills the run's whole process group, so a stopped child
+/// never outlives a failed test.
+fn run_and_signal(dir: &TempDir, args: &[&str], case: &str, words: &[&str], sig: i32) -> Guarded {
+    let mut a = args.to_vec();
+    a.extend(["--quiet", "--out", dir.path().to_str().unwrap()]);
+    let mut child = Guarded::spawn(savgs(&a), "savgs run");
+    wait_until_stepping(&mut child, &dir.path().join(case).join("log"));
+    let found = children_matching(child.pid(), words);
+    assert_eq!(found.len(), 1, "{words:?} in this run: {found:?}");
+    // SAFETY: kill(2) on a child of our child.
+    unsafe {
+        libc::kill(found[0], sig);
+    }
+    child
+}
+
 #[test]
 fn a_killed_drive_is_restarted_and_the_run_completes() {
     let _g = serial();
     let before = iox_entries();
     let dir = TempDir::new("kill-drive");
-    let mut child = Guarded::spawn(savgs(&["run", "--suspension", "savgs-offset", "--quiet", "--out", dir.path().to_str().unwrap()]), "savgs run");
-    wait_until_stepping(&mut child, &dir.path().join("savgs-offset/log"));
-    let drives = children_matching(child.pid(), &["savgs-drive", "--corner RL"]);
-    assert_eq!(drives.len(), 1, "drive RL of this run: {drives:?}");
-    unsafe {
-        libc::kill(drives[0], libc::SIGKILL);
-    }
+    let mut child = run_and_signal(&dir, &["run", "--suspension", "savgs-offset"], "savgs-offset", &["savgs-drive", "--corner RL"], libc::SIGKILL);
     let status = child.wait(LIMIT);
     assert!(status.success(), "the run failed after a drive was killed: {status}");
     let s = read_json(&dir.path().join("savgs-offset/summary.json"));
@@ -381,16 +385,8 @@ fn a_hung_drive_is_declared_lost_then_reset_and_restarted() {
     let _g = serial();
     let before = iox_entries();
     let dir = TempDir::new("hung-drive");
-    let mut child = Guarded::spawn(savgs(&["run", "--suspension", "savgs-offset", "--quiet", "--out", dir.path().to_str().unwrap()]), "savgs run");
+    let mut child = run_and_signal(&dir, &["run", "--suspension", "savgs-offset"], "savgs-offset", &["savgs-drive", "--corner RL"], libc::SIGSTOP);
     let log = dir.path().join("savgs-offset/log");
-    wait_until_stepping(&mut child, &log);
-    let drives = children_matching(child.pid(), &["savgs-drive", "--corner RL"]);
-    assert_eq!(drives.len(), 1, "drive RL of this run: {drives:?}");
-    // SAFETY: kill(2) on a child of our child; the group kill of Guarded's
-    // drop removes it if the test fails before the orchestrator does.
-    unsafe {
-        libc::kill(drives[0], libc::SIGSTOP);
-    }
     let status = child.wait(LIMIT);
     assert!(status.success(), "the run failed after a drive hung: {status}");
     let s = read_json(&dir.path().join("savgs-offset/summary.json"));
@@ -431,18 +427,9 @@ fn a_hung_drive_in_real_time_is_unpowered_after_the_watchdog() {
     let _g = serial();
     let before = iox_entries();
     let dir = TempDir::new("hung-drive-rt");
-    let mut child = Guarded::spawn(
-        savgs(&["run", "--suspension", "savgs", "--mode", "realtime", "--duration", "5", "--quiet", "--out", dir.path().to_str().unwrap()]),
-        "savgs run realtime",
-    );
+    let args = ["run", "--suspension", "savgs", "--mode", "realtime", "--duration", "5"];
+    let mut child = run_and_signal(&dir, &args, "savgs", &["savgs-drive", "--corner FL"], libc::SIGSTOP);
     let log = dir.path().join("savgs/log");
-    wait_until_stepping(&mut child, &log);
-    let drives = children_matching(child.pid(), &["savgs-drive", "--corner FL"]);
-    assert_eq!(drives.len(), 1, "drive FL of this run: {drives:?}");
-    // SAFETY: as above.
-    unsafe {
-        libc::kill(drives[0], libc::SIGSTOP);
-    }
     let status = child.wait(LIMIT);
     assert!(status.success(), "the run failed after a drive hung: {status}");
     let s = read_json(&dir.path().join("savgs/summary.json"));
@@ -470,15 +457,8 @@ fn a_hung_supervisor_is_declared_lost_then_reset_and_restarted() {
     let _g = serial();
     let before = iox_entries();
     let dir = TempDir::new("hung-supervisor");
-    let mut child = Guarded::spawn(savgs(&["run", "--suspension", "savgs-offset", "--quiet", "--out", dir.path().to_str().unwrap()]), "savgs run");
+    let mut child = run_and_signal(&dir, &["run", "--suspension", "savgs-offset"], "savgs-offset", &["savgs-supervisor"], libc::SIGSTOP);
     let log = dir.path().join("savgs-offset/log");
-    wait_until_stepping(&mut child, &log);
-    let sup = children_matching(child.pid(), &["savgs-supervisor"]);
-    assert_eq!(sup.len(), 1, "the supervisor of this run: {sup:?}");
-    // SAFETY: as in a_hung_drive_is_declared_lost_then_reset_and_restarted.
-    unsafe {
-        libc::kill(sup[0], libc::SIGSTOP);
-    }
     let status = child.wait(LIMIT);
     assert!(status.success(), "the run failed after the supervisor hung: {status}");
     let s = read_json(&dir.path().join("savgs-offset/summary.json"));

@@ -5,15 +5,30 @@ use savgs_config::maneuver::ActuatorEnvelope;
 use savgs_config::{Corner, Preset};
 use savgs_drive::{Drive, DriveInput};
 use std::alloc::{GlobalAlloc, Layout, System};
+use std::cell::Cell;
 use std::path::Path;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 struct Counting;
 static ALLOCS: AtomicUsize = AtomicUsize::new(0);
 
+thread_local! {
+    /// Set on the thread that runs the steps while they run: only its
+    /// allocations count. The test harness's own threads may allocate
+    /// meanwhile (seen once in a full suite run: 4 allocations during the
+    /// plant's 500 steps, not reproduced in the test alone).
+    static COUNT_HERE: Cell<bool> = const { Cell::new(false) };
+}
+
+fn counting(on: bool) {
+    COUNT_HERE.with(|c| c.set(on));
+}
+
 unsafe impl GlobalAlloc for Counting {
     unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCS.fetch_add(1, Ordering::Relaxed);
+        if COUNT_HERE.try_with(Cell::get).unwrap_or(false) {
+            ALLOCS.fetch_add(1, Ordering::Relaxed);
+        }
         unsafe { System.alloc(layout) }
     }
     unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
@@ -26,6 +41,7 @@ static GLOBAL: Counting = Counting;
 
 #[test]
 fn stepping_allocates_nothing() {
+    counting(true);
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../config/presets/sports-car");
     let preset = Preset::load(&dir).unwrap();
     let mut drive = Drive::new(&preset, Corner::RearLeft, 0.3).unwrap();
@@ -46,6 +62,7 @@ fn stepping_allocates_nothing() {
         sum += drive.step_current(&input, 0.1, 2.0).link_torque_nm;
     }
     let after = ALLOCS.load(Ordering::Relaxed);
+    counting(false);
     assert!(sum.is_finite());
     assert_eq!(after - before, 0, "Drive::step allocated");
 }
