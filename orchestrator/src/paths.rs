@@ -10,6 +10,11 @@ pub enum PathError {
     NotFound { what: String, looked: String, flag: &'static str },
     #[error("--maneuver {arg}: no such shipped manoeuvre ({known}) and no such file")]
     UnknownManeuver { arg: String, known: String },
+    #[error(
+        "--out {}: the directory already holds {entries}; give a new or empty directory (an earlier run's results are never overwritten)",
+        path.display()
+    )]
+    OutNotEmpty { path: PathBuf, entries: String },
     #[error("{path}: {source}")]
     Io {
         path: PathBuf,
@@ -101,10 +106,24 @@ pub fn new_run_id(tag: &str) -> String {
 }
 
 /// Creates the run directory: `--out` as given, or `runs/<UTC stamp>/` (with
-/// a suffix if that exists already).
+/// a suffix if that exists already). An `--out` that exists must be empty:
+/// a run never writes over an earlier run's log, config snapshot or report.
 pub fn create_run_dir(out: Option<&Path>) -> Result<PathBuf, PathError> {
     let dir = match out {
-        Some(p) => p.to_path_buf(),
+        Some(p) => {
+            if p.exists() {
+                let rd = std::fs::read_dir(p).map_err(|source| PathError::Io { path: p.to_path_buf(), source })?;
+                let mut names: Vec<String> = rd.filter_map(|e| e.ok()).map(|e| e.file_name().to_string_lossy().into_owned()).collect();
+                if !names.is_empty() {
+                    names.sort();
+                    let n = names.len();
+                    let shown: Vec<&str> = names.iter().take(4).map(String::as_str).collect();
+                    let entries = if n > 4 { format!("{n} entries ({}, ...)", shown.join(", ")) } else { shown.join(", ") };
+                    return Err(PathError::OutNotEmpty { path: p.to_path_buf(), entries });
+                }
+            }
+            p.to_path_buf()
+        }
         None => {
             let base = workspace_root().unwrap_or_else(|| PathBuf::from(".")).join("runs");
             let stamp = utc_stamp();
@@ -124,6 +143,20 @@ pub fn create_run_dir(out: Option<&Path>) -> Result<PathBuf, PathError> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn an_out_directory_that_holds_files_is_refused() {
+        let dir = std::env::temp_dir().join(format!("savgs-paths-test-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        // New, and existing but empty: both taken.
+        assert_eq!(create_run_dir(Some(&dir)).unwrap(), dir);
+        assert_eq!(create_run_dir(Some(&dir)).unwrap(), dir);
+        std::fs::write(dir.join("report.md"), "an earlier run").unwrap();
+        let err = create_run_dir(Some(&dir)).unwrap_err().to_string();
+        assert!(err.starts_with(&format!("--out {}", dir.display())) && err.contains("report.md"), "{err}");
+        assert_eq!(std::fs::read_to_string(dir.join("report.md")).unwrap(), "an earlier run");
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
 
     #[test]
     fn run_ids_are_unique_and_valid() {

@@ -21,7 +21,7 @@ use crate::runner::{sample_counts, CaseOutcome, CaseSpec};
 use savgs_config::Corner;
 use savgs_ipc_types::{ProcessState, SenderId};
 use savgs_logger::Manifest;
-use savgs_shell::{cleanup_run, cleanup_stale_domains, ChildProcess, Launcher, RunControl, RunId};
+use savgs_shell::{cleanup_run, cleanup_stale_domains, ChildProcess, Launcher, RunControl, RunControlError, RunId};
 use std::ffi::OsString;
 use std::path::{Path, PathBuf};
 use std::process::ExitStatus;
@@ -202,7 +202,13 @@ fn run_inner(spec: &CaseSpec, run: &RunId) -> Result<CaseOutcome, Error> {
     }
     let expected: Vec<SenderId> = procs.0.iter().map(|p| p.sender).collect();
     let startup = Duration::from_secs_f64(spec.preset.sim.startup_timeout_s);
-    control.wait_ready(&expected, startup).map_err(|e| {
+    // In slices, so that a process that exits before it is ready (a bad
+    // argument, a log directory it refuses) fails the case now, not at the
+    // end of startup_timeout_ms.
+    let t_ready = Instant::now();
+    loop {
+        let slice = startup.saturating_sub(t_ready.elapsed()).min(Duration::from_millis(100));
+        let r = control.wait_ready(&expected, slice);
         let exited: Vec<String> = procs
             .0
             .iter_mut()
@@ -211,8 +217,19 @@ fn run_inner(spec: &CaseSpec, run: &RunId) -> Result<CaseOutcome, Error> {
                 _ => None,
             })
             .collect();
-        spec.err(format!("readiness barrier: {e}{}", if exited.is_empty() { String::new() } else { format!(" ({})", exited.join("; ")) }))
-    })?;
+        match r {
+            Ok(()) => break,
+            Err(RunControlError::NotReady { .. }) if exited.is_empty() && t_ready.elapsed() < startup => continue,
+            Err(e) => {
+                let e = match e {
+                    RunControlError::NotReady { missing, .. } if !exited.is_empty() => format!("not ready: {missing}"),
+                    RunControlError::NotReady { missing, .. } => format!("not ready after {}: {missing}", savgs_config::num(startup.as_secs_f64()) + " s"),
+                    e => e.to_string(),
+                };
+                return Err(spec.err(format!("readiness barrier: {e}{}", if exited.is_empty() { String::new() } else { format!(" ({})", exited.join("; ")) })));
+            }
+        }
+    }
     control.start().map_err(|e| spec.err(format!("start: {e}")))?;
 
     let mut interrupted = false;

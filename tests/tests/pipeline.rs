@@ -152,6 +152,36 @@ fn bin_dir_without_drive(dir: &Path) -> std::path::PathBuf {
     bins
 }
 
+/// A process that exits before it is ready fails its case at once, named
+/// with its exit status and last words, not after `startup_timeout_ms`
+/// (set to 10 min here, beyond the test's own limit): the readiness
+/// barrier watches the children while it waits.
+#[test]
+fn a_process_that_exits_at_startup_fails_the_case_at_once() {
+    let _g = serial();
+    let before = iox_entries();
+    let dir = TempDir::new("startup-exit");
+    let bins = dir.path().join("bin");
+    std::fs::create_dir_all(&bins).unwrap();
+    for b in ["savgs-plant", "savgs-logger", "savgs-supervisor"] {
+        std::os::unix::fs::symlink(bin(b), bins.join(b)).unwrap();
+    }
+    let fake = bins.join("savgs-drive");
+    std::fs::write(&fake, "#!/bin/sh\necho 'drive: no bridge on this bench' >&2\nexit 3\n").unwrap();
+    std::fs::set_permissions(&fake, std::os::unix::fs::PermissionsExt::from_mode(0o755)).unwrap();
+    let out = dir.path().join("run");
+    let mut cmd = savgs(&["run", "--suspension", "savgs", "--duration", "1.5", "--set", "sim.startup_timeout_ms=600000", "--quiet", "--out", out.to_str().unwrap()]);
+    cmd.env("SAVGS_BIN_DIR", &bins).stdout(std::process::Stdio::null()).stderr(std::process::Stdio::piped());
+    let mut child = Guarded::spawn(cmd, "savgs run with a drive that exits");
+    let status = child.wait(Duration::from_secs(300));
+    let mut err = String::new();
+    std::io::Read::read_to_string(child.child.stderr.as_mut().unwrap(), &mut err).unwrap();
+    assert_eq!(status.code(), Some(1), "{err}");
+    assert!(err.contains("readiness barrier: not ready: ") && !err.contains("not ready after"), "{err}");
+    assert!(err.contains("exited with exit status: 3") && err.contains("no bridge on this bench"), "{err}");
+    assert_clean(&before, "startup exit");
+}
+
 /// One case that cannot run does not cost the others: they run, report.md
 /// and their summaries are written, and the exit is 1 naming the case.
 #[test]
