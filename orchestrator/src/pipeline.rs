@@ -280,7 +280,7 @@ fn run_inner(spec: &CaseSpec, run: &RunId) -> Result<CaseOutcome, Error> {
                     announce(
                         spec,
                         format!(
-                            "{}: {} (incarnation {}) was declared lost by the plant while still running (silent for {limit}): killed, to be restarted",
+                            "case {}: {} (incarnation {}) was declared lost by the plant while still running (silent for {limit}): killed, to be restarted",
                             spec.suspension.name(),
                             p.who,
                             p.incarnation
@@ -311,7 +311,7 @@ fn run_inner(spec: &CaseSpec, run: &RunId) -> Result<CaseOutcome, Error> {
                 given_up += 1;
                 let what = if p.bin == "savgs-drive" { "its corner stays unpowered" } else { "the drives ramp to rotation 0 and hold without references" };
                 let event = format!(
-                    "{}: {} exited with {status}; not restarted (max_restarts = {} reached): {what} for the rest of the run (see {})",
+                    "case {}: {} exited with {status}; not restarted (max_restarts = {} reached): {what} for the rest of the run (see {})",
                     spec.suspension.name(),
                     p.who,
                     spec.preset.sim.max_restarts,
@@ -341,8 +341,13 @@ fn run_inner(spec: &CaseSpec, run: &RunId) -> Result<CaseOutcome, Error> {
             p.child = Proc::spawn(&launcher, p.bin, &p.args, p.incarnation, &p.log).map_err(|e| spec.err(format!("{}: restart: {e}", p.who)))?;
             p.done = None;
             p.pin_logger(spec)?;
+            let meanwhile = match p.bin {
+                "savgs-drive" => "its corner runs unpowered meanwhile",
+                "savgs-supervisor" => "the drives ramp towards rotation 0 meanwhile",
+                _ => "the logger records the lost span as a gap",
+            };
             let event = format!(
-                "{}: {} exited with {status}; restarted as incarnation {} (its corner or stream is lost meanwhile; see {})",
+                "case {}: {} exited with {status}; restarted as incarnation {} ({meanwhile}; see {})",
                 spec.suspension.name(),
                 p.who,
                 p.incarnation,

@@ -378,7 +378,10 @@ fn a_killed_drive_is_restarted_and_the_run_completes() {
     let s = read_json(&dir.path().join("savgs-offset/summary.json"));
     assert_eq!(s["process_restarts"], 1, "{s}");
     let events = std::fs::read_to_string(dir.path().join("savgs-offset/events.log")).unwrap();
-    assert!(events.contains("drive RL") && events.contains("incarnation 2"), "{events}");
+    assert!(
+        events.contains("case savgs-offset: drive RL exited with signal: 9 (SIGKILL); restarted as incarnation 2 (its corner runs unpowered meanwhile"),
+        "{events}"
+    );
     // The plant took the restarted drive back: its incarnation drove RL at the end.
     let table = savgs_logger::read_stream(&dir.path().join("savgs-offset/log"), "plant").unwrap();
     let inc = table.u32("drive_incarnation_rl").unwrap();
