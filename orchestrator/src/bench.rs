@@ -54,6 +54,7 @@ pub fn run(args: &BenchArgs) -> Result<(), Error> {
             null_model: *null,
             progress: &bar,
             stop: &stop,
+            fault: None,
         };
         eprintln!("savgs bench: {what}, {steps} steps ...");
         let outcome = run_case(&spec)?;

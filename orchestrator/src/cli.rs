@@ -29,6 +29,11 @@ pub enum Command {
     /// Timing jitter of the real-time pipeline against the OS baseline
     /// (cyclictest), side by side in one run.
     Jitter(JitterArgs),
+    /// Fault injection: one case through the processes with a drive or the
+    /// supervisor killed (SIGKILL) or hung (SIGSTOP) mid-run, beside a
+    /// fault-free reference run; measures the fail-safe reversion and the
+    /// recovery.
+    Fault(FaultArgs),
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -168,4 +173,74 @@ pub struct BenchArgs {
     /// Pin every process to this CPU (default: unpinned).
     #[arg(long, value_name = "N")]
     pub pin_cpu: Option<usize>,
+}
+
+/// What `savgs fault` does to its target.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum FaultSignal {
+    /// SIGKILL: the process dies (a unit that loses power).
+    Kill,
+    /// SIGSTOP: the process lives but falls silent (a hung unit).
+    Stop,
+}
+
+impl FaultSignal {
+    pub fn signo(self) -> i32 {
+        match self {
+            FaultSignal::Kill => libc::SIGKILL,
+            FaultSignal::Stop => libc::SIGSTOP,
+        }
+    }
+
+    pub fn name(self) -> &'static str {
+        match self {
+            FaultSignal::Kill => "SIGKILL",
+            FaultSignal::Stop => "SIGSTOP",
+        }
+    }
+}
+
+fn parse_target(s: &str) -> Result<savgs_ipc_types::SenderId, String> {
+    if s.eq_ignore_ascii_case("supervisor") {
+        return Ok(savgs_ipc_types::SenderId::Supervisor);
+    }
+    savgs_config::Corner::ALL
+        .iter()
+        .find(|c| c.name().eq_ignore_ascii_case(s))
+        .and_then(|c| savgs_ipc_types::SenderId::drive(*c as usize))
+        .ok_or_else(|| format!("unknown target `{s}`; expected a drive's corner (FL, FR, RL, RR) or `supervisor`"))
+}
+
+#[derive(Debug, Clone, Args)]
+pub struct FaultArgs {
+    /// The process to hit: a drive by its corner (FL, FR, RL, RR) or
+    /// `supervisor`.
+    #[arg(long, default_value = "RL", value_parser = parse_target, value_name = "FL|FR|RL|RR|supervisor")]
+    pub target: savgs_ipc_types::SenderId,
+    #[arg(long, value_enum, default_value = "kill")]
+    pub signal: FaultSignal,
+    /// Simulated time of the fault [s]: the signal goes out at the first
+    /// plant status report at or after it (every 100 periods).
+    #[arg(long, default_value = "3", value_name = "S")]
+    pub at: f64,
+    /// A shipped manoeuvre (m1, m2) or a path to a manoeuvre file.
+    #[arg(long, default_value = "m1", value_name = "m1|m2|PATH")]
+    pub maneuver: String,
+    /// Simulated seconds in all (default: the fault time + 3 s, at most the
+    /// manoeuvre).
+    #[arg(long, value_name = "S")]
+    pub duration: Option<f64>,
+    #[arg(long, value_parser = parse_suspension, default_value = "savgs-offset")]
+    pub suspension: Suspension,
+    /// lockstep or realtime (a fault needs the processes).
+    #[arg(long, value_enum, default_value = "realtime")]
+    pub mode: Mode,
+    #[command(flatten)]
+    pub common: CommonOut,
+    /// Pin every process of the run to this CPU.
+    #[arg(long, value_name = "N")]
+    pub pin_cpu: Option<usize>,
+    /// No progress bar.
+    #[arg(long)]
+    pub quiet: bool,
 }

@@ -72,7 +72,7 @@ fn steps_for(preset: &Preset, maneuver: &Maneuver, duration: Option<f64>) -> Res
     Ok((seconds * preset.sim.actuator_rate_hz).round().max(1.0) as u64)
 }
 
-fn write_json(path: &Path, value: &impl serde::Serialize) -> Result<(), Error> {
+pub(crate) fn write_json(path: &Path, value: &impl serde::Serialize) -> Result<(), Error> {
     let text = serde_json::to_string_pretty(value).map_err(|e| Error::Log { path: path.to_path_buf(), message: e.to_string() })?;
     std::fs::write(path, text + "\n").map_err(Error::io(path))
 }
@@ -177,6 +177,7 @@ fn run_one(
         null_model: false,
         progress: bar,
         stop: &stop,
+        fault: None,
     };
     let outcome = runner::run_case(&spec)?;
     let data = runlog::load(&outcome.log_dir, suspension.is_active())?;

@@ -110,6 +110,7 @@ pub fn run(spec: &CaseSpec) -> Result<CaseOutcome, Error> {
     let manifest = log.finish().map_err(werr)?;
     let (samples_expected, samples_recorded) = sample_counts(&manifest);
     Ok(CaseOutcome {
+        fault_sent_after_step: None,
         log_dir,
         interrupted,
         meta: RunMeta {

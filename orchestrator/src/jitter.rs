@@ -278,6 +278,7 @@ pub fn run(args: &JitterArgs) -> Result<(), Error> {
         null_model: false,
         progress: &bar,
         stop: &stop,
+        fault: None,
     };
     let outcome = run_case(&spec)?;
     if outcome.interrupted {

@@ -16,6 +16,7 @@ pub mod bench;
 pub mod cli;
 pub mod commands;
 pub mod error;
+pub mod fault;
 pub mod figures;
 pub mod inprocess;
 pub mod jitter;

@@ -16,6 +16,7 @@ fn main() -> ExitCode {
         Command::Maps(args) => savgs_orchestrator::commands::maps(&args),
         Command::Bench(args) => savgs_orchestrator::commands::bench(&args),
         Command::Jitter(args) => savgs_orchestrator::jitter::run(&args),
+        Command::Fault(args) => savgs_orchestrator::fault::run(&args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -237,6 +237,8 @@ fn run_inner(spec: &CaseSpec, run: &RunId) -> Result<CaseOutcome, Error> {
     let mut restarts = 0u64;
     let mut given_up = 0u64;
     let mut resets = 0u64;
+    let mut fault = spec.fault;
+    let mut fault_sent_after_step = None;
     loop {
         // 20 ms: how soon a dead process is seen, and the plant told (below).
         control.wait(Duration::from_millis(20)).map_err(|e| spec.err(format!("status: {e}")))?;
@@ -260,6 +262,25 @@ fn run_inner(spec: &CaseSpec, run: &RunId) -> Result<CaseOutcome, Error> {
         // too slow; the plant ignores it until a higher incarnation
         // answers. Reset it, as a watchdog resets an ECU: SIGKILL here, and
         // the loop below restarts it like any process that died.
+        // `savgs fault`: the signal, once the plant reports the fault's step.
+        if let (Some(f), Some(ps)) = (fault, control.latest(SenderId::Plant).copied()) {
+            if !stop_sent && !run_over && ps.last_step != u64::MAX && ps.last_step >= f.at_step {
+                fault = None;
+                if let Some(p) = procs.0.iter_mut().find(|p| p.sender == f.target && p.done.is_none()) {
+                    if let Some(pid) = p.child.pid() {
+                        // SAFETY: kill(2) on our own, not yet reaped, child.
+                        if unsafe { libc::kill(pid as libc::pid_t, f.signal.signo()) } != 0 {
+                            return Err(spec.err(format!("fault: cannot signal {}: {}", p.who, std::io::Error::last_os_error())));
+                        }
+                        fault_sent_after_step = Some(ps.last_step);
+                        announce(
+                            spec,
+                            format!("case {}: fault injected: {} to {} (incarnation {}) after plant step {}", spec.suspension.name(), f.signal.name(), p.who, p.incarnation, ps.last_step),
+                        );
+                    }
+                }
+            }
+        }
         if !stop_sent && !run_over {
             if let Some(ps) = control.latest(SenderId::Plant).copied() {
                 for p in &mut procs.0 {
@@ -395,6 +416,7 @@ fn run_inner(spec: &CaseSpec, run: &RunId) -> Result<CaseOutcome, Error> {
     }
     spec.progress.set_position(spec.steps);
     Ok(CaseOutcome {
+        fault_sent_after_step,
         log_dir,
         interrupted,
         meta: RunMeta {

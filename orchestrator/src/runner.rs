@@ -27,6 +27,18 @@ pub struct CaseSpec<'a> {
     pub null_model: bool,
     pub progress: &'a ProgressBar,
     pub stop: &'a AtomicBool,
+    /// Pipeline modes: a fault to inject (`savgs fault`).
+    pub fault: Option<Fault>,
+}
+
+/// A signal sent by the orchestrator to one process of the case once the
+/// plant has reported a step at or after `at_step`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Fault {
+    /// A drive or the supervisor.
+    pub target: savgs_ipc_types::SenderId,
+    pub signal: crate::cli::FaultSignal,
+    pub at_step: u64,
 }
 
 /// How a case ended.
@@ -36,6 +48,9 @@ pub struct CaseOutcome {
     pub meta: RunMeta,
     /// Stopped by Ctrl-C before its last step; the log is complete up to there.
     pub interrupted: bool,
+    /// The plant's last reported step when the fault's signal was sent
+    /// (None: no fault, or the run ended first).
+    pub fault_sent_after_step: Option<u64>,
 }
 
 impl CaseSpec<'_> {
@@ -59,6 +74,7 @@ pub fn run_case(spec: &CaseSpec) -> Result<CaseOutcome, Error> {
     }
     match spec.mode {
         Mode::InProcess if spec.null_model => Err(spec.err("--null-model needs a pipeline mode")),
+        Mode::InProcess if spec.fault.is_some() => Err(spec.err("fault injection needs a pipeline mode (lockstep or realtime)")),
         Mode::InProcess => crate::inprocess::run(spec),
         Mode::Lockstep | Mode::Realtime => crate::pipeline::run(spec),
     }

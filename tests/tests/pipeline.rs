@@ -510,3 +510,55 @@ fn a_hung_supervisor_is_declared_lost_then_reset_and_restarted() {
     assert_eq!(sup_log.u32("incarnation").unwrap().last().copied(), Some(2));
     assert_clean(&before, "hung supervisor");
 }
+
+/// `savgs fault`: a drive killed in lock-step and one hung in real time,
+/// each beside a fault-free run; fault.json measures the reversion and the
+/// recovery from the logs, and bad arguments are refused by name.
+#[test]
+fn fault_injection_measures_the_reversion_and_the_recovery() {
+    let _g = serial();
+    let before = iox_entries();
+    let dir = TempDir::new("fault-cmd");
+    let run = |name: &str, args: &[&str]| -> serde_json::Value {
+        let out = dir.path().join(name);
+        let mut a = vec!["fault", "--quiet", "--out", out.to_str().unwrap()];
+        a.extend_from_slice(args);
+        run_ok(&a, &format!("savgs fault {args:?}"));
+        for f in ["fault.md", "fig-fault.png", "fig-fault.svg", "reference/summary.json", "savgs-offset/summary.json"] {
+            assert!(out.join(f).is_file(), "{name}: no {f}");
+        }
+        read_json(&out.join("fault.json"))
+    };
+    let u = |v: &serde_json::Value, k: &str| v[k].as_u64().unwrap_or_else(|| panic!("{k} in {v}"));
+    // Killed in lock-step: the orchestrator tells the plant at once, so the
+    // step after the last answer's own is the first unpowered one.
+    let kill = run("kill", &["--target", "FL", "--mode", "lockstep", "--at", "2", "--duration", "3"]);
+    assert_eq!((kill["target"].as_str(), kill["signal"].as_str()), (Some("drive FL"), Some("SIGKILL")), "{kill}");
+    assert_eq!(u(&kill, "periods_to_loss"), 2, "{kill}");
+    assert!(u(&kill, "back_from_step") > u(&kill, "lost_from_step"), "{kill}");
+    assert_eq!((u(&kill, "process_restarts"), u(&kill, "processes_reset")), (1, 0), "{kill}");
+    assert!(kill["pitch_deviation_max_deg"].as_f64().unwrap() > 0.0, "{kill}");
+    // Hung in real time: held for the 20-period watchdog, then reset.
+    let stop = run("stop", &["--target", "RR", "--signal", "stop", "--mode", "realtime", "--at", "2", "--duration", "3.5"]);
+    let held = u(&stop, "periods_to_loss");
+    assert!((18..=24).contains(&held), "{stop}");
+    assert!(u(&stop, "back_from_step") > u(&stop, "lost_from_step"), "{stop}");
+    assert_eq!(u(&stop, "processes_reset"), 1, "{stop}");
+    // Refused by name, before anything runs.
+    for (args, says) in [
+        (vec!["--mode", "in-process"], "--mode"),
+        (vec!["--suspension", "passive"], "--suspension"),
+        (vec!["--target", "XX"], "--target"),
+        (vec!["--at", "20"], "--duration"),
+    ] {
+        let out = dir.path().join("refused");
+        let mut a = vec!["fault", "--quiet", "--out", out.to_str().unwrap()];
+        a.extend_from_slice(&args);
+        let o = savgs(&a).output().unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {err}");
+        assert!(err.contains(says) && !err.contains("panicked"), "{args:?}: {err}");
+        assert!(!out.exists(), "{args:?}: a run directory was made");
+    }
+    assert_clean(&before, "savgs fault");
+}

@@ -42,8 +42,10 @@ const SLICE: Duration = Duration::from_millis(50);
 /// A wait that returns this much later than asked means the process itself
 /// did not run (a VM stall): the excess extends the deadlines.
 const STALL_SLACK: Duration = Duration::from_millis(10);
-/// Status is published on every state change and every this many steps.
-const STATUS_EVERY: u64 = 1000;
+/// Status is published on every state change and every this many steps
+/// (100 ms of simulated time at 1 kHz: how finely the orchestrator's
+/// progress and `savgs fault --at` see the plant's step).
+const STATUS_EVERY: u64 = 100;
 
 /// How a loop ended without an error.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

@@ -1,0 +1,374 @@
+//! `savgs fault`: fault injection. One case runs through the processes
+//! while the orchestrator kills (SIGKILL) or hangs (SIGSTOP) a drive or the
+//! supervisor at a given simulated time; the same case runs fault-free in
+//! process beside it. From the two logs: when the target last answered,
+//! when the plant declared it lost (the fail-safe reversion: an unpowered
+//! corner, or references no longer valid), when its next incarnation took
+//! over, how far the link reverted meanwhile, and what the fault cost in
+//! pitch. Outputs fault.md, fault.json and fig-fault.{png,svg}.
+
+use crate::analysis;
+use crate::cli::{FaultArgs, Mode};
+use crate::commands::{stop_flag, write_json, RunSetup};
+use crate::error::Error;
+use crate::paths;
+use crate::plot::{self, Cell, Line, Panel, Style};
+use crate::runner::{run_case, CaseOutcome, CaseSpec, Fault};
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use savgs_ipc_types::{SenderId, LINK_TORQUE, LINK_UNPOWERED};
+use serde::Serialize;
+use std::path::Path;
+use std::sync::atomic::Ordering;
+
+/// What the fault did, from the logs (fault.json).
+#[derive(Debug, Clone, Serialize, PartialEq)]
+pub struct FaultReport {
+    /// `drive RL`, `supervisor`.
+    pub target: String,
+    pub signal: String,
+    pub mode: String,
+    pub suspension: String,
+    pub actuator_rate_hz: f64,
+    /// `--at` [s].
+    pub requested_at_s: f64,
+    /// The plant's last reported step when the signal went out.
+    pub signal_sent_after_step: u64,
+    /// The last step the target's first incarnation answered.
+    pub last_answer_step: u64,
+    /// The first plant step that ran without it: the drive's corner
+    /// unpowered, or (supervisor) the first step without a valid reference.
+    pub lost_from_step: Option<u64>,
+    /// lost_from_step - last_answer_step: how long the plant held on to the
+    /// silent process's last output (1 is the normal next step).
+    pub periods_to_loss: Option<u64>,
+    /// The first plant step served by the next incarnation again (its
+    /// torque applied, or a valid reference).
+    pub back_from_step: Option<u64>,
+    /// back_from_step - lost_from_step.
+    pub lost_periods: Option<u64>,
+    /// The same span in wall-clock time, from the plant's send times [ms]
+    /// (in lock-step the plant does not wait for a lost process, so this is
+    /// how fast the pipeline ran meanwhile, not simulated time).
+    pub lost_wall_ms: Option<f64>,
+    /// Drive faults: the target corner's link angle when it was lost and
+    /// when it was taken back [deg]; the spring reverts it towards 0.
+    pub link_angle_at_loss_deg: Option<f64>,
+    pub link_angle_at_return_deg: Option<f64>,
+    /// Largest |pitch(fault) - pitch(fault-free reference)| from the loss
+    /// to the end, and when [deg, s].
+    pub pitch_deviation_max_deg: f64,
+    pub pitch_deviation_max_at_s: f64,
+    /// From the case's supervision.
+    pub process_restarts: u64,
+    pub processes_reset: u64,
+}
+
+/// Rows of a stream by step: the plant logs every step, so row k is step k
+/// in lock-step; in real time a row is looked up by its step all the same.
+struct Plant {
+    steps: Vec<u64>,
+    t: Vec<f64>,
+    send_ns: Vec<u64>,
+    pitch: Vec<f64>,
+    link_angle: [Vec<f64>; 4],
+    link_drive: [Vec<u32>; 4],
+    drive_incarnation: [Vec<u32>; 4],
+    reference_valid: Vec<bool>,
+}
+
+fn log_err(path: &Path, message: String) -> Error {
+    Error::Log { path: path.to_path_buf(), message }
+}
+
+fn read_plant(log: &Path) -> Result<Plant, Error> {
+    let t = savgs_logger::read_stream(log, "plant").map_err(|e| log_err(log, format!("plant: {e}")))?;
+    let col = |name: &str| log_err(log, format!("plant: no column {name}"));
+    let f = |name: &str| t.f64(name).map(<[f64]>::to_vec).ok_or_else(|| col(name));
+    let u = |name: &str| t.u32(name).map(<[u32]>::to_vec).ok_or_else(|| col(name));
+    let c = ["fl", "fr", "rl", "rr"];
+    Ok(Plant {
+        steps: t.steps().to_vec(),
+        t: f("sim_time_s")?,
+        send_ns: t.u64("send_time_ns").map(<[u64]>::to_vec).ok_or_else(|| col("send_time_ns"))?,
+        pitch: f("pitch_rad")?,
+        link_angle: [f(&format!("link_angle_{}_rad", c[0]))?, f(&format!("link_angle_{}_rad", c[1]))?, f(&format!("link_angle_{}_rad", c[2]))?, f(&format!("link_angle_{}_rad", c[3]))?],
+        link_drive: [u(&format!("link_drive_{}", c[0]))?, u(&format!("link_drive_{}", c[1]))?, u(&format!("link_drive_{}", c[2]))?, u(&format!("link_drive_{}", c[3]))?],
+        drive_incarnation: [
+            u(&format!("drive_incarnation_{}", c[0]))?,
+            u(&format!("drive_incarnation_{}", c[1]))?,
+            u(&format!("drive_incarnation_{}", c[2]))?,
+            u(&format!("drive_incarnation_{}", c[3]))?,
+        ],
+        reference_valid: t.bool("reference_valid").map(<[bool]>::to_vec).ok_or_else(|| col("reference_valid"))?,
+    })
+}
+
+/// The last step `stream` sent as its first incarnation.
+fn last_answer(log: &Path, stream: &str) -> Result<u64, Error> {
+    let t = savgs_logger::read_stream(log, stream).map_err(|e| log_err(log, format!("{stream}: {e}")))?;
+    let inc = t.u32("incarnation").ok_or_else(|| log_err(log, format!("{stream}: no column incarnation")))?;
+    t.steps()
+        .iter()
+        .zip(inc)
+        .filter(|(_, &i)| i == 1)
+        .map(|(&k, _)| k)
+        .max()
+        .ok_or_else(|| log_err(log, format!("{stream}: its first incarnation sent nothing")))
+}
+
+/// The fault's figures from the fault run's and the reference run's plant
+/// logs. `last` is the target's last answer as its first incarnation.
+fn measure(plant: &Plant, reference: &Plant, target: SenderId, last: u64) -> (Option<usize>, Option<usize>, f64, f64) {
+    let first_row_after = |k: u64| plant.steps.iter().position(|&s| s > k);
+    let start = first_row_after(last).unwrap_or(plant.steps.len());
+    let (lost, back) = match target.corner_index() {
+        Some(c) => {
+            let lost = (start..plant.steps.len()).find(|&r| plant.link_drive[c][r] == LINK_UNPOWERED);
+            let back = lost.and_then(|l| (l..plant.steps.len()).find(|&r| plant.link_drive[c][r] == LINK_TORQUE && plant.drive_incarnation[c][r] >= 2));
+            (lost, back)
+        }
+        None => {
+            let lost = (start..plant.steps.len()).find(|&r| !plant.reference_valid[r]);
+            let back = lost.and_then(|l| (l..plant.steps.len()).find(|&r| plant.reference_valid[r]));
+            (lost, back)
+        }
+    };
+    // Pitch cost: against the reference run's step of the same index.
+    let from = lost.unwrap_or(start);
+    let mut worst = (0.0f64, f64::NAN);
+    for r in from..plant.steps.len() {
+        // The in-process reference logs every step: row k is step k.
+        let q = plant.steps[r] as usize;
+        if reference.steps.get(q) != Some(&plant.steps[r]) {
+            continue;
+        }
+        let d = (plant.pitch[r] - reference.pitch[q]).abs().to_degrees();
+        if d > worst.0 {
+            worst = (d, plant.t[r]);
+        }
+    }
+    (lost, back, worst.0, worst.1)
+}
+
+fn report_md(r: &FaultReport) -> String {
+    let opt = |v: Option<u64>| v.map_or("-".to_string(), |v| v.to_string());
+    let ms = |v: Option<u64>| v.map_or("-".to_string(), |v| format!("{:.1}", v as f64 * 1e3 / r.actuator_rate_hz));
+    let deg = |v: Option<f64>| v.map_or("-".to_string(), |v| format!("{v:.1}"));
+    let what_lost = if r.target == "supervisor" { "references not valid (the drives ramp towards rotation 0)" } else { "corner unpowered (the spring reverts the link)" };
+    let mut s = format!(
+        "# Fault injection: {} to {}\n\nCase {} in {} mode; the signal was sent after plant step {} (requested at {} s); a fault-free in-process run of the same case is the reference.\n\n",
+        r.signal, r.target, r.suspension, r.mode, r.signal_sent_after_step, r.requested_at_s
+    );
+    s += "| | step | simulated time after the last answer |\n|---|---|---|\n";
+    s += &format!("| last answer of incarnation 1 | {} | 0 ms |\n", r.last_answer_step);
+    s += &format!("| {what_lost} from | {} | {} ms ({} periods) |\n", opt(r.lost_from_step), ms(r.periods_to_loss), opt(r.periods_to_loss));
+    let back_after = r.back_from_step.map(|b| b - r.last_answer_step);
+    s += &format!("| incarnation 2 takes over from | {} | {} ms |\n", opt(r.back_from_step), ms(back_after));
+    s += &format!(
+        "\nLost for {} periods ({} ms of simulated time, {} ms of wall-clock time).\n",
+        opt(r.lost_periods),
+        ms(r.lost_periods),
+        r.lost_wall_ms.map_or("-".to_string(), |v| format!("{v:.1}"))
+    );
+    if r.link_angle_at_loss_deg.is_some() {
+        s += &format!(
+            "The link turned from {} deg at the loss to {} deg when it was taken back.\n",
+            deg(r.link_angle_at_loss_deg),
+            deg(r.link_angle_at_return_deg)
+        );
+    }
+    s += &format!(
+        "Largest pitch deviation from the fault-free run: {:.3} deg at t = {:.3} s.\nProcess restarts: {}; of them resets of a lost process that still ran: {}.\n\nFigure: fig-fault.png / fig-fault.svg. The case's log and events.log are in {}/.\n",
+        r.pitch_deviation_max_deg, r.pitch_deviation_max_at_s, r.process_restarts, r.processes_reset, r.suspension
+    );
+    s
+}
+
+/// Link angles of the target corner (both runs), or of FL and RL for the
+/// supervisor, and the pitch of both runs, around the fault; the lost span
+/// shaded.
+fn figure(dir: &Path, plant: &Plant, reference: &Plant, target: SenderId, rows: (usize, Option<usize>, Option<usize>), rate: f64) -> Result<(), Error> {
+    let (last, lost, back) = rows;
+    let n = plant.steps.len();
+    let rate_rows = |s: f64| (s * rate) as usize;
+    let lo = last.saturating_sub(rate_rows(0.3));
+    let hi = back.or(lost).unwrap_or(last).saturating_add(rate_rows(1.5)).min(n);
+    let window = |p: &Plant, ys: &dyn Fn(&Plant, usize) -> f64| -> Vec<(f64, f64)> {
+        (0..p.steps.len()).filter(|&r| p.t[r] >= plant.t[lo] && p.t[r] <= plant.t[hi.saturating_sub(1)]).map(|r| (p.t[r], ys(p, r))).collect()
+    };
+    let corners: Vec<usize> = match target.corner_index() {
+        Some(c) => vec![c],
+        None => vec![0, 2],
+    };
+    let names = ["FL", "FR", "RL", "RR"];
+    let mut angle_lines = Vec::new();
+    for (i, &c) in corners.iter().enumerate() {
+        angle_lines.push(Line::new(format!("link {} with the fault", names[c]), window(plant, &|p, r| p.link_angle[c][r].to_degrees()), 1 + 2 * i, Style::Solid));
+        angle_lines.push(Line::new(format!("link {} fault-free", names[c]), window(reference, &|p, r| p.link_angle[c][r].to_degrees()), 2 + 2 * i, Style::Dashed));
+    }
+    let pitch_lines = vec![
+        Line::new("with the fault", window(plant, &|p, r| p.pitch[r].to_degrees()), 1, Style::Solid),
+        Line::new("fault-free", window(reference, &|p, r| p.pitch[r].to_degrees()), 2, Style::Dashed),
+    ];
+    let range = |lines: &[Line]| {
+        let (mut a, mut b) = (f64::INFINITY, f64::NEG_INFINITY);
+        for l in lines {
+            for &(_, y) in &l.points {
+                a = a.min(y);
+                b = b.max(y);
+            }
+        }
+        let m = ((b - a) * 0.08).max(0.05);
+        (a - m, b + m)
+    };
+    let shade = |y: (f64, f64)| -> Vec<Cell> {
+        match lost {
+            Some(l) => vec![Cell { x: (plant.t[l], plant.t[back.unwrap_or(hi.saturating_sub(1))]), y, rgb: (255, 224, 224) }],
+            None => Vec::new(),
+        }
+    };
+    let what = if target.corner_index().is_some() { "unpowered" } else { "without valid references" };
+    let ya = range(&angle_lines);
+    let yp = range(&pitch_lines);
+    let panels = [
+        Panel {
+            title: format!("{}: link angle (shaded: {what})", target.name()),
+            x_label: "Time (s)".into(),
+            y_label: "Link rotation (deg)".into(),
+            lines: angle_lines,
+            y_range: Some(ya),
+            cells: shade(ya),
+        },
+        Panel {
+            title: "Pitch angle (positive nose-up)".into(),
+            x_label: "Time (s)".into(),
+            y_label: "Pitch (deg)".into(),
+            lines: pitch_lines,
+            y_range: Some(yp),
+            cells: shade(yp),
+        },
+    ];
+    plot::save(&dir.join("fig-fault"), &panels, 900, 360)?;
+    Ok(())
+}
+
+fn run_one(setup: &RunSetup, args: &FaultArgs, mode: Mode, steps: u64, case_dir: std::path::PathBuf, fault: Option<Fault>, bar: &ProgressBar) -> Result<CaseOutcome, Error> {
+    std::fs::create_dir_all(&case_dir).map_err(Error::io(&case_dir))?;
+    let stop = stop_flag();
+    let spec = CaseSpec {
+        preset: &setup.preset,
+        preset_dir: &setup.preset_dir,
+        maneuver: &setup.maneuver,
+        maneuver_file: &setup.maneuver_file,
+        suspension: args.suspension,
+        mode,
+        steps,
+        case_dir: case_dir.clone(),
+        pin_cpu: args.pin_cpu,
+        null_model: false,
+        progress: bar,
+        stop: &stop,
+        fault,
+    };
+    let outcome = run_case(&spec)?;
+    let data = crate::runlog::load(&outcome.log_dir, true)?;
+    let summary = analysis::summarize(&setup.maneuver, args.suspension.name(), &data, &outcome.meta, setup.preset.actuator.link_torque_continuous_nm);
+    write_json(&case_dir.join("summary.json"), &summary)?;
+    if outcome.interrupted || stop.load(Ordering::SeqCst) {
+        return Err(Error::Interrupted { run_dir: case_dir });
+    }
+    Ok(outcome)
+}
+
+/// `savgs fault`.
+pub fn run(args: &FaultArgs) -> Result<(), Error> {
+    if args.mode == Mode::InProcess {
+        return Err(Error::Argument { arg: "--mode", message: "in-process: a fault needs the processes; use lockstep or realtime".into() });
+    }
+    if !args.suspension.is_active() {
+        return Err(Error::Argument { arg: "--suspension", message: "passive: no drives and no supervisor to fault; use savgs or savgs-offset".into() });
+    }
+    let mut setup = RunSetup::load(&args.common, &args.maneuver)?;
+    let rate = setup.preset.sim.actuator_rate_hz;
+    let total = setup.maneuver.duration();
+    let duration = args.duration.unwrap_or(args.at + 3.0).min(total);
+    if !(args.at.is_finite() && args.at > 0.0) {
+        return Err(Error::Argument { arg: "--at", message: format!("{}: must be a positive number of seconds", args.at) });
+    }
+    if !(duration.is_finite() && duration > args.at + 0.5) {
+        return Err(Error::Argument {
+            arg: "--duration",
+            message: format!("{duration} s: must end at least 0.5 s after the fault (--at {}; the manoeuvre lasts {} s)", args.at, savgs_config::num(total)),
+        });
+    }
+    let steps = (duration * rate).round() as u64;
+    let dir = paths::create_run_dir(args.common.out.as_deref())?;
+    setup.snapshot(&dir)?;
+    let bar = if args.quiet {
+        ProgressBar::hidden()
+    } else {
+        let b = ProgressBar::with_draw_target(Some(steps), ProgressDrawTarget::stderr());
+        b.set_style(ProgressStyle::with_template("{msg:>24} [{bar:40}] {pos}/{len} steps ({elapsed})").expect("template").progress_chars("=> "));
+        b
+    };
+    eprintln!(
+        "savgs fault: {} to {} at {} s in {} mode ({}, {steps} steps), beside a fault-free run; run directory {}",
+        args.signal.name(),
+        args.target.name(),
+        args.at,
+        args.mode.name(),
+        args.suspension.name(),
+        dir.display()
+    );
+    bar.set_message("fault-free reference");
+    let hidden = ProgressBar::hidden();
+    let reference = run_one(&setup, args, Mode::InProcess, steps, dir.join("reference"), None, &hidden)?;
+    bar.set_message(format!("{} to {}", args.signal.name(), args.target.name()));
+    let fault = Fault { target: args.target, signal: args.signal, at_step: (args.at * rate).round() as u64 };
+    let case_dir = dir.join(args.suspension.name());
+    let outcome = run_one(&setup, args, args.mode, steps, case_dir.clone(), Some(fault), &bar)?;
+    bar.finish_and_clear();
+    let sent = outcome.fault_sent_after_step.ok_or_else(|| Error::Case {
+        case: args.suspension.name().into(),
+        message: format!("the run ended before the fault's step {} was reported; nothing was injected (the log is in {})", fault.at_step, outcome.log_dir.display()),
+    })?;
+    let plant = read_plant(&outcome.log_dir)?;
+    let refp = read_plant(&reference.log_dir)?;
+    let stream = match args.target.corner_index() {
+        Some(c) => format!("drive-{}", savgs_config::Corner::ALL[c].name()),
+        None => "supervisor".to_string(),
+    };
+    let last = last_answer(&outcome.log_dir, &stream)?;
+    let (lost, back, dev, dev_at) = measure(&plant, &refp, args.target, last);
+    let step = |r: Option<usize>| r.map(|r| plant.steps[r]);
+    let corner = args.target.corner_index();
+    let last_row = plant.steps.iter().position(|&s| s >= last).unwrap_or(0);
+    let report = FaultReport {
+        target: args.target.name().into(),
+        signal: args.signal.name().into(),
+        mode: args.mode.name().into(),
+        suspension: args.suspension.name().into(),
+        actuator_rate_hz: rate,
+        requested_at_s: args.at,
+        signal_sent_after_step: sent,
+        last_answer_step: last,
+        lost_from_step: step(lost),
+        periods_to_loss: step(lost).map(|l| l - last),
+        back_from_step: step(back),
+        lost_periods: step(lost).zip(step(back)).map(|(l, b)| b - l),
+        lost_wall_ms: lost.zip(back).map(|(l, b)| plant.send_ns[b].saturating_sub(plant.send_ns[l]) as f64 * 1e-6),
+        link_angle_at_loss_deg: corner.zip(lost).map(|(c, l)| plant.link_angle[c][l].to_degrees()),
+        link_angle_at_return_deg: corner.zip(back).map(|(c, b)| plant.link_angle[c][b].to_degrees()),
+        pitch_deviation_max_deg: dev,
+        pitch_deviation_max_at_s: dev_at,
+        process_restarts: outcome.meta.process_restarts,
+        processes_reset: outcome.meta.processes_reset,
+    };
+    write_json(&dir.join("fault.json"), &report)?;
+    let md = report_md(&report);
+    std::fs::write(dir.join("fault.md"), &md).map_err(Error::io(dir.join("fault.md")))?;
+    figure(&dir, &plant, &refp, args.target, (last_row, lost, back), rate)?;
+    println!("{md}");
+    println!("run directory: {}", dir.display());
+    Ok(())
+}
