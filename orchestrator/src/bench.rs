@@ -41,21 +41,7 @@ pub fn run(args: &BenchArgs) -> Result<(), Error> {
     for (i, (what, mode, null)) in cases.iter().enumerate() {
         let case_dir = dir.join(format!("case-{i}"));
         std::fs::create_dir_all(&case_dir).map_err(Error::io(&case_dir))?;
-        let spec = CaseSpec {
-            preset: &setup.preset,
-            preset_dir: &setup.preset_dir,
-            maneuver: &setup.maneuver,
-            maneuver_file: &setup.maneuver_file,
-            suspension: Suspension::Savgs,
-            mode: *mode,
-            steps,
-            case_dir,
-            pin_cpu: args.pin_cpu,
-            null_model: *null,
-            progress: &bar,
-            stop: &stop,
-            fault: None,
-        };
+        let spec = CaseSpec { pin_cpu: args.pin_cpu, null_model: *null, ..CaseSpec::of(&setup, Suspension::Savgs, *mode, steps, case_dir, &bar, &stop) };
         eprintln!("savgs bench: {what}, {steps} steps ...");
         let outcome = run_case(&spec)?;
         let wall = outcome.meta.wall_time_s;

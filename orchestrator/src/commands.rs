@@ -164,21 +164,7 @@ fn run_one(
 ) -> Result<CaseResult, Error> {
     std::fs::create_dir_all(&case_dir).map_err(Error::io(&case_dir))?;
     let stop = stop_flag();
-    let spec = CaseSpec {
-        preset: &setup.preset,
-        preset_dir: &setup.preset_dir,
-        maneuver,
-        maneuver_file,
-        suspension,
-        mode,
-        steps,
-        case_dir: case_dir.clone(),
-        pin_cpu,
-        null_model: false,
-        progress: bar,
-        stop: &stop,
-        fault: None,
-    };
+    let spec = CaseSpec { maneuver, maneuver_file, pin_cpu, ..CaseSpec::of(setup, suspension, mode, steps, case_dir.clone(), bar, &stop) };
     let outcome = runner::run_case(&spec)?;
     let data = runlog::load(&outcome.log_dir, suspension.is_active())?;
     let summary = analysis::summarize(maneuver, suspension.name(), &data, &outcome.meta, setup.preset.actuator.link_torque_continuous_nm);

@@ -255,21 +255,7 @@ fn figure(dir: &Path, plant: &Plant, reference: &Plant, target: SenderId, rows: 
 fn run_one(setup: &RunSetup, args: &FaultArgs, mode: Mode, steps: u64, case_dir: std::path::PathBuf, fault: Option<Fault>, bar: &ProgressBar) -> Result<CaseOutcome, Error> {
     std::fs::create_dir_all(&case_dir).map_err(Error::io(&case_dir))?;
     let stop = stop_flag();
-    let spec = CaseSpec {
-        preset: &setup.preset,
-        preset_dir: &setup.preset_dir,
-        maneuver: &setup.maneuver,
-        maneuver_file: &setup.maneuver_file,
-        suspension: args.suspension,
-        mode,
-        steps,
-        case_dir: case_dir.clone(),
-        pin_cpu: args.pin_cpu,
-        null_model: false,
-        progress: bar,
-        stop: &stop,
-        fault,
-    };
+    let spec = CaseSpec { pin_cpu: args.pin_cpu, fault, ..CaseSpec::of(setup, args.suspension, mode, steps, case_dir.clone(), bar, &stop) };
     let outcome = run_case(&spec)?;
     let data = crate::runlog::load(&outcome.log_dir, true)?;
     let summary = analysis::summarize(&setup.maneuver, args.suspension.name(), &data, &outcome.meta, setup.preset.actuator.link_torque_continuous_nm);

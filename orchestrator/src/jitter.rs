@@ -265,21 +265,7 @@ pub fn run(args: &JitterArgs) -> Result<(), Error> {
     let bar = ProgressBar::hidden();
     let case_dir = dir.join(args.suspension.name());
     std::fs::create_dir_all(&case_dir).map_err(Error::io(&case_dir))?;
-    let spec = CaseSpec {
-        preset: &setup.preset,
-        preset_dir: &setup.preset_dir,
-        maneuver: &setup.maneuver,
-        maneuver_file: &setup.maneuver_file,
-        suspension: args.suspension,
-        mode: Mode::Realtime,
-        steps,
-        case_dir: case_dir.clone(),
-        pin_cpu: args.pin_cpu,
-        null_model: false,
-        progress: &bar,
-        stop: &stop,
-        fault: None,
-    };
+    let spec = CaseSpec { pin_cpu: args.pin_cpu, ..CaseSpec::of(&setup, args.suspension, Mode::Realtime, steps, case_dir.clone(), &bar, &stop) };
     let outcome = run_case(&spec)?;
     if outcome.interrupted {
         return Err(Error::Interrupted { run_dir: dir });

@@ -53,7 +53,36 @@ pub struct CaseOutcome {
     pub fault_sent_after_step: Option<u64>,
 }
 
-impl CaseSpec<'_> {
+impl<'a> CaseSpec<'a> {
+    /// A case of `setup`'s preset and manoeuvre, with the usual rest: not
+    /// pinned, the real models, no fault. Change the others by struct
+    /// update (`CaseSpec { pin_cpu, ..CaseSpec::of(...) }`).
+    pub fn of(
+        setup: &'a crate::commands::RunSetup,
+        suspension: Suspension,
+        mode: Mode,
+        steps: u64,
+        case_dir: PathBuf,
+        progress: &'a ProgressBar,
+        stop: &'a AtomicBool,
+    ) -> CaseSpec<'a> {
+        CaseSpec {
+            preset: &setup.preset,
+            preset_dir: &setup.preset_dir,
+            maneuver: &setup.maneuver,
+            maneuver_file: &setup.maneuver_file,
+            suspension,
+            mode,
+            steps,
+            case_dir,
+            pin_cpu: None,
+            null_model: false,
+            progress,
+            stop,
+            fault: None,
+        }
+    }
+
     pub fn log_dir(&self) -> PathBuf {
         self.case_dir.join("log")
     }
