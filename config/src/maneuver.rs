@@ -163,6 +163,44 @@ impl Maneuver {
     }
 }
 
+impl Validate for Maneuver {
+    fn validate(&self, ctx: &Ctx) -> Result<(), ConfigError> {
+        if self.name.is_empty() || !self.name.chars().all(|c| c.is_ascii_alphanumeric() || c == '-' || c == '_') {
+            return Err(ctx.invalid("name", format!("{:?}", self.name), "must be non-empty ASCII letters, digits, '-' or '_'"));
+        }
+        ctx.range("lead_in_s", self.lead_in_s, 0.0, 600.0)?;
+        ctx.range("start_speed_kmh", self.start_speed_mps * 3.6, 0.0, 350.0)?;
+        ctx.range("cruise_speed_kmh", self.cruise_speed_mps * 3.6, 0.0, 350.0)?;
+        ctx.range("end_speed_kmh", self.end_speed_mps * 3.6, 0.0, 350.0)?;
+        ctx.range("accel_duration_s", self.accel_duration_s, 0.1, 600.0)?;
+        ctx.range("cruise_duration_s", self.cruise_duration_s, 0.0, 600.0)?;
+        ctx.range("lead_out_s", self.lead_out_s, 0.0, 600.0)?;
+        if self.cruise_speed_mps < self.start_speed_mps {
+            return Err(ctx.invalid("cruise_speed_kmh", self.cruise_speed_mps * 3.6, "must be >= start_speed_kmh"));
+        }
+        if self.end_speed_mps > self.cruise_speed_mps {
+            return Err(ctx.invalid("end_speed_kmh", self.end_speed_mps * 3.6, "must be <= cruise_speed_kmh"));
+        }
+        match (self.brake_duration_s, self.brake_decel_g) {
+            (Some(_), Some(_)) | (None, None) => {
+                return Err(ctx.invalid(
+                    "brake_duration_s",
+                    format!("{:?}", self.brake_duration_s),
+                    "give exactly one of brake_duration_s and brake_decel_g",
+                ))
+            }
+            (Some(d), None) => ctx.range("brake_duration_s", d, 0.1, 600.0)?,
+            (None, Some(g)) => {
+                ctx.range("brake_decel_g", g, 0.01, 2.0)?;
+                if self.cruise_speed_mps == self.end_speed_mps {
+                    return Err(ctx.invalid("brake_decel_g", g, "needs cruise_speed_kmh > end_speed_kmh; use brake_duration_s"));
+                }
+            }
+        }
+        Ok(())
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -205,43 +243,5 @@ mod tests {
         assert_eq!(m.brake_duration(), 7.0);
         let a = m.reference(m.lead_in_s + 1.0).accel_mps2;
         assert!((a - (70.0 / 3.6) / 7.0).abs() < 1e-12);
-    }
-}
-
-impl Validate for Maneuver {
-    fn validate(&self, ctx: &Ctx) -> Result<(), ConfigError> {
-        if self.name.is_empty() || !self.name.chars().all(|c| c.is_ascii_alphanumeric() || c == '-' || c == '_') {
-            return Err(ctx.invalid("name", format!("{:?}", self.name), "must be non-empty ASCII letters, digits, '-' or '_'"));
-        }
-        ctx.range("lead_in_s", self.lead_in_s, 0.0, 600.0)?;
-        ctx.range("start_speed_kmh", self.start_speed_mps * 3.6, 0.0, 350.0)?;
-        ctx.range("cruise_speed_kmh", self.cruise_speed_mps * 3.6, 0.0, 350.0)?;
-        ctx.range("end_speed_kmh", self.end_speed_mps * 3.6, 0.0, 350.0)?;
-        ctx.range("accel_duration_s", self.accel_duration_s, 0.1, 600.0)?;
-        ctx.range("cruise_duration_s", self.cruise_duration_s, 0.0, 600.0)?;
-        ctx.range("lead_out_s", self.lead_out_s, 0.0, 600.0)?;
-        if self.cruise_speed_mps < self.start_speed_mps {
-            return Err(ctx.invalid("cruise_speed_kmh", self.cruise_speed_mps * 3.6, "must be >= start_speed_kmh"));
-        }
-        if self.end_speed_mps > self.cruise_speed_mps {
-            return Err(ctx.invalid("end_speed_kmh", self.end_speed_mps * 3.6, "must be <= cruise_speed_kmh"));
-        }
-        match (self.brake_duration_s, self.brake_decel_g) {
-            (Some(_), Some(_)) | (None, None) => {
-                return Err(ctx.invalid(
-                    "brake_duration_s",
-                    format!("{:?}", self.brake_duration_s),
-                    "give exactly one of brake_duration_s and brake_decel_g",
-                ))
-            }
-            (Some(d), None) => ctx.range("brake_duration_s", d, 0.1, 600.0)?,
-            (None, Some(g)) => {
-                ctx.range("brake_decel_g", g, 0.01, 2.0)?;
-                if self.cruise_speed_mps == self.end_speed_mps {
-                    return Err(ctx.invalid("brake_decel_g", g, "needs cruise_speed_kmh > end_speed_kmh; use brake_duration_s"));
-                }
-            }
-        }
-        Ok(())
     }
 }

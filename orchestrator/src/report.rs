@@ -28,7 +28,7 @@ impl Row {
     }
 }
 
-fn find<'a>(cases: &'a [Summary], s: Suspension) -> Option<&'a Summary> {
+fn find(cases: &[Summary], s: Suspension) -> Option<&Summary> {
     cases.iter().find(|c| c.suspension == s.name())
 }
 
@@ -237,60 +237,6 @@ pub fn key_figures(cases: &[Summary]) -> String {
     s
 }
 
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    fn summary(suspension: &str, peak: f64, at: f64, away: f64) -> Summary {
-        let d = crate::analysis::RunData::default();
-        let m = savgs_config::Maneuver::load(&std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../config/maneuvers/m1.toml")).unwrap();
-        let mut s = crate::analysis::summarize(&m, suspension, &d, &crate::analysis::RunMeta::default(), 97.0);
-        s.power_peak_w = peak;
-        s.power_peak_time_s = at;
-        s.power_peak_away_from_stop_w = away;
-        s
-    }
-
-    fn ctx(abs: bool) -> NoteContext {
-        NoteContext { brake_end_s: 12.075, power_limit_w: 500.0, blend_uses_abs_ax: abs, theta_max_deg: 170.0 }
-    }
-
-    #[test]
-    fn a_power_peak_out_of_bounds_is_explained_with_its_time_and_drives() {
-        let mut a = summary("savgs", 1980.0, 12.1, 1231.0);
-        a.power_peak_corners_w = [496.0, 496.0, 494.0, 494.0];
-        a.power_peak_link_angles_deg = [166.0, 166.0, 2.0, 2.0];
-        let cases = [a.clone(), summary("savgs-offset", 1990.0, 0.08, 1990.0)];
-        let notes = m1_deviations(&cases, &ctx(true));
-        assert_eq!(notes.len(), 1, "{notes:?}");
-        let n = &notes[0];
-        assert!(n.contains("1980 W") && n.contains("t = 12.100 s, as the car comes to rest") && n.contains("1231 W"), "{n}");
-        assert!(n.contains("4 of the four drives") && n.contains("FL 496 W at 166 deg") && n.contains("RR 494 W at 2 deg"), "{n}");
-        assert!(n.contains("blend_uses_abs_ax = true") && n.contains("Sat A's 170 deg"), "{n}");
-        // The cause is named only where the data show it.
-        let signed = m1_deviations(&cases, &ctx(false));
-        assert!(!signed[0].contains("The cause"), "{}", signed[0]);
-        a.power_peak_corners_w = [496.0, 496.0, 300.0, 300.0];
-        let two = m1_deviations(&[a.clone()], &ctx(true));
-        assert!(two[0].contains("2 of the four drives") && !two[0].contains("The cause"), "{}", two[0]);
-        a.power_peak_corners_w = [496.0; 4];
-        a.power_peak_link_angles_deg = [90.0, 90.0, 2.0, 2.0];
-        let mid = m1_deviations(&[a], &ctx(true));
-        assert!(!mid[0].contains("The cause"), "{}", mid[0]);
-    }
-
-    #[test]
-    fn relative_difference_and_reduction() {
-        let r = Row::new("x", Some(200.0), "200", 150.0, "W");
-        assert_eq!(r.relative_difference(), Some(-0.25));
-        let r = Row::new("x", Some(0.0), "0", 0.01, "deg");
-        assert_eq!(r.relative_difference(), None);
-        assert!((reduction(-1.0, -0.4) - 60.0).abs() < 1e-12);
-        let t = table(&[Row::new("power", Some(100.0), "100 W", 110.0, "W")]);
-        assert!(t.contains("| power | 100 W | 110 W | +10.0 % |"), "{t}");
-    }
-}
-
 /// The largest pitch magnitude of a run [deg].
 fn peak_abs(s: &Summary) -> f64 {
     s.pitch_max_deg.abs().max(s.pitch_min_deg.abs())
@@ -352,4 +298,58 @@ pub fn sweep_report(file: &crate::commands::SweepFile) -> String {
         }
     }
     md
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn summary(suspension: &str, peak: f64, at: f64, away: f64) -> Summary {
+        let d = crate::analysis::RunData::default();
+        let m = savgs_config::Maneuver::load(&std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../config/maneuvers/m1.toml")).unwrap();
+        let mut s = crate::analysis::summarize(&m, suspension, &d, &crate::analysis::RunMeta::default(), 97.0);
+        s.power_peak_w = peak;
+        s.power_peak_time_s = at;
+        s.power_peak_away_from_stop_w = away;
+        s
+    }
+
+    fn ctx(abs: bool) -> NoteContext {
+        NoteContext { brake_end_s: 12.075, power_limit_w: 500.0, blend_uses_abs_ax: abs, theta_max_deg: 170.0 }
+    }
+
+    #[test]
+    fn a_power_peak_out_of_bounds_is_explained_with_its_time_and_drives() {
+        let mut a = summary("savgs", 1980.0, 12.1, 1231.0);
+        a.power_peak_corners_w = [496.0, 496.0, 494.0, 494.0];
+        a.power_peak_link_angles_deg = [166.0, 166.0, 2.0, 2.0];
+        let cases = [a.clone(), summary("savgs-offset", 1990.0, 0.08, 1990.0)];
+        let notes = m1_deviations(&cases, &ctx(true));
+        assert_eq!(notes.len(), 1, "{notes:?}");
+        let n = &notes[0];
+        assert!(n.contains("1980 W") && n.contains("t = 12.100 s, as the car comes to rest") && n.contains("1231 W"), "{n}");
+        assert!(n.contains("4 of the four drives") && n.contains("FL 496 W at 166 deg") && n.contains("RR 494 W at 2 deg"), "{n}");
+        assert!(n.contains("blend_uses_abs_ax = true") && n.contains("Sat A's 170 deg"), "{n}");
+        // The cause is named only where the data show it.
+        let signed = m1_deviations(&cases, &ctx(false));
+        assert!(!signed[0].contains("The cause"), "{}", signed[0]);
+        a.power_peak_corners_w = [496.0, 496.0, 300.0, 300.0];
+        let two = m1_deviations(&[a.clone()], &ctx(true));
+        assert!(two[0].contains("2 of the four drives") && !two[0].contains("The cause"), "{}", two[0]);
+        a.power_peak_corners_w = [496.0; 4];
+        a.power_peak_link_angles_deg = [90.0, 90.0, 2.0, 2.0];
+        let mid = m1_deviations(&[a], &ctx(true));
+        assert!(!mid[0].contains("The cause"), "{}", mid[0]);
+    }
+
+    #[test]
+    fn relative_difference_and_reduction() {
+        let r = Row::new("x", Some(200.0), "200", 150.0, "W");
+        assert_eq!(r.relative_difference(), Some(-0.25));
+        let r = Row::new("x", Some(0.0), "0", 0.01, "deg");
+        assert_eq!(r.relative_difference(), None);
+        assert!((reduction(-1.0, -0.4) - 60.0).abs() < 1e-12);
+        let t = table(&[Row::new("power", Some(100.0), "100 W", 110.0, "W")]);
+        assert!(t.contains("| power | 100 W | 110 W | +10.0 % |"), "{t}");
+    }
 }

@@ -638,7 +638,7 @@ impl Follower {
         self.last_step = Some(plant.header.step);
         self.last_plant = Instant::now();
         self.status.completed(plant.header.step, plant.header.sim_time_s);
-        if plant.header.step % STATUS_EVERY == 0 {
+        if plant.header.step.is_multiple_of(STATUS_EVERY) {
             self.status.publish().map_err(setup.ipc())?;
         }
         Ok(())

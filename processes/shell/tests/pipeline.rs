@@ -103,7 +103,7 @@ fn killed_drive_goes_passive_and_a_restart_takes_the_corner_back() {
     let c = common(&run.id, "lockstep", steps, true);
     let fl2 = run.spawn_drive("FL", 2, &c);
     let t0 = std::time::Instant::now();
-    while !run.ctl().latest(SenderId::DriveFL).is_some_and(|s| s.header.incarnation == 2) {
+    while run.ctl().latest(SenderId::DriveFL).is_none_or(|s| s.header.incarnation != 2) {
         run.obs.as_ref().unwrap().take(&mut run.seen);
         run.ctl().wait(Duration::from_millis(20)).unwrap();
         assert!(t0.elapsed() < Duration::from_secs(30), "drive FL 2 never reported");
@@ -407,7 +407,7 @@ fn restarted_supervisor_resumes_the_references() {
     run.children[5].kill().unwrap();
     run.ctl().start().unwrap();
     let t0 = std::time::Instant::now();
-    while !run.ctl().latest(SenderId::Plant).is_some_and(|s| s.lost_reference_samples > 0) {
+    while run.ctl().latest(SenderId::Plant).is_none_or(|s| s.lost_reference_samples <= 0) {
         run.obs.as_ref().unwrap().take(&mut run.seen);
         run.ctl().wait(Duration::from_millis(20)).unwrap();
         assert!(t0.elapsed() < Duration::from_secs(30), "the plant never declared the supervisor lost");
@@ -416,7 +416,7 @@ fn restarted_supervisor_resumes_the_references() {
     c.extend(["--incarnation".to_string(), "2".to_string()]);
     run.children.push(run.launcher.spawn("savgs-supervisor", &c).unwrap());
     let t0 = std::time::Instant::now();
-    while !run.ctl().latest(SenderId::Supervisor).is_some_and(|s| s.header.incarnation == 2) {
+    while run.ctl().latest(SenderId::Supervisor).is_none_or(|s| s.header.incarnation != 2) {
         run.obs.as_ref().unwrap().take(&mut run.seen);
         run.ctl().wait(Duration::from_millis(20)).unwrap();
         assert!(t0.elapsed() < Duration::from_secs(30), "supervisor 2 never reported");

@@ -103,13 +103,13 @@ fn a_restart_must_have_a_newer_incarnation_and_the_same_run() {
     let tmp = TempDir::new("stale");
     write_and_abandon(tmp.path(), 3, 0..1000);
     let mut log = Log::open(tmp.path(), config(1000, Some(6000), 3)).unwrap();
-    let err = log.add_stream("s", &SYNTHETIC_COLUMNS).err().expect("same incarnation must be refused");
+    let err = log.add_stream("s", &SYNTHETIC_COLUMNS).expect_err("same incarnation must be refused");
     assert!(matches!(err, WriteError::StaleIncarnation { found: 3, incarnation: 3, .. }), "{err}");
     drop(log);
     let mut other = config(1000, Some(6000), 4);
     other.run_id = "another-run".into();
     let mut log = Log::open(tmp.path(), other).unwrap();
-    let err = log.add_stream("s", &SYNTHETIC_COLUMNS).err().expect("another run must be refused");
+    let err = log.add_stream("s", &SYNTHETIC_COLUMNS).expect_err("another run must be refused");
     assert!(matches!(err, WriteError::OtherRun { .. }), "{err}");
 }
 
@@ -168,7 +168,7 @@ fn killed_process_leaves_closed_segments_readable() {
     child.wait().unwrap();
 
     let t = read_stream(tmp.path(), "s").unwrap();
-    assert!(t.rows() >= 1500 && t.rows() % 500 == 0, "{} rows", t.rows());
+    assert!(t.rows() >= 1500 && t.rows().is_multiple_of(500), "{} rows", t.rows());
     let steps = t.steps();
     assert_eq!(steps, (0..t.rows() as u64).collect::<Vec<u64>>().as_slice());
     // The manifest is never half written: it parses, and it covers a prefix
