@@ -160,8 +160,15 @@ fn killed_drive_goes_passive_and_a_restart_takes_the_corner_back() {
 #[test]
 fn realtime_null_model_runs_every_period() {
     let steps = 1500;
+    // This checks the exchange, not the watchdog: the test binary runs its
+    // pipelines in parallel on two cores, and a drive starved for the
+    // preset's 20 periods (it happened once) would be declared lost, its
+    // corner unpowered. The watchdog has its own tests (tests/pipeline.rs).
+    let preset = PresetCopy::new("rt-null", &[("sim.toml", "realtime_watchdog_ms = 20.0", "realtime_watchdog_ms = 1000.0")]);
     let mut run = Run::new("rt-null");
-    run.spawn_all("realtime", steps, true);
+    let mut c = common(&run.id, "realtime", steps, true);
+    c[3] = preset.0.display().to_string();
+    run.spawn_all_with(&c);
     run.ctl().wait_ready(&ALL, Duration::from_secs(30)).unwrap();
     let resources = RunResources::snapshot(&run.id).unwrap();
     run.ctl().start().unwrap();
@@ -504,20 +511,10 @@ fn stale_domains_of_killed_runs_are_removed_and_live_ones_kept() {
 #[test]
 fn a_drive_reported_dead_is_lost_at_once_not_at_the_deadline() {
     let steps = 5_000;
-    let preset = std::env::temp_dir().join(format!("savgs-shell-test-preset-{}", std::process::id()));
-    std::fs::create_dir_all(&preset).unwrap();
-    let src = root().join(savgs_config::DEFAULT_PRESET_DIR);
-    for f in savgs_config::PRESET_FILES {
-        let mut text = std::fs::read_to_string(src.join(f)).unwrap();
-        if f == "sim.toml" {
-            text = text.replace("lockstep_deadline_ms = 500.0", "lockstep_deadline_ms = 60000.0");
-            assert!(text.contains("lockstep_deadline_ms = 60000.0"));
-        }
-        std::fs::write(preset.join(f), text).unwrap();
-    }
+    let preset = PresetCopy::new("reported-dead", &[("sim.toml", "lockstep_deadline_ms = 500.0", "lockstep_deadline_ms = 60000.0")]);
     let mut run = Run::new("reported-dead");
     let mut c = common(&run.id, "lockstep", steps, true);
-    c[3] = preset.display().to_string();
+    c[3] = preset.0.display().to_string();
     run.spawn_all_with(&c);
     run.ctl().wait_ready(&ALL, Duration::from_secs(30)).unwrap();
     let resources = RunResources::snapshot(&run.id).unwrap();
@@ -539,6 +536,5 @@ fn a_drive_reported_dead_is_lost_at_once_not_at_the_deadline() {
     let last = plant.iter().max_by_key(|s| s.header.step).expect("plant samples seen");
     assert_eq!(last.link_drive[0], LINK_UNPOWERED, "FL at the end: {:?}", last.link_drive);
     assert_eq!(&last.link_drive[1..], &[LINK_TORQUE; 3]);
-    let _ = std::fs::remove_dir_all(&preset);
     run.finish(resources);
 }

@@ -27,6 +27,33 @@ pub fn unique_run(name: &str) -> RunId {
     RunId::new(&format!("t-{name}-{}-{ns}", std::process::id())).unwrap()
 }
 
+/// A copy of the shipped preset in a temporary directory, with each
+/// `(file, from, to)` edit applied (each `from` must occur); removed on drop.
+pub struct PresetCopy(pub std::path::PathBuf);
+
+impl PresetCopy {
+    pub fn new(tag: &str, edits: &[(&str, &str, &str)]) -> PresetCopy {
+        let dir = std::env::temp_dir().join(format!("savgs-shell-test-preset-{tag}-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let src = root().join(savgs_config::DEFAULT_PRESET_DIR);
+        for f in savgs_config::PRESET_FILES {
+            let mut text = std::fs::read_to_string(src.join(f)).unwrap();
+            for (file, from, to) in edits.iter().filter(|(file, ..)| *file == f) {
+                assert!(text.contains(from), "{file}: no `{from}`");
+                text = text.replace(from, to);
+            }
+            std::fs::write(dir.join(f), text).unwrap();
+        }
+        PresetCopy(dir)
+    }
+}
+
+impl Drop for PresetCopy {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_dir_all(&self.0);
+    }
+}
+
 pub fn common(run: &RunId, mode: &str, steps: u64, null: bool) -> Vec<String> {
     common_case(run, mode, "savgs", steps, null)
 }
