@@ -223,6 +223,9 @@ pub struct JitterFile {
     pub drive_answer: Vec<Latencies>,
     /// Real-time misses of the pipeline run (summary key `deadline_misses`).
     pub deadline_misses: u64,
+    /// Drives or the supervisor the real-time watchdog declared lost while
+    /// they ran, reset by the orchestrator (summary key `processes_reset`).
+    pub processes_reset: u64,
     pub samples_expected: u64,
     pub samples_recorded: u64,
 }
@@ -303,6 +306,7 @@ pub fn run(args: &JitterArgs) -> Result<(), Error> {
         plant_wake: plant,
         drive_answer: drives,
         deadline_misses: outcome.meta.deadline_misses,
+        processes_reset: outcome.meta.processes_reset,
         samples_expected: outcome.meta.samples_expected,
         samples_recorded: outcome.meta.samples_recorded,
     };
@@ -343,8 +347,8 @@ pub fn report(f: &JitterFile) -> String {
     }
     let _ = write!(
         md,
-        "\nPlant wake-up over the OS baseline: p50 x{:.2}, p99 x{:.2}, max x{:.2}.\nReal-time misses of the pipeline run: {}; samples recorded {} of {}.\n",
-        f.ratio_p50, f.ratio_p99, f.ratio_max, f.deadline_misses, f.samples_recorded, f.samples_expected
+        "\nPlant wake-up over the OS baseline: p50 x{:.2}, p99 x{:.2}, max x{:.2}.\nReal-time misses of the pipeline run: {}; samples recorded {} of {}; processes the watchdog declared lost and the orchestrator reset: {}.\n",
+        f.ratio_p50, f.ratio_p99, f.ratio_max, f.deadline_misses, f.samples_recorded, f.samples_expected, f.processes_reset
     );
     md
 }

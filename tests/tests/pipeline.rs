@@ -246,8 +246,9 @@ fn jitter_writes_the_pipeline_beside_the_os_baseline() {
     }
     assert_eq!(j["drive_answer"].as_array().unwrap().len(), 4, "{j}");
     assert!(j["ratio_p50"].as_f64().unwrap() > 0.0);
+    assert!(j["processes_reset"].as_u64().is_some(), "{j}");
     let md = std::fs::read_to_string(dir.path().join("jitter.md")).unwrap();
-    assert!(md.contains("OS baseline (cyclictest)") && md.contains("pipeline: plant wake-up"), "{md}");
+    assert!(md.contains("OS baseline (cyclictest)") && md.contains("pipeline: plant wake-up") && md.contains("the orchestrator reset: "), "{md}");
     assert!(dir.path().join("fig-jitter.png").is_file() && dir.path().join("fig-jitter.svg").is_file());
     // cyclictest's own statistics file goes with it.
     let left: Vec<String> = std::fs::read_dir("/dev/shm").unwrap().flatten().map(|e| e.file_name().to_string_lossy().into_owned()).filter(|n| n.starts_with("cyclictest") && !cyclic_before.contains(n)).collect();
@@ -268,7 +269,7 @@ fn main_job_writes_every_output() {
         "maneuver", "suspension", "mode", "actuator_rate_hz", "sim_time_s", "wall_time_s", "steps", "pitch_max_deg", "pitch_min_deg",
         "pitch_accel_mean_deg", "pitch_brake_mean_deg", "pitch_brake_peak_deg", "clearance_variation_front_mm", "clearance_variation_rear_mm",
         "power_peak_w", "power_peak_regen_w", "power_peak_corners_w", "power_peak_link_angles_deg", "power_mean_w", "energy_input_j", "energy_error_max_j", "samples_expected", "samples_recorded",
-        "deadline_misses",
+        "deadline_misses", "process_restarts", "processes_given_up", "processes_reset",
     ];
     for case in ["passive", "savgs", "savgs-offset"] {
         let p = dir.path().join(case).join("summary.json");
