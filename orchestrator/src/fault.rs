@@ -85,20 +85,19 @@ fn read_plant(log: &Path) -> Result<Plant, Error> {
     let col = |name: &str| log_err(log, format!("plant: no column {name}"));
     let f = |name: &str| t.f64(name).map(<[f64]>::to_vec).ok_or_else(|| col(name));
     let u = |name: &str| t.u32(name).map(<[u32]>::to_vec).ok_or_else(|| col(name));
-    let c = ["fl", "fr", "rl", "rr"];
+    // One column per corner: `pattern` with {} the corner (fl fr rl rr).
+    fn corners<T>(pattern: &str, read: impl Fn(&str) -> Result<Vec<T>, Error>) -> Result<[Vec<T>; 4], Error> {
+        let [a, b, c, d] = ["fl", "fr", "rl", "rr"].map(|c| read(&pattern.replace("{}", c)));
+        Ok([a?, b?, c?, d?])
+    }
     Ok(Plant {
         steps: t.steps().to_vec(),
         t: f("sim_time_s")?,
         send_ns: t.u64("send_time_ns").map(<[u64]>::to_vec).ok_or_else(|| col("send_time_ns"))?,
         pitch: f("pitch_rad")?,
-        link_angle: [f(&format!("link_angle_{}_rad", c[0]))?, f(&format!("link_angle_{}_rad", c[1]))?, f(&format!("link_angle_{}_rad", c[2]))?, f(&format!("link_angle_{}_rad", c[3]))?],
-        link_drive: [u(&format!("link_drive_{}", c[0]))?, u(&format!("link_drive_{}", c[1]))?, u(&format!("link_drive_{}", c[2]))?, u(&format!("link_drive_{}", c[3]))?],
-        drive_incarnation: [
-            u(&format!("drive_incarnation_{}", c[0]))?,
-            u(&format!("drive_incarnation_{}", c[1]))?,
-            u(&format!("drive_incarnation_{}", c[2]))?,
-            u(&format!("drive_incarnation_{}", c[3]))?,
-        ],
+        link_angle: corners("link_angle_{}_rad", f)?,
+        link_drive: corners("link_drive_{}", u)?,
+        drive_incarnation: corners("drive_incarnation_{}", u)?,
         reference_valid: t.bool("reference_valid").map(<[bool]>::to_vec).ok_or_else(|| col("reference_valid"))?,
     })
 }
