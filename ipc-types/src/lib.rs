@@ -619,7 +619,9 @@ pub struct StatusSample {
     pub lost_drive_incarnation: [u32; 4],
     /// Plant: the supervisor's incarnation it last declared lost; 0 if none.
     pub lost_supervisor_incarnation: u32,
-    pub _pad: u32,
+    /// Lock-step plant: the logger's incarnation it last waited a whole
+    /// deadline for in vain (see `logger_waits_timed_out`); 0 if none.
+    pub logger_stalled_incarnation: u32,
 }
 
 header_columns!(StatusSample {
@@ -637,6 +639,7 @@ header_columns!(StatusSample {
     s ["logger_waits_timed_out"] U64 false |x, i| x.logger_waits_timed_out;
     c ["lost_drive_incarnation", ""] U32 false |x, i| x.lost_drive_incarnation[i];
     s ["lost_supervisor_incarnation"] U32 false |x, i| x.lost_supervisor_incarnation;
+    s ["logger_stalled_incarnation"] U32 false |x, i| x.logger_stalled_incarnation;
 });
 
 /// What the orchestrator asks of the processes ([`ControlSample::command`]).

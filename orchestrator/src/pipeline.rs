@@ -239,6 +239,9 @@ fn run_inner(spec: &CaseSpec, run: &RunId) -> Result<CaseOutcome, Error> {
     let mut resets = 0u64;
     let mut fault = spec.fault;
     let mut fault_sent_after_step = None;
+    let mut over_since: Option<Instant> = None;
+    // Real time: the logger's last reported step and when it last moved.
+    let mut logger_moved: Option<(u64, Instant)> = None;
     loop {
         // 20 ms: how soon a dead process is seen, and the plant told (below).
         control.wait(Duration::from_millis(20)).map_err(|e| spec.err(format!("status: {e}")))?;
@@ -257,11 +260,6 @@ fn run_inner(spec: &CaseSpec, run: &RunId) -> Result<CaseOutcome, Error> {
             stop_sent = true;
         }
         let run_over = control.latest(SenderId::Plant).is_some_and(|s| s.state == ProcessState::Finished as u32);
-        // A drive or the supervisor that the plant declared lost (deadline
-        // or real-time watchdog) while its process still runs is hung or
-        // too slow; the plant ignores it until a higher incarnation
-        // answers. Reset it, as a watchdog resets an ECU: SIGKILL here, and
-        // the loop below restarts it like any process that died.
         // `savgs fault`: the signal, once the plant reports the fault's step.
         if let (Some(f), Some(ps)) = (fault, control.latest(SenderId::Plant).copied()) {
             if !stop_sent && !run_over && ps.last_step != u64::MAX && ps.last_step >= f.at_step {
@@ -281,32 +279,57 @@ fn run_inner(spec: &CaseSpec, run: &RunId) -> Result<CaseOutcome, Error> {
                 }
             }
         }
+        // A drive or the supervisor that the plant declared lost (deadline
+        // or real-time watchdog) while its process still runs is hung or
+        // too slow; the plant ignores it until a higher incarnation
+        // answers. Reset it, as a watchdog resets an ECU: SIGKILL here, and
+        // the loop below restarts it like any process that died.
+        // The logger likewise. In lock-step the plant reports the logger it
+        // waited a whole deadline for in vain. In real time the plant never
+        // waits for it, so this loop watches it: a logger whose progress
+        // has not moved for lockstep_deadline_ms while the plant ran more
+        // than the back-pressure window ahead of it is stalled.
+        let mut logger_stalled = false;
+        if spec.mode == Mode::Realtime && !stop_sent && !run_over {
+            if let (Some(ls), Some(ps)) = (control.latest(SenderId::Logger).copied(), control.latest(SenderId::Plant).copied()) {
+                let now = Instant::now();
+                if logger_moved.is_none_or(|(s, _)| s != ls.last_step) {
+                    logger_moved = Some((ls.last_step, now));
+                }
+                let (s, since) = logger_moved.expect("set above");
+                let ahead = ps.last_step != u64::MAX && (s == u64::MAX || ps.last_step > s + savgs_shell::actors::LOG_WINDOW);
+                if ahead && now - since > Duration::from_secs_f64(spec.preset.sim.lockstep_deadline_s) {
+                    logger_stalled = procs.0.iter().any(|p| p.bin == "savgs-logger" && p.incarnation == ls.header.incarnation);
+                    logger_moved = None;
+                }
+            }
+        }
         if !stop_sent && !run_over {
             if let Some(ps) = control.latest(SenderId::Plant).copied() {
+                let deadline = format!("lockstep_deadline_ms = {}", savgs_config::num(spec.preset.sim.lockstep_deadline_s * 1e3));
+                let watchdog = if spec.mode == Mode::Realtime {
+                    format!("realtime_watchdog_ms = {}", savgs_config::num(spec.preset.sim.realtime_watchdog_s * 1e3))
+                } else {
+                    deadline.clone()
+                };
                 for p in &mut procs.0 {
-                    let lost = match (p.bin, p.sender.corner_index()) {
-                        ("savgs-drive", Some(c)) => ps.lost_drive_incarnation[c],
-                        ("savgs-supervisor", _) => ps.lost_supervisor_incarnation,
+                    let why = match (p.bin, p.sender.corner_index()) {
+                        ("savgs-drive", Some(c)) if ps.lost_drive_incarnation[c] == p.incarnation => {
+                            format!("was declared lost by the plant while still running (silent for {watchdog})")
+                        }
+                        ("savgs-supervisor", _) if ps.lost_supervisor_incarnation == p.incarnation => {
+                            format!("was declared lost by the plant while still running (silent for {watchdog})")
+                        }
+                        ("savgs-logger", _) if ps.logger_stalled_incarnation == p.incarnation || logger_stalled => {
+                            format!("stalled while still running (no progress for {deadline})")
+                        }
                         _ => continue,
                     };
-                    if p.done.is_some() || lost != p.incarnation || !matches!(p.child.try_wait(), Ok(None)) {
+                    if p.done.is_some() || !matches!(p.child.try_wait(), Ok(None)) {
                         continue;
                     }
                     resets += 1;
-                    let limit = if spec.mode == Mode::Realtime {
-                        format!("realtime_watchdog_ms = {}", savgs_config::num(spec.preset.sim.realtime_watchdog_s * 1e3))
-                    } else {
-                        format!("lockstep_deadline_ms = {}", savgs_config::num(spec.preset.sim.lockstep_deadline_s * 1e3))
-                    };
-                    announce(
-                        spec,
-                        format!(
-                            "case {}: {} (incarnation {}) was declared lost by the plant while still running (silent for {limit}): killed, to be restarted",
-                            spec.suspension.name(),
-                            p.who,
-                            p.incarnation
-                        ),
-                    );
+                    announce(spec, format!("case {}: {} (incarnation {}) {why}: killed, to be restarted", spec.suspension.name(), p.who, p.incarnation));
                     p.child.kill().map_err(|e| spec.err(format!("{}: reset: {e}", p.who)))?;
                 }
             }
@@ -378,6 +401,22 @@ fn run_inner(spec: &CaseSpec, run: &RunId) -> Result<CaseOutcome, Error> {
         }
         if procs.all_exited() {
             break;
+        }
+        // Once the run is over (the plant finished, or a stop was sent),
+        // every process has GRACE to exit. One that does not (hung, or
+        // SIGSTOPped after the plant's last step) is stopped: SIGTERM, then
+        // SIGKILL after another GRACE, so that the case never waits forever.
+        if run_over || stop_sent {
+            let since = *over_since.get_or_insert_with(Instant::now);
+            if since.elapsed() > GRACE {
+                for p in procs.0.iter_mut() {
+                    if p.done.is_none() && matches!(p.child.try_wait(), Ok(None)) {
+                        announce(spec, format!("case {}: {} still running {} s after the run ended: stopped", spec.suspension.name(), p.who, GRACE.as_secs()));
+                    }
+                }
+                procs.shutdown(GRACE);
+                break;
+            }
         }
     }
     control.poll().map_err(|e| spec.err(format!("status: {e}")))?;

@@ -99,6 +99,12 @@ pub fn load(dir: &Path, with_drives: bool) -> Result<RunData, Error> {
     let mut e_sys: Vec<f64> = plant_sys.iter().map(|e| e - plant_sys.first().copied().unwrap_or(0.0)).collect();
     // Work the drives say they delivered minus work the plant received.
     let mut port: Vec<f64> = col(&p, dir, "energy_link_port_in_j")?.iter().map(|w| -w).collect();
+    // Plant rows for which some drive logged no sample of the step before
+    // (a gap in its stream: a restarted logger, or a real-time skip). Its
+    // cumulative energies there are those of an older step, so the balance
+    // of such a row mixes two instants; it is left out (NaN), not reported
+    // as an error.
+    let mut stale = vec![false; n];
     if with_drives {
         for (i, name) in STREAM_DRIVES.iter().enumerate() {
             let t = read(name)?;
@@ -122,6 +128,8 @@ pub fn load(dir: &Path, with_drives: bool) -> Result<RunData, Error> {
                 if let Some(j) = pos[k] {
                     last = Some(j);
                     p_w[k] = power[j];
+                } else if steps[k] > 0 {
+                    stale[k] = true;
                 }
                 if let Some(j) = last {
                     e_in[k] += dc[j];
@@ -133,8 +141,8 @@ pub fn load(dir: &Path, with_drives: bool) -> Result<RunData, Error> {
             d.dc_power[i] = p_w;
         }
     }
-    d.energy_error = (0..n).map(|k| e_in[k] - e_out[k] - e_sys[k]).collect();
-    d.port_residual = if with_drives { port } else { vec![0.0; n] };
+    d.energy_error = (0..n).map(|k| if stale[k] { f64::NAN } else { e_in[k] - e_out[k] - e_sys[k] }).collect();
+    d.port_residual = if with_drives { (0..n).map(|k| if stale[k] { f64::NAN } else { port[k] }).collect() } else { vec![0.0; n] };
     d.energy_in = e_in;
     d.energy_out = e_out;
     d.energy_sys_delta = e_sys;

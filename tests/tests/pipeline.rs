@@ -563,3 +563,59 @@ fn fault_injection_measures_the_reversion_and_the_recovery() {
     }
     assert_clean(&before, "savgs fault");
 }
+
+/// A logger that stalls (SIGSTOP) is reset like a hung drive, in lock-step
+/// (the plant reports that it waited a whole deadline for it) and in real
+/// time (the orchestrator sees its progress stop while the plant runs
+/// ahead). The run completes; the log has a gap where nobody recorded, and
+/// the energy balance holds over the rows that every stream has.
+#[test]
+fn a_stalled_logger_is_reset_and_the_log_keeps_a_gap() {
+    let _g = serial();
+    let before = iox_entries();
+    for (mode, duration) in [("lockstep", "6"), ("realtime", "5")] {
+        let dir = TempDir::new(&format!("stalled-logger-{mode}"));
+        let args = ["run", "--suspension", "savgs", "--mode", mode, "--duration", duration];
+        let mut child = run_and_signal(&dir, &args, "savgs", &["savgs-logger"], libc::SIGSTOP);
+        let status = child.wait(LIMIT);
+        assert!(status.success(), "{mode}: the run failed after the logger stalled: {status}");
+        let s = read_json(&dir.path().join("savgs/summary.json"));
+        assert_eq!((s["processes_reset"].as_u64(), s["process_restarts"].as_u64()), (Some(1), Some(1)), "{mode}: {s}");
+        let events = std::fs::read_to_string(dir.path().join("savgs/events.log")).unwrap();
+        assert!(
+            events.contains("logger (incarnation 1) stalled while still running (no progress for lockstep_deadline_ms = 500): killed, to be restarted")
+                && events.contains("restarted as incarnation 2 (the logger records the lost span as a gap"),
+            "{mode}: {events}"
+        );
+        assert!(s["samples_recorded"].as_u64() < s["samples_expected"].as_u64(), "{mode}: no gap? {s}");
+        let manifest = savgs_logger::Manifest::read(&dir.path().join("savgs/log")).unwrap();
+        assert!(!manifest.stream("plant").expect("plant stream").gaps.is_empty(), "{mode}: the plant stream lists no gap");
+        let e = s["energy_error_max_j"].as_f64().unwrap();
+        assert!(e < 3.0, "{mode}: |E_err| {e} J over the rows every stream has");
+    }
+    assert_clean(&before, "stalled logger");
+}
+
+/// Ctrl-C while a process hangs: the stopped supervisor cannot act on the
+/// SIGINT, so once the run is over the orchestrator gives every process
+/// its grace, then stops the one left, says so, and exits 130 instead of
+/// waiting for it for ever.
+#[test]
+fn ctrl_c_with_a_hung_process_still_ends_the_run() {
+    let _g = serial();
+    let before = iox_entries();
+    let dir = TempDir::new("ctrl-c-hung");
+    let mut child = run_and_signal(&dir, &["run", "--suspension", "savgs"], "savgs", &["savgs-supervisor"], libc::SIGSTOP);
+    // SAFETY: as a terminal does, SIGINT to the run's process group.
+    unsafe {
+        libc::kill(-child.pid(), libc::SIGINT);
+    }
+    // Two grace periods of 5 s and the write-up: a hang fails here.
+    let status = child.wait(Duration::from_secs(120));
+    assert_eq!(status.code(), Some(130), "exit status {status}");
+    let events = std::fs::read_to_string(dir.path().join("savgs/events.log")).unwrap();
+    assert!(events.contains("supervisor still running 5 s after the run ended: stopped"), "{events}");
+    let table = savgs_logger::read_stream(&dir.path().join("savgs/log"), "plant").expect("plant log readable after Ctrl-C");
+    assert!(table.rows() > 0);
+    assert_clean(&before, "Ctrl-C with a hung process");
+}

@@ -433,6 +433,9 @@ impl PlantLoop {
             if waited >= deadline {
                 self.logger.lagging_at = Some(self.logger.last_step);
                 self.status.status.logger_waits_timed_out += 1;
+                // Incarnations start at 1; 0 means "none" to the orchestrator.
+                self.status.status.logger_stalled_incarnation = self.logger.incarnation.max(1);
+                self.status.publish().map_err(self.setup.ipc())?;
                 return Ok(None);
             }
             self.inbox.wait((deadline - waited).min(SLICE)).map_err(self.setup.ipc())?;
