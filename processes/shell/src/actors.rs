@@ -77,25 +77,41 @@ impl Source {
     }
 }
 
-/// Declares drive `c` lost: its corner is Unpowered until a higher
-/// incarnation answers. The status records which incarnation, so that the
-/// orchestrator can reset a lost drive that is still running (hung). A
-/// drive never heard from is incarnation 1: incarnations start at 1.
-fn lose_drive(src: &mut Source, c: usize, status: &mut StatusSample) {
+/// Declares a source lost: only a higher incarnation brings it back.
+/// `samples` counts the loss; `incarnation` records which incarnation was
+/// lost, so that the orchestrator can reset one that is still running
+/// (hung). A source never heard from is incarnation 1: incarnations start
+/// at 1, and 0 means "none".
+fn lose(src: &mut Source, samples: &mut u64, incarnation: &mut u32) {
     if let Source::Active(i) = *src {
         *src = Source::Lost(i);
-        status.lost_drive_incarnation[c] = i.max(1);
+        *incarnation = i.max(1);
     }
-    status.lost_drive_samples[c] += 1;
+    *samples += 1;
 }
 
-/// Declares the supervisor lost, as [`lose_drive`] a drive.
+/// Drive `c` lost: its corner is Unpowered until a higher incarnation answers.
+fn lose_drive(src: &mut Source, c: usize, status: &mut StatusSample) {
+    lose(src, &mut status.lost_drive_samples[c], &mut status.lost_drive_incarnation[c]);
+}
+
+/// The supervisor lost: the drives get no valid reference until a higher
+/// incarnation answers.
 fn lose_supervisor(src: &mut Source, status: &mut StatusSample) {
-    if let Source::Active(i) = *src {
-        *src = Source::Lost(i);
-        status.lost_supervisor_incarnation = i.max(1);
+    lose(src, &mut status.lost_reference_samples, &mut status.lost_supervisor_incarnation);
+}
+
+/// One period of a source's real-time watchdog: counts the consecutive
+/// periods an active source's sample missed (each also a deadline miss);
+/// true once they reach `limit`, when the source is to be declared lost.
+fn watchdog_expired(src: Source, answered: bool, misses: &mut u64, limit: u64, deadline_misses: &mut u64) -> bool {
+    if !matches!(src, Source::Active(_)) || answered {
+        *misses = 0;
+        return false;
     }
-    status.lost_reference_samples += 1;
+    *deadline_misses += 1;
+    *misses += 1;
+    *misses >= limit
 }
 
 fn check_stop(who: &'static str, control: &mut ControlRx, ipc: &impl Fn(IpcError) -> ProcessError) -> Result<Option<Outcome>, ProcessError> {
@@ -315,35 +331,16 @@ impl PlantLoop {
                 self.inbox.clear().map_err(self.setup.ipc())?;
                 self.collect(k, &mut drive_src, &mut sup_src, &mut got, &mut got_ref)?;
                 let mut lost = false;
+                let st = &mut self.status.status;
                 for c in 0..4 {
-                    if matches!(drive_src[c], Source::Active(_)) {
-                        if got[c].is_none() {
-                            self.status.status.deadline_misses += 1;
-                            misses[c] += 1;
-                            if misses[c] >= miss_limit {
-                                lose_drive(&mut drive_src[c], c, &mut self.status.status);
-                                lost = true;
-                            }
-                        } else {
-                            misses[c] = 0;
-                        }
-                    } else {
-                        misses[c] = 0;
+                    if watchdog_expired(drive_src[c], got[c].is_some(), &mut misses[c], miss_limit, &mut st.deadline_misses) {
+                        lose_drive(&mut drive_src[c], c, st);
+                        lost = true;
                     }
                 }
-                if matches!(sup_src, Source::Active(_)) {
-                    if got_ref {
-                        sup_misses = 0;
-                    } else {
-                        self.status.status.deadline_misses += 1;
-                        sup_misses += 1;
-                        if sup_misses >= miss_limit {
-                            lose_supervisor(&mut sup_src, &mut self.status.status);
-                            lost = true;
-                        }
-                    }
-                } else {
-                    sup_misses = 0;
+                if watchdog_expired(sup_src, got_ref, &mut sup_misses, miss_limit, &mut st.deadline_misses) {
+                    lose_supervisor(&mut sup_src, st);
+                    lost = true;
                 }
                 if lost {
                     // News for the orchestrator now, not at the next report.

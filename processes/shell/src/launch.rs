@@ -149,9 +149,15 @@ impl ChildProcess {
 
     /// Sends SIGTERM (the process stops cleanly and exits 0).
     pub fn terminate(&mut self) -> Result<(), LaunchError> {
+        self.signal(libc::SIGTERM)
+    }
+
+    /// Sends `sig` to the process (a fault injected on purpose, SIGTERM);
+    /// nothing once it has been reaped.
+    pub fn signal(&self, sig: libc::c_int) -> Result<(), LaunchError> {
         if let Some(c) = self.child.as_ref() {
             // SAFETY: kill with a pid we own (not yet reaped) and a valid signal.
-            if unsafe { libc::kill(c.id() as libc::pid_t, libc::SIGTERM) } != 0 {
+            if unsafe { libc::kill(c.id() as libc::pid_t, sig) } != 0 {
                 return Err(LaunchError::Wait { name: self.name.clone(), source: std::io::Error::last_os_error() });
             }
         }
