@@ -162,18 +162,26 @@ fn run_one(
     pin_cpu: Option<usize>,
     bar: &ProgressBar,
 ) -> Result<CaseResult, Error> {
-    std::fs::create_dir_all(&case_dir).map_err(Error::io(&case_dir))?;
     let stop = stop_flag();
-    let spec = CaseSpec { maneuver, maneuver_file, pin_cpu, ..CaseSpec::of(setup, suspension, mode, steps, case_dir.clone(), bar, &stop) };
-    let outcome = runner::run_case(&spec)?;
-    let data = runlog::load(&outcome.log_dir, suspension.is_active())?;
-    let summary = analysis::summarize(maneuver, suspension.name(), &data, &outcome.meta, setup.preset.actuator.link_torque_continuous_nm);
-    write_json(&case_dir.join("summary.json"), &summary)?;
-    figures::fig13_energy(&case_dir, &data, suspension)?;
+    let spec = CaseSpec { maneuver, maneuver_file, pin_cpu, ..CaseSpec::of(setup, suspension, mode, steps, case_dir, bar, &stop) };
+    let (outcome, result) = run_and_summarize(setup, &spec)?;
+    figures::fig13_energy(&result.case_dir, &result.data, suspension)?;
     if outcome.interrupted {
-        return Err(Error::Interrupted { run_dir: case_dir });
+        return Err(Error::Interrupted { run_dir: result.case_dir });
     }
-    Ok(CaseResult { suspension, case_dir, summary, data })
+    Ok(result)
+}
+
+/// Runs `spec` into its case directory, loads its log and writes its
+/// summary.json (also when it was interrupted: what ran is summarised).
+pub(crate) fn run_and_summarize(setup: &RunSetup, spec: &CaseSpec) -> Result<(runner::CaseOutcome, CaseResult), Error> {
+    let case_dir = spec.case_dir.clone();
+    std::fs::create_dir_all(&case_dir).map_err(Error::io(&case_dir))?;
+    let outcome = runner::run_case(spec)?;
+    let data = runlog::load(&outcome.log_dir, spec.suspension.is_active())?;
+    let summary = analysis::summarize(spec.maneuver, spec.suspension.name(), &data, &outcome.meta, setup.preset.actuator.link_torque_continuous_nm);
+    write_json(&case_dir.join("summary.json"), &summary)?;
+    Ok((outcome, CaseResult { suspension: spec.suspension, case_dir, summary, data }))
 }
 
 /// `savgs run`.

@@ -7,13 +7,12 @@
 //! over, how far the link reverted meanwhile, and what the fault cost in
 //! pitch. Outputs fault.md, fault.json and fig-fault.{png,svg}.
 
-use crate::analysis;
 use crate::cli::{FaultArgs, Mode};
-use crate::commands::{stop_flag, write_json, RunSetup};
+use crate::commands::{run_and_summarize, stop_flag, write_json, RunSetup};
 use crate::error::Error;
 use crate::paths;
 use crate::plot::{self, Cell, Line, Panel, Style};
-use crate::runner::{run_case, CaseOutcome, CaseSpec, Fault};
+use crate::runner::{CaseOutcome, CaseSpec, Fault};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use savgs_ipc_types::{SenderId, LINK_TORQUE, LINK_UNPOWERED};
 use serde::Serialize;
@@ -252,15 +251,11 @@ fn figure(dir: &Path, plant: &Plant, reference: &Plant, target: SenderId, rows: 
 }
 
 fn run_one(setup: &RunSetup, args: &FaultArgs, mode: Mode, steps: u64, case_dir: std::path::PathBuf, fault: Option<Fault>, bar: &ProgressBar) -> Result<CaseOutcome, Error> {
-    std::fs::create_dir_all(&case_dir).map_err(Error::io(&case_dir))?;
     let stop = stop_flag();
-    let spec = CaseSpec { pin_cpu: args.pin_cpu, fault, ..CaseSpec::of(setup, args.suspension, mode, steps, case_dir.clone(), bar, &stop) };
-    let outcome = run_case(&spec)?;
-    let data = crate::runlog::load(&outcome.log_dir, true)?;
-    let summary = analysis::summarize(&setup.maneuver, args.suspension.name(), &data, &outcome.meta, setup.preset.actuator.link_torque_continuous_nm);
-    write_json(&case_dir.join("summary.json"), &summary)?;
+    let spec = CaseSpec { pin_cpu: args.pin_cpu, fault, ..CaseSpec::of(setup, args.suspension, mode, steps, case_dir, bar, &stop) };
+    let (outcome, result) = run_and_summarize(setup, &spec)?;
     if outcome.interrupted || stop.load(Ordering::SeqCst) {
-        return Err(Error::Interrupted { run_dir: case_dir });
+        return Err(Error::Interrupted { run_dir: result.case_dir });
     }
     Ok(outcome)
 }

@@ -242,40 +242,43 @@ fn run_inner(spec: &CaseSpec, run: &RunId) -> Result<CaseOutcome, Error> {
     let mut over_since: Option<Instant> = None;
     // Real time: the logger's last reported step and when it last moved.
     let mut logger_moved: Option<(u64, Instant)> = None;
+    // How long a process may stay silent before it is reset, for the events.
+    let deadline = format!("lockstep_deadline_ms = {}", savgs_config::num(spec.preset.sim.lockstep_deadline_s * 1e3));
+    let watchdog = if spec.mode == Mode::Realtime {
+        format!("realtime_watchdog_ms = {}", savgs_config::num(spec.preset.sim.realtime_watchdog_s * 1e3))
+    } else {
+        deadline.clone()
+    };
     loop {
         // 20 ms: how soon a dead process is seen, and the plant told (below).
         control.wait(Duration::from_millis(20)).map_err(|e| spec.err(format!("status: {e}")))?;
-        if let Some(s) = control.latest(SenderId::Plant) {
+        // The plant's status as of this wait: every check below reads it.
+        let plant_status = control.latest(SenderId::Plant).copied();
+        if let Some(s) = plant_status {
             if s.last_step != u64::MAX {
                 spec.progress.set_position(s.last_step);
             }
         }
+        let run_over = plant_status.is_some_and(|s| s.state == ProcessState::Finished as u32);
         // Ctrl-C reaches every process of the terminal's group at once: once
         // it is seen, children exiting (some before others notice) is the
         // stop, not a failure.
         if spec.stop.load(Ordering::SeqCst) && !stop_sent {
-            let plant_done = control.latest(SenderId::Plant).is_some_and(|s| s.state == ProcessState::Finished as u32);
-            interrupted = !plant_done;
+            interrupted = !run_over;
             let _ = control.stop();
             stop_sent = true;
         }
-        let run_over = control.latest(SenderId::Plant).is_some_and(|s| s.state == ProcessState::Finished as u32);
         // `savgs fault`: the signal, once the plant reports the fault's step.
-        if let (Some(f), Some(ps)) = (fault, control.latest(SenderId::Plant).copied()) {
+        if let (Some(f), Some(ps)) = (fault, plant_status) {
             if !stop_sent && !run_over && ps.last_step != u64::MAX && ps.last_step >= f.at_step {
                 fault = None;
                 if let Some(p) = procs.0.iter_mut().find(|p| p.sender == f.target && p.done.is_none()) {
-                    if let Some(pid) = p.child.pid() {
-                        // SAFETY: kill(2) on our own, not yet reaped, child.
-                        if unsafe { libc::kill(pid as libc::pid_t, f.signal.signo()) } != 0 {
-                            return Err(spec.err(format!("fault: cannot signal {}: {}", p.who, std::io::Error::last_os_error())));
-                        }
-                        fault_sent_after_step = Some(ps.last_step);
-                        announce(
-                            spec,
-                            format!("case {}: fault injected: {} to {} (incarnation {}) after plant step {}", spec.suspension.name(), f.signal.name(), p.who, p.incarnation, ps.last_step),
-                        );
-                    }
+                    p.child.signal(f.signal.signo()).map_err(|e| spec.err(format!("fault: cannot signal {}: {e}", p.who)))?;
+                    fault_sent_after_step = Some(ps.last_step);
+                    announce(
+                        spec,
+                        format!("case {}: fault injected: {} to {} (incarnation {}) after plant step {}", spec.suspension.name(), f.signal.name(), p.who, p.incarnation, ps.last_step),
+                    );
                 }
             }
         }
@@ -284,6 +287,7 @@ fn run_inner(spec: &CaseSpec, run: &RunId) -> Result<CaseOutcome, Error> {
         // too slow; the plant ignores it until a higher incarnation
         // answers. Reset it, as a watchdog resets an ECU: SIGKILL here, and
         // the loop below restarts it like any process that died.
+        //
         // The logger likewise. In lock-step the plant reports the logger it
         // waited a whole deadline for in vain. In real time the plant never
         // waits for it, so this loop watches it: a logger whose progress
@@ -291,7 +295,7 @@ fn run_inner(spec: &CaseSpec, run: &RunId) -> Result<CaseOutcome, Error> {
         // than the back-pressure window ahead of it is stalled.
         let mut logger_stalled = false;
         if spec.mode == Mode::Realtime && !stop_sent && !run_over {
-            if let (Some(ls), Some(ps)) = (control.latest(SenderId::Logger).copied(), control.latest(SenderId::Plant).copied()) {
+            if let (Some(ls), Some(ps)) = (control.latest(SenderId::Logger).copied(), plant_status) {
                 let now = Instant::now();
                 if logger_moved.is_none_or(|(s, _)| s != ls.last_step) {
                     logger_moved = Some((ls.last_step, now));
@@ -299,31 +303,26 @@ fn run_inner(spec: &CaseSpec, run: &RunId) -> Result<CaseOutcome, Error> {
                 let (s, since) = logger_moved.expect("set above");
                 let ahead = ps.last_step != u64::MAX && (s == u64::MAX || ps.last_step > s + savgs_shell::actors::LOG_WINDOW);
                 if ahead && now - since > Duration::from_secs_f64(spec.preset.sim.lockstep_deadline_s) {
-                    logger_stalled = procs.0.iter().any(|p| p.bin == "savgs-logger" && p.incarnation == ls.header.incarnation);
+                    logger_stalled = procs.0.iter().any(|p| p.sender == SenderId::Logger && p.incarnation == ls.header.incarnation);
                     logger_moved = None;
                 }
             }
         }
         if !stop_sent && !run_over {
-            if let Some(ps) = control.latest(SenderId::Plant).copied() {
-                let deadline = format!("lockstep_deadline_ms = {}", savgs_config::num(spec.preset.sim.lockstep_deadline_s * 1e3));
-                let watchdog = if spec.mode == Mode::Realtime {
-                    format!("realtime_watchdog_ms = {}", savgs_config::num(spec.preset.sim.realtime_watchdog_s * 1e3))
-                } else {
-                    deadline.clone()
-                };
+            if let Some(ps) = plant_status {
                 for p in &mut procs.0 {
-                    let why = match (p.bin, p.sender.corner_index()) {
-                        ("savgs-drive", Some(c)) if ps.lost_drive_incarnation[c] == p.incarnation => {
-                            format!("was declared lost by the plant while still running (silent for {watchdog})")
-                        }
-                        ("savgs-supervisor", _) if ps.lost_supervisor_incarnation == p.incarnation => {
-                            format!("was declared lost by the plant while still running (silent for {watchdog})")
-                        }
-                        ("savgs-logger", _) if ps.logger_stalled_incarnation == p.incarnation || logger_stalled => {
-                            format!("stalled while still running (no progress for {deadline})")
-                        }
-                        _ => continue,
+                    // The incarnation the plant last gave up on, per role.
+                    let lost = match p.sender {
+                        SenderId::Supervisor => ps.lost_supervisor_incarnation,
+                        SenderId::Logger => ps.logger_stalled_incarnation,
+                        s => s.corner_index().map_or(0, |c| ps.lost_drive_incarnation[c]),
+                    };
+                    let why = if p.sender == SenderId::Logger && (lost == p.incarnation || logger_stalled) {
+                        format!("stalled while still running (no progress for {deadline})")
+                    } else if p.sender != SenderId::Logger && lost == p.incarnation {
+                        format!("was declared lost by the plant while still running (silent for {watchdog})")
+                    } else {
+                        continue;
                     };
                     if p.done.is_some() || !matches!(p.child.try_wait(), Ok(None)) {
                         continue;
