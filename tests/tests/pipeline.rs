@@ -161,11 +161,7 @@ fn a_process_that_exits_at_startup_fails_the_case_at_once() {
     let _g = serial();
     let before = iox_entries();
     let dir = TempDir::new("startup-exit");
-    let bins = dir.path().join("bin");
-    std::fs::create_dir_all(&bins).unwrap();
-    for b in ["savgs-plant", "savgs-logger", "savgs-supervisor"] {
-        std::os::unix::fs::symlink(bin(b), bins.join(b)).unwrap();
-    }
+    let bins = bin_dir_without_drive(dir.path());
     let fake = bins.join("savgs-drive");
     std::fs::write(&fake, "#!/bin/sh\necho 'drive: no bridge on this bench' >&2\nexit 3\n").unwrap();
     std::fs::set_permissions(&fake, std::os::unix::fs::PermissionsExt::from_mode(0o755)).unwrap();

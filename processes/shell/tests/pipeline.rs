@@ -414,7 +414,7 @@ fn restarted_supervisor_resumes_the_references() {
     run.children[5].kill().unwrap();
     run.ctl().start().unwrap();
     let t0 = std::time::Instant::now();
-    while run.ctl().latest(SenderId::Plant).is_none_or(|s| s.lost_reference_samples <= 0) {
+    while run.ctl().latest(SenderId::Plant).is_none_or(|s| s.lost_reference_samples == 0) {
         run.obs.as_ref().unwrap().take(&mut run.seen);
         run.ctl().wait(Duration::from_millis(20)).unwrap();
         assert!(t0.elapsed() < Duration::from_secs(30), "the plant never declared the supervisor lost");
