@@ -27,6 +27,20 @@ pub struct CurrentGains {
     pub ki: f64,
 }
 
+/// When the generating speed limit w_g_max of eq. (23a) applies instead of
+/// the motoring one, w_m_max.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum GeneratingLimitMode {
+    /// Whenever the PMSM generates, or the load on the link drives it the
+    /// way it turns (an overhauling load, which the PMSM must brake to
+    /// hold the speed), whatever the momentary torque.
+    OverhaulingLoad,
+    /// Only when the torque the position loop commands generates (the
+    /// literal sign of w_hss T_hss of the commanded torque).
+    CommandedTorque,
+}
+
 #[derive(Debug, Clone, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Actuator {
@@ -116,6 +130,8 @@ pub struct Actuator {
     /// Generating speed limit w_g_max of eq. (23a), high-speed shaft [rad/s].
     #[serde(rename = "generating_speed_limit_rpm", deserialize_with = "units::rpm")]
     pub generating_speed_limit_rad_s: f64,
+    /// When w_g_max rather than w_m_max bounds the speed (eq. 23a).
+    pub generating_limit_mode: GeneratingLimitMode,
     /// Speed-limit feedback gain K_w of eq. (23b) [A s/rad] (paper: 2).
     pub speed_feedback_gain_a_s_per_rad: f64,
     /// Power threshold P_th of eq. (7), high-speed shaft [W].

@@ -89,6 +89,11 @@ pub struct Drive {
     h: f64,
     ledger: Ledger,
     trace: [SubstepSample; MAX_SUBSTEPS],
+    /// Link inertia with the rotor and gearbox reflected [kg m^2], as the
+    /// plant integrates it.
+    j_link_eff: f64,
+    /// The mean link torque of the last period [N m], for the load estimate.
+    last_link_torque: f64,
 }
 
 fn finite_or_zero(x: f64) -> f64 {
@@ -149,6 +154,8 @@ impl Drive {
             h: dt / substeps as f64,
             ledger: Ledger::new(pmsm.magnetic_energy(x)),
             trace: [SubstepSample::default(); MAX_SUBSTEPS],
+            j_link_eff,
+            last_link_torque: 0.0,
         })
     }
 
@@ -216,8 +223,12 @@ impl Drive {
         // Speed-limit feedback (23), after the saturations as in Fig. 11,
         // then bounded again so that it can never push past Sat B1/B2. It
         // acts on the speed extrapolated to the period's end: one period of
-        // lead against the sampling delay of the port.
-        let generating = w_r0 * i_qm3 < 0.0;
+        // lead against the sampling delay of the port. Which limit applies
+        // (23a) depends on the mode and, in `overhauling-load` mode, on the
+        // load on the link too: T_load = J_eff dw/dt - T_drive, with the
+        // torque this drive held over the last period.
+        let load_nm = self.j_link_eff * acc - self.last_link_torque;
+        let generating = self.limits.generating_limit(w0, w_r0 * i_qm3 < 0.0, load_nm);
         let g_fb = self.limits.speed_feedback(w_r1, generating);
         if g_fb != 0.0 {
             flags |= LimitFlags::SPEED;
@@ -320,6 +331,7 @@ impl Drive {
         let mean = self.ledger.end_period(self.pmsm.magnetic_energy(self.x), dt);
         let (v_d, v_q, m, di_dm, di_qm, k_e) = last;
         let (i_d, i_q) = self.pmsm.terminal_currents(self.x, di_dm, di_qm, w_r1, k_e);
+        self.last_link_torque = torque_int / dt;
         DriveOutput {
             link_torque_nm: torque_int / dt,
             reference_used_rad: reference_used,

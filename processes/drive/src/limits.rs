@@ -4,7 +4,7 @@
 
 use crate::gearbox::Gearbox;
 use crate::pmsm::Pmsm;
-use savgs_config::actuator::Actuator;
+use savgs_config::actuator::{Actuator, GeneratingLimitMode};
 use savgs_config::maneuver::ActuatorEnvelope;
 
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -28,6 +28,8 @@ pub struct Limits {
     /// (see [`Limits::discretise`]) [A s/rad].
     pub k_w_mot: f64,
     pub k_w_gen: f64,
+    /// When w_g_max applies (eq. 23a).
+    pub generating_mode: GeneratingLimitMode,
 }
 
 /// The limits in effect for one period.
@@ -72,6 +74,7 @@ impl Limits {
             k_w: a.speed_feedback_gain_a_s_per_rad,
             k_w_mot: a.speed_feedback_gain_a_s_per_rad,
             k_w_gen: a.speed_feedback_gain_a_s_per_rad,
+            generating_mode: a.generating_limit_mode,
         }
     }
 
@@ -134,10 +137,22 @@ impl Limits {
         Envelope { i_max: env.i_max, t_lss_max: env.t_lss_max * (1.0 - self.t_guard) }
     }
 
+    /// Whether the generating limit w_g_max bounds the speed this period
+    /// (eq. 23a): the commanded torque generates, or, in
+    /// `OverhaulingLoad` mode, the load torque on the link (`load_nm`)
+    /// drives it the way it turns (`w_link`), so that holding the speed
+    /// takes generating.
+    pub fn generating_limit(&self, w_link: f64, commanded_generating: bool, load_nm: f64) -> bool {
+        match self.generating_mode {
+            GeneratingLimitMode::CommandedTorque => commanded_generating,
+            GeneratingLimitMode::OverhaulingLoad => commanded_generating || w_link * load_nm > 0.0,
+        }
+    }
+
     /// g(M, w) = sgn(w_hss) [max(|w_hss|, w_hss_max) - w_hss_max] K_w
     /// (eq. 23b) [A], with w_hss_max = w_m_max motoring and w_g_max
-    /// generating (eq. 23a). `generating` is the mode of the commanded
-    /// torque. The gain is the per-period one of [`Limits::discretise`].
+    /// generating (eq. 23a); `generating` from [`Limits::generating_limit`].
+    /// The gain is the per-period one of [`Limits::discretise`].
     pub fn speed_feedback(&self, w_hss: f64, generating: bool) -> f64 {
         let (w_max, k_w) = if generating { (self.w_g_max, self.k_w_gen) } else { (self.w_m_max, self.k_w_mot) };
         w_hss.signum() * (w_hss.abs().max(w_max) - w_max) * k_w
@@ -213,7 +228,25 @@ mod tests {
             k_w: 2.0,
             k_w_mot: 2.0,
             k_w_gen: 2.0,
+            generating_mode: GeneratingLimitMode::OverhaulingLoad,
         }
+    }
+
+    #[test]
+    fn generating_limit_follows_the_commanded_torque_or_an_overhauling_load() {
+        let mut l = limits();
+        // The commanded torque generates: w_g_max in both modes.
+        assert!(l.generating_limit(5.0, true, -10.0));
+        // Motoring against the load (it opposes the motion): w_m_max.
+        assert!(!l.generating_limit(5.0, false, -10.0));
+        assert!(!l.generating_limit(-5.0, false, 10.0));
+        // Motoring with an overhauling load (it pushes the way the link
+        // turns): w_g_max, so that the drive can still brake it there.
+        assert!(l.generating_limit(5.0, false, 10.0));
+        assert!(l.generating_limit(-5.0, false, -10.0));
+        l.generating_mode = GeneratingLimitMode::CommandedTorque;
+        assert!(!l.generating_limit(5.0, false, 10.0));
+        assert!(l.generating_limit(5.0, true, 10.0));
     }
 
     #[test]

@@ -1,14 +1,19 @@
 //! The generating speed limit of eq. (23): a back-driven link.
 
 use crate::common::{preset, Bench};
+use savgs_config::actuator::GeneratingLimitMode;
 use savgs_config::maneuver::ActuatorEnvelope;
-use savgs_config::Corner;
+use savgs_config::{Corner, Preset};
 use savgs_drive::{Drive, LimitFlags};
 
 /// Torque mode with `i_qm` against (or with) an external torque pushing the
 /// link; returns (max link speed, mean DC power over the last 100 periods).
 fn back_driven(i_qm: f64, ext_nm: f64) -> (f64, f64, bool) {
-    let p = preset();
+    back_driven_with(&preset(), i_qm, ext_nm)
+}
+
+fn back_driven_with(p: &Preset, i_qm: f64, ext_nm: f64) -> (f64, f64, bool) {
+    let p = p.clone();
     let dt = 1.0 / p.sim.actuator_rate_hz;
     let mut drive = Drive::new(&p, Corner::RearLeft, 0.0).unwrap();
     let mut bench = Bench::new(&p, 0.0);
@@ -40,8 +45,38 @@ fn back_driven_link_in_generator_mode_is_held_near_the_generating_speed_limit() 
     // Proportional feedback (23b): held within 2 % of the limit.
     assert!(w <= 1.02 * w_g_link, "{w} rad/s");
     assert!(w >= 0.98 * w_g_link, "limit never approached: {w}");
-    // Motoring the same way the generating limit does not apply.
-    let (w_mot, _, _) = back_driven(3.0, 60.0);
-    println!("motoring: max link speed {w_mot:.3} rad/s");
-    assert!(w_mot > 1.3 * w_g_link, "{w_mot}");
+    // Motoring with the load that pushes the link on: the drive will have
+    // to brake it, so the generating limit holds here too (preset mode
+    // "overhauling-load"), and the drive brakes at the limit.
+    assert_eq!(p.actuator.generating_limit_mode, GeneratingLimitMode::OverhaulingLoad);
+    let (w_assist, p_assist, _) = back_driven(3.0, 60.0);
+    println!("motoring an overhauling load: max link speed {w_assist:.4} rad/s, DC power {p_assist:.1} W");
+    // The proportional feedback (23b) now also has to overcome the +3 A the
+    // test commands: a larger droop (measured 9 %).
+    assert!(w_assist <= 1.12 * w_g_link, "{w_assist} rad/s");
+    assert!(p_assist < 0.0, "not regenerating at the limit: {p_assist} W");
+    // The literal reading (the commanded torque's mode) lets the same drive
+    // motor the link on past w_g_max.
+    let mut literal = p.clone();
+    literal.actuator.generating_limit_mode = GeneratingLimitMode::CommandedTorque;
+    let (w_lit, _, _) = back_driven_with(&literal, 3.0, 60.0);
+    println!("commanded-torque mode: max link speed {w_lit:.3} rad/s");
+    assert!(w_lit > 1.3 * w_g_link, "{w_lit}");
+}
+
+#[test]
+fn motoring_against_the_load_runs_up_to_the_motoring_speed_limit() {
+    let p = preset();
+    let w_g_link = p.actuator.generating_speed_limit_rad_s / p.actuator.gear_ratio;
+    let w_m_link = p.actuator.motoring_speed_limit_rad_s / p.actuator.gear_ratio;
+    // 6 A (about 74 N m at the link) against a 20 N m load.
+    let (w, p_dc, flag) = back_driven(6.0, -20.0);
+    println!("motoring against the load: max link speed {w:.4} rad/s (w_m_max {w_m_link:.4}), DC power {p_dc:.1} W");
+    assert!(flag);
+    assert!(p_dc > 0.0, "{p_dc} W");
+    assert!(w > 1.3 * w_g_link, "held at the generating limit: {w}");
+    // The droop of the proportional feedback (23b) under the 6 A command
+    // (measured 3 %).
+    assert!(w <= 1.05 * w_m_link, "{w} rad/s");
+    assert!(w >= 0.98 * w_m_link, "motoring limit never approached: {w}");
 }

@@ -15,7 +15,9 @@ fn dc_power_stays_within_the_soft_limit_and_m_within_the_circle_at_every_substep
     // rad/s, i.e. well over 500 W.
     let mut bench = Bench::new(&p, 5.0);
     let (mut p_hi, mut p_lo, mut limited, mut m_max, mut demand) = (f64::MIN, f64::MAX, 0, 0.0f64, 0.0f64);
-    for (target, periods) in [(2.5, 1500), (0.2, 1500), (2.8, 1500)] {
+    // Upward steps motor against the spring; downward ones are driven by it
+    // and held to the generating speed limit (eq. 23a), at lower power.
+    for (target, periods) in [(2.5, 1500), (0.2, 1500), (2.8, 1500), (0.3, 1500), (2.6, 1500)] {
         for _ in 0..periods {
             let out = drive.step(&bench.input(Some(target), -11.0, ActuatorEnvelope::AccelerationBlend));
             for s in drive.substeps() {
