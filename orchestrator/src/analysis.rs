@@ -124,6 +124,10 @@ pub struct Summary {
     /// excursion only above 1 g: an exceptional event).
     pub torque_over_continuous_s: f64,
     pub torque_over_continuous_below_1g_s: f64,
+    /// The highest |link speed| at which any link generated, returning
+    /// more than [`GENERATING_MIN_W`] to its drive (the generating speed
+    /// limit of eq. 23a, ~5 rad/s in the paper's Fig. 16) [rad/s].
+    pub link_speed_generating_max_rad_s: f64,
     pub samples_expected: u64,
     pub samples_recorded: u64,
     pub deadline_misses: u64,
@@ -212,6 +216,26 @@ pub fn brake_mean_decel_g(m: &Maneuver, d: &RunData) -> f64 {
         return f64::NAN;
     }
     (d.speed[i0] - d.speed[i1]) / dt / 9.80665
+}
+
+/// A link counts as generating when the strut drives it against its
+/// drive's torque with more than this power [W]. Below it, a link held at
+/// rest jitters between the modes (the preset's P_th of eq. 7 is 20 W too).
+pub const GENERATING_MIN_W: f64 = 20.0;
+
+/// The highest |link speed| at which any link returned more than
+/// [`GENERATING_MIN_W`] [rad/s]: torque held over the period ending at t_k
+/// times the speed at t_k; 0 if none did (passive, or no regeneration).
+pub fn generating_speed_max(d: &RunData) -> f64 {
+    let mut w_max = 0.0f64;
+    for (torque, speed) in d.link_torque.iter().zip(&d.link_speed) {
+        for (t, w) in torque.iter().zip(speed) {
+            if t * w < -GENERATING_MIN_W {
+                w_max = w_max.max(w.abs());
+            }
+        }
+    }
+    w_max
 }
 
 /// Seconds during which any corner's |link torque| exceeded `t_cont`
@@ -307,6 +331,7 @@ pub fn summarize(m: &Maneuver, suspension: &str, d: &RunData, meta: &RunMeta, li
         link_torque_peak_nm: link_torque_peak,
         torque_over_continuous_s: over_all,
         torque_over_continuous_below_1g_s: over_low,
+        link_speed_generating_max_rad_s: generating_speed_max(d),
         samples_expected: meta.samples_expected,
         samples_recorded: meta.samples_recorded,
         deadline_misses: meta.deadline_misses,

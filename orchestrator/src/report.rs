@@ -77,6 +77,13 @@ pub fn m1_rows(cases: &[Summary]) -> Vec<Row> {
         rows.push(Row::new(format!("M1 electric power peak, {}", s.label()), Some(peak), format!("{peak} W"), c.power_peak_w, "W"));
         rows.push(Row::new(format!("M1 electric power mean, {}", s.label()), Some(mean), format!("{mean} W"), c.power_mean_w, "W"));
         rows.push(Row::new(format!("M1 peak regeneration, {}", s.label()), Some(1400.0), "1.4 kW", c.power_peak_regen_w, "W"));
+        rows.push(Row::new(
+            format!("M1 highest link speed while generating (Fig. 16), {}", s.label()),
+            Some(5.0),
+            "~5 rad/s",
+            c.link_speed_generating_max_rad_s,
+            "rad/s",
+        ));
         if s.uses_offset() {
             rows.push(Row::new(
                 "Power to hold the offset, per actuator",
@@ -140,19 +147,22 @@ pub fn m1_deviations(cases: &[Summary], ctx: &NoteContext) -> Vec<String> {
         // Near a dead centre of the link (0 or 180 deg), where eq. (19)
         // gives the strut little torque on it: within 30 deg of either.
         let near_dead_centre = c.power_peak_link_angles_deg.iter().all(|&a| a <= 30.0 || a >= 150.0);
-        if s == Suspension::Savgs && at_stop && on_limit == 4 && near_dead_centre && ctx.blend_uses_abs_ax {
+        let fronts_on_limit = c.power_peak_corners_w[..2].iter().all(|&p| p >= 0.9 * ctx.power_limit_w);
+        if s == Suspension::Savgs && at_stop && fronts_on_limit && near_dead_centre && ctx.blend_uses_abs_ax {
             note += &format!(
                 " The cause is a documented model choice: the blend f of eq. (21a) uses |a_x| (control.toml `blend_uses_abs_ax = true`; \
                  model.md section 5: braking must behave like accelerating). While braking, f follows the measured link angle, so the \
                  front links integrate towards Sat A's {:.0} deg, and without the offset the rear links stay at 0 deg. As the car \
                  stands the chassis pitches back, and block A's derivative gains (Table III) move both axles' references at once: the \
                  front links down from Sat A, the rear links up from 0 deg. Both sit near a dead centre of the link, where the \
-                 strut's torque on it is small (eq. 19), so all four drives motor on their power limit. The return of f to theta_off \
-                 is not what triggers it, nor how abrupt the stop is (README, Known deviations: a 400 ms low-pass on the a_x the blend \
-                 reads, or brake smoothing from 0.3 to 3 rad/s, changes the peak by under 1 %). With the paper's signed a_x \
-                 (`--set control.blend_uses_abs_ax=false`) the front links brake at about 80 deg, where the strut's torque is \
-                 largest, and regenerate as they come down, so the peak stays near the paper's; but the integrating action in \
-                 braking is gone, and with it the braking result. The README gives the measured figures of both.",
+                 strut's torque on it is small (eq. 19): the front drives motor on their power limit to bring their links (and the \
+                 rotor inertia reflected through the gearbox) up to the generating speed limit of eq. (23a), while the rear drives, \
+                 lifting the rear, climb towards theirs. The overlap lasts a few milliseconds, and how far it goes depends on model \
+                 choices within their documented ranges (the rotor inertia, the brake's smoothing at rest; README, Known \
+                 deviations). With the paper's signed a_x (`--set control.blend_uses_abs_ax=false`) the front links brake at about \
+                 80 deg, where the strut's torque is largest, and regenerate as they come down, so the peak stays near the paper's; \
+                 but the integrating action in braking is gone, and with it the braking result. The README gives the measured \
+                 figures of both.",
                 ctx.theta_max_deg
             );
         }
@@ -320,22 +330,23 @@ mod tests {
 
     #[test]
     fn a_power_peak_out_of_bounds_is_explained_with_its_time_and_drives() {
-        let mut a = summary("savgs", 1980.0, 12.1, 1231.0);
-        a.power_peak_corners_w = [496.0, 496.0, 494.0, 494.0];
-        a.power_peak_link_angles_deg = [166.0, 166.0, 2.0, 2.0];
+        let mut a = summary("savgs", 1855.0, 12.095, 1039.0);
+        a.power_peak_corners_w = [491.0, 491.0, 436.0, 436.0];
+        a.power_peak_link_angles_deg = [168.0, 168.0, 1.0, 1.0];
         let cases = [a.clone(), summary("savgs-offset", 1990.0, 0.08, 1990.0)];
         let notes = m1_deviations(&cases, &ctx(true));
         assert_eq!(notes.len(), 1, "{notes:?}");
         let n = &notes[0];
-        assert!(n.contains("1980 W") && n.contains("t = 12.100 s, as the car comes to rest") && n.contains("1231 W"), "{n}");
-        assert!(n.contains("4 of the four drives") && n.contains("FL 496 W at 166 deg") && n.contains("RR 494 W at 2 deg"), "{n}");
-        assert!(n.contains("blend_uses_abs_ax = true") && n.contains("Sat A's 170 deg"), "{n}");
+        assert!(n.contains("1855 W") && n.contains("t = 12.095 s, as the car comes to rest") && n.contains("1039 W"), "{n}");
+        assert!(n.contains("2 of the four drives") && n.contains("FL 491 W at 168 deg") && n.contains("RR 436 W at 1 deg"), "{n}");
+        assert!(n.contains("blend_uses_abs_ax = true") && n.contains("Sat A's 170 deg") && n.contains("eq. (23a)"), "{n}");
         // The cause is named only where the data show it.
         let signed = m1_deviations(&cases, &ctx(false));
         assert!(!signed[0].contains("The cause"), "{}", signed[0]);
-        a.power_peak_corners_w = [496.0, 496.0, 300.0, 300.0];
-        let two = m1_deviations(&[a.clone()], &ctx(true));
-        assert!(two[0].contains("2 of the four drives") && !two[0].contains("The cause"), "{}", two[0]);
+        // The front drives not on their limit: another cause.
+        a.power_peak_corners_w = [300.0, 300.0, 496.0, 496.0];
+        let rears = m1_deviations(&[a.clone()], &ctx(true));
+        assert!(rears[0].contains("2 of the four drives") && !rears[0].contains("The cause"), "{}", rears[0]);
         a.power_peak_corners_w = [496.0; 4];
         a.power_peak_link_angles_deg = [90.0, 90.0, 2.0, 2.0];
         let mid = m1_deviations(&[a], &ctx(true));

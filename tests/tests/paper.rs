@@ -97,7 +97,7 @@ fn m1_power_mean_with_offset_within_a_factor_of_1_5_of_the_paper() {
 }
 
 #[test]
-#[ignore = "issue 5 open: measured 1980 W against 800..1800 W. As the car comes to rest all four drives sit on their 500 W limit for about 11 ms: the |a_x| blend of eq. (21a) sends the front links back from Sat A while Table III's Kd drives the rear links against the pitch rebound. Away from the stop the peak is 1231 W. The paper's signed a_x meets this bound but not the braking one (see m1_the_signed_ax_blend_trades_the_braking_result_for_the_power_peak)"]
+#[ignore = "issue 5 open: measured 1855 W against 800..1800 W, above 1800 W for one 1 ms period as the car comes to rest: the front drives motor their links down from Sat A (the |a_x| blend of eq. 21a) to the generating speed limit while the Kd of Table III drives the rear links up against the pitch rebound. Away from the stop the peak is 1039 W. The paper's signed a_x meets this bound but not the braking one (see m1_the_signed_ax_blend_trades_the_braking_result_for_the_power_peak)"]
 fn m1_power_peak_without_offset_within_a_factor_of_1_5_of_the_paper() {
     power_within_a_factor_of_1_5("savgs", "power_peak_w", 1200.0);
 }
@@ -135,6 +135,24 @@ fn m1_torque_stays_in_the_continuous_envelope_below_1g() {
     for case in ["savgs", "savgs-offset"] {
         let over = f(&summary(case), "torque_over_continuous_below_1g_s");
         assert_eq!(over, 0.0, "{case}: link torque beyond the continuous rating for {over} s while |a_x| <= 1 g");
+    }
+}
+
+/// The generating speed limit of eq. (23a) holds where the paper's Fig. 16
+/// shows it: the links never generate at the motoring limit's speed. With
+/// the literal reading of the mode (`generating_limit_mode =
+/// "commanded-torque"`) the drives motored the raised links down, with
+/// the strut, to w_m_max and then generated there: 8.5 rad/s.
+#[test]
+fn m1_links_generate_below_the_motoring_speed_limit() {
+    let preset = savgs_config::Preset::load(&workspace().join("config/presets/sports-car")).expect("preset");
+    let w_m = preset.actuator.motoring_speed_limit_rad_s / preset.actuator.gear_ratio;
+    let w_g = preset.actuator.generating_speed_limit_rad_s / preset.actuator.gear_ratio;
+    for case in ["savgs", "savgs-offset"] {
+        let w = f(&summary(case), "link_speed_generating_max_rad_s");
+        println!("{case}: generating up to {w:.2} rad/s (w_g_max {w_g:.2}, w_m_max {w_m:.2})");
+        assert!(w > w_g, "{case}: {w:.2} rad/s: the generating limit was never reached");
+        assert!(w < w_m, "{case}: links generated at {w:.2} rad/s, at or past w_m_max = {w_m:.2} rad/s");
     }
 }
 
