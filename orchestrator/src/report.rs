@@ -157,8 +157,8 @@ pub fn m1_deviations(cases: &[Summary], ctx: &NoteContext) -> Vec<String> {
                  front links down from Sat A, the rear links up from 0 deg. Both sit near a dead centre of the link, where the \
                  strut's torque on it is small (eq. 19): the front drives motor on their power limit to bring their links (and the \
                  rotor inertia reflected through the gearbox) up to the generating speed limit of eq. (23a), while the rear drives, \
-                 lifting the rear, climb towards theirs. The overlap lasts a few milliseconds, and how far it goes depends on model \
-                 choices within their documented ranges (the rotor inertia, the brake's smoothing at rest; README, Known \
+                 lifting the rear, climb towards theirs. The overlap lasts a few milliseconds, and within the ranges of two choices \
+                 the paper leaves open (the rotor inertia, Sat A's theta_max) it falls on either side of the bound (README, Known \
                  deviations). With the paper's signed a_x (`--set control.blend_uses_abs_ax=false`) the front links brake at about \
                  80 deg, where the strut's torque is largest, and regenerate as they come down, so the peak stays near the paper's; \
                  but the integrating action in braking is gone, and with it the braking result. The README gives the measured \
