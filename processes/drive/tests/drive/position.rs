@@ -107,8 +107,9 @@ fn emergency_braking_reaches_but_never_exceeds_the_peak_torque() {
 #[test]
 fn the_period_mean_link_torque_never_exceeds_its_rating() {
     // Sat B2 aims inside its guard band, so the current loops' transients
-    // (measured +0.11 % over the bound without the band) stay below the
-    // rated continuous and peak torques, not just near them.
+    // on position steps (measured +0.11 % over the bound without the band)
+    // stay below the rated continuous and peak torques, not just near them.
+    // The known exception is a stall that turns back at the bound (below).
     let p = preset();
     let (cont, peak) = (p.actuator.link_torque_continuous_nm, p.actuator.link_torque_peak_nm);
     for (ax, envelope, limit) in [
