@@ -75,6 +75,9 @@ fn malformed_other_files_name_their_key() {
     let a = shipped("actuator.toml");
     expect_error::<Actuator>("NaN link", &edit(&a, "link_length_front_mm = 15.0", "link_length_front_mm = nan"), "link_length_front_mm");
     expect_error::<Actuator>("wrong unit key", &edit(&a, "link_length_rear_mm = 11.0", "link_length_rear_m = 0.011"), "link_length_rear_m");
+    let mode = "generating_limit_mode = \"overhauling-load\"";
+    expect_error::<Actuator>("unknown limit mode", &edit(&a, mode, "generating_limit_mode = \"sometimes\""), "overhauling-load");
+    expect_error::<Actuator>("missing limit mode", &edit(&a, &format!("{mode}\n"), ""), "generating_limit_mode");
     let s = shipped("sim.toml");
     expect_error::<Sim>("zero substeps", &edit(&s, "plant_substeps = 10", "plant_substeps = 0"), "plant_substeps");
     expect_error::<Sim>("negative substeps", &edit(&s, "plant_substeps = 10", "plant_substeps = -10"), "plant_substeps");
