@@ -289,6 +289,7 @@ fn write_run_outputs(run_dir: &Path, setup: &RunSetup, results: &[CaseResult], f
             power_limit_w: setup.preset.actuator.power_limit_w,
             blend_uses_abs_ax: setup.preset.control.blend_uses_abs_ax,
             theta_max_deg: setup.preset.control.theta_max_rad.to_degrees(),
+            generating_limit_mode: setup.preset.actuator.generating_limit_mode,
         };
         let notes = report::m1_deviations(&summaries, &ctx);
         if !notes.is_empty() {

@@ -112,6 +112,8 @@ pub struct NoteContext {
     pub blend_uses_abs_ax: bool,
     /// Sat A's upper bound [deg].
     pub theta_max_deg: f64,
+    /// actuator.toml `generating_limit_mode` (eq. 23a).
+    pub generating_limit_mode: savgs_config::actuator::GeneratingLimitMode,
 }
 
 /// For each SAVGS case whose power peak is outside x/÷ 1.5 of the paper's,
@@ -149,6 +151,18 @@ pub fn m1_deviations(cases: &[Summary], ctx: &NoteContext) -> Vec<String> {
         let near_dead_centre = c.power_peak_link_angles_deg.iter().all(|&a| a <= 30.0 || a >= 150.0);
         let fronts_on_limit = c.power_peak_corners_w[..2].iter().all(|&p| p >= 0.9 * ctx.power_limit_w);
         if s == Suspension::Savgs && at_stop && fronts_on_limit && near_dead_centre && ctx.blend_uses_abs_ax {
+            let speed_limit = match ctx.generating_limit_mode {
+                savgs_config::actuator::GeneratingLimitMode::OverhaulingLoad => "the generating speed limit of eq. (23a)",
+                savgs_config::actuator::GeneratingLimitMode::CommandedTorque => {
+                    "the motoring speed limit of eq. (23a) (`generating_limit_mode = \"commanded-torque\"`: they then generate above \
+                     the generating one)"
+                }
+            };
+            let rears = if c.power_peak_corners_w[2..].iter().all(|&p| p >= 0.9 * ctx.power_limit_w) {
+                "are on theirs too"
+            } else {
+                "climb towards theirs"
+            };
             note += &format!(
                 " The cause is a documented model choice: the blend f of eq. (21a) uses |a_x| (control.toml `blend_uses_abs_ax = true`; \
                  model.md section 5: braking must behave like accelerating). While braking, f follows the measured link angle, so the \
@@ -156,8 +170,8 @@ pub fn m1_deviations(cases: &[Summary], ctx: &NoteContext) -> Vec<String> {
                  stands the chassis pitches back, and block A's derivative gains (Table III) move both axles' references at once: the \
                  front links down from Sat A, the rear links up from 0 deg. Both sit near a dead centre of the link, where the \
                  strut's torque on it is small (eq. 19): the front drives motor on their power limit to bring their links (and the \
-                 rotor inertia reflected through the gearbox) up to the generating speed limit of eq. (23a), while the rear drives, \
-                 lifting the rear, climb towards theirs. The overlap lasts a few milliseconds, and within the ranges of two choices \
+                 rotor inertia reflected through the gearbox) up to {speed_limit}, while the rear drives, \
+                 lifting the rear, {rears}. The overlap lasts a few milliseconds, and within the ranges of two choices \
                  the paper leaves open (the rotor inertia, Sat A's theta_max) it falls on either side of the bound (README, Known \
                  deviations). With the paper's signed a_x (`--set control.blend_uses_abs_ax=false`) the front links brake at about \
                  80 deg, where the strut's torque is largest, and regenerate as they come down, so the peak stays near the paper's; \
@@ -325,7 +339,13 @@ mod tests {
     }
 
     fn ctx(abs: bool) -> NoteContext {
-        NoteContext { brake_end_s: 12.075, power_limit_w: 500.0, blend_uses_abs_ax: abs, theta_max_deg: 170.0 }
+        NoteContext {
+            brake_end_s: 12.075,
+            power_limit_w: 500.0,
+            blend_uses_abs_ax: abs,
+            theta_max_deg: 170.0,
+            generating_limit_mode: savgs_config::actuator::GeneratingLimitMode::OverhaulingLoad,
+        }
     }
 
     #[test]
@@ -340,6 +360,15 @@ mod tests {
         assert!(n.contains("1855 W") && n.contains("t = 12.095 s, as the car comes to rest") && n.contains("1039 W"), "{n}");
         assert!(n.contains("2 of the four drives") && n.contains("FL 491 W at 168 deg") && n.contains("RR 436 W at 1 deg"), "{n}");
         assert!(n.contains("blend_uses_abs_ax = true") && n.contains("Sat A's 170 deg") && n.contains("eq. (23a)"), "{n}");
+        // The literal speed-limit mode: the links run to the motoring limit.
+        let literal = NoteContext { generating_limit_mode: savgs_config::actuator::GeneratingLimitMode::CommandedTorque, ..ctx(true) };
+        let l = &m1_deviations(&cases, &literal)[0];
+        assert!(l.contains("up to the motoring speed limit") && l.contains("commanded-torque"), "{l}");
+        assert!(n.contains("rear drives, lifting the rear, climb towards theirs"), "{n}");
+        let mut all4 = a.clone();
+        all4.power_peak_corners_w = [496.0, 496.0, 494.0, 494.0];
+        let f = &m1_deviations(&[all4], &literal)[0];
+        assert!(f.contains("4 of the four drives") && f.contains("lifting the rear, are on theirs too"), "{f}");
         // The cause is named only where the data show it.
         let signed = m1_deviations(&cases, &ctx(false));
         assert!(!signed[0].contains("The cause"), "{}", signed[0]);
