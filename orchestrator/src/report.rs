@@ -2,6 +2,7 @@
 //! value and the relative difference.
 
 use crate::analysis::Summary;
+use savgs_config::actuator::GeneratingLimitMode;
 use savgs_config::Suspension;
 use std::fmt::Write;
 
@@ -113,7 +114,7 @@ pub struct NoteContext {
     /// Sat A's upper bound [deg].
     pub theta_max_deg: f64,
     /// actuator.toml `generating_limit_mode` (eq. 23a).
-    pub generating_limit_mode: savgs_config::actuator::GeneratingLimitMode,
+    pub generating_limit_mode: GeneratingLimitMode,
 }
 
 /// For each SAVGS case whose power peak is outside x/÷ 1.5 of the paper's,
@@ -128,7 +129,9 @@ pub fn m1_deviations(cases: &[Summary], ctx: &NoteContext) -> Vec<String> {
             continue;
         }
         let at_stop = (c.power_peak_time_s - stop).abs() <= 0.25;
-        let on_limit = c.power_peak_corners_w.iter().filter(|&&p| p >= 0.9 * ctx.power_limit_w).count();
+        // Within 10 % of P_max: a drive on its power limit.
+        let on_limit_w = 0.9 * ctx.power_limit_w;
+        let on_limit = c.power_peak_corners_w.iter().filter(|&&p| p >= on_limit_w).count();
         let corners: Vec<String> = savgs_config::Corner::ALL
             .iter()
             .map(|k| format!("{k} {:.0} W at {:.0} deg", c.power_peak_corners_w[*k as usize], c.power_peak_link_angles_deg[*k as usize]))
@@ -149,16 +152,16 @@ pub fn m1_deviations(cases: &[Summary], ctx: &NoteContext) -> Vec<String> {
         // Near a dead centre of the link (0 or 180 deg), where eq. (19)
         // gives the strut little torque on it: within 30 deg of either.
         let near_dead_centre = c.power_peak_link_angles_deg.iter().all(|&a| a <= 30.0 || a >= 150.0);
-        let fronts_on_limit = c.power_peak_corners_w[..2].iter().all(|&p| p >= 0.9 * ctx.power_limit_w);
+        let fronts_on_limit = c.power_peak_corners_w[..2].iter().all(|&p| p >= on_limit_w);
         if s == Suspension::Savgs && at_stop && fronts_on_limit && near_dead_centre && ctx.blend_uses_abs_ax {
             let speed_limit = match ctx.generating_limit_mode {
-                savgs_config::actuator::GeneratingLimitMode::OverhaulingLoad => "the generating speed limit of eq. (23a)",
-                savgs_config::actuator::GeneratingLimitMode::CommandedTorque => {
+                GeneratingLimitMode::OverhaulingLoad => "the generating speed limit of eq. (23a)",
+                GeneratingLimitMode::CommandedTorque => {
                     "the motoring speed limit of eq. (23a) (`generating_limit_mode = \"commanded-torque\"`: they then generate above \
                      the generating one)"
                 }
             };
-            let rears = if c.power_peak_corners_w[2..].iter().all(|&p| p >= 0.9 * ctx.power_limit_w) {
+            let rears = if c.power_peak_corners_w[2..].iter().all(|&p| p >= on_limit_w) {
                 "are on theirs too"
             } else {
                 "climb towards theirs"
@@ -344,7 +347,7 @@ mod tests {
             power_limit_w: 500.0,
             blend_uses_abs_ax: abs,
             theta_max_deg: 170.0,
-            generating_limit_mode: savgs_config::actuator::GeneratingLimitMode::OverhaulingLoad,
+            generating_limit_mode: GeneratingLimitMode::OverhaulingLoad,
         }
     }
 
@@ -361,7 +364,7 @@ mod tests {
         assert!(n.contains("2 of the four drives") && n.contains("FL 491 W at 168 deg") && n.contains("RR 436 W at 1 deg"), "{n}");
         assert!(n.contains("blend_uses_abs_ax = true") && n.contains("Sat A's 170 deg") && n.contains("eq. (23a)"), "{n}");
         // The literal speed-limit mode: the links run to the motoring limit.
-        let literal = NoteContext { generating_limit_mode: savgs_config::actuator::GeneratingLimitMode::CommandedTorque, ..ctx(true) };
+        let literal = NoteContext { generating_limit_mode: GeneratingLimitMode::CommandedTorque, ..ctx(true) };
         let l = &m1_deviations(&cases, &literal)[0];
         assert!(l.contains("up to the motoring speed limit") && l.contains("commanded-torque"), "{l}");
         assert!(n.contains("rear drives, lifting the rear, climb towards theirs"), "{n}");

@@ -333,7 +333,7 @@ impl Drive {
         let (i_d, i_q) = self.pmsm.terminal_currents(self.x, di_dm, di_qm, w_r1, k_e);
         self.last_link_torque = torque_int / dt;
         DriveOutput {
-            link_torque_nm: torque_int / dt,
+            link_torque_nm: self.last_link_torque,
             reference_used_rad: reference_used,
             i_d_a: i_d,
             i_q_a: i_q,

@@ -13,10 +13,9 @@ fn back_driven(i_qm: f64, ext_nm: f64) -> (f64, f64, bool) {
 }
 
 fn back_driven_with(p: &Preset, i_qm: f64, ext_nm: f64) -> (f64, f64, bool) {
-    let p = p.clone();
     let dt = 1.0 / p.sim.actuator_rate_hz;
-    let mut drive = Drive::new(&p, Corner::RearLeft, 0.0).unwrap();
-    let mut bench = Bench::new(&p, 0.0);
+    let mut drive = Drive::new(p, Corner::RearLeft, 0.0).unwrap();
+    let mut bench = Bench::new(p, 0.0);
     bench.ext = ext_nm;
     let (mut w_max, mut p_tail, mut speed_flag) = (0.0f64, 0.0, false);
     let n = 600;
