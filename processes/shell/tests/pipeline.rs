@@ -180,6 +180,9 @@ fn realtime_null_model_runs_every_period() {
     let plant = &run.seen.plant;
     let mut last = None;
     let mut misses_seen = 0u64;
+    // Whether a corner's drive has had an answer applied yet: until then a
+    // miss holds the initial zero torque (seen once, at step 1).
+    let mut answered = [false; 4];
     for s in plant {
         let k = s.header.step;
         assert!(last.is_none_or(|l| k > l), "steps in order");
@@ -192,8 +195,11 @@ fn realtime_null_model_runs_every_period() {
             let t = s.link_torque_nm[c];
             if t != NullDrive::torque(k - 1, c) {
                 misses_seen += 1;
-                assert!(t < NullDrive::torque(k - 1, c) && (t - c as f64 * 0.25).fract() == 0.0, "held torque {t} at step {k}");
+                let held_older = t < NullDrive::torque(k - 1, c) && (t - c as f64 * 0.25).fract() == 0.0;
+                let held_initial = !answered[c] && t == 0.0;
+                assert!(held_older || held_initial, "held torque {t} at step {k}, corner {c}");
             }
+            answered[c] |= t != 0.0;
         }
     }
     assert!(misses_seen <= ps.deadline_misses, "{misses_seen} held torques seen, {} misses counted", ps.deadline_misses);
