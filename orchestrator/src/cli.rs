@@ -34,6 +34,10 @@ pub enum Command {
     /// fault-free reference run; measures the fail-safe reversion and the
     /// recovery.
     Fault(FaultArgs),
+    /// A parameter study: a manoeuvre (default 1) for each of several
+    /// values of one preset or manoeuvre value, each suspension at each
+    /// value, runs in parallel on the machine's cores.
+    Vary(VaryArgs),
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -129,6 +133,68 @@ pub struct SweepArgs {
     pub jobs: Option<usize>,
     #[command(flatten)]
     pub common: CommonOut,
+    #[arg(long)]
+    pub quiet: bool,
+}
+
+/// The value a study varies and the values it runs: `FILE.KEY=V1,V2,...`.
+#[derive(Debug, Clone)]
+pub struct Variation {
+    /// `FILE.KEY`, as given.
+    pub target: String,
+    /// One override per value, in the order given.
+    pub values: Vec<Override>,
+}
+
+impl Variation {
+    /// Each value as given (`0.85`, `commanded-torque`).
+    pub fn value_texts(&self) -> Vec<String> {
+        self.values.iter().map(|o| o.arg.split_once('=').map(|(_, v)| v.trim().to_string()).unwrap_or_default()).collect()
+    }
+}
+
+fn parse_variation(s: &str) -> Result<Variation, String> {
+    let (target, values) = s.split_once('=').ok_or_else(|| "expected FILE.KEY=V1,V2,... (e.g. actuator.rotor_inertia_kg_cm2=0.8,1.2,1.6)".to_string())?;
+    let target = target.trim();
+    let mut texts: Vec<&str> = Vec::new();
+    for v in values.split(',').map(str::trim) {
+        if v.is_empty() {
+            return Err(format!("`{values}`: an empty value; give the values separated by commas, e.g. {target}=0.8,1.2"));
+        }
+        if texts.contains(&v) {
+            return Err(format!("`{v}` is given twice"));
+        }
+        texts.push(v);
+    }
+    let values = texts.iter().map(|v| parse_override(&format!("{target}={v}"))).collect::<Result<Vec<_>, _>>()?;
+    Ok(Variation { target: target.to_string(), values })
+}
+
+#[derive(Debug, Clone, Args)]
+pub struct VaryArgs {
+    /// The value to vary and the values to run it at: FILE.KEY=V1,V2,...
+    /// (FILE and KEY as for --set; scalar values), e.g.
+    /// `actuator.rotor_inertia_kg_cm2=0.8,1.2,1.6`.
+    #[arg(value_name = "FILE.KEY=V1,V2,...", value_parser = parse_variation)]
+    pub variation: Variation,
+    /// A shipped manoeuvre (m1, m2) or a path to a manoeuvre file.
+    #[arg(long, default_value = "m1", value_name = "m1|m2|PATH")]
+    pub maneuver: String,
+    /// Simulate only the first S seconds of the manoeuvre.
+    #[arg(long, value_name = "S")]
+    pub duration: Option<f64>,
+    /// Suspensions to run at each value, comma separated.
+    #[arg(long, value_delimiter = ',', value_parser = parse_suspension, default_value = "passive,savgs,savgs-offset")]
+    pub suspension: Vec<Suspension>,
+    /// in-process by default: bit-identical to lock-step, and the fastest.
+    #[arg(long, value_enum, default_value = "in-process")]
+    pub mode: Mode,
+    /// Runs at once (default: the number of cores).
+    #[arg(long)]
+    pub jobs: Option<usize>,
+    #[command(flatten)]
+    pub common: CommonOut,
+    /// No progress bars.
     #[arg(long)]
     pub quiet: bool,
 }

@@ -49,7 +49,7 @@ fn bar_style() -> ProgressStyle {
         .progress_chars("=> ")
 }
 
-fn dedup(s: &[Suspension]) -> Vec<Suspension> {
+pub(crate) fn dedup(s: &[Suspension]) -> Vec<Suspension> {
     let mut v: Vec<Suspension> = Vec::new();
     for x in s {
         if !v.contains(x) {
@@ -61,7 +61,7 @@ fn dedup(s: &[Suspension]) -> Vec<Suspension> {
 
 /// Steps of a case: the manoeuvre's duration, or `--duration`, at the
 /// actuator rate.
-fn steps_for(preset: &Preset, maneuver: &Maneuver, duration: Option<f64>) -> Result<u64, Error> {
+pub(crate) fn steps_for(preset: &Preset, maneuver: &Maneuver, duration: Option<f64>) -> Result<u64, Error> {
     let seconds = match duration {
         Some(d) if !(d.is_finite() && d > 0.0) => {
             return Err(Error::Argument { arg: "--duration", message: format!("{d}: must be a positive number of seconds") })
@@ -254,7 +254,7 @@ pub fn run(args: &RunArgs) -> Result<RunResult, Error> {
 
 /// An error's message without the `case <name>: ` it starts with when it
 /// is listed under its case already.
-fn without_case(e: &Error, case: Suspension) -> String {
+pub(crate) fn without_case(e: &Error, case: Suspension) -> String {
     let msg = e.to_string();
     msg.strip_prefix(&format!("case {}: ", case.name())).map(str::to_string).unwrap_or(msg)
 }
@@ -350,6 +350,68 @@ pub struct SweepFailure {
     pub error: String,
 }
 
+/// One run of a batch (a sweep or a study): a case of one setup.
+pub(crate) struct Job<'a> {
+    pub setup: &'a RunSetup,
+    pub maneuver: Maneuver,
+    pub maneuver_file: PathBuf,
+    pub suspension: Suspension,
+    pub steps: u64,
+    /// The case directory.
+    pub dir: PathBuf,
+    /// What the progress bar and the messages call the run (`ramp 3 s savgs`).
+    pub label: String,
+}
+
+/// Runs a batch on `workers` threads, each run with its own progress bar
+/// under an overall one. A run that fails is reported on stderr and the
+/// batch goes on; after Ctrl-C no new run starts. Returns, in job order,
+/// each started job's index, case and result (a job never started is
+/// missing).
+pub(crate) fn run_batch(batch: Vec<Job>, workers: usize, mode: Mode, multi: &MultiProgress, what: &str) -> Vec<(usize, Suspension, Result<CaseResult, Error>)> {
+    let overall = multi.add(ProgressBar::new(batch.len() as u64));
+    overall.set_style(ProgressStyle::with_template("{prefix:>24} [{bar:30}] {pos}/{len} runs {elapsed_precise} eta {eta}").expect("valid template"));
+    overall.set_prefix(what.to_string());
+    let queue = crossbeam::queue::SegQueue::new();
+    for (i, job) in batch.into_iter().enumerate() {
+        queue.push((i, job));
+    }
+    let results = std::sync::Mutex::new(Vec::new());
+    std::thread::scope(|s| {
+        for _ in 0..workers.max(1) {
+            s.spawn(|| {
+                while let Some((i, job)) = queue.pop() {
+                    if stop_flag().load(Ordering::SeqCst) {
+                        break;
+                    }
+                    let bar = multi.add(ProgressBar::new(job.steps));
+                    bar.set_style(bar_style());
+                    bar.set_prefix(job.label.clone());
+                    let c = job.suspension;
+                    let r = run_one(job.setup, &job.maneuver, &job.maneuver_file, c, mode, job.steps, job.dir, None, &bar);
+                    bar.finish_and_clear();
+                    overall.inc(1);
+                    if let Err(e) = &r {
+                        if !stop_flag().load(Ordering::SeqCst) {
+                            multi.suspend(|| eprintln!("savgs {what}: {}: {}; the {what} goes on", job.label, without_case(e, c)));
+                        }
+                    }
+                    results.lock().unwrap_or_else(|p| p.into_inner()).push((i, c, r));
+                }
+            });
+        }
+    });
+    overall.finish();
+    let mut results = results.into_inner().unwrap_or_else(|p| p.into_inner());
+    results.sort_by_key(|r| r.0);
+    results
+}
+
+/// Runs at once: `--jobs`, or the number of cores.
+pub(crate) fn with_jobs(jobs: Option<usize>) -> usize {
+    jobs.unwrap_or_else(|| std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1)).max(1)
+}
+
 /// `savgs sweep`.
 pub fn sweep(args: &SweepArgs) -> Result<(), Error> {
     let mut setup = RunSetup::load(&args.common, &args.maneuver)?;
@@ -362,7 +424,7 @@ pub fn sweep(args: &SweepArgs) -> Result<(), Error> {
             return Err(Error::Argument { arg: "--durations", message: format!("{d}: each ramp time must be in [0.1, 600] s") });
         }
     }
-    let jobs = args.jobs.unwrap_or_else(|| std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1)).max(1);
+    let jobs = with_jobs(args.jobs);
     let run_dir = paths::create_run_dir(args.common.out.as_deref())?;
     setup.snapshot(&run_dir)?;
     for o in &setup.overrides {
@@ -376,51 +438,21 @@ pub fn sweep(args: &SweepArgs) -> Result<(), Error> {
         let file = dir.join(format!("{}.toml", m.name));
         std::fs::write(&file, m.to_toml_string()).map_err(Error::io(&file))?;
         for &c in &cases {
-            work.push((d, m.clone(), file.clone(), c, dir.join(c.name())));
+            let steps = (m.duration() * setup.preset.sim.actuator_rate_hz).round() as u64;
+            let label = format!("ramp {d} s {}", c.name());
+            work.push((d, Job { setup: &setup, maneuver: m.clone(), maneuver_file: file.clone(), suspension: c, steps, dir: dir.join(c.name()), label }));
         }
     }
     let multi = MultiProgress::with_draw_target(if args.quiet { ProgressDrawTarget::hidden() } else { ProgressDrawTarget::stderr() });
-    let overall = multi.add(ProgressBar::new(work.len() as u64));
-    overall.set_style(ProgressStyle::with_template("{prefix:>24} [{bar:30}] {pos}/{len} runs {elapsed_precise} eta {eta}").expect("valid template"));
-    overall.set_prefix("sweep");
     // No more workers than runs.
     let jobs = jobs.min(work.len().max(1));
     eprintln!("savgs sweep: {} run(s), {} at a time; run directory {}", work.len(), jobs, run_dir.display());
     let t0 = Instant::now();
     let total = work.len();
-    let queue = crossbeam::queue::SegQueue::new();
-    for (i, w) in work.into_iter().enumerate() {
-        queue.push((i, w));
-    }
-    let results: std::sync::Mutex<Vec<(usize, f64, Suspension, Result<CaseResult, Error>)>> = std::sync::Mutex::new(Vec::new());
-    std::thread::scope(|s| {
-        for _ in 0..jobs {
-            s.spawn(|| {
-                while let Some((i, (d, m, file, c, dir))) = queue.pop() {
-                    if stop_flag().load(Ordering::SeqCst) {
-                        break;
-                    }
-                    let steps = (m.duration() * setup.preset.sim.actuator_rate_hz).round() as u64;
-                    let bar = multi.add(ProgressBar::new(steps));
-                    bar.set_style(bar_style());
-                    bar.set_prefix(format!("ramp {d} s {}", c.name()));
-                    let r = run_one(&setup, &m, &file, c, args.mode, steps, dir, None, &bar);
-                    bar.finish_and_clear();
-                    overall.inc(1);
-                    if let Err(e) = &r {
-                        if !stop_flag().load(Ordering::SeqCst) {
-                            multi.suspend(|| eprintln!("savgs sweep: ramp {d} s {}: {}; the sweep goes on", c.name(), without_case(e, c)));
-                        }
-                    }
-                    results.lock().expect("no panics while holding the lock").push((i, d, c, r));
-                }
-            });
-        }
-    });
-    overall.finish();
+    let (durations, batch): (Vec<f64>, Vec<Job>) = work.into_iter().unzip();
+    let results = run_batch(batch, jobs, args.mode, &multi, "sweep");
     let wall = t0.elapsed().as_secs_f64();
-    let mut results = results.into_inner().expect("threads joined");
-    results.sort_by_key(|r| r.0);
+    let results: Vec<(usize, f64, Suspension, Result<CaseResult, Error>)> = results.into_iter().map(|(i, c, r)| (i, durations[i], c, r)).collect();
     let interrupted = stop_flag().load(Ordering::SeqCst);
     let mut entries = Vec::new();
     let mut points = Vec::new();
@@ -462,25 +494,32 @@ pub fn sweep(args: &SweepArgs) -> Result<(), Error> {
     }
     let md = crate::report::sweep_report(&file);
     std::fs::write(run_dir.join("report.md"), &md).map_err(Error::io(run_dir.join("report.md")))?;
+    let which: Vec<String> = file.failed.iter().map(|f| format!("ramp {} s {}", f.phase_duration_s, f.suspension)).collect();
+    finish_batch(run_dir, &md, interrupted, "sweep", &which, total, file.runs.len(), "sweep.json, fig17 and report.md")
+}
+
+/// The end of a batch (a sweep or a study) once its files are written:
+/// after Ctrl-C an interruption; else the report on stdout, and, if runs
+/// failed, the error that names them and says where the others are.
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn finish_batch(run_dir: PathBuf, md: &str, interrupted: bool, what: &str, failed: &[String], total: usize, completed: usize, outputs: &str) -> Result<(), Error> {
     if interrupted {
         return Err(Error::Interrupted { run_dir });
     }
     println!("{md}");
     println!("run directory: {}", run_dir.display());
-    if !file.failed.is_empty() {
-        let which: Vec<String> = file.failed.iter().map(|f| format!("ramp {} s {}", f.phase_duration_s, f.suspension)).collect();
-        return Err(Error::Case {
-            case: "sweep".into(),
-            message: format!(
-                "{} of {total} runs failed ({}); sweep.json, fig17 and report.md in {} hold the other {} and each failure's error",
-                file.failed.len(),
-                which.join(", "),
-                run_dir.display(),
-                file.runs.len()
-            ),
-        });
+    if failed.is_empty() {
+        return Ok(());
     }
-    Ok(())
+    Err(Error::Case {
+        case: what.into(),
+        message: format!(
+            "{} of {total} runs failed ({}); {outputs} in {} hold the other {completed} and each failure's error",
+            failed.len(),
+            failed.join(", "),
+            run_dir.display(),
+        ),
+    })
 }
 
 /// `savgs study link-length`.

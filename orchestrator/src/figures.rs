@@ -47,7 +47,7 @@ fn decimate(xs: &[f64], ys: &[f64], buckets: usize) -> Vec<(f64, f64)> {
 /// area of a 900 px figure, a few per pixel column.
 const BUCKETS: usize = 1500;
 
-fn color(s: Suspension) -> usize {
+pub(crate) fn color(s: Suspension) -> usize {
     match s {
         Suspension::Passive => 0,
         Suspension::Savgs => 2,

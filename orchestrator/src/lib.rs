@@ -10,6 +10,7 @@
 //! - [`report`]: report.md against the paper.
 //! - [`paths`]: the shipped config, run directories, run ids.
 //! - [`bench`], [`jitter`]: throughput and timing jitter side by side.
+//! - [`vary`]: a parameter study, one value of the preset at several values.
 
 pub mod analysis;
 pub mod bench;
@@ -27,3 +28,4 @@ pub mod plot;
 pub mod report;
 pub mod runlog;
 pub mod runner;
+pub mod vary;

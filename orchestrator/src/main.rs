@@ -17,6 +17,7 @@ fn main() -> ExitCode {
         Command::Bench(args) => savgs_orchestrator::commands::bench(&args),
         Command::Jitter(args) => savgs_orchestrator::jitter::run(&args),
         Command::Fault(args) => savgs_orchestrator::fault::run(&args),
+        Command::Vary(args) => savgs_orchestrator::vary::run(&args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

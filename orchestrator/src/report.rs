@@ -34,7 +34,7 @@ fn find(cases: &[Summary], s: Suspension) -> Option<&Summary> {
 }
 
 /// Reduction of |active| relative to |passive|, in percent.
-fn reduction(passive: f64, active: f64) -> f64 {
+pub(crate) fn reduction(passive: f64, active: f64) -> f64 {
     100.0 * (1.0 - active.abs() / passive.abs())
 }
 
@@ -190,7 +190,7 @@ pub fn m1_deviations(cases: &[Summary], ctx: &NoteContext) -> Vec<String> {
 }
 
 /// A value for a table: "-" for a figure the run did not reach (NaN).
-fn fmt_num(v: f64) -> String {
+pub(crate) fn fmt_num(v: f64) -> String {
     if !v.is_finite() {
         return "-".into();
     }
@@ -273,7 +273,7 @@ pub fn key_figures(cases: &[Summary]) -> String {
 }
 
 /// " (phase)" for a table cell, or nothing when the phase is unknown.
-fn in_phase(phase: &Option<String>) -> String {
+pub(crate) fn in_phase(phase: &Option<String>) -> String {
     phase.as_deref().map(|p| format!(" ({p})")).unwrap_or_default()
 }
 
