@@ -177,7 +177,8 @@ pub fn m1_deviations(cases: &[Summary], ctx: &NoteContext) -> Vec<String> {
                  rotor inertia reflected through the gearbox) up to {speed_limit}, while the rear drives, \
                  lifting the rear, {rears}. The overlap lasts a few milliseconds, and within the ranges of two choices \
                  the paper leaves open (the rotor inertia, Sat A's theta_max) it falls on either side of the bound (README, Known \
-                 deviations). With the paper's signed a_x (`--set control.blend_uses_abs_ax=false`) the front links brake at about \
+                 deviations; `savgs vary actuator.rotor_inertia_kg_cm2=0.8,1.2,1.6` or `savgs vary \
+                 control.theta_max_deg=150,160,170` measures it). With the paper's signed a_x (`--set control.blend_uses_abs_ax=false`) the front links brake at about \
                  80 deg, where the strut's torque is largest, and regenerate as they come down, so the peak stays near the paper's; \
                  but the integrating action in braking is gone, and with it the braking result. The README gives the measured \
                  figures of both.",
@@ -394,6 +395,7 @@ mod tests {
         assert!(n.contains("2 of the four drives") && n.contains("FL 491 W at 168 deg") && n.contains("RR 436 W at 1 deg"), "{n}");
         assert!(n.contains("blend_uses_abs_ax = true") && n.contains("Sat A's 170 deg") && n.contains("eq. (23a)"), "{n}");
         assert!(n.contains("`fig15-peak-savgs` shows each drive around it"), "{n}");
+        assert!(n.contains("`savgs vary actuator.rotor_inertia_kg_cm2=0.8,1.2,1.6`"), "the study that measures it: {n}");
         // The literal speed-limit mode: the links run to the motoring limit.
         let literal = NoteContext { generating_limit_mode: GeneratingLimitMode::CommandedTorque, ..ctx(true) };
         let l = &m1_deviations(&cases, &literal)[0];

@@ -55,7 +55,10 @@ pub struct VaryFile {
     pub mode: String,
     pub jobs: usize,
     pub wall_time_s: f64,
+    /// Sum of the runs' own wall times [s].
     pub runs_wall_time_sum_s: f64,
+    /// `wall_time_s / runs_wall_time_sum_s`: below 1 when the runs overlap.
+    pub wall_time_ratio: f64,
     pub runs: Vec<VaryEntry>,
     pub failed: Vec<VaryFailure>,
     /// Runs not started because of Ctrl-C.
@@ -153,6 +156,7 @@ pub fn run(args: &VaryArgs) -> Result<(), Error> {
             Err(e) => failed.push(VaryFailure { value: values[i].clone(), suspension: c.name().to_string(), error: without_case(&e, c) }),
         }
     }
+    let sum: f64 = runs.iter().map(|e| e.summary.wall_time_s).sum();
     let file = VaryFile {
         key: key.clone(),
         values: texts,
@@ -162,7 +166,8 @@ pub fn run(args: &VaryArgs) -> Result<(), Error> {
         mode: args.mode.name().to_string(),
         jobs,
         wall_time_s: wall,
-        runs_wall_time_sum_s: runs.iter().map(|e| e.summary.wall_time_s).sum(),
+        runs_wall_time_sum_s: sum,
+        wall_time_ratio: if sum > 0.0 { wall / sum } else { f64::NAN },
         not_run: total - runs.len() - failed.len(),
         runs,
         failed,
@@ -261,12 +266,13 @@ pub fn report(file: &VaryFile) -> String {
     }
     let _ = write!(
         md,
-        "\nWall time: {:.1} s for {} runs, {} at a time; the runs' own wall times add up to {:.1} s.\n\
+        "\nWall time: {:.1} s for {} runs, {} at a time; the runs' own wall times add up to {:.1} s (ratio {:.2}).\n\
          Figure: fig-vary (power, pitch extremes and steady pitch against the value). Each value's directory holds its config/ and a case directory per suspension.\n",
         file.wall_time_s,
         file.runs.len(),
         file.jobs,
-        file.runs_wall_time_sum_s
+        file.runs_wall_time_sum_s,
+        file.wall_time_ratio
     );
     if !file.failed.is_empty() || file.not_run > 0 {
         md += "\n## Incomplete study\n\n";
@@ -367,6 +373,7 @@ mod tests {
             jobs: 2,
             wall_time_s: 3.0,
             runs_wall_time_sum_s: 5.5,
+            wall_time_ratio: 3.0 / 5.5,
             runs,
             failed: vec![VaryFailure { value: values[0].into(), suspension: "savgs-offset".into(), error: "process savgs-drive FL died".into() }],
             not_run: 0,
@@ -406,6 +413,7 @@ mod tests {
         assert!(md.contains("| 170 | 1600 |") && md.contains("-0.6000, 62 %"), "{md}");
         assert!(md.contains("## Incomplete study") && md.contains("control.theta_max_deg=150, savgs-offset: failed: process savgs-drive FL died"), "{md}");
         assert!(!md.contains("## SAVGS w/ offset"), "no table for a case with no run: {md}");
+        assert!(md.contains("add up to 5.5 s (ratio 0.55)"), "{md}");
     }
 
     #[test]
