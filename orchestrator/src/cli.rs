@@ -186,7 +186,8 @@ pub struct VaryArgs {
     /// Suspensions to run at each value, comma separated.
     #[arg(long, value_delimiter = ',', value_parser = parse_suspension, default_value = "passive,savgs,savgs-offset")]
     pub suspension: Vec<Suspension>,
-    /// in-process by default: bit-identical to lock-step, and the fastest.
+    /// How each run executes; in-process by default (bit-identical to
+    /// lock-step, and the fastest).
     #[arg(long, value_enum, default_value = "in-process")]
     pub mode: Mode,
     /// Runs at once (default: the number of cores).

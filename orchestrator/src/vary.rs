@@ -72,6 +72,20 @@ fn value_dir_name(key: &str, value: &str) -> String {
     format!("{key}={v}")
 }
 
+/// Each value needs a directory of its own.
+fn check_value_dirs(key: &str, texts: &[String]) -> Result<(), Error> {
+    let dirs: Vec<String> = texts.iter().map(|t| value_dir_name(key, t)).collect();
+    for i in 0..dirs.len() {
+        if let Some(j) = (i + 1..dirs.len()).find(|&j| dirs[j] == dirs[i]) {
+            return Err(Error::Argument {
+                arg: "FILE.KEY=V1,V2,...",
+                message: format!("`{}` and `{}` would share the directory {}; give values that differ in more than spaces or slashes", texts[i], texts[j], dirs[i]),
+            });
+        }
+    }
+    Ok(())
+}
+
 /// `savgs vary`.
 pub fn run(args: &VaryArgs) -> Result<(), Error> {
     let key = args.variation.target.clone();
@@ -88,6 +102,7 @@ pub fn run(args: &VaryArgs) -> Result<(), Error> {
     if cases.is_empty() {
         return Err(Error::Argument { arg: "--suspension", message: "give at least one of passive, savgs, savgs-offset".into() });
     }
+    check_value_dirs(&key, &texts)?;
     // The preset and the common --set first (their errors are theirs), then
     // every value: all validated before anything is written.
     RunSetup::load(&args.common, &args.maneuver)?;
@@ -421,6 +436,11 @@ mod tests {
         assert_eq!(x_positions(&["1.2".into(), "0.8".into()]), (vec![1.2, 0.8], true));
         assert_eq!(x_positions(&["commanded-torque".into(), "overhauling-load".into()]), (vec![0.0, 1.0], false));
         assert_eq!(value_dir_name("maneuver.name", "a b/c"), "maneuver.name=a_b_c");
+        let texts = |v: &[&str]| v.iter().map(|s| s.to_string()).collect::<Vec<_>>();
+        assert!(check_value_dirs("k", &texts(&["1.0", "1", "2"])).is_ok());
+        let e = check_value_dirs("k", &texts(&["\"a/b\"", "2", "\"a_b\""])).unwrap_err();
+        assert_eq!(e.exit_code(), 2);
+        assert!(e.to_string().contains("`\"a/b\"` and `\"a_b\"` would share the directory k=\"a_b\""), "{e}");
     }
 
     #[test]
