@@ -445,7 +445,15 @@ mod tests {
 
     #[test]
     fn the_figure_is_written_for_numeric_and_word_values() {
-        let dir = std::env::temp_dir().join(format!("savgs-vary-fig-{}", std::process::id()));
+        // Removed when the test ends, passed or failed.
+        struct Dir(PathBuf);
+        impl Drop for Dir {
+            fn drop(&mut self) {
+                let _ = std::fs::remove_dir_all(&self.0);
+            }
+        }
+        let guard = Dir(std::env::temp_dir().join(format!("savgs-vary-fig-{}", std::process::id())));
+        let dir = guard.0.clone();
         std::fs::create_dir_all(&dir).unwrap();
         for values in [&["150", "170"][..], &["commanded-torque", "overhauling-load"][..]] {
             let written = fig_vary(&dir, &file(values)).unwrap();
@@ -464,6 +472,5 @@ mod tests {
             e.summary.pitch_accel_mean_deg = f64::NAN;
         }
         assert!(fig_vary(&dir, &f).unwrap().is_empty());
-        std::fs::remove_dir_all(&dir).unwrap();
     }
 }
