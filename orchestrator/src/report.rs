@@ -324,22 +324,30 @@ pub fn sweep_report(file: &crate::commands::SweepFile) -> String {
             let _ = write!(md, "\n## Against the paper ({d} s ramps)\n\n{}", table(&rows));
         }
     }
-    let _ = write!(
-        md,
-        "\nWall time: {:.1} s for {} runs, {} at a time; the runs' own wall times add up to {:.1} s (ratio {:.2}).\n",
-        file.wall_time_s,
-        file.runs.len(),
-        file.jobs,
-        file.runs_wall_time_sum_s,
-        file.wall_time_ratio
-    );
-    if !file.failed.is_empty() || file.not_run > 0 {
-        let _ = write!(md, "\n## Incomplete sweep\n\n");
-        for f in &file.failed {
-            let _ = writeln!(md, "- ramp {} s, {}: failed: {}", f.phase_duration_s, f.suspension, f.error);
+    md += &wall_time_line(file.wall_time_s, file.runs.len(), file.jobs, file.runs_wall_time_sum_s, file.wall_time_ratio);
+    let failed: Vec<String> = file.failed.iter().map(|f| format!("ramp {} s, {}: failed: {}", f.phase_duration_s, f.suspension, f.error)).collect();
+    md += &incomplete_section("sweep", &failed, file.not_run);
+    md
+}
+
+/// A batch's (a sweep's or a study's) wall-time line for its report.md.
+pub(crate) fn wall_time_line(wall_time_s: f64, runs: usize, jobs: usize, runs_wall_time_sum_s: f64, ratio: f64) -> String {
+    format!(
+        "\nWall time: {wall_time_s:.1} s for {runs} runs, {jobs} at a time; the runs' own wall times add up to {runs_wall_time_sum_s:.1} s (ratio {ratio:.2}).\n"
+    )
+}
+
+/// A batch's "Incomplete" section: one line per failed run, and the runs
+/// Ctrl-C left unstarted; nothing when the batch is complete.
+pub(crate) fn incomplete_section(what: &str, failed: &[String], not_run: usize) -> String {
+    let mut md = String::new();
+    if !failed.is_empty() || not_run > 0 {
+        let _ = write!(md, "\n## Incomplete {what}\n\n");
+        for f in failed {
+            let _ = writeln!(md, "- {f}");
         }
-        if file.not_run > 0 {
-            let _ = writeln!(md, "- {} runs not run (interrupted)", file.not_run);
+        if not_run > 0 {
+            let _ = writeln!(md, "- {not_run} runs not run (interrupted)");
         }
     }
     md

@@ -16,7 +16,7 @@ use crate::commands::{dedup, finish_batch, run_batch, steps_for, with_jobs, with
 use crate::error::Error;
 use crate::figures::color;
 use crate::plot::{self, Line, Panel, PlotError, Style};
-use crate::report::{fmt_num, in_phase, reduction};
+use crate::report::{fmt_num, in_phase, incomplete_section, reduction, wall_time_line};
 use crate::paths;
 use indicatif::{MultiProgress, ProgressDrawTarget};
 use savgs_config::Suspension;
@@ -73,7 +73,8 @@ fn value_dir_name(key: &str, value: &str) -> String {
 }
 
 /// Each value needs a directory of its own.
-fn check_value_dirs(key: &str, texts: &[String]) -> Result<(), Error> {
+/// Returns each value's directory name.
+fn check_value_dirs(key: &str, texts: &[String]) -> Result<Vec<String>, Error> {
     let dirs: Vec<String> = texts.iter().map(|t| value_dir_name(key, t)).collect();
     for i in 0..dirs.len() {
         if let Some(j) = (i + 1..dirs.len()).find(|&j| dirs[j] == dirs[i]) {
@@ -83,7 +84,7 @@ fn check_value_dirs(key: &str, texts: &[String]) -> Result<(), Error> {
             });
         }
     }
-    Ok(())
+    Ok(dirs)
 }
 
 /// `savgs vary`.
@@ -102,7 +103,7 @@ pub fn run(args: &VaryArgs) -> Result<(), Error> {
     if cases.is_empty() {
         return Err(Error::Argument { arg: "--suspension", message: "give at least one of passive, savgs, savgs-offset".into() });
     }
-    check_value_dirs(&key, &texts)?;
+    let dirs = check_value_dirs(&key, &texts)?;
     // The preset and the common --set first (their errors are theirs), then
     // every value: all validated before anything is written.
     RunSetup::load(&args.common, &args.maneuver)?;
@@ -123,15 +124,15 @@ pub fn run(args: &VaryArgs) -> Result<(), Error> {
     for o in &args.common.set {
         eprintln!("savgs vary: --set {}", o.arg);
     }
-    for ((setup, _), text) in setups.iter_mut().zip(&texts) {
-        let dir = run_dir.join(value_dir_name(&key, text));
+    for ((setup, _), name) in setups.iter_mut().zip(&dirs) {
+        let dir = run_dir.join(name);
         std::fs::create_dir_all(&dir).map_err(Error::io(&dir))?;
         setup.snapshot(&dir)?;
     }
     let mut batch = Vec::new();
     let mut values = Vec::new();
-    for ((setup, steps), text) in setups.iter().zip(&texts) {
-        let dir = run_dir.join(value_dir_name(&key, text));
+    for (((setup, steps), text), name) in setups.iter().zip(&texts).zip(&dirs) {
+        let dir = run_dir.join(name);
         for &c in &cases {
             values.push(text.clone());
             batch.push(Job {
@@ -279,25 +280,10 @@ pub fn report(file: &VaryFile) -> String {
             }
         }
     }
-    let _ = write!(
-        md,
-        "\nWall time: {:.1} s for {} runs, {} at a time; the runs' own wall times add up to {:.1} s (ratio {:.2}).\n\
-         Figure: fig-vary (power, pitch extremes and steady pitch against the value). Each value's directory holds its config/ and a case directory per suspension.\n",
-        file.wall_time_s,
-        file.runs.len(),
-        file.jobs,
-        file.runs_wall_time_sum_s,
-        file.wall_time_ratio
-    );
-    if !file.failed.is_empty() || file.not_run > 0 {
-        md += "\n## Incomplete study\n\n";
-        for f in &file.failed {
-            let _ = writeln!(md, "- {}={}, {}: failed: {}", file.key, f.value, f.suspension, f.error);
-        }
-        if file.not_run > 0 {
-            let _ = writeln!(md, "- {} runs not run (interrupted)", file.not_run);
-        }
-    }
+    md += &wall_time_line(file.wall_time_s, file.runs.len(), file.jobs, file.runs_wall_time_sum_s, file.wall_time_ratio);
+    md += "Figure: fig-vary (power, pitch extremes and steady pitch against the value). Each value's directory holds its config/ and a case directory per suspension.\n";
+    let failed: Vec<String> = file.failed.iter().map(|f| format!("{}={}, {}: failed: {}", file.key, f.value, f.suspension, f.error)).collect();
+    md += &incomplete_section("study", &failed, file.not_run);
     md
 }
 
