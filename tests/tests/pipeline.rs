@@ -399,6 +399,29 @@ fn a_killed_drive_is_restarted_and_the_run_completes() {
     assert_clean(&before, "killed drive");
 }
 
+/// The resets of a real-time run. `target` (the process the test hung, as
+/// events.log names it, e.g. "drive FL (incarnation 1)") was reset exactly
+/// once, and every reset the run counted (`counted`: the summary's
+/// `processes_reset`) is one that events.log announces. Real time on a
+/// 2-core VM promises no scheduling: a live process can miss the 20-period
+/// watchdog too (seen once in CI: the supervisor silent for the first 20
+/// periods of a run while the plant woke on time). Such a reset is the
+/// watchdog doing its job, not a fault of the target, so it is allowed when
+/// it is a watchdog's (or the logger-stall check's) and is printed.
+fn assert_realtime_resets(events: &str, counted: u64, target: &str, what: &str) {
+    let resets: Vec<&str> = events.lines().filter(|l| l.contains(": killed, to be restarted")).collect();
+    let of_target = resets.iter().filter(|l| l.contains(target)).count();
+    assert_eq!(of_target, 1, "{what}: {target} reset {of_target} times: {events}");
+    assert_eq!(resets.len() as u64, counted, "{what}: {counted} resets counted, {} announced: {events}", resets.len());
+    for l in resets.iter().filter(|l| !l.contains(target)) {
+        assert!(
+            l.contains("(silent for realtime_watchdog_ms = ") || l.contains("stalled while still running (no progress for "),
+            "{what}: a reset that is not a watchdog's: {l}"
+        );
+        eprintln!("{what}: besides {target}, the real-time watchdog reset another process: {l}");
+    }
+}
+
 /// The last step drive `corner` (e.g. "FL") answered as `incarnation`.
 fn last_answer(log: &Path, corner: &str, incarnation: u32) -> u64 {
     let t = savgs_logger::read_stream(log, &format!("drive-{corner}")).unwrap();
@@ -463,9 +486,9 @@ fn a_hung_drive_in_real_time_is_unpowered_after_the_watchdog() {
     let status = child.wait(LIMIT);
     assert!(status.success(), "the run failed after a drive hung: {status}");
     let s = read_json(&dir.path().join("savgs/summary.json"));
-    assert_eq!(s["processes_reset"].as_u64(), Some(1), "{s}");
     let events = std::fs::read_to_string(dir.path().join("savgs/events.log")).unwrap();
     assert!(events.contains("drive FL (incarnation 1) was declared lost by the plant while still running (silent for realtime_watchdog_ms = 20)"), "{events}");
+    assert_realtime_resets(&events, s["processes_reset"].as_u64().unwrap(), "drive FL (incarnation 1)", "hung drive, real time");
     let table = savgs_logger::read_stream(&log, "plant").unwrap();
     let steps = table.steps();
     let mode = table.u32("link_drive_fl").unwrap();
@@ -540,7 +563,8 @@ fn fault_injection_measures_the_reversion_and_the_recovery() {
     let held = u(&stop, "periods_to_loss");
     assert!((18..=24).contains(&held), "{stop}");
     assert!(u(&stop, "back_from_step") > u(&stop, "lost_from_step"), "{stop}");
-    assert_eq!(u(&stop, "processes_reset"), 1, "{stop}");
+    let events = std::fs::read_to_string(dir.path().join("stop/savgs-offset/events.log")).unwrap();
+    assert_realtime_resets(&events, u(&stop, "processes_reset"), "drive RR (incarnation 1)", "savgs fault --signal stop");
     // Refused by name, before anything runs.
     for (args, says) in [
         (vec!["--mode", "in-process"], "--mode"),
@@ -576,10 +600,16 @@ fn a_stalled_logger_is_reset_and_the_log_keeps_a_gap() {
         let status = child.wait(LIMIT);
         assert!(status.success(), "{mode}: the run failed after the logger stalled: {status}");
         let s = read_json(&dir.path().join("savgs/summary.json"));
-        assert_eq!((s["processes_reset"].as_u64(), s["process_restarts"].as_u64()), (Some(1), Some(1)), "{mode}: {s}");
         let events = std::fs::read_to_string(dir.path().join("savgs/events.log")).unwrap();
+        let (resets, restarts) = (s["processes_reset"].as_u64().unwrap(), s["process_restarts"].as_u64().unwrap());
+        if mode == "realtime" {
+            assert_realtime_resets(&events, resets, "logger (incarnation 1)", "stalled logger, real time");
+            assert_eq!(restarts, resets, "{mode}: every reset process restarted, nothing else: {s}");
+        } else {
+            assert_eq!((resets, restarts), (1, 1), "{mode}: {s}");
+        }
         assert!(
-            events.contains("logger (incarnation 1) stalled while still running (no progress for lockstep_deadline_ms = 500): killed, to be restarted")
+            events.lines().any(|l| l.contains("logger (incarnation 1) stalled while still running (no progress for lockstep_deadline_ms = 500); it last reported Running, last step reported done: ") && l.ends_with(": killed, to be restarted"))
                 && events.contains("restarted as incarnation 2 (the logger records the lost span as a gap"),
             "{mode}: {events}"
         );
