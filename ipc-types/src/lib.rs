@@ -549,6 +549,18 @@ impl ProcessState {
         use ProcessState::*;
         [Ready, Running, Finished, Failed].into_iter().find(|s| *s as u32 == v)
     }
+
+    /// Lower-case name used in messages; "unknown" for a value that is no
+    /// state (a status never written says 0).
+    pub fn name_of(v: u32) -> &'static str {
+        match ProcessState::from_u32(v) {
+            Some(ProcessState::Ready) => "ready",
+            Some(ProcessState::Running) => "running",
+            Some(ProcessState::Finished) => "finished",
+            Some(ProcessState::Failed) => "failed",
+            None => "unknown",
+        }
+    }
 }
 
 /// Why a process failed, as reported in [`StatusSample::error_code`].

@@ -503,19 +503,13 @@ impl Proc {
 }
 
 /// What a process about to be reset last said of itself, for the event
-/// line: whether it ever left Ready, and the last step it reported done
+/// line: whether it ever left ready, and the last step it reported done
 /// (status reports come every 100 steps and on each change of state), so
 /// that a reset tells a process stuck before its first step from one that
 /// stopped mid-run. Empty when it never reported as this incarnation.
 fn last_status(latest: Option<&savgs_ipc_types::StatusSample>, incarnation: u32) -> String {
     let Some(s) = latest.filter(|s| s.header.incarnation == incarnation) else { return String::new() };
-    let state = match ProcessState::from_u32(s.state) {
-        Some(ProcessState::Ready) => "Ready",
-        Some(ProcessState::Running) => "Running",
-        Some(ProcessState::Finished) => "Finished",
-        Some(ProcessState::Failed) => "Failed",
-        None => "unknown",
-    };
+    let state = ProcessState::name_of(s.state);
     let step = if s.last_step == u64::MAX { "none".to_string() } else { s.last_step.to_string() };
     format!("; it last reported {state}, last step reported done: {step}")
 }

@@ -609,7 +609,7 @@ fn a_stalled_logger_is_reset_and_the_log_keeps_a_gap() {
             assert_eq!((resets, restarts), (1, 1), "{mode}: {s}");
         }
         assert!(
-            events.lines().any(|l| l.contains("logger (incarnation 1) stalled while still running (no progress for lockstep_deadline_ms = 500); it last reported Running, last step reported done: ") && l.ends_with(": killed, to be restarted"))
+            events.lines().any(|l| l.contains("logger (incarnation 1) stalled while still running (no progress for lockstep_deadline_ms = 500); it last reported running, last step reported done: ") && l.ends_with(": killed, to be restarted"))
                 && events.contains("restarted as incarnation 2 (the logger records the lost span as a gap"),
             "{mode}: {events}"
         );

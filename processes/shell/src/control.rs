@@ -330,13 +330,7 @@ impl RunControl {
 
 /// A status line for reports: `drive RL: finished, last step 999, lost 0`.
 pub fn describe(s: &StatusSample) -> String {
-    let state = match ProcessState::from_u32(s.state) {
-        Some(ProcessState::Ready) => "ready",
-        Some(ProcessState::Running) => "running",
-        Some(ProcessState::Finished) => "finished",
-        Some(ProcessState::Failed) => "failed",
-        None => "unknown",
-    };
+    let state = ProcessState::name_of(s.state);
     format!(
         "{}: {state}, last step {}, steps {}, lost drive samples {:?}, lost references {}, deadline misses {}, stale {}, stall re-checks {}",
         sender_name(s.header.sender),
