@@ -12,7 +12,7 @@
 use iceoryx2::prelude::ZeroCopySend;
 
 /// Bumped whenever the layout or meaning of any sample changes.
-pub const PROTOCOL_VERSION: u32 = 5;
+pub const PROTOCOL_VERSION: u32 = 6;
 
 /// Who sent a sample.
 #[derive(Debug, Clone, Copy, PartialEq, ZeroCopySend)]
@@ -619,6 +619,12 @@ pub struct StatusSample {
     pub stall_rechecks: u64,
     /// Longest wall-clock wait for the samples of one step [ns].
     pub max_wait_ns: u64,
+    /// A drive or the supervisor: plant samples it found after a wait that
+    /// ended by its timeout, not by the plant's wake-up notification (the
+    /// notification was lost, or still on its way). iceoryx2 events can be
+    /// lost (eclipse-iceoryx/iceoryx2#925), so a follower never sleeps past
+    /// one period in real time; this counts how often that was needed.
+    pub unnotified_samples: u64,
     /// Real-time mode: periods the plant itself overran by a whole period
     /// (the schedule was re-anchored).
     pub overruns: u64,
@@ -647,6 +653,7 @@ header_columns!(StatusSample {
     s ["stale_samples"] U64 false |x, i| x.stale_samples;
     s ["stall_rechecks"] U64 false |x, i| x.stall_rechecks;
     s ["max_wait_ns"] U64 false |x, i| x.max_wait_ns;
+    s ["unnotified_samples"] U64 false |x, i| x.unnotified_samples;
     s ["overruns"] U64 false |x, i| x.overruns;
     s ["logger_waits_timed_out"] U64 false |x, i| x.logger_waits_timed_out;
     c ["lost_drive_incarnation", ""] U32 false |x, i| x.lost_drive_incarnation[i];

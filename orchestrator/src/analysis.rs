@@ -75,6 +75,10 @@ pub struct RunMeta {
     /// Drives or supervisors the plant declared lost while they still ran
     /// (hung or too slow): killed and restarted by the orchestrator.
     pub processes_reset: u64,
+    /// Plant samples the drives and the supervisor found only after their
+    /// own wait timed out: the plant's wake-up notification was lost or
+    /// late (as last reported by each).
+    pub unnotified_samples: u64,
 }
 
 /// summary.json: the keys documented in the README.
@@ -123,6 +127,11 @@ pub struct Summary {
     pub energy_error_max_j: f64,
     /// Largest |link-port coupling residual| (part of E_err) [J].
     pub energy_port_residual_max_j: f64,
+    /// Largest |E_err - port residual|: the balance of the plant and of the
+    /// drives, each on its own side of the link port [J]. In real time a
+    /// held torque (a late drive sample) adds to the coupling residual, not
+    /// to this.
+    pub energy_error_sides_max_j: f64,
     pub accel_time_s: f64,
     pub brake_mean_decel_g: f64,
     pub link_torque_peak_nm: f64,
@@ -141,6 +150,7 @@ pub struct Summary {
     pub process_restarts: u64,
     pub processes_given_up: u64,
     pub processes_reset: u64,
+    pub unnotified_samples: u64,
     /// Real-time runs: the plant's wake-up lateness over the run, p50, p99
     /// and max [us], and the share of periods it woke more than one period
     /// late; null in the other modes (`savgs jitter` sets them beside the
@@ -356,6 +366,12 @@ pub fn summarize(m: &Maneuver, suspension: &str, d: &RunData, meta: &RunMeta, li
         energy_input_j: d.energy_in.last().copied().unwrap_or(0.0),
         energy_error_max_j: d.energy_error.iter().fold(0.0f64, |a, &b| a.max(b.abs())),
         energy_port_residual_max_j: d.port_residual.iter().fold(0.0f64, |a, &b| a.max(b.abs())),
+        energy_error_sides_max_j: d
+            .energy_error
+            .iter()
+            .enumerate()
+            .map(|(k, &e)| e - d.port_residual.get(k).copied().unwrap_or(0.0))
+            .fold(0.0f64, |a, b| a.max(b.abs())),
         accel_time_s: accel_time(m, d),
         brake_mean_decel_g: brake_mean_decel_g(m, d),
         link_torque_peak_nm: link_torque_peak,
@@ -368,6 +384,7 @@ pub fn summarize(m: &Maneuver, suspension: &str, d: &RunData, meta: &RunMeta, li
         process_restarts: meta.process_restarts,
         processes_given_up: meta.processes_given_up,
         processes_reset: meta.processes_reset,
+        unnotified_samples: meta.unnotified_samples,
         rt_wake_late_p50_us: rt.as_ref().map_or(f64::NAN, |l| l.p50_us),
         rt_wake_late_p99_us: rt.as_ref().map_or(f64::NAN, |l| l.p99_us),
         rt_wake_late_max_us: rt.as_ref().map_or(f64::NAN, |l| l.max_us),
@@ -408,6 +425,20 @@ mod tests {
         d
     }
 
+    /// E_err splits into the coupling residual and the sides' own balance.
+    #[test]
+    fn the_coupling_residual_is_taken_out_of_the_sides_balance() {
+        let m = m1();
+        let mut d = ideal(&m);
+        d.energy_error = d.t.iter().map(|t| 0.5 * t + if *t == 1.0 { 0.25 } else { 0.0 }).collect();
+        d.port_residual = d.t.iter().map(|t| 0.5 * t).collect();
+        let s = summarize(&m, "savgs", &d, &RunMeta::default(), 93.0);
+        let t_end = *d.t.last().unwrap();
+        assert!((s.energy_error_max_j - 0.5 * t_end).abs() < 1e-9, "{}", s.energy_error_max_j);
+        assert!((s.energy_port_residual_max_j - 0.5 * t_end).abs() < 1e-9);
+        assert!((s.energy_error_sides_max_j - 0.25).abs() < 1e-9, "{}", s.energy_error_sides_max_j);
+    }
+
     #[test]
     fn summary_of_an_ideal_run() {
         let m = m1();
@@ -419,6 +450,8 @@ mod tests {
         assert!((s.pitch_accel_mean_deg - (0.001 * a_up).to_degrees()).abs() < 1e-9);
         assert!((s.pitch_brake_mean_deg - (-0.001 * 1.1 * 9.80665f64).to_degrees()).abs() < 1e-9);
         assert_eq!(s.energy_error_max_j, 2.5);
+        // No coupling residual: all of E_err is the sides' own.
+        assert_eq!(s.energy_error_sides_max_j, 2.5);
         assert!((s.clearance_variation_front_mm - 0.001 * (a_up + 1.1 * 9.80665) * 1e3).abs() < 1e-6);
         assert_eq!(s.power_peak_w, 0.0);
         // Pitch follows a_x: its largest value is the first sample of the

@@ -123,6 +123,7 @@ pub fn run(spec: &CaseSpec) -> Result<CaseOutcome, Error> {
             process_restarts: 0,
             processes_given_up: 0,
             processes_reset: 0,
+            unnotified_samples: 0,
         },
     })
 }

@@ -443,11 +443,14 @@ fn run_inner(spec: &CaseSpec, run: &RunId) -> Result<CaseOutcome, Error> {
     let mut deadline_misses = plant
         .map(|s| s.deadline_misses + s.lost_drive_samples.iter().sum::<u64>() + s.lost_reference_samples + s.logger_waits_timed_out)
         .unwrap_or(0);
+    let mut unnotified_samples = 0;
     for c in Corner::ALL {
         if let Some(s) = control.latest(SenderId::drive(c as usize).expect("corner")) {
             deadline_misses += s.lost_reference_samples;
+            unnotified_samples += s.unnotified_samples;
         }
     }
+    unnotified_samples += control.latest(SenderId::Supervisor).map_or(0, |s| s.unnotified_samples);
     let manifest = Manifest::read(&log_dir).map_err(|e| Error::Log { path: log_dir.clone(), message: e.to_string() })?;
     let (samples_expected, samples_recorded) = sample_counts(&manifest);
     if !interrupted && !manifest.finished {
@@ -468,6 +471,7 @@ fn run_inner(spec: &CaseSpec, run: &RunId) -> Result<CaseOutcome, Error> {
             process_restarts: restarts,
             processes_given_up: given_up,
             processes_reset: resets,
+            unnotified_samples,
         },
     })
 }

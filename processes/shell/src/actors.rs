@@ -156,13 +156,15 @@ fn apply_losses(control: &ControlRx, drive_src: &mut [Source; 4], sup_src: &mut 
 }
 
 /// Waits for Start (or Stop) on the control service; `listener` is the
-/// event the orchestrator notifies after a control sample. `running` tells
-/// a process (re)started mid-run that the run is on already (the plant
-/// publishes only after Start).
+/// event the orchestrator notifies after a control sample, `slice` the
+/// longest sleep between two looks (should a notification be lost).
+/// `running` tells a process (re)started mid-run that the run is on already
+/// (the plant publishes only after Start).
 fn wait_start(
     setup: &Setup,
     control: &mut ControlRx,
     listener: &WaitFor,
+    slice: Duration,
     running: impl Fn() -> Result<bool, IpcError>,
 ) -> Result<Option<Outcome>, ProcessError> {
     let ipc = setup.ipc();
@@ -173,7 +175,22 @@ fn wait_start(
         if control.poll().map_err(&ipc)?.started || running().map_err(&ipc)? {
             return Ok(None);
         }
-        listener.wait(SLICE).map_err(&ipc)?;
+        listener.wait(slice).map_err(&ipc)?;
+    }
+}
+
+/// The longest a drive or the supervisor sleeps between two looks for a
+/// plant sample. It wakes on the plant's notification, but iceoryx2 events
+/// can be lost (eclipse-iceoryx/iceoryx2#925, and a notifier whose
+/// connection to a listener failed to open does not retry until the
+/// listener list changes). In real time a follower that slept through a
+/// lost notification for [`SLICE`] would be silent for 50 periods, past the
+/// watchdog: there it looks again after one period at most. In lock-step the
+/// plant waits for it, so a lost notification costs only time.
+pub fn follower_slice(mode: Mode, period: Duration) -> Duration {
+    match mode {
+        Mode::Realtime => period.min(SLICE),
+        Mode::Lockstep => SLICE,
     }
 }
 
@@ -282,7 +299,7 @@ impl PlantLoop {
 
     fn run_inner<M: PlantModel>(&mut self, mut model: M) -> Result<Outcome, ProcessError> {
         let who = self.setup.who;
-        if let Some(o) = wait_start(&self.setup, &mut self.control, &self.inbox, || Ok(false))? {
+        if let Some(o) = wait_start(&self.setup, &mut self.control, &self.inbox, SLICE, || Ok(false))? {
             return Ok(o);
         }
         self.status.set_state(ProcessState::Running).map_err(self.setup.ipc())?;
@@ -564,6 +581,10 @@ impl PlantLoop {
 /// Ports shared by the drive and supervisor loops: they wait on the plant.
 struct Follower {
     wake_wait: WaitFor,
+    /// See [`follower_slice`].
+    slice: Duration,
+    /// The last wait ended by its timeout, not by a notification.
+    timed_out: bool,
     inbox: Wake,
     plant_rx: Rx<PlantSample>,
     ref_rx: Rx<ReferenceSample>,
@@ -585,6 +606,8 @@ impl Follower {
         let control = ControlRx::open(&bus).map_err(&ipc)?;
         let f = Follower {
             wake_wait,
+            slice: follower_slice(setup.mode, setup.period()),
+            timed_out: false,
             inbox,
             plant_rx,
             ref_rx,
@@ -615,6 +638,10 @@ impl Follower {
             })
             .map_err(&ipc)?;
         self.status.status.stale_samples += skipped;
+        if newest.is_some() && self.timed_out {
+            self.status.status.unnotified_samples += 1;
+        }
+        self.timed_out = false;
         if let Some(line) = line {
             self.ref_rx.drain(|r| line.push(r)).map_err(&ipc)?;
         }
@@ -629,7 +656,8 @@ impl Follower {
         if waited > limit {
             return Err(ProcessError::PlantLost { who: setup.who, waited, last_step: self.last_step });
         }
-        self.wake_wait.wait(SLICE.min(limit - waited)).map_err(setup.ipc())?;
+        let woken = self.wake_wait.wait(self.slice.min(limit - waited)).map_err(setup.ipc())?;
+        self.timed_out = !woken;
         check_stop(setup.who, &mut self.control, &setup.ipc())
     }
 
@@ -683,7 +711,7 @@ impl DriveLoop {
         let who = self.setup.who;
         let c = self.corner as usize;
         let plant_rx = &self.f.plant_rx;
-        if let Some(o) = wait_start(&self.setup, &mut self.f.control, &self.f.wake_wait, || plant_rx.has_samples())? {
+        if let Some(o) = wait_start(&self.setup, &mut self.f.control, &self.f.wake_wait, self.f.slice, || plant_rx.has_samples())? {
             return Ok(o);
         }
         self.f.status.set_state(ProcessState::Running).map_err(self.setup.ipc())?;
@@ -752,7 +780,7 @@ impl DriveLoop {
                 self.f.status.status.lost_reference_samples += 1;
                 return Ok(None);
             }
-            self.f.wake_wait.wait((deadline - waited).min(SLICE)).map_err(&ipc)?;
+            self.f.wake_wait.wait((deadline - waited).min(self.f.slice)).map_err(&ipc)?;
         }
     }
 }
@@ -795,7 +823,7 @@ impl SupervisorLoop {
 
     fn run_inner<S: SupervisorModel>(&mut self, mut model: S) -> Result<Outcome, ProcessError> {
         let plant_rx = &self.f.plant_rx;
-        if let Some(o) = wait_start(&self.setup, &mut self.f.control, &self.f.wake_wait, || plant_rx.has_samples())? {
+        if let Some(o) = wait_start(&self.setup, &mut self.f.control, &self.f.wake_wait, self.f.slice, || plant_rx.has_samples())? {
             return Ok(o);
         }
         self.f.status.set_state(ProcessState::Running).map_err(self.setup.ipc())?;
@@ -818,5 +846,20 @@ impl SupervisorLoop {
                 return Ok(o);
             }
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_real_time_follower_never_sleeps_past_one_period() {
+        let ms = Duration::from_millis;
+        assert_eq!(follower_slice(Mode::Realtime, ms(1)), ms(1));
+        assert_eq!(follower_slice(Mode::Realtime, Duration::from_micros(250)), Duration::from_micros(250));
+        // A slow rate is still bounded by the stop-request slice.
+        assert_eq!(follower_slice(Mode::Realtime, ms(200)), SLICE);
+        assert_eq!(follower_slice(Mode::Lockstep, ms(1)), SLICE);
     }
 }

@@ -332,7 +332,7 @@ impl RunControl {
 pub fn describe(s: &StatusSample) -> String {
     let state = ProcessState::name_of(s.state);
     format!(
-        "{}: {state}, last step {}, steps {}, lost drive samples {:?}, lost references {}, deadline misses {}, stale {}, stall re-checks {}",
+        "{}: {state}, last step {}, steps {}, lost drive samples {:?}, lost references {}, deadline misses {}, stale {}, stall re-checks {}, unnotified {}",
         sender_name(s.header.sender),
         s.last_step as i64,
         s.steps_done,
@@ -340,6 +340,7 @@ pub fn describe(s: &StatusSample) -> String {
         s.lost_reference_samples,
         s.deadline_misses,
         s.stale_samples,
-        s.stall_rechecks
+        s.stall_rechecks,
+        s.unnotified_samples
     )
 }

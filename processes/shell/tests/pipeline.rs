@@ -8,7 +8,10 @@ use common::*;
 use savgs_ipc_types::{ProcessState, SenderId, LINK_TORQUE, LINK_UNPOWERED};
 use savgs_shell::control::describe;
 use savgs_shell::launch::RunResources;
-use savgs_shell::protocol::{NullDrive, NullSupervisor};
+use savgs_config::Suspension;
+use savgs_ipc_types::PlantSample;
+use savgs_shell::bus::Bus;
+use savgs_shell::protocol::{finish_plant_sample, initial_links, NullDrive, NullSupervisor};
 use std::time::Duration;
 
 fn check_null_exchange(steps: u64, seen: &Seen) {
@@ -204,6 +207,54 @@ fn realtime_null_model_runs_every_period() {
     }
     assert!(misses_seen <= ps.deadline_misses, "{misses_seen} held torques seen, {} misses counted", ps.deadline_misses);
     eprintln!("real-time: {}", describe(&ps));
+    run.finish(resources);
+}
+
+/// iceoryx2 events can be lost (eclipse-iceoryx/iceoryx2#925): a real-time
+/// drive must not depend on the plant's wake-up notification. Here the test
+/// is the plant and never notifies: it publishes each step once the drive
+/// has answered the one before. The drive answers every step, each found
+/// after a wait that ended by its own timeout, and counts them.
+#[test]
+fn a_real_time_drive_answers_plant_samples_that_come_without_a_notification() {
+    let steps = 60u64;
+    let mut run = Run::new("unnotified");
+    let c = common(&run.id, "realtime", steps, true);
+    run.spawn_drive("FL", 1, &c);
+    let bus = Bus::open(&run.id, "test-plant").unwrap();
+    let tx = bus.publisher(&bus.plant_state().unwrap(), "plant/state").unwrap();
+    run.ctl().wait_ready(&[SenderId::DriveFL], Duration::from_secs(30)).unwrap();
+    let resources = RunResources::snapshot(&run.id).unwrap();
+    // Start is the one notification the drive gets.
+    run.ctl().start().unwrap();
+    let links = initial_links(Suspension::Savgs);
+    for k in 0..=steps {
+        let mut s = PlantSample::default();
+        s.header.step = k;
+        s.header.sim_time_s = k as f64 * 1e-3;
+        finish_plant_sample(&mut s, 1, &links, &[0; 4], false);
+        tx.send(&s).unwrap();
+        let t0 = std::time::Instant::now();
+        while run.seen.drives[0].last().is_none_or(|d| d.header.step < k) {
+            assert!(t0.elapsed() < Duration::from_secs(20), "no answer to step {k}");
+            std::thread::sleep(Duration::from_micros(200));
+            run.obs.as_ref().unwrap().take(&mut run.seen);
+        }
+    }
+    run.wait_finished(&[SenderId::DriveFL], Duration::from_secs(30));
+    run.wait_exit_ok();
+    let answered: Vec<u64> = run.seen.drives[0].iter().map(|d| d.header.step).collect();
+    assert_eq!(answered, (0..=steps).collect::<Vec<_>>(), "one answer per step, in order");
+    let ds = *run.ctl().latest(SenderId::DriveFL).unwrap();
+    assert_eq!(ds.state, ProcessState::Finished as u32, "{}", describe(&ds));
+    // Each step is published after the drive's answer to the one before
+    // (step 0 after Start), so almost always while the drive waits, and it
+    // is never woken: at most one count per step.
+    assert!(ds.unnotified_samples >= steps / 2 && ds.unnotified_samples <= steps + 1, "{}", describe(&ds));
+    assert_eq!(ds.stale_samples, 0, "{}", describe(&ds));
+    eprintln!("without notifications: {}", describe(&ds));
+    drop(tx);
+    drop(bus);
     run.finish(resources);
 }
 
