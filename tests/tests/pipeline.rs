@@ -4,6 +4,7 @@
 mod common;
 
 use common::*;
+use std::io::Write;
 use std::path::Path;
 use std::time::Duration;
 
@@ -418,7 +419,9 @@ fn assert_realtime_resets(events: &str, counted: u64, target: &str, what: &str) 
             l.contains("(silent for realtime_watchdog_ms = ") || l.contains("stalled while still running (no progress for "),
             "{what}: a reset that is not a watchdog's: {l}"
         );
-        eprintln!("{what}: besides {target}, the real-time watchdog reset another process: {l}");
+        // Straight to stderr: eprintln! in a passing test is captured by the
+        // test harness, and this should show in a CI log.
+        let _ = writeln!(std::io::stderr(), "{what}: besides {target}, the real-time watchdog reset another process: {l}");
     }
 }
 
