@@ -619,12 +619,15 @@ fn a_stalled_logger_is_reset_and_the_log_keeps_a_gap() {
         assert!(s["samples_recorded"].as_u64() < s["samples_expected"].as_u64(), "{mode}: no gap? {s}");
         let manifest = savgs_logger::Manifest::read(&dir.path().join("savgs/log")).unwrap();
         assert!(!manifest.stream("plant").expect("plant stream").gaps.is_empty(), "{mode}: the plant stream lists no gap");
-        // Over the rows every stream has, each side of the link port closes
-        // its own balance (a row that mixed two instants would not). In
-        // lock-step E_err as a whole holds too; in real time the drive
-        // samples that came late (the plant held the torque before) add to
-        // the coupling residual by as much as the scheduling made them:
-        // measured 0.5-3.7 J over 5 s, so it is printed, not bounded.
+        // Over the rows every stream has, the plant and the drives each close
+        // their own balance, across the gap and the logger's restart. In
+        // lock-step E_err as a whole holds too, which also shows that no row
+        // kept mixes two instants (that would show in the coupling
+        // residual). In real time the drive samples that came late (the
+        // plant held the torque before) add to the coupling residual by as
+        // much as the scheduling made them, measured 0.5-3.7 J over 5 s, so
+        // there E_err is printed, not bounded, and the mixing check is the
+        // lock-step arm's.
         let f = |k: &str| s[k].as_f64().unwrap_or(f64::NAN);
         let (e, sides, port) = (f("energy_error_max_j"), f("energy_error_sides_max_j"), f("energy_port_residual_max_j"));
         assert!(sides < 0.01, "{mode}: |E_err - coupling residual| {sides} J over the rows every stream has: {s}");
