@@ -750,16 +750,13 @@ mod tests {
 
     #[test]
     fn values_follow_fields() {
-        let mut p = PlantSample::default();
-        p.link_angle_rad = [1.0, 2.0, 3.0, 4.0];
-        p.link_drive = [0, 1, 2, 1];
+        let p = PlantSample { link_angle_rad: [1.0, 2.0, 3.0, 4.0], link_drive: [0, 1, 2, 1], ..PlantSample::default() };
         let mut v = Vec::new();
         p.values(&mut v);
         let at = |name: &str| PlantSample::columns().iter().position(|c| c.name == name).unwrap();
         assert_eq!(v[at("link_angle_rl_rad")], Value::F64(3.0));
         assert_eq!(v[at("link_drive_rr")], Value::U32(1));
-        let mut d = DriveSample::default();
-        d.limit_flags = limit::VOLTAGE;
+        let d = DriveSample { limit_flags: limit::VOLTAGE, ..DriveSample::default() };
         d.values(&mut v);
         let at = |name: &str| DriveSample::columns().iter().position(|c| c.name == name).unwrap();
         assert_eq!(v[at("limit_voltage")], Value::Bool(true));

@@ -134,10 +134,10 @@ pub fn fig15_power(dir: &Path, cases: &[(Suspension, &RunData)]) -> Result<Vec<P
         let p: Vec<f64> = (0..d.len()).map(|k| d.total_dc_power(k) * 1e-3).collect();
         let mut e = Vec::with_capacity(d.len());
         let mut acc = 0.0;
-        for k in 0..d.len() {
+        for (k, p_k) in p.iter().enumerate() {
             let dt = if k + 1 < d.len() { d.t[k + 1] - d.t[k] } else { 0.0 };
             e.push(acc);
-            acc += p[k] * dt;
+            acc += p_k * dt;
         }
         let tag = if c.uses_offset() { "w/ offset" } else { "w/o offset" };
         lines.push(Line::new(format!("Total power {tag}"), decimate(&d.t, &p, BUCKETS), color(*c), Style::Solid));
@@ -178,12 +178,12 @@ pub fn fig15_peak(dir: &Path, case: Suspension, d: &RunData) -> Result<Option<Ve
     let axle_color = |c: usize| if c < 2 { 1 } else { 3 };
     let mut power_lines = vec![Line::new("total", series(&total, 1.0), 0, Style::Solid)];
     let mut angle_lines = Vec::new();
-    for c in 0..4 {
+    for (c, &name) in names.iter().enumerate() {
         if d.dc_power[c].is_empty() {
             continue;
         }
-        power_lines.push(Line::new(names[c], series(&d.dc_power[c], 1.0), axle_color(c), style(c)));
-        angle_lines.push(Line::new(names[c], series(&d.link_angle[c], 180.0 / std::f64::consts::PI), axle_color(c), style(c)));
+        power_lines.push(Line::new(name, series(&d.dc_power[c], 1.0), axle_color(c), style(c)));
+        angle_lines.push(Line::new(name, series(&d.link_angle[c], 180.0 / std::f64::consts::PI), axle_color(c), style(c)));
     }
     let top = Panel {
         title: format!("{}: DC power around its peak ({:.0} W at t = {:.3} s)", case.label(), total[peak], t_peak),

@@ -41,7 +41,7 @@
 //! - [`writer`]: [`Log`] (all streams of a run, the manifest) and
 //!   [`StreamWriter`] (one stream, its segments and accounting).
 //! - [`accounting`]: steps expected, recorded, and the gaps.
-//! - [`manifest`]: `manifest.json`.
+//! - [`manifest`][]: `manifest.json`.
 //! - [`reader`]: [`read_stream`] into a [`Table`].
 //! - [`compare`]: [`compare_logs`], bit for bit.
 

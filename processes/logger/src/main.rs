@@ -68,9 +68,9 @@ struct Args {
     /// plant, the four drives and the supervisor.
     #[arg(long, value_enum, default_value = "savgs")]
     case: CaseArg,
-    /// Samples each stream should hold: steps 0..N-1 (the plant's last step
-    /// + 1). Without it, a stream is expected to cover only its first to its
-    /// last recorded step, and the logger finishes only when told to.
+    /// Samples each stream should hold: steps 0..N-1 (N is the plant's last
+    /// step plus 1). Without it, a stream is expected to cover only its first
+    /// to its last recorded step, and the logger finishes only when told to.
     #[arg(long)]
     expected_steps: Option<u64>,
     /// Incarnation (1 for the first start, +1 per restart by the orchestrator).
@@ -110,7 +110,9 @@ impl LoggerError {
     }
 }
 
-/// A sample on its way to the writer.
+/// A sample on its way to the writer. The samples travel by value (no
+/// allocation per sample), so every message is as large as a plant sample.
+#[allow(clippy::large_enum_variant)]
 enum Msg {
     Plant(PlantSample),
     Drive(usize, DriveSample),
@@ -332,7 +334,9 @@ enum End {
     ParentDied,
 }
 
-fn run(args: Args) -> Result<End, (LoggerError, Option<StatusReporter>)> {
+/// On an error, the status reporter (once open) comes back with it, boxed
+/// (it is large), so that `main` reports Failed.
+fn run(args: Args) -> Result<End, (LoggerError, Option<Box<StatusReporter>>)> {
     install_stop_handler(WHO).map_err(|e| (e.into(), None))?;
     let fail = |e: LoggerError| (e, None);
     let run = RunId::new(&args.run_id).map_err(|e| fail(LoggerError::Setup(e.to_string())))?;
@@ -386,8 +390,8 @@ fn run(args: Args) -> Result<End, (LoggerError, Option<StatusReporter>)> {
     };
     let status = ports.status;
     match (recorded, written) {
-        (Err(e), _) => Err((e, Some(status))),
-        (Ok(_), Err(e)) => Err((e, Some(status))),
+        (Err(e), _) => Err((e, Some(Box::new(status)))),
+        (Ok(_), Err(e)) => Err((e, Some(Box::new(status)))),
         (Ok(end), Ok(manifest)) => {
             let mut status = status;
             for s in &manifest.streams {

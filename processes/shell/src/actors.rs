@@ -132,14 +132,13 @@ fn check_stop(who: &'static str, control: &mut ControlRx, ipc: &impl Fn(IpcError
 fn apply_losses(control: &ControlRx, drive_src: &mut [Source; 4], sup_src: &mut Source, status: &mut StatusSample) -> bool {
     let seen = control.seen();
     let mut changed = false;
-    for c in 0..4 {
-        let dead = seen.lost_drive[c];
-        if let Source::Active(i) = drive_src[c] {
+    for (c, (src, &dead)) in drive_src.iter_mut().zip(&seen.lost_drive).enumerate() {
+        if let Source::Active(i) = *src {
             if dead > 0 && dead >= i {
                 // The reported incarnation, which may be newer than the
                 // last one heard from.
-                drive_src[c] = Source::Active(dead);
-                lose_drive(&mut drive_src[c], c, status);
+                *src = Source::Active(dead);
+                lose_drive(src, c, status);
                 changed = true;
             }
         }
@@ -341,7 +340,7 @@ impl PlantLoop {
             let mut got: [Option<DriveSample>; 4] = [None; 4];
             let mut got_ref = false;
             if realtime {
-                t_next = t_next.add(period);
+                t_next = t_next + period;
                 sleep_until(t_next, || stop_requested().is_some());
                 // The next sample is published on this wake-up.
                 wake_late_ns = MonoNs::now().0.saturating_sub(t_next.0);

@@ -118,10 +118,8 @@ pub fn finish_plant_sample(
     s.header.protocol_version = savgs_ipc_types::PROTOCOL_VERSION;
     s.header.sender = savgs_ipc_types::SenderId::Plant as u32;
     s.header.incarnation = incarnation;
-    for c in 0..4 {
-        let (code, torque) = links[c].code_and_torque();
-        s.link_drive[c] = code;
-        s.link_torque_nm[c] = torque;
+    for (c, link) in links.iter().enumerate() {
+        (s.link_drive[c], s.link_torque_nm[c]) = link.code_and_torque();
     }
     s.drive_incarnation = *drive_incarnation;
     s.reference_valid = reference_valid as u32;
@@ -223,10 +221,11 @@ impl NullDrive {
 
 impl DriveModel for NullDrive {
     fn step(&mut self, plant: &PlantSample, reference: Option<f64>) -> Result<DriveSample, String> {
-        let mut s = DriveSample::default();
-        s.link_torque_nm = NullDrive::torque(plant.header.step, self.corner);
-        s.reference_used_rad = reference.unwrap_or(0.0);
-        Ok(s)
+        Ok(DriveSample {
+            link_torque_nm: NullDrive::torque(plant.header.step, self.corner),
+            reference_used_rad: reference.unwrap_or(0.0),
+            ..DriveSample::default()
+        })
     }
 }
 

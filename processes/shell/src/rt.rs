@@ -33,12 +33,16 @@ impl MonoNs {
         MonoNs(ts.tv_sec as u64 * 1_000_000_000 + ts.tv_nsec as u64)
     }
 
-    pub fn add(self, d: Duration) -> MonoNs {
-        MonoNs(self.0 + d.as_nanos() as u64)
-    }
-
     pub fn saturating_sub(self, earlier: MonoNs) -> Duration {
         Duration::from_nanos(self.0.saturating_sub(earlier.0))
+    }
+}
+
+impl std::ops::Add<Duration> for MonoNs {
+    type Output = MonoNs;
+
+    fn add(self, d: Duration) -> MonoNs {
+        MonoNs(self.0 + d.as_nanos() as u64)
     }
 }
 
@@ -61,7 +65,7 @@ mod tests {
 
     #[test]
     fn sleep_until_reaches_the_instant() {
-        let t = MonoNs::now().add(Duration::from_millis(2));
+        let t = MonoNs::now() + Duration::from_millis(2);
         sleep_until(t, || false);
         assert!(MonoNs::now() >= t);
     }

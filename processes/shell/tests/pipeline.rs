@@ -193,16 +193,16 @@ fn realtime_null_model_runs_every_period() {
         if k == 0 {
             continue;
         }
-        for c in 0..4 {
+        for (c, answered) in answered.iter_mut().enumerate() {
             assert_eq!(s.link_drive[c], LINK_TORQUE);
             let t = s.link_torque_nm[c];
             if t != NullDrive::torque(k - 1, c) {
                 misses_seen += 1;
                 let held_older = t < NullDrive::torque(k - 1, c) && (t - c as f64 * 0.25).fract() == 0.0;
-                let held_initial = !answered[c] && t == 0.0;
+                let held_initial = !*answered && t == 0.0;
                 assert!(held_older || held_initial, "held torque {t} at step {k}, corner {c}");
             }
-            answered[c] |= t != 0.0;
+            *answered |= t != 0.0;
         }
     }
     assert!(misses_seen <= ps.deadline_misses, "{misses_seen} held torques seen, {} misses counted", ps.deadline_misses);
