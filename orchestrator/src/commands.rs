@@ -407,9 +407,10 @@ pub(crate) fn run_batch(batch: Vec<Job>, workers: usize, mode: Mode, multi: &Mul
     results
 }
 
-/// Runs at once: `--jobs`, or the number of cores.
-pub(crate) fn with_jobs(jobs: Option<usize>) -> usize {
-    jobs.unwrap_or_else(|| std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1)).max(1)
+/// Runs at once: `--jobs`, or the number of cores; no more than the
+/// batch's `runs`, and at least one.
+pub(crate) fn with_jobs(jobs: Option<usize>, runs: usize) -> usize {
+    jobs.unwrap_or_else(|| std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1)).min(runs).max(1)
 }
 
 /// `savgs sweep`.
@@ -424,7 +425,6 @@ pub fn sweep(args: &SweepArgs) -> Result<(), Error> {
             return Err(Error::Argument { arg: "--durations", message: format!("{d}: each ramp time must be in [0.1, 600] s") });
         }
     }
-    let jobs = with_jobs(args.jobs);
     let run_dir = paths::create_run_dir(args.common.out.as_deref())?;
     setup.snapshot(&run_dir)?;
     for o in &setup.overrides {
@@ -437,15 +437,14 @@ pub fn sweep(args: &SweepArgs) -> Result<(), Error> {
         std::fs::create_dir_all(&dir).map_err(Error::io(&dir))?;
         let file = dir.join(format!("{}.toml", m.name));
         std::fs::write(&file, m.to_toml_string()).map_err(Error::io(&file))?;
+        let steps = steps_for(&setup.preset, &m, None)?;
         for &c in &cases {
-            let steps = (m.duration() * setup.preset.sim.actuator_rate_hz).round() as u64;
             let label = format!("ramp {d} s {}", c.name());
             work.push((d, Job { setup: &setup, maneuver: m.clone(), maneuver_file: file.clone(), suspension: c, steps, dir: dir.join(c.name()), label }));
         }
     }
     let multi = MultiProgress::with_draw_target(if args.quiet { ProgressDrawTarget::hidden() } else { ProgressDrawTarget::stderr() });
-    // No more workers than runs.
-    let jobs = jobs.min(work.len().max(1));
+    let jobs = with_jobs(args.jobs, work.len());
     eprintln!("savgs sweep: {} run(s), {} at a time; run directory {}", work.len(), jobs, run_dir.display());
     let t0 = Instant::now();
     let total = work.len();

@@ -119,7 +119,6 @@ pub fn run(args: &VaryArgs) -> Result<(), Error> {
         let steps = steps_for(&setup.preset, &setup.maneuver, args.duration)?;
         setups.push((setup, steps));
     }
-    let jobs = with_jobs(args.jobs);
     let run_dir = paths::create_run_dir(args.common.out.as_deref())?;
     for o in &args.common.set {
         eprintln!("savgs vary: --set {}", o.arg);
@@ -147,7 +146,7 @@ pub fn run(args: &VaryArgs) -> Result<(), Error> {
         }
     }
     let total = batch.len();
-    let jobs = jobs.min(total.max(1));
+    let jobs = with_jobs(args.jobs, total);
     eprintln!(
         "savgs vary: {key} at {} value(s) ({}), {} run(s), {} at a time, {} mode; run directory {}",
         texts.len(),

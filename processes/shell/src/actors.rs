@@ -186,7 +186,7 @@ fn wait_start(
 /// lost notification for [`SLICE`] would be silent for 50 periods, past the
 /// watchdog: there it looks again after one period at most. In lock-step the
 /// plant waits for it, so a lost notification costs only time.
-pub fn follower_slice(mode: Mode, period: Duration) -> Duration {
+fn follower_slice(mode: Mode, period: Duration) -> Duration {
     match mode {
         Mode::Realtime => period.min(SLICE),
         Mode::Lockstep => SLICE,
