@@ -97,16 +97,16 @@ fn m1_power_mean_with_offset_within_a_factor_of_1_5_of_the_paper() {
 }
 
 #[test]
-#[ignore = "issue 5 open: measured 1855 W against 800..1800 W, above 1800 W for one 1 ms period as the car comes to rest: the front drives motor their links down from Sat A (the |a_x| blend of eq. 21a) to the generating speed limit while the Kd of Table III drives the rear links up against the pitch rebound. Away from the stop the peak is 1039 W. The paper's signed a_x meets this bound but not the braking one (see m1_the_signed_ax_blend_trades_the_braking_result_for_the_power_peak)"]
 fn m1_power_peak_without_offset_within_a_factor_of_1_5_of_the_paper() {
     power_within_a_factor_of_1_5("savgs", "power_peak_w", 1200.0);
 }
 
-/// The finding behind the one unmet manoeuvre-1 bound, kept as a test so
-/// that it is re-measured whenever the model changes: with the paper's
-/// literal signed a_x in eq. (21a) the no-offset power peak is within the
-/// bound, but the steady braking pitch is no longer halved. If a change
-/// ever makes both hold, this fails, and the default should be revisited.
+/// Why the blend of eq. (21a) reads |a_x| (README: the no-offset power
+/// peak), kept as a test so that it is re-measured whenever the model
+/// changes: with the paper's literal signed a_x the no-offset power peak is
+/// within its bound, but the steady braking pitch is no longer halved. If a
+/// change ever makes both hold, this fails, and the default should be
+/// revisited.
 #[test]
 fn m1_the_signed_ax_blend_trades_the_braking_result_for_the_power_peak() {
     static CELL: OnceLock<PathBuf> = OnceLock::new();

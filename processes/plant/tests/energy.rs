@@ -9,6 +9,11 @@ use std::f64::consts::PI;
 
 /// RK4: halving the step divides the truncation error by ~16. Coarse steps
 /// (1, 2, 4 substeps per 1 ms period) keep the error far above rounding.
+/// At a 1 ms step the preset's brake band (0.2 rad/s) is past RK4's
+/// stability limit for the car held at rest (0.2 pedal: |lambda| h = 2.79),
+/// and the preset loader would refuse the step; this test is about the
+/// integrator's order, so it widens the band to 1 rad/s, which all three
+/// steps hold (|lambda| h <= 0.56).
 #[test]
 fn energy_error_shrinks_with_the_integrator_order() {
     let m = maneuver("m1");
@@ -16,6 +21,7 @@ fn energy_error_shrinks_with_the_integrator_order() {
     for substeps in [1u32, 2, 4] {
         let mut p = preset();
         p.sim.plant_substeps = substeps;
+        p.vehicle.brakes.smoothing_rad_s = 1.0;
         let s = run(&p, &m, 4.0, locked);
         errors.push(max_abs_error(&s));
     }
