@@ -175,10 +175,10 @@ pub fn m1_deviations(cases: &[Summary], ctx: &NoteContext) -> Vec<String> {
                  front links down from Sat A, the rear links up from 0 deg. Both sit near a dead centre of the link, where the \
                  strut's torque on it is small (eq. 19): the front drives motor on their power limit to bring their links (and the \
                  rotor inertia reflected through the gearbox) up to {speed_limit}, while the rear drives, \
-                 lifting the rear, {rears}. The overlap lasts a few milliseconds, and within the ranges of two choices \
-                 the paper leaves open (the rotor inertia, Sat A's theta_max) it falls on either side of the bound (README, Known \
-                 deviations; `savgs vary actuator.rotor_inertia_kg_cm2=0.8,1.2,1.6` or `savgs vary \
-                 control.theta_max_deg=150,160,170` measures it). With the paper's signed a_x (`--set control.blend_uses_abs_ax=false`) the front links brake at about \
+                 lifting the rear, {rears}. The overlap lasts a few milliseconds, and within the ranges of choices \
+                 the paper leaves open (the rotor inertia, the anti-dive geometry, the brake's fade band) it falls on either side of \
+                 the bound (README, \"The no-offset power peak\"; `savgs vary actuator.rotor_inertia_kg_cm2=0.8,1.2,1.6` or `savgs \
+                 vary vehicle.brakes.smoothing_rad_s=0.2,0.3,1.0` measures it). With the paper's signed a_x (`--set control.blend_uses_abs_ax=false`) the front links brake at about \
                  80 deg, where the strut's torque is largest, and regenerate as they come down, so the peak stays near the paper's; \
                  but the integrating action in braking is gone, and with it the braking result. The README gives the measured \
                  figures of both.",
