@@ -10,10 +10,12 @@ use std::f64::consts::PI;
 /// RK4: halving the step divides the truncation error by ~16. Coarse steps
 /// (1, 2, 4 substeps per 1 ms period) keep the error far above rounding.
 /// At a 1 ms step the preset's brake band (0.2 rad/s) is past RK4's
-/// stability limit for the car held at rest (0.2 pedal: |lambda| h = 2.79),
-/// and the preset loader would refuse the step; this test is about the
-/// integrator's order, so it widens the band to 1 rad/s, which all three
-/// steps hold (|lambda| h <= 0.56).
+/// stability limit even for the 0.2 pedal that holds the car at the start
+/// (|lambda| h = 2.79). This test is about the integrator's order, so it
+/// widens the band to 1 rad/s, which all three steps hold at that pedal
+/// (|lambda| h <= 0.56). It sets the substeps on the loaded preset; the
+/// loader, which checks a full pedal, would refuse 1 substep even with the
+/// wider band (|lambda| h = 2.79).
 #[test]
 fn energy_error_shrinks_with_the_integrator_order() {
     let m = maneuver("m1");
