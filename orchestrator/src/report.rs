@@ -81,7 +81,9 @@ pub fn m1_rows(cases: &[Summary]) -> Vec<Row> {
         rows.push(Row::new(
             format!("M1 highest link speed while generating (Fig. 16), {}", s.label()),
             Some(5.0),
-            "~5 rad/s",
+            // Fig. 16 plots the offset case only: the figure is the paper's
+            // limit, not a measured no-offset value.
+            if s.uses_offset() { "~5 rad/s" } else { "~5 rad/s (Fig. 16 shows the offset case only)" },
             c.link_speed_generating_max_rad_s,
             "rad/s",
         ));
