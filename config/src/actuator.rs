@@ -278,10 +278,7 @@ mod tests {
     #[test]
     fn rejects_unknown_key_and_bad_values() {
         let text = shipped() + "\nsurprise = 1.0\n";
-        assert!(matches!(
-            crate::parse_str::<Actuator>(&text, Path::new("actuator.toml")),
-            Err(ConfigError::Parse { .. })
-        ));
+        assert!(matches!(crate::parse_str::<Actuator>(&text, Path::new("actuator.toml")), Err(ConfigError::Parse { .. })));
         let text = shipped().replace("current_peak_a = 24.0", "current_peak_a = 4.0");
         let err = crate::parse_str::<Actuator>(&text, Path::new("actuator.toml")).unwrap_err();
         assert!(err.to_string().contains("current_peak_a"), "{err}");

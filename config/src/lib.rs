@@ -49,12 +49,7 @@ pub enum ConfigError {
     Parse { file: PathBuf, message: String },
     /// A value parsed but is outside what the model allows.
     #[error("{file}: key `{key}` = {value}: {allowed}")]
-    Invalid {
-        file: PathBuf,
-        key: String,
-        value: String,
-        allowed: String,
-    },
+    Invalid { file: PathBuf, key: String, value: String, allowed: String },
     /// A `--set FILE.KEY=VALUE` that cannot be applied.
     #[error("--set {arg}: {message}")]
     Override { arg: String, message: String },
@@ -74,11 +69,7 @@ impl Ctx {
 
     /// A context for a nested table: `ctx.sub("front")` names keys `front.x`.
     pub fn sub(&self, table: &str) -> Ctx {
-        let prefix = if self.prefix.is_empty() {
-            table.to_string()
-        } else {
-            format!("{}.{}", self.prefix, table)
-        };
+        let prefix = if self.prefix.is_empty() { table.to_string() } else { format!("{}.{}", self.prefix, table) };
         Ctx { file: self.file.clone(), prefix }
     }
 
@@ -96,12 +87,7 @@ impl Ctx {
 
     /// An error for `key` whose value (as written in the file) is `value`.
     pub fn invalid(&self, key: &str, value: impl fmt::Display, allowed: impl Into<String>) -> ConfigError {
-        ConfigError::Invalid {
-            file: self.file.clone(),
-            key: self.key(key),
-            value: value.to_string(),
-            allowed: allowed.into(),
-        }
+        ConfigError::Invalid { file: self.file.clone(), key: self.key(key), value: value.to_string(), allowed: allowed.into() }
     }
 
     /// `value` must be a finite number.
@@ -167,10 +153,7 @@ pub trait Validate {
 
 /// Parses one TOML file into `T` and validates it.
 pub fn load_file<T: serde::de::DeserializeOwned + Validate>(path: &Path) -> Result<T, ConfigError> {
-    let text = std::fs::read_to_string(path).map_err(|source| ConfigError::Read {
-        file: path.to_path_buf(),
-        source,
-    })?;
+    let text = std::fs::read_to_string(path).map_err(|source| ConfigError::Read { file: path.to_path_buf(), source })?;
     parse_str(&text, path)
 }
 
@@ -178,28 +161,24 @@ pub fn load_file<T: serde::de::DeserializeOwned + Validate>(path: &Path) -> Resu
 /// and parses and validates the result. Returns the value and the text it
 /// was parsed from (the original text if no override names `file`). Errors
 /// in an overridden file name the overrides beside the file.
-pub fn load_file_with<T: serde::de::DeserializeOwned + Validate>(path: &Path, file: &str, overrides: &[Override]) -> Result<(T, String), ConfigError> {
-    let text = std::fs::read_to_string(path).map_err(|source| ConfigError::Read {
-        file: path.to_path_buf(),
-        source,
-    })?;
+pub fn load_file_with<T: serde::de::DeserializeOwned + Validate>(
+    path: &Path,
+    file: &str,
+    overrides: &[Override],
+) -> Result<(T, String), ConfigError> {
+    let text = std::fs::read_to_string(path).map_err(|source| ConfigError::Read { file: path.to_path_buf(), source })?;
     let edited = overrides::apply(&text, path, file, overrides)?;
     let mine: Vec<&str> = overrides.iter().filter(|o| o.file == file).map(|o| o.arg.as_str()).collect();
-    let shown = if mine.is_empty() {
-        path.to_path_buf()
-    } else {
-        PathBuf::from(format!("{} (with --set {})", path.display(), mine.join(", --set ")))
-    };
+    let shown =
+        if mine.is_empty() { path.to_path_buf() } else { PathBuf::from(format!("{} (with --set {})", path.display(), mine.join(", --set "))) };
     let value = parse_str(&edited, &shown)?;
     Ok((value, edited))
 }
 
 /// Parses TOML text (attributed to `path` in errors) into `T` and validates it.
 pub fn parse_str<T: serde::de::DeserializeOwned + Validate>(text: &str, path: &Path) -> Result<T, ConfigError> {
-    let value: T = toml::from_str(text).map_err(|e| ConfigError::Parse {
-        file: path.to_path_buf(),
-        message: e.to_string().trim_end().to_string(),
-    })?;
+    let value: T =
+        toml::from_str(text).map_err(|e| ConfigError::Parse { file: path.to_path_buf(), message: e.to_string().trim_end().to_string() })?;
     value.validate(&Ctx::new(path))?;
     Ok(value)
 }
@@ -244,11 +223,7 @@ impl Preset {
         let th_max = self.control.theta_max_rad;
         let th_off = self.control.theta_offset_rad;
         if th_off > th_max {
-            return Err(ctx.invalid(
-                "theta_offset_deg",
-                th_off.to_degrees(),
-                format!("must not exceed theta_max_deg = {}", th_max.to_degrees()),
-            ));
+            return Err(ctx.invalid("theta_offset_deg", th_off.to_degrees(), format!("must not exceed theta_max_deg = {}", th_max.to_degrees())));
         }
         self.check_brake_band()
     }

@@ -78,10 +78,9 @@ pub fn apply(text: &str, path: &Path, file: &str, overrides: &[Override]) -> Res
     if mine.is_empty() {
         return Ok(text.to_string());
     }
-    let mut doc: toml_edit::DocumentMut = text.parse().map_err(|e: toml_edit::TomlError| ConfigError::Parse {
-        file: path.to_path_buf(),
-        message: e.to_string().trim_end().to_string(),
-    })?;
+    let mut doc: toml_edit::DocumentMut = text
+        .parse()
+        .map_err(|e: toml_edit::TomlError| ConfigError::Parse { file: path.to_path_buf(), message: e.to_string().trim_end().to_string() })?;
     for o in &mine {
         set(&mut doc, o, path)?;
     }
@@ -99,7 +98,11 @@ fn set(doc: &mut toml_edit::DocumentMut, o: &Override, path: &Path) -> Result<()
     let missing = |at: &str, keys: Vec<String>| {
         Override::error(
             &o.arg,
-            format!("{} has no key `{at}`{}", path.display(), if keys.is_empty() { String::new() } else { format!(" (keys here: {})", keys.join(", ")) }),
+            format!(
+                "{} has no key `{at}`{}",
+                path.display(),
+                if keys.is_empty() { String::new() } else { format!(" (keys here: {})", keys.join(", ")) }
+            ),
         )
     };
     let (last, tables) = o.key.split_last().expect("parse() rejects an empty key");
@@ -109,13 +112,16 @@ fn set(doc: &mut toml_edit::DocumentMut, o: &Override, path: &Path) -> Result<()
         walked.push(k.as_str());
         let keys = table.iter().map(|(k, _)| k.to_string()).collect();
         table = match table.get_mut(k) {
-            Some(item) => item.as_table_like_mut().ok_or_else(|| Override::error(&o.arg, format!("{}: `{}` is a value, not a table", path.display(), walked.join("."))))?,
+            Some(item) => item
+                .as_table_like_mut()
+                .ok_or_else(|| Override::error(&o.arg, format!("{}: `{}` is a value, not a table", path.display(), walked.join("."))))?,
             None => return Err(missing(&walked.join("."), keys)),
         };
     }
     let keys: Vec<String> = table.iter().map(|(k, _)| k.to_string()).collect();
     let item = table.get_mut(last).ok_or_else(|| missing(&o.key_path(), keys))?;
-    let old = item.as_value().ok_or_else(|| Override::error(&o.arg, format!("{}: `{}` is a table; name one of its keys", path.display(), o.key_path())))?;
+    let old =
+        item.as_value().ok_or_else(|| Override::error(&o.arg, format!("{}: `{}` is a table; name one of its keys", path.display(), o.key_path())))?;
     let mut value = o.value.clone();
     *value.decor_mut() = old.decor().clone();
     *item = toml_edit::Item::Value(value);
@@ -160,7 +166,12 @@ mod tests {
     fn edits_keep_comments_and_record_the_change() {
         let p = Path::new("p/control.toml");
         let out = apply(TEXT, p, "control", &[o("control.front.kd=20.5"), o("control.name=m9")]).unwrap();
-        assert!(out.ends_with("# savgs: --set control.front.kd=20.5 applied to p/control.toml\n# savgs: --set control.name=m9 applied to p/control.toml\n"), "{out}");
+        assert!(
+            out.ends_with(
+                "# savgs: --set control.front.kd=20.5 applied to p/control.toml\n# savgs: --set control.name=m9 applied to p/control.toml\n"
+            ),
+            "{out}"
+        );
         assert!(out.starts_with("# top\n"), "{out}");
         assert!(out.contains("# gain\nkd = 20.5\n") && out.contains("name = \"m9\" # inline") && out.contains("# top"), "{out}");
         // Overrides of another file leave the text as it was.

@@ -58,7 +58,11 @@ impl Validate for Sim {
             return Err(ctx.invalid(
                 "realtime_watchdog_ms",
                 crate::num(self.realtime_watchdog_s * 1e3),
-                format!("must be at least two actuator periods ({} ms at actuator_rate_hz = {})", crate::num(2e3 / self.actuator_rate_hz), crate::num(self.actuator_rate_hz)),
+                format!(
+                    "must be at least two actuator periods ({} ms at actuator_rate_hz = {})",
+                    crate::num(2e3 / self.actuator_rate_hz),
+                    crate::num(self.actuator_rate_hz)
+                ),
             ));
         }
         ctx.range("startup_timeout_ms", self.startup_timeout_s * 1e3, 100.0, 600_000.0)?;

@@ -280,7 +280,11 @@ impl Validate for Hardpoints {
             return Err(ctx.invalid("lower_ball_joint_mm", l_ab * 1e3, "lower wishbone (A to B) must be at least 100 mm long"));
         }
         if dist(self.upper_pivot, self.upper_ball_joint) < 0.1 {
-            return Err(ctx.invalid("upper_ball_joint_mm", dist(self.upper_pivot, self.upper_ball_joint) * 1e3, "upper wishbone (C to D) must be at least 100 mm long"));
+            return Err(ctx.invalid(
+                "upper_ball_joint_mm",
+                dist(self.upper_pivot, self.upper_ball_joint) * 1e3,
+                "upper wishbone (C to D) must be at least 100 mm long",
+            ));
         }
         if self.upper_ball_joint[1] <= self.lower_ball_joint[1] + 0.05 {
             return Err(ctx.invalid("upper_ball_joint_mm", self.upper_ball_joint[1] * 1e3, "must be at least 50 mm above the lower ball joint"));
@@ -289,7 +293,11 @@ impl Validate for Hardpoints {
             return Err(ctx.invalid("lower_pivot_mm", self.lower_pivot[0] * 1e3, "the wishbone pivots must lie inboard of their ball joints"));
         }
         if self.ae_star_m > l_ab {
-            return Err(ctx.invalid("strut_eye_along_mm", self.ae_star_m * 1e3, format!("must not exceed the lower wishbone length {:.1} mm", l_ab * 1e3)));
+            return Err(ctx.invalid(
+                "strut_eye_along_mm",
+                self.ae_star_m * 1e3,
+                format!("must not exceed the lower wishbone length {:.1} mm", l_ab * 1e3),
+            ));
         }
         Ok(())
     }
@@ -300,10 +308,7 @@ impl Axle {
     pub fn strut_lower_eye(&self) -> Point2 {
         let h = &self.hardpoints;
         let th = (h.lower_ball_joint[1] - h.lower_pivot[1]).atan2(h.lower_ball_joint[0] - h.lower_pivot[0]);
-        [
-            h.lower_pivot[0] + h.ae_star_m * th.cos() + h.ee_star_m * th.sin(),
-            h.lower_pivot[1] + h.ae_star_m * th.sin() - h.ee_star_m * th.cos(),
-        ]
+        [h.lower_pivot[0] + h.ae_star_m * th.cos() + h.ee_star_m * th.sin(), h.lower_pivot[1] + h.ae_star_m * th.sin() - h.ee_star_m * th.cos()]
     }
 
     /// |EG| at static equilibrium: the strut length with a zero-length link [m].
@@ -331,14 +336,22 @@ impl Validate for Axle {
         self.hardpoints.validate(&hctx)?;
         let h = &self.hardpoints;
         if (h.lower_ball_joint[0] - self.track_m / 2.0).abs() > 0.25 {
-            return Err(hctx.invalid("lower_ball_joint_mm", h.lower_ball_joint[0] * 1e3, format!("must lie within 250 mm of the wheel centre (half track {:.1} mm)", self.track_m * 5e2)));
+            return Err(hctx.invalid(
+                "lower_ball_joint_mm",
+                h.lower_ball_joint[0] * 1e3,
+                format!("must lie within 250 mm of the wheel centre (half track {:.1} mm)", self.track_m * 5e2),
+            ));
         }
         // A coil-over needs room for its spring and stroke: the strut (E to
         // G) must be much longer than any link the actuator may fit (the
         // plant checks the actual link length against it).
         let eg = self.strut_eye_to_link_pivot();
         if eg < 0.15 {
-            return Err(hctx.invalid("link_pivot_mm", format!("{:?}", [h.link_pivot[0] * 1e3, h.link_pivot[1] * 1e3]), format!("strut from lower eye to link pivot is {:.1} mm; must be at least 150 mm", eg * 1e3)));
+            return Err(hctx.invalid(
+                "link_pivot_mm",
+                format!("{:?}", [h.link_pivot[0] * 1e3, h.link_pivot[1] * 1e3]),
+                format!("strut from lower eye to link pivot is {:.1} mm; must be at least 150 mm", eg * 1e3),
+            ));
         }
         // The four-bar A-B-D-C must close over the whole wheel travel.
         let l_ab = dist(h.lower_pivot, h.lower_ball_joint);
@@ -468,7 +481,10 @@ impl Validate for Vehicle {
             return Err(ctx.sub("rear").invalid(
                 "unsprung_mass_kg",
                 self.rear.unsprung_mass_kg,
-                format!("2 * (front + rear unsprung) = {unsprung} kg must equal total_mass_kg - sprung_mass_kg = {} kg", self.total_mass_kg - self.sprung_mass_kg),
+                format!(
+                    "2 * (front + rear unsprung) = {unsprung} kg must equal total_mass_kg - sprung_mass_kg = {} kg",
+                    self.total_mass_kg - self.sprung_mass_kg
+                ),
             ));
         }
         // The sprung centre of mass must lie between the axles and above the
@@ -479,7 +495,11 @@ impl Validate for Vehicle {
         let mu_r = 2.0 * self.rear.unsprung_mass_kg;
         let xs = (m * x_front - mu_r * self.wheelbase_m) / self.sprung_mass_kg;
         if !(0.0..=self.wheelbase_m).contains(&xs) {
-            return Err(ctx.invalid("front_weight_percent", self.front_weight_fraction * 1e2, "puts the sprung centre of mass outside the wheelbase"));
+            return Err(ctx.invalid(
+                "front_weight_percent",
+                self.front_weight_fraction * 1e2,
+                "puts the sprung centre of mass outside the wheelbase",
+            ));
         }
         let zs = (m * self.com_height_m - mu_f * self.front.tire_radius_m - mu_r * self.rear.tire_radius_m) / self.sprung_mass_kg;
         if zs <= self.front.tire_radius_m.min(self.rear.tire_radius_m) * 0.5 {

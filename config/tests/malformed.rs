@@ -51,7 +51,11 @@ fn malformed_vehicle_files_name_their_key() {
         ("four-bar does not close over the travel", edit(&v, "upper_pivot_mm = [480.0, 140.0]", "upper_pivot_mm = [480.0, 600.0]"), "upper_pivot_mm"),
         ("strut too short for any link", edit(&v, "link_pivot_mm = [600.0, 280.0]", "link_pivot_mm = [640.0, -60.0]"), "link_pivot_mm"),
         ("strut eye beyond the wishbone", edit(&v, "strut_eye_along_mm = 230.93", "strut_eye_along_mm = 450.0"), "strut_eye_along_mm"),
-        ("upper ball joint below the lower", edit(&v, "upper_ball_joint_mm = [760.0, 150.0]", "upper_ball_joint_mm = [760.0, -140.0]"), "upper_ball_joint_mm"),
+        (
+            "upper ball joint below the lower",
+            edit(&v, "upper_ball_joint_mm = [760.0, 150.0]", "upper_ball_joint_mm = [760.0, -140.0]"),
+            "upper_ball_joint_mm",
+        ),
         ("hardpoint as a scalar", edit(&v, "lower_pivot_mm = [400.0, -95.0]", "lower_pivot_mm = 400.0"), "lower_pivot_mm"),
         ("negative tire radius", edit(&v, "tire_radius_mm = 323.6", "tire_radius_mm = -323.6"), "tire_radius_mm"),
         ("rolling radius above the tire radius", edit(&v, "rolling_radius_mm = 336.0", "rolling_radius_mm = 360.0"), "rolling_radius_mm"),
@@ -81,7 +85,11 @@ fn malformed_other_files_name_their_key() {
     let s = shipped("sim.toml");
     expect_error::<Sim>("zero substeps", &edit(&s, "plant_substeps = 10", "plant_substeps = 0"), "plant_substeps");
     expect_error::<Sim>("negative substeps", &edit(&s, "plant_substeps = 10", "plant_substeps = -10"), "plant_substeps");
-    expect_error::<Sim>("watchdog under two periods", &edit(&s, "realtime_watchdog_ms = 20.0", "realtime_watchdog_ms = 1.5"), "at least two actuator periods");
+    expect_error::<Sim>(
+        "watchdog under two periods",
+        &edit(&s, "realtime_watchdog_ms = 20.0", "realtime_watchdog_ms = 1.5"),
+        "at least two actuator periods",
+    );
     expect_error::<Sim>("missing watchdog", &edit(&s, "realtime_watchdog_ms = 20.0\n", ""), "realtime_watchdog_ms");
     let c = shipped("control.toml");
     expect_error::<Supervisor>("theta_max above 180", &edit(&c, "theta_max_deg = 170.0", "theta_max_deg = 200.0"), "theta_max_deg");
@@ -125,7 +133,11 @@ fn a_brake_band_the_integrator_cannot_step_is_refused_with_its_keys() {
     let err = Preset::load(&dir).map(|_| ()).unwrap_err().to_string();
     println!("{err}");
     assert!(
-        err.contains("vehicle.toml") && err.contains("brakes.smoothing_rad_s") && err.contains("front") && err.contains("plant_substeps") && err.contains("above 0.1002"),
+        err.contains("vehicle.toml")
+            && err.contains("brakes.smoothing_rad_s")
+            && err.contains("front")
+            && err.contains("plant_substeps")
+            && err.contains("above 0.1002"),
         "{err}"
     );
     // Twice the substeps halve the step: the same band is now stable.

@@ -187,15 +187,7 @@ impl Header {
     /// A header for `step` at simulated time `sim_time_s`; the send time is
     /// stamped by the shell just before sending.
     pub fn new(sender: SenderId, incarnation: u32, step: u64, sim_time_s: f64) -> Header {
-        Header {
-            protocol_version: PROTOCOL_VERSION,
-            sender: sender as u32,
-            incarnation,
-            _pad: 0,
-            step,
-            sim_time_s,
-            send_time_ns: 0,
-        }
+        Header { protocol_version: PROTOCOL_VERSION, sender: sender as u32, incarnation, _pad: 0, step, sim_time_s, send_time_ns: 0 }
     }
 }
 
@@ -207,9 +199,7 @@ impl SenderId {
 
     pub fn from_u32(v: u32) -> Option<SenderId> {
         use SenderId::*;
-        [Plant, DriveFL, DriveFR, DriveRL, DriveRR, Supervisor, Logger, Orchestrator]
-            .into_iter()
-            .find(|s| *s as u32 == v)
+        [Plant, DriveFL, DriveFR, DriveRL, DriveRR, Supervisor, Logger, Orchestrator].into_iter().find(|s| *s as u32 == v)
     }
 
     /// Corner index of a drive, None for the other actors.

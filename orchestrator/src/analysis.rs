@@ -231,11 +231,7 @@ pub fn event_window(m: &Maneuver) -> (f64, f64) {
 pub fn accel_time(m: &Maneuver, d: &RunData) -> f64 {
     let (start, _) = m.phase_bounds(Phase::Accelerate);
     let target = m.cruise_speed_mps - 0.05 / 3.6;
-    d.t.iter()
-        .zip(&d.speed)
-        .find(|(&t, &v)| t >= start && v >= target)
-        .map(|(&t, _)| t - start)
-        .unwrap_or(f64::NAN)
+    d.t.iter().zip(&d.speed).find(|(&t, &v)| t >= start && v >= target).map(|(&t, _)| t - start).unwrap_or(f64::NAN)
 }
 
 /// Mean deceleration from the start of braking until the car first reaches
@@ -328,11 +324,7 @@ pub fn summarize(m: &Maneuver, suspension: &str, d: &RunData, meta: &RunMeta, li
     } else {
         None
     };
-    let link_torque_peak = d
-        .link_torque
-        .iter()
-        .flat_map(|v| v.iter())
-        .fold(0.0f64, |a, &b| a.max(b.abs()));
+    let link_torque_peak = d.link_torque.iter().flat_map(|v| v.iter()).fold(0.0f64, |a, &b| a.max(b.abs()));
     Summary {
         maneuver: m.name.clone(),
         suspension: suspension.to_string(),

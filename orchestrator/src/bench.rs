@@ -41,7 +41,8 @@ pub fn run(args: &BenchArgs) -> Result<(), Error> {
     for (i, (what, mode, null)) in cases.iter().enumerate() {
         let case_dir = dir.join(format!("case-{i}"));
         std::fs::create_dir_all(&case_dir).map_err(Error::io(&case_dir))?;
-        let spec = CaseSpec { pin_cpu: args.pin_cpu, null_model: *null, ..CaseSpec::of(&setup, Suspension::Savgs, *mode, steps, case_dir, &bar, &stop) };
+        let spec =
+            CaseSpec { pin_cpu: args.pin_cpu, null_model: *null, ..CaseSpec::of(&setup, Suspension::Savgs, *mode, steps, case_dir, &bar, &stop) };
         eprintln!("savgs bench: {what}, {steps} steps ...");
         let outcome = run_case(&spec)?;
         let wall = outcome.meta.wall_time_s;

@@ -5,7 +5,11 @@ use savgs_config::{ConfigError, Override, Suspension};
 use std::path::PathBuf;
 
 #[derive(Debug, Parser)]
-#[command(name = "savgs", version, about = "SAVGS active-suspension simulator: a distributed-ECU pipeline of plant, drives, supervisor and logger over iceoryx2")]
+#[command(
+    name = "savgs",
+    version,
+    about = "SAVGS active-suspension simulator: a distributed-ECU pipeline of plant, drives, supervisor and logger over iceoryx2"
+)]
 pub struct Cli {
     #[command(subcommand)]
     pub command: Command,
@@ -154,7 +158,8 @@ impl Variation {
 }
 
 fn parse_variation(s: &str) -> Result<Variation, String> {
-    let (target, values) = s.split_once('=').ok_or_else(|| "expected FILE.KEY=V1,V2,... (e.g. actuator.rotor_inertia_kg_cm2=0.8,1.2,1.6)".to_string())?;
+    let (target, values) =
+        s.split_once('=').ok_or_else(|| "expected FILE.KEY=V1,V2,... (e.g. actuator.rotor_inertia_kg_cm2=0.8,1.2,1.6)".to_string())?;
     let target = target.trim();
     let mut texts: Vec<&str> = Vec::new();
     for v in values.split(',').map(str::trim) {

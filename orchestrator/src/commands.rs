@@ -244,7 +244,11 @@ pub fn run(args: &RunArgs) -> Result<RunResult, Error> {
             case: names.join(", "),
             message: format!(
                 "{}{}",
-                failures.iter().map(|f| if failures.len() > 1 { format!("{}: {}", f.0.name(), f.1) } else { f.1.clone() }).collect::<Vec<_>>().join("; "),
+                failures
+                    .iter()
+                    .map(|f| if failures.len() > 1 { format!("{}: {}", f.0.name(), f.1) } else { f.1.clone() })
+                    .collect::<Vec<_>>()
+                    .join("; "),
                 if results.is_empty() { String::new() } else { format!("; report.md in {} holds the cases that completed", run_dir.display()) }
             ),
         });
@@ -271,7 +275,9 @@ fn write_run_outputs(run_dir: &Path, setup: &RunSetup, results: &[CaseResult], f
         for (case, data) in pairs.iter().filter(|(c, _)| c.is_active()) {
             figures::fig15_peak(run_dir, *case, data)?;
         }
-        if let Some(r) = results.iter().find(|r| r.suspension == Suspension::SavgsOffset).or_else(|| results.iter().find(|r| r.suspension.is_active())) {
+        if let Some(r) =
+            results.iter().find(|r| r.suspension == Suspension::SavgsOffset).or_else(|| results.iter().find(|r| r.suspension.is_active()))
+        {
             crate::maps::fig16_torque_speed(run_dir, &setup.preset, &r.data, r.suspension)?;
         }
     }
@@ -368,7 +374,13 @@ pub(crate) struct Job<'a> {
 /// batch goes on; after Ctrl-C no new run starts. Returns, in job order,
 /// each started job's index, case and result (a job never started is
 /// missing).
-pub(crate) fn run_batch(batch: Vec<Job>, workers: usize, mode: Mode, multi: &MultiProgress, what: &str) -> Vec<(usize, Suspension, Result<CaseResult, Error>)> {
+pub(crate) fn run_batch(
+    batch: Vec<Job>,
+    workers: usize,
+    mode: Mode,
+    multi: &MultiProgress,
+    what: &str,
+) -> Vec<(usize, Suspension, Result<CaseResult, Error>)> {
     let overall = multi.add(ProgressBar::new(batch.len() as u64));
     overall.set_style(ProgressStyle::with_template("{prefix:>24} [{bar:30}] {pos}/{len} runs {elapsed_precise} eta {eta}").expect("valid template"));
     overall.set_prefix(what.to_string());
@@ -440,7 +452,10 @@ pub fn sweep(args: &SweepArgs) -> Result<(), Error> {
         let steps = steps_for(&setup.preset, &m, None)?;
         for &c in &cases {
             let label = format!("ramp {d} s {}", c.name());
-            work.push((d, Job { setup: &setup, maneuver: m.clone(), maneuver_file: file.clone(), suspension: c, steps, dir: dir.join(c.name()), label }));
+            work.push((
+                d,
+                Job { setup: &setup, maneuver: m.clone(), maneuver_file: file.clone(), suspension: c, steps, dir: dir.join(c.name()), label },
+            ));
         }
     }
     let multi = MultiProgress::with_draw_target(if args.quiet { ProgressDrawTarget::hidden() } else { ProgressDrawTarget::stderr() });
@@ -501,7 +516,16 @@ pub fn sweep(args: &SweepArgs) -> Result<(), Error> {
 /// after Ctrl-C an interruption; else the report on stdout, and, if runs
 /// failed, the error that names them and says where the others are.
 #[allow(clippy::too_many_arguments)]
-pub(crate) fn finish_batch(run_dir: PathBuf, md: &str, interrupted: bool, what: &str, failed: &[String], total: usize, completed: usize, outputs: &str) -> Result<(), Error> {
+pub(crate) fn finish_batch(
+    run_dir: PathBuf,
+    md: &str,
+    interrupted: bool,
+    what: &str,
+    failed: &[String],
+    total: usize,
+    completed: usize,
+    outputs: &str,
+) -> Result<(), Error> {
     if interrupted {
         return Err(Error::Interrupted { run_dir });
     }

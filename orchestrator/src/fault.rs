@@ -122,7 +122,8 @@ fn measure(plant: &Plant, reference: &Plant, target: SenderId, last: u64) -> (Op
     let (lost, back) = match target.corner_index() {
         Some(c) => {
             let lost = (start..plant.steps.len()).find(|&r| plant.link_drive[c][r] == LINK_UNPOWERED);
-            let back = lost.and_then(|l| (l..plant.steps.len()).find(|&r| plant.link_drive[c][r] == LINK_TORQUE && plant.drive_incarnation[c][r] >= 2));
+            let back =
+                lost.and_then(|l| (l..plant.steps.len()).find(|&r| plant.link_drive[c][r] == LINK_TORQUE && plant.drive_incarnation[c][r] >= 2));
             (lost, back)
         }
         None => {
@@ -152,7 +153,11 @@ fn report_md(r: &FaultReport) -> String {
     let opt = |v: Option<u64>| v.map_or("-".to_string(), |v| v.to_string());
     let ms = |v: Option<u64>| v.map_or("-".to_string(), |v| format!("{:.1}", v as f64 * 1e3 / r.actuator_rate_hz));
     let deg = |v: Option<f64>| v.map_or("-".to_string(), |v| format!("{v:.1}"));
-    let what_lost = if r.target == "supervisor" { "references not valid (the drives ramp towards rotation 0)" } else { "corner unpowered (the spring reverts the link)" };
+    let what_lost = if r.target == "supervisor" {
+        "references not valid (the drives ramp towards rotation 0)"
+    } else {
+        "corner unpowered (the spring reverts the link)"
+    };
     let mut s = format!(
         "# Fault injection: {} to {}\n\nCase {} in {} mode; the signal was sent after plant step {} (requested at {} s); a fault-free in-process run of the same case is the reference.\n\n",
         r.signal, r.target, r.suspension, r.mode, r.signal_sent_after_step, r.requested_at_s
@@ -185,7 +190,14 @@ fn report_md(r: &FaultReport) -> String {
 /// Link angles of the target corner (both runs), or of FL and RL for the
 /// supervisor, and the pitch of both runs, around the fault; the lost span
 /// shaded.
-fn figure(dir: &Path, plant: &Plant, reference: &Plant, target: SenderId, rows: (usize, Option<usize>, Option<usize>), rate: f64) -> Result<(), Error> {
+fn figure(
+    dir: &Path,
+    plant: &Plant,
+    reference: &Plant,
+    target: SenderId,
+    rows: (usize, Option<usize>, Option<usize>),
+    rate: f64,
+) -> Result<(), Error> {
     let (last, lost, back) = rows;
     let n = plant.steps.len();
     let rate_rows = |s: f64| (s * rate) as usize;
@@ -201,8 +213,18 @@ fn figure(dir: &Path, plant: &Plant, reference: &Plant, target: SenderId, rows: 
     let names = ["FL", "FR", "RL", "RR"];
     let mut angle_lines = Vec::new();
     for (i, &c) in corners.iter().enumerate() {
-        angle_lines.push(Line::new(format!("link {} with the fault", names[c]), window(plant, &|p, r| p.link_angle[c][r].to_degrees()), 1 + 2 * i, Style::Solid));
-        angle_lines.push(Line::new(format!("link {} fault-free", names[c]), window(reference, &|p, r| p.link_angle[c][r].to_degrees()), 2 + 2 * i, Style::Dashed));
+        angle_lines.push(Line::new(
+            format!("link {} with the fault", names[c]),
+            window(plant, &|p, r| p.link_angle[c][r].to_degrees()),
+            1 + 2 * i,
+            Style::Solid,
+        ));
+        angle_lines.push(Line::new(
+            format!("link {} fault-free", names[c]),
+            window(reference, &|p, r| p.link_angle[c][r].to_degrees()),
+            2 + 2 * i,
+            Style::Dashed,
+        ));
     }
     let pitch_lines = vec![
         Line::new("with the fault", window(plant, &|p, r| p.pitch[r].to_degrees()), 1, Style::Solid),
@@ -250,7 +272,15 @@ fn figure(dir: &Path, plant: &Plant, reference: &Plant, target: SenderId, rows: 
     Ok(())
 }
 
-fn run_one(setup: &RunSetup, args: &FaultArgs, mode: Mode, steps: u64, case_dir: std::path::PathBuf, fault: Option<Fault>, bar: &ProgressBar) -> Result<CaseOutcome, Error> {
+fn run_one(
+    setup: &RunSetup,
+    args: &FaultArgs,
+    mode: Mode,
+    steps: u64,
+    case_dir: std::path::PathBuf,
+    fault: Option<Fault>,
+    bar: &ProgressBar,
+) -> Result<CaseOutcome, Error> {
     let stop = stop_flag();
     let spec = CaseSpec { pin_cpu: args.pin_cpu, fault, ..CaseSpec::of(setup, args.suspension, mode, steps, case_dir, bar, &stop) };
     let (outcome, result) = run_and_summarize(setup, &spec)?;
@@ -266,7 +296,10 @@ pub fn run(args: &FaultArgs) -> Result<(), Error> {
         return Err(Error::Argument { arg: "--mode", message: "in-process: a fault needs the processes; use lockstep or realtime".into() });
     }
     if !args.suspension.is_active() {
-        return Err(Error::Argument { arg: "--suspension", message: "passive: no drives and no supervisor to fault; use savgs or savgs-offset".into() });
+        return Err(Error::Argument {
+            arg: "--suspension",
+            message: "passive: no drives and no supervisor to fault; use savgs or savgs-offset".into(),
+        });
     }
     let mut setup = RunSetup::load(&args.common, &args.maneuver)?;
     let rate = setup.preset.sim.actuator_rate_hz;
@@ -278,7 +311,11 @@ pub fn run(args: &FaultArgs) -> Result<(), Error> {
     if !(duration.is_finite() && duration > args.at + 0.5) {
         return Err(Error::Argument {
             arg: "--duration",
-            message: format!("{duration} s: must end at least 0.5 s after the fault (--at {}; the manoeuvre lasts {} s)", args.at, savgs_config::num(total)),
+            message: format!(
+                "{duration} s: must end at least 0.5 s after the fault (--at {}; the manoeuvre lasts {} s)",
+                args.at,
+                savgs_config::num(total)
+            ),
         });
     }
     let steps = (duration * rate).round() as u64;
@@ -310,7 +347,11 @@ pub fn run(args: &FaultArgs) -> Result<(), Error> {
     bar.finish_and_clear();
     let sent = outcome.fault_sent_after_step.ok_or_else(|| Error::Case {
         case: args.suspension.name().into(),
-        message: format!("the run ended before the fault's step {} was reported; nothing was injected (the log is in {})", fault.at_step, outcome.log_dir.display()),
+        message: format!(
+            "the run ended before the fault's step {} was reported; nothing was injected (the log is in {})",
+            fault.at_step,
+            outcome.log_dir.display()
+        ),
     })?;
     let plant = read_plant(&outcome.log_dir)?;
     let refp = read_plant(&reference.log_dir)?;

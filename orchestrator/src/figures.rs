@@ -105,11 +105,7 @@ pub fn passive_peak(d: &RunData) -> f64 {
 
 /// Fig. 14: pitch normalised by the passive car's peak, three cases.
 pub fn fig14_pitch(dir: &Path, cases: &[(Suspension, &RunData)]) -> Result<Vec<PathBuf>, PlotError> {
-    let norm = cases
-        .iter()
-        .find(|(s, _)| *s == Suspension::Passive)
-        .map(|(_, d)| passive_peak(d))
-        .filter(|p| *p > 0.0);
+    let norm = cases.iter().find(|(s, _)| *s == Suspension::Passive).map(|(_, d)| passive_peak(d)).filter(|p| *p > 0.0);
     let (y_label, scale) = match norm {
         Some(p) => ("Normalized pitch angle (-)".to_string(), 1.0 / p),
         None => ("Pitch angle (deg)".to_string(), 180.0 / std::f64::consts::PI),
@@ -216,10 +212,8 @@ pub struct SweepPoint {
 /// Fig. 17: peak squat (max) and dive (min) pitch against the ramp time,
 /// normalised by the passive car's largest peak over the sweep.
 pub fn fig17_sweep(dir: &Path, points: &[SweepPoint]) -> Result<Vec<PathBuf>, PlotError> {
-    let norm = points
-        .iter()
-        .filter(|p| p.suspension == Suspension::Passive)
-        .fold(0.0f64, |a, p| a.max(p.pitch_max_rad.abs()).max(p.pitch_min_rad.abs()));
+    let norm =
+        points.iter().filter(|p| p.suspension == Suspension::Passive).fold(0.0f64, |a, p| a.max(p.pitch_max_rad.abs()).max(p.pitch_min_rad.abs()));
     let (y_label, scale) = if norm > 0.0 {
         ("Normalized pitch angle (-)".to_string(), 1.0 / norm)
     } else {

@@ -21,8 +21,7 @@ use savgs_config::Corner;
 use savgs_ipc_types::{DriveSample, PlantSample, ReferenceSample};
 use savgs_logger::{Log, LogConfig, STREAM_DRIVES, STREAM_PLANT, STREAM_SUPERVISOR};
 use savgs_shell::protocol::{
-    finish_drive_sample, finish_plant_sample, finish_reference_sample, initial_links, DriveModel, LinkCmd, PlantModel,
-    ReferenceLine, SupervisorModel,
+    finish_drive_sample, finish_plant_sample, finish_reference_sample, initial_links, DriveModel, LinkCmd, PlantModel, ReferenceLine, SupervisorModel,
 };
 use std::sync::atomic::Ordering;
 use std::time::Instant;
@@ -81,8 +80,7 @@ pub fn run(spec: &CaseSpec) -> Result<CaseOutcome, Error> {
                 let i = c as usize;
                 if drives[i].is_none() {
                     drives[i] = Some(
-                        DriveActor::new(spec.preset, c, spec.maneuver.actuator_envelope, &sample)
-                            .map_err(|e| spec.err(format!("drive {c}: {e}")))?,
+                        DriveActor::new(spec.preset, c, spec.maneuver.actuator_envelope, &sample).map_err(|e| spec.err(format!("drive {c}: {e}")))?,
                     );
                 }
                 let reference = if d == 0 { line.get(k).map(|r| r.reference_rad[i]) } else { line.reference_for(k, i, true) };

@@ -284,11 +284,7 @@ pub fn run(args: &JitterArgs) -> Result<(), Error> {
         for c in Corner::ALL {
             let stream = format!("drive-{}", c.name());
             let (steps, [send]) = read_u64(&outcome.log_dir, &stream, ["send_time_ns"])?;
-            let answer: Vec<f64> = steps
-                .iter()
-                .zip(&send)
-                .filter_map(|(k, &t)| sent.get(k).map(|&p| t.saturating_sub(p) as f64 * 1e-3))
-                .collect();
+            let answer: Vec<f64> = steps.iter().zip(&send).filter_map(|(k, &t)| sent.get(k).map(|&p| t.saturating_sub(p) as f64 * 1e-3)).collect();
             if let Some(l) = Latencies::from_samples(&format!("drive {c} answer (its send - the plant's)"), &answer, period_us) {
                 drives.push(l);
             }

@@ -4,8 +4,8 @@
 use crate::analysis::RunData;
 use crate::cli::CommonOut;
 use crate::error::Error;
-use crate::plot::{self, Cell, Line, Panel, PlotError, Style};
 use crate::paths;
+use crate::plot::{self, Cell, Line, Panel, PlotError, Style};
 use savgs_config::{Corner, Preset, Suspension};
 use savgs_drive::maps::TorqueSpeedPoint;
 use std::fmt::Write;
@@ -115,7 +115,14 @@ pub fn actuator_maps(common: &CommonOut) -> Result<(), Error> {
     write(&out.join("actuator-efficiency.csv"), &eff)?;
     let mut speeds = String::from("dc_bus_voltage_v,rotor_speed_rad_s,rotor_speed_rpm,link_speed_rad_s\n");
     for s in &m.no_load {
-        let _ = writeln!(speeds, "{},{},{},{}", s.dc_bus_voltage_v, s.rotor_speed_rad_s, s.rotor_speed_rad_s * 30.0 / std::f64::consts::PI, s.link_speed_rad_s);
+        let _ = writeln!(
+            speeds,
+            "{},{},{},{}",
+            s.dc_bus_voltage_v,
+            s.rotor_speed_rad_s,
+            s.rotor_speed_rad_s * 30.0 / std::f64::consts::PI,
+            s.link_speed_rad_s
+        );
     }
     let r = &m.rated;
     let _ = writeln!(

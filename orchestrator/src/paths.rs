@@ -63,10 +63,8 @@ pub fn maneuver_file(arg: &str) -> Result<PathBuf, PathError> {
         }
         let known: Vec<String> = std::fs::read_dir(&dir)
             .map(|rd| {
-                let mut v: Vec<String> = rd
-                    .filter_map(|e| e.ok())
-                    .filter_map(|e| e.path().file_stem().map(|s| s.to_string_lossy().into_owned()))
-                    .collect();
+                let mut v: Vec<String> =
+                    rd.filter_map(|e| e.ok()).filter_map(|e| e.path().file_stem().map(|s| s.to_string_lossy().into_owned())).collect();
                 v.sort();
                 v
             })
@@ -85,15 +83,7 @@ pub fn utc_stamp() -> String {
         libc::gmtime_r(&secs, &mut tm);
         tm
     };
-    format!(
-        "{:04}{:02}{:02}-{:02}{:02}{:02}",
-        tm.tm_year + 1900,
-        tm.tm_mon + 1,
-        tm.tm_mday,
-        tm.tm_hour,
-        tm.tm_min,
-        tm.tm_sec
-    )
+    format!("{:04}{:02}{:02}-{:02}{:02}{:02}", tm.tm_year + 1900, tm.tm_mon + 1, tm.tm_mday, tm.tm_hour, tm.tm_min, tm.tm_sec)
 }
 
 /// A run id unique on this machine: time, process id and a counter, so runs

@@ -164,14 +164,8 @@ fn run_inner(spec: &CaseSpec, run: &RunId) -> Result<CaseOutcome, Error> {
     let mut control = RunControl::open(run).map_err(|e| spec.err(format!("orchestrator: {e}")))?;
     let mode = if spec.mode == Mode::Realtime { "realtime" } else { "lockstep" };
     // Every process: the run, the preset, the case.
-    let base: Vec<OsString> = vec![
-        "--run-id".into(),
-        run.as_str().into(),
-        "--preset".into(),
-        spec.preset_dir.into(),
-        "--case".into(),
-        spec.suspension.name().into(),
-    ];
+    let base: Vec<OsString> =
+        vec!["--run-id".into(), run.as_str().into(), "--preset".into(), spec.preset_dir.into(), "--case".into(), spec.suspension.name().into()];
     // Each process's stdout and stderr: <case>/processes/<who>.log.
     let proc_dir = spec.case_dir.join("processes");
     std::fs::create_dir_all(&proc_dir).map_err(Error::io(&proc_dir))?;
@@ -182,7 +176,14 @@ fn run_inner(spec: &CaseSpec, run: &RunId) -> Result<CaseOutcome, Error> {
             // The logger records steps 0..=steps; it takes no --cpu (pinned below).
             args.extend(["--out".into(), log_dir.clone().into(), "--expected-steps".into(), (spec.steps + 1).to_string().into()]);
         } else {
-            args.extend(["--maneuver".into(), spec.maneuver_file.into(), "--mode".into(), mode.into(), "--steps".into(), spec.steps.to_string().into()]);
+            args.extend([
+                "--maneuver".into(),
+                spec.maneuver_file.into(),
+                "--mode".into(),
+                mode.into(),
+                "--steps".into(),
+                spec.steps.to_string().into(),
+            ]);
             if let Some(cpu) = spec.pin_cpu {
                 args.extend(["--cpu".into(), cpu.to_string().into()]);
             }
@@ -223,10 +224,13 @@ fn run_inner(spec: &CaseSpec, run: &RunId) -> Result<CaseOutcome, Error> {
             Err(e) => {
                 let e = match e {
                     RunControlError::NotReady { missing, .. } if !exited.is_empty() => format!("not ready: {missing}"),
-                    RunControlError::NotReady { missing, .. } => format!("not ready after {}: {missing}", savgs_config::num(startup.as_secs_f64()) + " s"),
+                    RunControlError::NotReady { missing, .. } => {
+                        format!("not ready after {}: {missing}", savgs_config::num(startup.as_secs_f64()) + " s")
+                    }
                     e => e.to_string(),
                 };
-                return Err(spec.err(format!("readiness barrier: {e}{}", if exited.is_empty() { String::new() } else { format!(" ({})", exited.join("; ")) })));
+                return Err(spec
+                    .err(format!("readiness barrier: {e}{}", if exited.is_empty() { String::new() } else { format!(" ({})", exited.join("; ")) })));
             }
         }
     }
@@ -277,7 +281,14 @@ fn run_inner(spec: &CaseSpec, run: &RunId) -> Result<CaseOutcome, Error> {
                     fault_sent_after_step = Some(ps.last_step);
                     announce(
                         spec,
-                        format!("case {}: fault injected: {} to {} (incarnation {}) after plant step {}", spec.suspension.name(), f.signal.name(), p.who, p.incarnation, ps.last_step),
+                        format!(
+                            "case {}: fault injected: {} to {} (incarnation {}) after plant step {}",
+                            spec.suspension.name(),
+                            f.signal.name(),
+                            p.who,
+                            p.incarnation,
+                            ps.last_step
+                        ),
                     );
                 }
             }
@@ -329,7 +340,10 @@ fn run_inner(spec: &CaseSpec, run: &RunId) -> Result<CaseOutcome, Error> {
                     }
                     resets += 1;
                     let last = last_status(control.latest(p.sender), p.incarnation);
-                    announce(spec, format!("case {}: {} (incarnation {}) {why}{last}: killed, to be restarted", spec.suspension.name(), p.who, p.incarnation));
+                    announce(
+                        spec,
+                        format!("case {}: {} (incarnation {}) {why}{last}: killed, to be restarted", spec.suspension.name(), p.who, p.incarnation),
+                    );
                     p.child.kill().map_err(|e| spec.err(format!("{}: reset: {e}", p.who)))?;
                 }
             }
@@ -353,7 +367,8 @@ fn run_inner(spec: &CaseSpec, run: &RunId) -> Result<CaseOutcome, Error> {
             if exhausted && matches!(p.bin, "savgs-drive" | "savgs-supervisor") {
                 // Fail-safe for the rest of the run: the plant has it as lost.
                 given_up += 1;
-                let what = if p.bin == "savgs-drive" { "its corner stays unpowered" } else { "the drives ramp to rotation 0 and hold without references" };
+                let what =
+                    if p.bin == "savgs-drive" { "its corner stays unpowered" } else { "the drives ramp to rotation 0 and hold without references" };
                 let event = format!(
                     "case {}: {} exited with {status}; not restarted (max_restarts = {} reached): {what} for the rest of the run (see {})",
                     spec.suspension.name(),
@@ -411,7 +426,10 @@ fn run_inner(spec: &CaseSpec, run: &RunId) -> Result<CaseOutcome, Error> {
             if since.elapsed() > GRACE {
                 for p in procs.0.iter_mut() {
                     if p.done.is_none() && matches!(p.child.try_wait(), Ok(None)) {
-                        announce(spec, format!("case {}: {} still running {} s after the run ended: stopped", spec.suspension.name(), p.who, GRACE.as_secs()));
+                        announce(
+                            spec,
+                            format!("case {}: {} still running {} s after the run ended: stopped", spec.suspension.name(), p.who, GRACE.as_secs()),
+                        );
                     }
                 }
                 procs.shutdown(GRACE);

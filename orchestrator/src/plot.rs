@@ -8,10 +8,7 @@ use std::sync::OnceLock;
 
 /// Where the text font is read from. DejaVu Sans ships with Debian's
 /// `fonts-dejavu-core` (installed by `scripts/setup`).
-pub const FONT_PATHS: [&str; 2] = [
-    "/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf",
-    "/usr/share/fonts/TTF/DejaVuSans.ttf",
-];
+pub const FONT_PATHS: [&str; 2] = ["/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf", "/usr/share/fonts/TTF/DejaVuSans.ttf"];
 
 #[derive(Debug, thiserror::Error)]
 pub enum PlotError {
@@ -86,13 +83,13 @@ const PALETTE: [RGBColor; 8] = [
 fn ensure_font() -> Result<(), PlotError> {
     static FONT: OnceLock<Result<(), PlotError>> = OnceLock::new();
     let result = FONT.get_or_init(|| {
-        let path = FONT_PATHS.iter().find(|p| Path::new(p).exists()).ok_or_else(|| PlotError::NoFont {
-            paths: FONT_PATHS.iter().map(|s| s.to_string()).collect(),
-        })?;
+        let path = FONT_PATHS
+            .iter()
+            .find(|p| Path::new(p).exists())
+            .ok_or_else(|| PlotError::NoFont { paths: FONT_PATHS.iter().map(|s| s.to_string()).collect() })?;
         let bytes = std::fs::read(path).map_err(|_| PlotError::BadFont { path: path.to_string() })?;
         let bytes: &'static [u8] = Box::leak(bytes.into_boxed_slice());
-        plotters::style::register_font("sans-serif", FontStyle::Normal, bytes)
-            .map_err(|_| PlotError::BadFont { path: path.to_string() })
+        plotters::style::register_font("sans-serif", FontStyle::Normal, bytes).map_err(|_| PlotError::BadFont { path: path.to_string() })
     });
     match result {
         Ok(()) => Ok(()),
@@ -211,14 +208,19 @@ fn choose_legend(traced: &[(f64, f64)], plot: (f64, f64), legend: (f64, f64)) ->
     let (x_left, x_right) = (LEGEND_INSET - pad, plot.0 - LEGEND_INSET - legend.0 - pad);
     let (y_top, y_bottom) = (LEGEND_INSET - pad, plot.1 - LEGEND_INSET - legend.1 - pad);
     let (bw, bh) = (legend.0 + 2.0 * pad, legend.1 + 2.0 * pad);
-    [(LegendCorner::UpperRight, x_right, y_top), (LegendCorner::UpperLeft, x_left, y_top), (LegendCorner::LowerRight, x_right, y_bottom), (LegendCorner::LowerLeft, x_left, y_bottom)]
-        .into_iter()
-        .map(|(corner, x0, y0)| LegendChoice {
-            corner,
-            covered: traced.iter().filter(|p| p.0 >= x0 && p.0 <= x0 + bw && p.1 >= y0 && p.1 <= y0 + bh).count(),
-        })
-        .min_by_key(|c| c.covered)
-        .expect("four corners")
+    [
+        (LegendCorner::UpperRight, x_right, y_top),
+        (LegendCorner::UpperLeft, x_left, y_top),
+        (LegendCorner::LowerRight, x_right, y_bottom),
+        (LegendCorner::LowerLeft, x_left, y_bottom),
+    ]
+    .into_iter()
+    .map(|(corner, x0, y0)| LegendChoice {
+        corner,
+        covered: traced.iter().filter(|p| p.0 >= x0 && p.0 <= x0 + bw && p.1 >= y0 && p.1 <= y0 + bh).count(),
+    })
+    .min_by_key(|c| c.covered)
+    .expect("four corners")
 }
 
 /// How a backend strokes a line of more than one pixel.
@@ -240,9 +242,9 @@ where
     DB::ErrorType: 'static,
 {
     let xs = bounds(panel.lines.iter().flat_map(|l| l.points.iter().map(|p| p.0)).chain(panel.cells.iter().flat_map(|c| [c.x.0, c.x.1])));
-    let ys = panel.y_range.or_else(|| {
-        bounds(panel.lines.iter().flat_map(|l| l.points.iter().map(|p| p.1)).chain(panel.cells.iter().flat_map(|c| [c.y.0, c.y.1])))
-    });
+    let ys = panel
+        .y_range
+        .or_else(|| bounds(panel.lines.iter().flat_map(|l| l.points.iter().map(|p| p.1)).chain(panel.cells.iter().flat_map(|c| [c.y.0, c.y.1]))));
     let (Some(xr), Some(mut yr)) = (xs, ys) else {
         return Err(PlotError::Empty { name: name.to_string(), panel: panel.title.clone() }.to_string());
     };
@@ -264,9 +266,7 @@ where
             }
         }
     }
-    let mut chart = chart_builder(area, &panel.title)
-        .build_cartesian_2d(xr.0..xr.1, yr.0..yr.1)
-        .map_err(|e| e.to_string())?;
+    let mut chart = chart_builder(area, &panel.title).build_cartesian_2d(xr.0..xr.1, yr.0..yr.1).map_err(|e| e.to_string())?;
     chart
         .configure_mesh()
         .x_desc(&panel.x_label)
@@ -288,35 +288,25 @@ where
         let legend_style = ShapeStyle::from(color).stroke_width(2);
         let style = line.style;
         let series = match line.style {
-            Style::Solid if stroke == Stroke::Segments => chart
-                .draw_series(pts.windows(2).map(|w| PathElement::new(vec![w[0], w[1]], color.stroke_width(2))))
-                .map_err(|e| e.to_string())?,
-            Style::Solid => chart
-                .draw_series(LineSeries::new(pts, color.stroke_width(2)))
-                .map_err(|e| e.to_string())?,
-            Style::Dashed => chart
-                .draw_series(DashedLineSeries::new(pts, 8, 5, color.stroke_width(2)))
-                .map_err(|e| e.to_string())?,
-            Style::Thin => chart
-                .draw_series(LineSeries::new(pts, color.stroke_width(1)))
-                .map_err(|e| e.to_string())?,
-            Style::Points => chart
-                .draw_series(pts.into_iter().map(|p| Circle::new(p, 4, color.filled())))
-                .map_err(|e| e.to_string())?,
+            Style::Solid if stroke == Stroke::Segments => {
+                chart.draw_series(pts.windows(2).map(|w| PathElement::new(vec![w[0], w[1]], color.stroke_width(2)))).map_err(|e| e.to_string())?
+            }
+            Style::Solid => chart.draw_series(LineSeries::new(pts, color.stroke_width(2))).map_err(|e| e.to_string())?,
+            Style::Dashed => chart.draw_series(DashedLineSeries::new(pts, 8, 5, color.stroke_width(2))).map_err(|e| e.to_string())?,
+            Style::Thin => chart.draw_series(LineSeries::new(pts, color.stroke_width(1))).map_err(|e| e.to_string())?,
+            Style::Points => chart.draw_series(pts.into_iter().map(|p| Circle::new(p, 4, color.filled()))).map_err(|e| e.to_string())?,
         };
         if !line.label.is_empty() {
-            series
-                .label(&line.label)
-                .legend(move |(x, y)| {
-                    // The legend shows the line as drawn: two dashes, a dot, or a line.
-                    let (a, b, width) = match style {
-                        Style::Dashed => (((0, 0), (8, 0)), ((13, 0), (21, 0)), 2),
-                        Style::Points => (((8, 0), (12, 0)), ((8, 0), (12, 0)), 7),
-                        Style::Solid | Style::Thin => (((0, 0), (10, 0)), ((10, 0), (20, 0)), 2),
-                    };
-                    let s = legend_style.stroke_width(width);
-                    EmptyElement::at((x, y)) + PathElement::new(vec![a.0, a.1], s) + PathElement::new(vec![b.0, b.1], s)
-                });
+            series.label(&line.label).legend(move |(x, y)| {
+                // The legend shows the line as drawn: two dashes, a dot, or a line.
+                let (a, b, width) = match style {
+                    Style::Dashed => (((0, 0), (8, 0)), ((13, 0), (21, 0)), 2),
+                    Style::Points => (((8, 0), (12, 0)), ((8, 0), (12, 0)), 7),
+                    Style::Solid | Style::Thin => (((0, 0), (10, 0)), ((10, 0), (20, 0)), 2),
+                };
+                let s = legend_style.stroke_width(width);
+                EmptyElement::at((x, y)) + PathElement::new(vec![a.0, a.1], s) + PathElement::new(vec![b.0, b.1], s)
+            });
         }
     }
     if panel.lines.iter().any(|l| !l.label.is_empty()) {

@@ -44,13 +44,7 @@ pub fn m1_rows(cases: &[Summary]) -> Vec<Row> {
     let passive = find(cases, Suspension::Passive);
     for s in [Suspension::Savgs, Suspension::SavgsOffset] {
         let Some(c) = find(cases, s) else { continue };
-        rows.push(Row::new(
-            format!("M1 steady acceleration pitch, {}", s.label()),
-            Some(0.0),
-            "zero steady pitch",
-            c.pitch_accel_mean_deg,
-            "deg",
-        ));
+        rows.push(Row::new(format!("M1 steady acceleration pitch, {}", s.label()), Some(0.0), "zero steady pitch", c.pitch_accel_mean_deg, "deg"));
         if let Some(p) = passive {
             rows.push(Row::new(
                 format!("M1 steady braking pitch reduction, {}", s.label()),
@@ -88,13 +82,7 @@ pub fn m1_rows(cases: &[Summary]) -> Vec<Row> {
             "rad/s",
         ));
         if s.uses_offset() {
-            rows.push(Row::new(
-                "Power to hold the offset, per actuator",
-                Some(40.0),
-                "~40 W per actuator",
-                c.power_hold_per_actuator_w,
-                "W",
-            ));
+            rows.push(Row::new("Power to hold the offset, per actuator", Some(40.0), "~40 W per actuator", c.power_hold_per_actuator_w, "W"));
         }
     }
     for c in cases {
@@ -164,11 +152,7 @@ pub fn m1_deviations(cases: &[Summary], ctx: &NoteContext) -> Vec<String> {
                      the generating one)"
                 }
             };
-            let rears = if c.power_peak_corners_w[2..].iter().all(|&p| p >= on_limit_w) {
-                "are on theirs too"
-            } else {
-                "climb towards theirs"
-            };
+            let rears = if c.power_peak_corners_w[2..].iter().all(|&p| p >= on_limit_w) { "are on theirs too" } else { "climb towards theirs" };
             note += &format!(
                 " The cause is a documented model choice: the blend f of eq. (21a) uses |a_x| (control.toml `blend_uses_abs_ax = true`; \
                  model.md section 5: braking must behave like accelerating). While braking, f follows the measured link angle, so the \
@@ -298,7 +282,11 @@ pub fn sweep_report(file: &crate::commands::SweepFile) -> String {
     );
     md += "| ramp (s) | passive max/min (deg) | savgs max/min (deg) | savgs-offset max/min (deg) | offset beats no offset |\n|---|---|---|---|---|\n";
     for &d in &durations {
-        let cell = |s: Suspension| get(d, s).map(|x| format!("{:.3}{} / {:.3}{}", x.pitch_max_deg, in_phase(&x.pitch_max_phase), x.pitch_min_deg, in_phase(&x.pitch_min_phase))).unwrap_or_else(|| "-".into());
+        let cell = |s: Suspension| {
+            get(d, s)
+                .map(|x| format!("{:.3}{} / {:.3}{}", x.pitch_max_deg, in_phase(&x.pitch_max_phase), x.pitch_min_deg, in_phase(&x.pitch_min_phase)))
+                .unwrap_or_else(|| "-".into())
+        };
         let beats = match (get(d, Suspension::Savgs), get(d, Suspension::SavgsOffset)) {
             (Some(a), Some(b)) => if peak_abs(b) < peak_abs(a) { "yes" } else { "no" }.to_string(),
             _ => "-".into(),
@@ -310,16 +298,46 @@ pub fn sweep_report(file: &crate::commands::SweepFile) -> String {
         if let Some(p) = get(d, Suspension::Passive) {
             for (s, paper) in [(Suspension::Savgs, 0.5), (Suspension::SavgsOffset, 0.75)] {
                 if let Some(c) = get(d, s) {
-                    rows.push(Row::new(format!("M2 {d} s: peak pitch reduction, {}", s.label()), Some(paper), format!("~{paper} deg"), peak_abs(p) - peak_abs(c), "deg"));
+                    rows.push(Row::new(
+                        format!("M2 {d} s: peak pitch reduction, {}", s.label()),
+                        Some(paper),
+                        format!("~{paper} deg"),
+                        peak_abs(p) - peak_abs(c),
+                        "deg",
+                    ));
                 }
             }
             rows.push(Row::new(format!("M2 {d} s: clearance variation front, passive"), Some(127.0), "127 mm", p.clearance_variation_front_mm, "mm"));
             rows.push(Row::new(format!("M2 {d} s: clearance variation rear, passive"), Some(79.0), "79 mm", p.clearance_variation_rear_mm, "mm"));
             if let Some(c) = get(d, Suspension::SavgsOffset) {
-                rows.push(Row::new(format!("M2 {d} s: clearance variation front, SAVGS w/ offset"), Some(57.0), "57 mm", c.clearance_variation_front_mm, "mm"));
-                rows.push(Row::new(format!("M2 {d} s: clearance variation rear, SAVGS w/ offset"), Some(31.0), "31 mm", c.clearance_variation_rear_mm, "mm"));
-                rows.push(Row::new(format!("M2 {d} s: front clearance variation reduction"), Some(100.0 * (1.0 - 57.0 / 127.0)), "55 %", reduction(p.clearance_variation_front_mm, c.clearance_variation_front_mm), "%"));
-                rows.push(Row::new(format!("M2 {d} s: rear clearance variation reduction"), Some(100.0 * (1.0 - 31.0 / 79.0)), "61 %", reduction(p.clearance_variation_rear_mm, c.clearance_variation_rear_mm), "%"));
+                rows.push(Row::new(
+                    format!("M2 {d} s: clearance variation front, SAVGS w/ offset"),
+                    Some(57.0),
+                    "57 mm",
+                    c.clearance_variation_front_mm,
+                    "mm",
+                ));
+                rows.push(Row::new(
+                    format!("M2 {d} s: clearance variation rear, SAVGS w/ offset"),
+                    Some(31.0),
+                    "31 mm",
+                    c.clearance_variation_rear_mm,
+                    "mm",
+                ));
+                rows.push(Row::new(
+                    format!("M2 {d} s: front clearance variation reduction"),
+                    Some(100.0 * (1.0 - 57.0 / 127.0)),
+                    "55 %",
+                    reduction(p.clearance_variation_front_mm, c.clearance_variation_front_mm),
+                    "%",
+                ));
+                rows.push(Row::new(
+                    format!("M2 {d} s: rear clearance variation reduction"),
+                    Some(100.0 * (1.0 - 31.0 / 79.0)),
+                    "61 %",
+                    reduction(p.clearance_variation_rear_mm, c.clearance_variation_rear_mm),
+                    "%",
+                ));
             }
         }
         if !rows.is_empty() {

@@ -109,7 +109,8 @@ pub fn load(dir: &Path, with_drives: bool) -> Result<RunData, Error> {
         for (i, name) in STREAM_DRIVES.iter().enumerate() {
             let t = read(name)?;
             let dsteps = t.steps();
-            let incarnation = t.u32("incarnation").ok_or_else(|| Error::Log { path: dir.join(name), message: "no u32 column `incarnation`".into() })?;
+            let incarnation =
+                t.u32("incarnation").ok_or_else(|| Error::Log { path: dir.join(name), message: "no u32 column `incarnation`".into() })?;
             let dc = carry_over(col(&t, dir, "energy_dc_in_j")?, incarnation);
             let losses = carry_over(&sum_cols(&t, &DRIVE_OUT)?, incarnation);
             let magnetic = col(&t, dir, "energy_magnetic_j")?;

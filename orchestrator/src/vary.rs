@@ -15,9 +15,9 @@ use crate::cli::{CommonOut, VaryArgs};
 use crate::commands::{dedup, finish_batch, run_batch, steps_for, with_jobs, without_case, write_json, Job, RunSetup};
 use crate::error::Error;
 use crate::figures::color;
+use crate::paths;
 use crate::plot::{self, Line, Panel, PlotError, Style};
 use crate::report::{fmt_num, in_phase, incomplete_section, reduction, wall_time_line};
-use crate::paths;
 use indicatif::{MultiProgress, ProgressDrawTarget};
 use savgs_config::Suspension;
 use std::fmt::Write as _;
@@ -80,7 +80,10 @@ fn check_value_dirs(key: &str, texts: &[String]) -> Result<Vec<String>, Error> {
         if let Some(j) = (i + 1..dirs.len()).find(|&j| dirs[j] == dirs[i]) {
             return Err(Error::Argument {
                 arg: "FILE.KEY=V1,V2,...",
-                message: format!("`{}` and `{}` would share the directory {}; give values that differ in more than spaces or slashes", texts[i], texts[j], dirs[i]),
+                message: format!(
+                    "`{}` and `{}` would share the directory {}; give values that differ in more than spaces or slashes",
+                    texts[i], texts[j], dirs[i]
+                ),
             });
         }
     }
@@ -328,11 +331,12 @@ pub fn fig_vary(dir: &Path, file: &VaryFile) -> Result<Vec<PathBuf>, PlotError> 
         cells: Vec::new(),
     };
     // A panel with nothing to draw is left out; so is the figure.
-    let panels: Vec<Panel> = [("Electric power", "DC power (W)", power), ("Pitch extremes", "Pitch angle (deg)", extremes), ("Steady pitch", "Mean pitch (deg)", steady)]
-        .into_iter()
-        .filter(|(_, _, lines)| !lines.is_empty())
-        .map(|(t, y, lines)| panel(t, y, lines))
-        .collect();
+    let panels: Vec<Panel> =
+        [("Electric power", "DC power (W)", power), ("Pitch extremes", "Pitch angle (deg)", extremes), ("Steady pitch", "Mean pitch (deg)", steady)]
+            .into_iter()
+            .filter(|(_, _, lines)| !lines.is_empty())
+            .map(|(t, y, lines)| panel(t, y, lines))
+            .collect();
     if panels.is_empty() {
         return Ok(Vec::new());
     }
@@ -411,7 +415,10 @@ mod tests {
         // -0.4 against -1.6: 75 % lower; -0.6: 62 %.
         assert!(md.contains("| 150 | 1500 |") && md.contains("-0.4000, 75 %"), "{md}");
         assert!(md.contains("| 170 | 1600 |") && md.contains("-0.6000, 62 %"), "{md}");
-        assert!(md.contains("## Incomplete study") && md.contains("control.theta_max_deg=150, savgs-offset: failed: process savgs-drive FL died"), "{md}");
+        assert!(
+            md.contains("## Incomplete study") && md.contains("control.theta_max_deg=150, savgs-offset: failed: process savgs-drive FL died"),
+            "{md}"
+        );
         assert!(!md.contains("## SAVGS w/ offset"), "no table for a case with no run: {md}");
         assert!(md.contains("add up to 5.5 s (ratio 0.55)"), "{md}");
     }

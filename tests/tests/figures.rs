@@ -27,11 +27,8 @@ fn link_length_study_writes_fig7_data_and_figures() {
     assert_eq!(rows.len(), 7 * 181);
     assert_eq!(rows.iter().filter(|r| r.ends_with(",1")).count(), 7 * 3, "three markers per curve");
     // The 28 mm reference link reaches 1 on both normalised axes.
-    let reference: Vec<Vec<f64>> = rows
-        .iter()
-        .map(|r| r.split(',').map(|x| x.parse().unwrap()).collect::<Vec<f64>>())
-        .filter(|v| v[0] == 1.0)
-        .collect();
+    let reference: Vec<Vec<f64>> =
+        rows.iter().map(|r| r.split(',').map(|x| x.parse().unwrap()).collect::<Vec<f64>>()).filter(|v| v[0] == 1.0).collect();
     let max_df = reference.iter().map(|v| v[3]).fold(0.0, f64::max);
     let max_t = reference.iter().map(|v| v[4]).fold(0.0, f64::max);
     assert!((max_df - 1.0).abs() < 1e-9 && (max_t - 1.0).abs() < 1e-9, "{max_df} {max_t}");

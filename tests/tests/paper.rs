@@ -110,7 +110,11 @@ fn m1_power_peak_without_offset_within_a_factor_of_1_5_of_the_paper() {
 #[test]
 fn m1_the_signed_ax_blend_trades_the_braking_result_for_the_power_peak() {
     static CELL: OnceLock<PathBuf> = OnceLock::new();
-    let dir = shared_run(&CELL, "m1-signed-ax", &["run", "--suspension", "passive,savgs", "--mode", "in-process", "--set", "control.blend_uses_abs_ax=false"]);
+    let dir = shared_run(
+        &CELL,
+        "m1-signed-ax",
+        &["run", "--suspension", "passive,savgs", "--mode", "in-process", "--set", "control.blend_uses_abs_ax=false"],
+    );
     let s = read_json(&dir.join("savgs/summary.json"));
     let passive = read_json(&dir.join("passive/summary.json"));
     let peak = f(&s, "power_peak_w");
@@ -178,10 +182,7 @@ fn peak(v: &Value) -> f64 {
 }
 
 fn sweep_get(runs: &[Value], d: f64, case: &str) -> Value {
-    runs.iter()
-        .find(|r| f(r, "phase_duration_s") == d && r["suspension"] == case)
-        .unwrap_or_else(|| panic!("no sweep run for {d} s {case}"))
-        .clone()
+    runs.iter().find(|r| f(r, "phase_duration_s") == d && r["suspension"] == case).unwrap_or_else(|| panic!("no sweep run for {d} s {case}")).clone()
 }
 
 #[test]

@@ -66,7 +66,20 @@ fn a_set_override_reaches_every_process() {
     let b = TempDir::new("set-inprocess");
     for (mode, out) in [("lockstep", a.path()), ("in-process", b.path())] {
         let out = out.to_str().unwrap();
-        let args = ["run", "--suspension", "savgs-offset", "--duration", "1", "--mode", mode, "--set", "control.theta_offset_deg=60", "--quiet", "--out", out];
+        let args = [
+            "run",
+            "--suspension",
+            "savgs-offset",
+            "--duration",
+            "1",
+            "--mode",
+            mode,
+            "--set",
+            "control.theta_offset_deg=60",
+            "--quiet",
+            "--out",
+            out,
+        ];
         run_ok(&args, &format!("savgs run --set ({mode})"));
     }
     if let Err(d) = savgs_logger::compare_logs(&a.path().join("savgs-offset/log"), &b.path().join("savgs-offset/log")) {
@@ -110,10 +123,14 @@ fn a_realtime_summary_has_the_wake_up_lateness() {
     let _g = serial();
     let before = iox_entries();
     let dir = TempDir::new("rt-summary");
-    run_ok(&["run", "--suspension", "savgs", "--mode", "realtime", "--duration", "1.5", "--quiet", "--out", dir.path().to_str().unwrap()], "savgs run realtime");
+    run_ok(
+        &["run", "--suspension", "savgs", "--mode", "realtime", "--duration", "1.5", "--quiet", "--out", dir.path().to_str().unwrap()],
+        "savgs run realtime",
+    );
     let s = read_json(&dir.path().join("savgs/summary.json"));
     assert_eq!(s["mode"], "realtime");
-    let q: Vec<f64> = ["rt_wake_late_p50_us", "rt_wake_late_p99_us", "rt_wake_late_max_us"].iter().map(|k| s[*k].as_f64().unwrap_or(f64::NAN)).collect();
+    let q: Vec<f64> =
+        ["rt_wake_late_p50_us", "rt_wake_late_p99_us", "rt_wake_late_max_us"].iter().map(|k| s[*k].as_f64().unwrap_or(f64::NAN)).collect();
     assert!(q.iter().all(|v| v.is_finite() && *v >= 0.0) && q.windows(2).all(|w| w[0] <= w[1]), "{q:?} in {s}");
     let over = s["rt_wake_late_over_one_period"].as_f64().unwrap();
     assert!((0.0..=1.0).contains(&over), "{over}");
@@ -127,7 +144,13 @@ fn a_drive_dead_past_max_restarts_leaves_its_corner_unpowered_and_the_run_comple
     let _g = serial();
     let before = iox_entries();
     let dir = TempDir::new("given-up");
-    let mut child = run_and_signal(&dir, &["run", "--suspension", "savgs", "--set", "sim.max_restarts=0"], "savgs", &["savgs-drive", "--corner FR"], libc::SIGKILL);
+    let mut child = run_and_signal(
+        &dir,
+        &["run", "--suspension", "savgs", "--set", "sim.max_restarts=0"],
+        "savgs",
+        &["savgs-drive", "--corner FR"],
+        libc::SIGKILL,
+    );
     let status = child.wait(LIMIT);
     assert!(status.success(), "the run failed after a drive was given up: {status}");
     let s = read_json(&dir.path().join("savgs/summary.json"));
@@ -167,7 +190,18 @@ fn a_process_that_exits_at_startup_fails_the_case_at_once() {
     std::fs::write(&fake, "#!/bin/sh\necho 'drive: no bridge on this bench' >&2\nexit 3\n").unwrap();
     std::fs::set_permissions(&fake, std::os::unix::fs::PermissionsExt::from_mode(0o755)).unwrap();
     let out = dir.path().join("run");
-    let mut cmd = savgs(&["run", "--suspension", "savgs", "--duration", "1.5", "--set", "sim.startup_timeout_ms=600000", "--quiet", "--out", out.to_str().unwrap()]);
+    let mut cmd = savgs(&[
+        "run",
+        "--suspension",
+        "savgs",
+        "--duration",
+        "1.5",
+        "--set",
+        "sim.startup_timeout_ms=600000",
+        "--quiet",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
     cmd.env("SAVGS_BIN_DIR", &bins).stdout(std::process::Stdio::null()).stderr(std::process::Stdio::piped());
     let mut child = Guarded::spawn(cmd, "savgs run with a drive that exits");
     let status = child.wait(Duration::from_secs(300));
@@ -248,7 +282,12 @@ fn jitter_writes_the_pipeline_beside_the_os_baseline() {
     assert!(md.contains("OS baseline (cyclictest)") && md.contains("pipeline: plant wake-up") && md.contains("the orchestrator reset: "), "{md}");
     assert!(dir.path().join("fig-jitter.png").is_file() && dir.path().join("fig-jitter.svg").is_file());
     // cyclictest's own statistics file goes with it.
-    let left: Vec<String> = std::fs::read_dir("/dev/shm").unwrap().flatten().map(|e| e.file_name().to_string_lossy().into_owned()).filter(|n| n.starts_with("cyclictest") && !cyclic_before.contains(n)).collect();
+    let left: Vec<String> = std::fs::read_dir("/dev/shm")
+        .unwrap()
+        .flatten()
+        .map(|e| e.file_name().to_string_lossy().into_owned())
+        .filter(|n| n.starts_with("cyclictest") && !cyclic_before.contains(n))
+        .collect();
     assert!(left.is_empty(), "{left:?}");
     assert_clean(&before, "jitter");
 }
@@ -259,14 +298,50 @@ fn main_job_writes_every_output() {
     let before = iox_entries();
     let dir = TempDir::new("main-job");
     run_ok(&["run", "--quiet", "--out", dir.path().to_str().unwrap()], "savgs run");
-    for f in ["report.md", "fig12-speed.png", "fig12-speed.svg", "fig14-pitch.png", "fig15-power.svg", "fig15-peak-savgs.png", "fig15-peak-savgs-offset.svg", "fig16-torque-speed.png", "config/preset/vehicle.toml", "config/m1.toml"] {
+    for f in [
+        "report.md",
+        "fig12-speed.png",
+        "fig12-speed.svg",
+        "fig14-pitch.png",
+        "fig15-power.svg",
+        "fig15-peak-savgs.png",
+        "fig15-peak-savgs-offset.svg",
+        "fig16-torque-speed.png",
+        "config/preset/vehicle.toml",
+        "config/m1.toml",
+    ] {
         assert!(dir.path().join(f).is_file(), "missing {f}");
     }
     let keys = [
-        "maneuver", "suspension", "mode", "actuator_rate_hz", "sim_time_s", "wall_time_s", "steps", "pitch_max_deg", "pitch_min_deg",
-        "pitch_accel_mean_deg", "pitch_brake_mean_deg", "pitch_brake_peak_deg", "clearance_variation_front_mm", "clearance_variation_rear_mm",
-        "power_peak_w", "power_peak_regen_w", "power_peak_corners_w", "power_peak_link_angles_deg", "power_mean_w", "energy_input_j", "energy_error_max_j", "energy_error_sides_max_j", "samples_expected", "samples_recorded",
-        "deadline_misses", "process_restarts", "processes_given_up", "processes_reset", "unnotified_samples",
+        "maneuver",
+        "suspension",
+        "mode",
+        "actuator_rate_hz",
+        "sim_time_s",
+        "wall_time_s",
+        "steps",
+        "pitch_max_deg",
+        "pitch_min_deg",
+        "pitch_accel_mean_deg",
+        "pitch_brake_mean_deg",
+        "pitch_brake_peak_deg",
+        "clearance_variation_front_mm",
+        "clearance_variation_rear_mm",
+        "power_peak_w",
+        "power_peak_regen_w",
+        "power_peak_corners_w",
+        "power_peak_link_angles_deg",
+        "power_mean_w",
+        "energy_input_j",
+        "energy_error_max_j",
+        "energy_error_sides_max_j",
+        "samples_expected",
+        "samples_recorded",
+        "deadline_misses",
+        "process_restarts",
+        "processes_given_up",
+        "processes_reset",
+        "unnotified_samples",
     ];
     for case in ["passive", "savgs", "savgs-offset"] {
         let p = dir.path().join(case).join("summary.json");
@@ -377,7 +452,8 @@ fn a_killed_drive_is_restarted_and_the_run_completes() {
     assert_eq!(s["process_restarts"], 1, "{s}");
     let events = std::fs::read_to_string(dir.path().join("savgs-offset/events.log")).unwrap();
     assert!(
-        events.contains("case savgs-offset: drive RL exited with signal: 9 (SIGKILL); restarted as incarnation 2 (its corner runs unpowered meanwhile"),
+        events
+            .contains("case savgs-offset: drive RL exited with signal: 9 (SIGKILL); restarted as incarnation 2 (its corner runs unpowered meanwhile"),
         "{events}"
     );
     // The plant took the restarted drive back: its incarnation drove RL at the end.
@@ -490,7 +566,10 @@ fn a_hung_drive_in_real_time_is_unpowered_after_the_watchdog() {
     assert!(status.success(), "the run failed after a drive hung: {status}");
     let s = read_json(&dir.path().join("savgs/summary.json"));
     let events = std::fs::read_to_string(dir.path().join("savgs/events.log")).unwrap();
-    assert!(events.contains("drive FL (incarnation 1) was declared lost by the plant while still running (silent for realtime_watchdog_ms = 20)"), "{events}");
+    assert!(
+        events.contains("drive FL (incarnation 1) was declared lost by the plant while still running (silent for realtime_watchdog_ms = 20)"),
+        "{events}"
+    );
     assert_realtime_resets(&events, s["processes_reset"].as_u64().unwrap(), "drive FL (incarnation 1)", "hung drive, real time");
     let table = savgs_logger::read_stream(&log, "plant").unwrap();
     let steps = table.steps();
@@ -521,7 +600,8 @@ fn a_hung_supervisor_is_declared_lost_then_reset_and_restarted() {
     assert_eq!((s["processes_reset"].as_u64(), s["process_restarts"].as_u64()), (Some(1), Some(1)), "{s}");
     let events = std::fs::read_to_string(dir.path().join("savgs-offset/events.log")).unwrap();
     assert!(
-        events.contains("supervisor (incarnation 1) was declared lost by the plant while still running") && events.contains("restarted as incarnation 2"),
+        events.contains("supervisor (incarnation 1) was declared lost by the plant while still running")
+            && events.contains("restarted as incarnation 2"),
         "{events}"
     );
     let table = savgs_logger::read_stream(&log, "plant").unwrap();

@@ -114,10 +114,7 @@ impl Drive {
         let ratio = a.current_loop_rate_hz / preset.sim.actuator_rate_hz;
         let n = ratio.round();
         if (ratio - n).abs() > 1e-9 * ratio || n < 1.0 || n > MAX_SUBSTEPS as f64 {
-            return Err(DriveError::SubstepRatio {
-                current_loop_rate_hz: a.current_loop_rate_hz,
-                actuator_rate_hz: preset.sim.actuator_rate_hz,
-            });
+            return Err(DriveError::SubstepRatio { current_loop_rate_hz: a.current_loop_rate_hz, actuator_rate_hz: preset.sim.actuator_rate_hz });
         }
         if !initial_link_angle_rad.is_finite() {
             return Err(DriveError::InitialAngle(initial_link_angle_rad));
@@ -141,11 +138,7 @@ impl Drive {
             b: PositionPid::new(a.position_loop.kp, a.position_loop.ki, a.position_loop.kd),
             c1: CurrentPi::new(a.current_loop_d.kp, a.current_loop_d.ki),
             c2: CurrentPi::new(a.current_loop_q.kp, a.current_loop_q.ki),
-            reference: ReferenceShaper::new(
-                initial_link_angle_rad,
-                preset.sim.reference_ramp_rad_per_s,
-                preset.control.theta_max_rad,
-            ),
+            reference: ReferenceShaper::new(initial_link_angle_rad, preset.sim.reference_ramp_rad_per_s, preset.control.theta_max_rad),
             x,
             i_q_meas: 0.0,
             drawing: true,

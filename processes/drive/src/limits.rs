@@ -124,10 +124,7 @@ impl Limits {
             ActuatorEnvelope::Continuous => 0.0,
             ActuatorEnvelope::AccelerationBlend => self.blend(ax_mps2),
         };
-        Envelope {
-            i_max: self.i_cont + s * (self.i_peak - self.i_cont),
-            t_lss_max: self.t_cont + s * (self.t_peak - self.t_cont),
-        }
+        Envelope { i_max: self.i_cont + s * (self.i_peak - self.i_cont), t_lss_max: self.t_cont + s * (self.t_peak - self.t_cont) }
     }
 
     /// The envelope Sat B2 aims at (eq. 22b): T_lss_max less the guard

@@ -152,16 +152,7 @@ impl Pmsm {
         let lam_qm = self.l_s * m.i_qm;
         let e_d = self.l_s * di_dm - w_e * lam_qm;
         let e_q = w_e * lam_dm + self.l_s * di_qm;
-        Midpoint {
-            i_dm: m.i_dm,
-            i_qm: m.i_qm,
-            di_dm,
-            di_qm,
-            i_d: m.i_dm + e_d / self.r_i,
-            i_q: m.i_qm + e_q / self.r_i,
-            e_d,
-            e_q,
-        }
+        Midpoint { i_dm: m.i_dm, i_qm: m.i_qm, di_dm, di_qm, i_d: m.i_dm + e_d / self.r_i, i_q: m.i_qm + e_q / self.r_i, e_d, e_q }
     }
 
     /// Terminal currents at the end of a step, from the end state and the

@@ -82,9 +82,7 @@ fn main() {
     }
     let manifest = log.finish().expect("finish");
     let secs = start.elapsed().as_secs_f64();
-    let bytes: u64 = std::fs::read_dir(dir.join("plant"))
-        .map(|d| d.filter_map(|e| e.ok()?.metadata().ok()).map(|m| m.len()).sum())
-        .unwrap_or(0);
+    let bytes: u64 = std::fs::read_dir(dir.join("plant")).map(|d| d.filter_map(|e| e.ok()?.metadata().ok()).map(|m| m.len()).sum()).unwrap_or(0);
     let _ = std::fs::remove_dir_all(&dir);
     let cols = PlantSample::columns().len();
     println!(

@@ -44,12 +44,9 @@ impl fmt::Display for Difference {
             Difference::MissingStep { stream, step, missing_in } => {
                 write!(f, "stream `{stream}`: step {step} is missing in {}", missing_in.display())
             }
-            Difference::Value { stream, column, step, a, b } => write!(
-                f,
-                "stream `{stream}`, column `{column}`, step {step}: {} vs {}",
-                value_text(a),
-                value_text(b)
-            ),
+            Difference::Value { stream, column, step, a, b } => {
+                write!(f, "stream `{stream}`, column `{column}`, step {step}: {} vs {}", value_text(a), value_text(b))
+            }
         }
     }
 }
@@ -73,9 +70,7 @@ fn read(dir: &Path, stream: &str) -> Result<Table, Difference> {
 /// Compares every deterministic column of every stream of the logs in
 /// `dir_a` and `dir_b`, bit for bit, step by step.
 pub fn compare_logs(dir_a: &Path, dir_b: &Path) -> Result<(), Difference> {
-    let list = |dir: &Path| {
-        list_streams(dir).map_err(|e| Difference::Unreadable { dir: dir.to_path_buf(), error: e.to_string() })
-    };
+    let list = |dir: &Path| list_streams(dir).map_err(|e| Difference::Unreadable { dir: dir.to_path_buf(), error: e.to_string() });
     let streams_a = list(dir_a)?;
     let streams_b = list(dir_b)?;
     let mut all: Vec<&String> = streams_a.iter().chain(&streams_b).collect();
@@ -99,11 +94,7 @@ pub fn compare_tables(a: &Table, dir_a: &Path, b: &Table, dir_b: &Path) -> Resul
     let mut pairs = Vec::new();
     for ca in a.columns.iter().filter(|c| c.deterministic) {
         let Some(cb) = b.column(&ca.name) else {
-            return Err(Difference::MissingColumn {
-                stream: stream.clone(),
-                column: ca.name.clone(),
-                missing_in: dir_b.to_path_buf(),
-            });
+            return Err(Difference::MissingColumn { stream: stream.clone(), column: ca.name.clone(), missing_in: dir_b.to_path_buf() });
         };
         if ca.data.ty() != cb.data.ty() {
             return Err(Difference::ColumnType {
@@ -116,11 +107,7 @@ pub fn compare_tables(a: &Table, dir_a: &Path, b: &Table, dir_b: &Path) -> Resul
         pairs.push((ca, cb));
     }
     if let Some(cb) = b.columns.iter().find(|c| c.deterministic && a.column(&c.name).is_none()) {
-        return Err(Difference::MissingColumn {
-            stream: stream.clone(),
-            column: cb.name.clone(),
-            missing_in: dir_a.to_path_buf(),
-        });
+        return Err(Difference::MissingColumn { stream: stream.clone(), column: cb.name.clone(), missing_in: dir_a.to_path_buf() });
     }
     let (sa, sb) = (a.steps(), b.steps());
     let (mut i, mut j) = (0, 0);

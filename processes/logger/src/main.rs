@@ -24,8 +24,8 @@ use std::thread;
 use std::time::{Duration, Instant};
 
 use clap::Parser;
-use iceoryx2::prelude::ZeroCopySend;
 use crossbeam::channel::{self, Receiver, Sender};
+use iceoryx2::prelude::ZeroCopySend;
 use savgs_config::sim::Sim;
 use savgs_config::{Corner, Suspension};
 use savgs_ipc_types::{Columns, DriveSample, ErrorCode, PlantSample, ProcessState, ReferenceSample, SenderId};
@@ -142,10 +142,7 @@ impl Drain {
     fn send(&mut self, slot: usize, step: u64, msg: Msg) {
         self.last_step[slot] = Some(step);
         if self.dropped[slot] > 0 {
-            let note = Msg::Note(
-                slot,
-                format!("logger backlog: {} samples dropped before the writer (channel full)", self.dropped[slot]),
-            );
+            let note = Msg::Note(slot, format!("logger backlog: {} samples dropped before the writer (channel full)", self.dropped[slot]));
             if self.tx.try_send(note).is_err() {
                 self.dropped[slot] += 1;
                 return;
@@ -216,14 +213,11 @@ impl Ports {
         });
         for (slot, rx) in &self.drives {
             let slot = *slot;
-            total += drain_one(rx, slot, d, &mut errors[slot], |d, s: DriveSample| {
-                d.send(slot, s.header.step, Msg::Drive(slot, s))
-            });
+            total += drain_one(rx, slot, d, &mut errors[slot], |d, s: DriveSample| d.send(slot, s.header.step, Msg::Drive(slot, s)));
         }
         if let Some(rx) = &self.reference {
-            total += drain_one(rx, SUPERVISOR, d, &mut errors[SUPERVISOR], |d, s: ReferenceSample| {
-                d.send(SUPERVISOR, s.header.step, Msg::Reference(s))
-            });
+            total +=
+                drain_one(rx, SUPERVISOR, d, &mut errors[SUPERVISOR], |d, s: ReferenceSample| d.send(SUPERVISOR, s.header.step, Msg::Reference(s)));
         }
         // The logger's progress is the last plant step its writer has
         // written (the writer, not the draining, is what can fall behind
@@ -244,13 +238,7 @@ impl Ports {
 /// publisher, e.g. a restarted drive's new one) ends this stream's drain for
 /// this round only: the logger goes on recording, and the samples it could
 /// not take show as a gap whose reason is the error.
-fn drain_one<T: Debug + ZeroCopySend + Copy>(
-    rx: &Rx<T>,
-    slot: usize,
-    d: &mut Drain,
-    errors: &mut u64,
-    mut f: impl FnMut(&mut Drain, T),
-) -> usize {
+fn drain_one<T: Debug + ZeroCopySend + Copy>(rx: &Rx<T>, slot: usize, d: &mut Drain, errors: &mut u64, mut f: impl FnMut(&mut Drain, T)) -> usize {
     let mut n = 0;
     let r = rx.drain(|s| {
         f(d, s);
@@ -269,13 +257,7 @@ fn drain_one<T: Debug + ZeroCopySend + Copy>(
 
 /// Appends `sample` to slot `slot`, naming a sender restart as the reason of
 /// the gap it may reveal; samples of an older incarnation are ignored.
-fn append<T: Columns>(
-    log: &mut Log,
-    id: Option<StreamId>,
-    incarnation: &mut u32,
-    sample_incarnation: u32,
-    sample: &T,
-) -> Result<(), WriteError> {
+fn append<T: Columns>(log: &mut Log, id: Option<StreamId>, incarnation: &mut u32, sample_incarnation: u32, sample: &T) -> Result<(), WriteError> {
     let Some(id) = id else { return Ok(()) };
     if sample_incarnation < *incarnation {
         return Ok(());
@@ -299,9 +281,7 @@ fn write_all(mut log: Log, ids: [Option<StreamId>; SLOTS], rx: Receiver<Msg>, wr
                 r
             }
             Msg::Drive(slot, s) => append(&mut log, ids[slot], &mut incarnation[slot], s.header.incarnation, &s),
-            Msg::Reference(s) => {
-                append(&mut log, ids[SUPERVISOR], &mut incarnation[SUPERVISOR], s.header.incarnation, &s)
-            }
+            Msg::Reference(s) => append(&mut log, ids[SUPERVISOR], &mut incarnation[SUPERVISOR], s.header.incarnation, &s),
             Msg::Note(slot, reason) => match ids[slot] {
                 Some(id) => log.note_gap_reason(id, reason),
                 None => Ok(()),
@@ -413,13 +393,7 @@ fn run(args: Args) -> Result<End, (LoggerError, Option<Box<StatusReporter>>)> {
 
 /// Drains the subscribers until told to stop, or until every expected
 /// stream is complete (or `grace` after the plant's stream is).
-fn record(
-    ports: &mut Ports,
-    drain: &mut Drain,
-    slots: &[usize],
-    expected: Option<u64>,
-    grace: Duration,
-) -> Result<End, LoggerError> {
+fn record(ports: &mut Ports, drain: &mut Drain, slots: &[usize], expected: Option<u64>, grace: Duration) -> Result<End, LoggerError> {
     ports.status.set_state(ProcessState::Ready)?;
     let mut running = false;
     let done = |d: &Drain, slot: usize| expected.is_some_and(|n| d.last_step[slot].is_some_and(|l| l + 1 >= n));

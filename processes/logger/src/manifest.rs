@@ -204,11 +204,8 @@ impl SegmentInfo {
 
 impl StreamManifest {
     fn to_json(&self) -> Json {
-        let columns: Vec<Json> = self
-            .columns
-            .iter()
-            .map(|c| json!({"name": c.name, "type": type_name(c.ty), "deterministic": c.deterministic}))
-            .collect();
+        let columns: Vec<Json> =
+            self.columns.iter().map(|c| json!({"name": c.name, "type": type_name(c.ty), "deterministic": c.deterministic})).collect();
         json!({
             "columns": columns,
             "segments": self.segments.iter().map(SegmentInfo::to_json).collect::<Vec<_>>(),
@@ -318,14 +315,9 @@ impl Manifest {
         let incarnations = f
             .array(&v, "incarnations")?
             .iter()
-            .map(|x| {
-                x.as_u64().and_then(|x| u32::try_from(x).ok()).ok_or_else(|| f.sub("incarnations").err("not a u32"))
-            })
+            .map(|x| x.as_u64().and_then(|x| u32::try_from(x).ok()).ok_or_else(|| f.sub("incarnations").err("not a u32")))
             .collect::<Result<_, _>>()?;
-        let streams_json = f
-            .get(&v, "streams")?
-            .as_object()
-            .ok_or_else(|| f.sub("streams").err("not an object"))?;
+        let streams_json = f.get(&v, "streams")?.as_object().ok_or_else(|| f.sub("streams").err("not an object"))?;
         let mut streams = Vec::new();
         for (name, s) in streams_json {
             streams.push(StreamManifest::from_json(&f.sub("streams").sub(name), name, s)?);

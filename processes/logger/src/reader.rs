@@ -238,9 +238,11 @@ pub fn read_stream(dir: &Path, stream: &str) -> Result<Table, ReadError> {
             }
             Some(first) => {
                 let same = schema.fields().len() == table.columns.len()
-                    && schema.fields().iter().zip(&table.columns).all(|(f, c)| {
-                        f.name() == &c.name && column_type(f.data_type()) == Some(c.data.ty())
-                    });
+                    && schema
+                        .fields()
+                        .iter()
+                        .zip(&table.columns)
+                        .all(|(f, c)| f.name() == &c.name && column_type(f.data_type()) == Some(c.data.ty()));
                 if !same {
                     return Err(ReadError::SchemaMismatch { path: path.clone(), first: first.clone() });
                 }
@@ -269,11 +271,7 @@ pub fn read_stream(dir: &Path, stream: &str) -> Result<Table, ReadError> {
                     if array.null_count() > 0 {
                         return Err(ReadError::Nulls { path: path.clone(), column: c.name.clone() });
                     }
-                    return Err(ReadError::UnsupportedType {
-                        path: path.clone(),
-                        column: c.name.clone(),
-                        ty: array.data_type().to_string(),
-                    });
+                    return Err(ReadError::UnsupportedType { path: path.clone(), column: c.name.clone(), ty: array.data_type().to_string() });
                 }
             }
         }
@@ -294,4 +292,3 @@ pub(crate) fn value_text(v: &Value) -> String {
 pub(crate) fn data_type_text(ty: ColumnType) -> &'static str {
     type_name(ty)
 }
-

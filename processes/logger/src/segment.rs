@@ -56,11 +56,7 @@ pub(crate) enum Kind {
 
 pub(crate) fn parse_name(stream: &str, name: &str) -> Option<Kind> {
     let rest = name.strip_prefix(stream)?.strip_prefix('-')?;
-    let (digits, partial) = if let Some(d) = rest.strip_suffix(PARTIAL_SUFFIX) {
-        (d, true)
-    } else {
-        (rest.strip_suffix(".parquet")?, false)
-    };
+    let (digits, partial) = if let Some(d) = rest.strip_suffix(PARTIAL_SUFFIX) { (d, true) } else { (rest.strip_suffix(".parquet")?, false) };
     if digits.len() < 5 || !digits.bytes().all(|b| b.is_ascii_digit()) {
         return None;
     }
@@ -131,12 +127,10 @@ pub(crate) fn read_footer(path: &Path, rel: String) -> Result<Footer, WriteError
             .ok_or_else(|| WriteError::Footer { path: path.to_path_buf(), problem: format!("no `{key}`") })
     };
     let num = |key: &str| -> Result<u64, WriteError> {
-        get(key)?
-            .parse()
-            .map_err(|_| WriteError::Footer { path: path.to_path_buf(), problem: format!("`{key}` is not a number") })
+        get(key)?.parse().map_err(|_| WriteError::Footer { path: path.to_path_buf(), problem: format!("`{key}` is not a number") })
     };
-    let gaps_json: Json = serde_json::from_str(get(KEY_GAPS)?)
-        .map_err(|e| WriteError::Footer { path: path.to_path_buf(), problem: format!("`{KEY_GAPS}`: {e}") })?;
+    let gaps_json: Json =
+        serde_json::from_str(get(KEY_GAPS)?).map_err(|e| WriteError::Footer { path: path.to_path_buf(), problem: format!("`{KEY_GAPS}`: {e}") })?;
     let gaps = gaps_from_json(&Field::new(path, KEY_GAPS), &gaps_json)
         .map_err(|e| WriteError::Footer { path: path.to_path_buf(), problem: e.to_string() })?;
     let rows = num(KEY_ROWS)?;
@@ -147,8 +141,7 @@ pub(crate) fn read_footer(path: &Path, rel: String) -> Result<Footer, WriteError
         });
     }
     let small = |key: &str| -> Result<u32, WriteError> {
-        u32::try_from(num(key)?)
-            .map_err(|_| WriteError::Footer { path: path.to_path_buf(), problem: format!("`{key}` out of range") })
+        u32::try_from(num(key)?).map_err(|_| WriteError::Footer { path: path.to_path_buf(), problem: format!("`{key}` out of range") })
     };
     let info = SegmentInfo {
         file: rel,
@@ -181,13 +174,7 @@ pub(crate) struct OpenSegment {
 }
 
 impl OpenSegment {
-    pub(crate) fn create(
-        log_dir: &Path,
-        stream: &str,
-        index: u32,
-        columns: &[Column],
-        segment_rows: u32,
-    ) -> Result<OpenSegment, WriteError> {
+    pub(crate) fn create(log_dir: &Path, stream: &str, index: u32, columns: &[Column], segment_rows: u32) -> Result<OpenSegment, WriteError> {
         let dir = log_dir.join(stream);
         let staging = log_dir.join(PARTIAL_DIR);
         for d in [&dir, &staging] {
@@ -253,8 +240,7 @@ impl OpenSegment {
         }
         let arrays = self.buffers.iter_mut().map(Buffer::take_array).collect();
         self.buffered = 0;
-        let batch = RecordBatch::try_new(self.schema.clone(), arrays)
-            .map_err(|source| WriteError::Arrow { path: self.partial.clone(), source })?;
+        let batch = RecordBatch::try_new(self.schema.clone(), arrays).map_err(|source| WriteError::Arrow { path: self.partial.clone(), source })?;
         self.writer.write(&batch).map_err(parquet_err(&self.partial))
     }
 

@@ -152,13 +152,7 @@ impl StreamWriter {
     /// Opens stream `name` of the log in `log_dir`, resuming it if segments
     /// exist. `resumed` says that the log directory was written before (by a
     /// previous incarnation), even if this stream holds no segment yet.
-    pub fn open(
-        log_dir: &Path,
-        name: &str,
-        columns: &'static [Column],
-        config: &LogConfig,
-        resumed: bool,
-    ) -> Result<StreamWriter, WriteError> {
+    pub fn open(log_dir: &Path, name: &str, columns: &'static [Column], config: &LogConfig, resumed: bool) -> Result<StreamWriter, WriteError> {
         if !valid_name(name) {
             return Err(WriteError::InvalidName { stream: name.to_string() });
         }
@@ -166,28 +160,18 @@ impl StreamWriter {
             .iter()
             .position(|c| c.name == STEP_COLUMN && c.ty == ColumnType::U64)
             .ok_or_else(|| WriteError::NoStepColumn { stream: name.to_string() })?;
-        let listing =
-            segment::list(log_dir, name).map_err(|source| WriteError::Io { path: log_dir.join(name), source })?;
+        let listing = segment::list(log_dir, name).map_err(|source| WriteError::Io { path: log_dir.join(name), source })?;
         let wanted = schema::schema(columns);
         let mut closed: Vec<SegmentInfo> = Vec::new();
         for (_, path) in &listing.closed {
             let footer = segment::read_footer(path, segment::relative(log_dir, path))?;
             let same = footer.schema.fields().len() == wanted.fields().len()
-                && footer
-                    .schema
-                    .fields()
-                    .iter()
-                    .zip(wanted.fields())
-                    .all(|(a, b)| a.name() == b.name() && a.data_type() == b.data_type());
+                && footer.schema.fields().iter().zip(wanted.fields()).all(|(a, b)| a.name() == b.name() && a.data_type() == b.data_type());
             if !same {
                 return Err(WriteError::ColumnsChanged { stream: name.to_string(), path: path.clone() });
             }
             if footer.run_id != config.run_id {
-                return Err(WriteError::OtherRun {
-                    path: path.clone(),
-                    found: footer.run_id,
-                    run_id: config.run_id.clone(),
-                });
+                return Err(WriteError::OtherRun { path: path.clone(), found: footer.run_id, run_id: config.run_id.clone() });
             }
             if footer.info.incarnation >= config.incarnation {
                 return Err(WriteError::StaleIncarnation {
@@ -198,34 +182,18 @@ impl StreamWriter {
             }
             if let Some(prev) = closed.last() {
                 if footer.info.first_step <= prev.last_step {
-                    return Err(WriteError::Overlap {
-                        path: path.clone(),
-                        first: footer.info.first_step,
-                        previous_last: prev.last_step,
-                    });
+                    return Err(WriteError::Overlap { path: path.clone(), first: footer.info.first_step, previous_last: prev.last_step });
                 }
             }
             closed.push(footer.info);
         }
         let abandoned: Vec<String> = listing.partial.iter().map(|(_, p)| segment::relative(log_dir, p)).collect();
-        let next_index = listing
-            .closed
-            .iter()
-            .chain(&listing.partial)
-            .map(|(i, _)| i + 1)
-            .max()
-            .unwrap_or(0);
+        let next_index = listing.closed.iter().chain(&listing.partial).map(|(i, _)| i + 1).max().unwrap_or(0);
         let last_step = closed.last().map(|s| s.last_step);
         let resumed = resumed || !listing.closed.is_empty() || !listing.partial.is_empty();
         let resume_reason = resumed.then(|| match last_step {
-            Some(l) => format!(
-                "logger restarted (incarnation {}): steps after {l} were not persisted",
-                config.incarnation
-            ),
-            None => format!(
-                "logger restarted (incarnation {}): no step of this stream was persisted before",
-                config.incarnation
-            ),
+            Some(l) => format!("logger restarted (incarnation {}): steps after {l} were not persisted", config.incarnation),
+            None => format!("logger restarted (incarnation {}): no step of this stream was persisted before", config.incarnation),
         });
         Ok(StreamWriter {
             log_dir: log_dir.to_path_buf(),
@@ -286,11 +254,7 @@ impl StreamWriter {
     /// Appends a row given as values in column order.
     pub fn append_values(&mut self, values: &[Value]) -> Result<Appended, WriteError> {
         if values.len() != self.columns.len() {
-            return Err(WriteError::RowLength {
-                stream: self.name.clone(),
-                expected: self.columns.len(),
-                got: values.len(),
-            });
+            return Err(WriteError::RowLength { stream: self.name.clone(), expected: self.columns.len(), got: values.len() });
         }
         for (c, v) in self.columns.iter().zip(values) {
             if value_type(v) != c.ty {
@@ -312,13 +276,7 @@ impl StreamWriter {
         let open = match self.open {
             Some(ref mut open) => open,
             None => {
-                let seg = OpenSegment::create(
-                    &self.log_dir,
-                    &self.name,
-                    self.next_index,
-                    self.columns,
-                    self.config.segment_rows,
-                )?;
+                let seg = OpenSegment::create(&self.log_dir, &self.name, self.next_index, self.columns, self.config.segment_rows)?;
                 self.next_index += 1;
                 self.open.insert(seg)
             }
@@ -382,11 +340,7 @@ impl StreamWriter {
         }
         StreamManifest {
             name: self.name.clone(),
-            columns: self
-                .columns
-                .iter()
-                .map(|c| ColumnInfo { name: c.name.to_string(), ty: c.ty, deterministic: c.deterministic })
-                .collect(),
+            columns: self.columns.iter().map(|c| ColumnInfo { name: c.name.to_string(), ty: c.ty, deterministic: c.deterministic }).collect(),
             segments: self.closed.clone(),
             rows,
             recorded: rows,

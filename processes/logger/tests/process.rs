@@ -96,10 +96,7 @@ impl Publisher {
     fn open(run: &RunId) -> Publisher {
         let bus = Bus::open(run, "test-publisher").unwrap();
         let plant = bus.publisher(&bus.plant_state().unwrap(), "plant/state").unwrap();
-        let drives = Corner::ALL
-            .iter()
-            .map(|c| bus.publisher(&bus.drive_state(*c).unwrap(), "drive/state").unwrap())
-            .collect();
+        let drives = Corner::ALL.iter().map(|c| bus.publisher(&bus.drive_state(*c).unwrap(), "drive/state").unwrap()).collect();
         let reference = bus.publisher(&bus.reference().unwrap(), "supervisor/reference").unwrap();
         let wake = bus.notifier(&bus.wake().unwrap(), "plant/wake").unwrap();
         Publisher { _bus: bus, plant, drives, reference, wake }

@@ -7,9 +7,7 @@
 use std::ops::{Add, Div, Mul, Neg, Sub};
 
 /// The arithmetic the kinematics needs.
-pub trait Real:
-    Copy + Add<Output = Self> + Sub<Output = Self> + Mul<Output = Self> + Div<Output = Self> + Neg<Output = Self>
-{
+pub trait Real: Copy + Add<Output = Self> + Sub<Output = Self> + Mul<Output = Self> + Div<Output = Self> + Neg<Output = Self> {
     fn cst(v: f64) -> Self;
     fn val(self) -> f64;
     fn sin(self) -> Self;

@@ -22,8 +22,7 @@ fn run(args: &PlantArgs) -> Result<(), ProcessError> {
     let model = if setup.null_model {
         None
     } else {
-        let plant = savgs_plant::Plant::new(&setup.preset, &setup.maneuver)
-            .map_err(|e| ProcessError::Model { who: WHO, message: e.to_string() })?;
+        let plant = savgs_plant::Plant::new(&setup.preset, &setup.maneuver).map_err(|e| ProcessError::Model { who: WHO, message: e.to_string() })?;
         Some(convert::PlantActor(plant))
     };
     let dt_s = setup.dt_s;

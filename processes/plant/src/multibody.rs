@@ -160,11 +160,7 @@ pub fn rotation<T: Real>(roll: T, pitch: T, yaw: T) -> [[T; 3]; 3] {
     let (sr, cr) = (roll.sin(), roll.cos());
     let (sp, cp) = (pitch.sin(), pitch.cos());
     let (sy, cy) = (yaw.sin(), yaw.cos());
-    [
-        [cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
-        [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
-        [-sp, cp * sr, cp * cr],
-    ]
+    [[cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr], [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr], [-sp, cp * sr, cp * cr]]
 }
 
 fn mat3(m: [[f64; 3]; 3]) -> Matrix3<f64> {
@@ -230,10 +226,7 @@ impl Jac {
 
 /// Jacobian of a chassis-fixed point `r` (chassis frame).
 fn chassis_jac(p: &Pose, r: &Vector3<f64>) -> Jac {
-    Jac {
-        cols: [Vector3::x(), Vector3::y(), Vector3::z(), p.dr[0] * r, p.dr[1] * r, p.dr[2] * r, Vector3::zeros()],
-        extra: 0,
-    }
+    Jac { cols: [Vector3::x(), Vector3::y(), Vector3::z(), p.dr[0] * r, p.dr[1] * r, p.dr[2] * r, Vector3::zeros()], extra: 0 }
 }
 
 /// Chassis-frame wheel centre of corner `c` and its first and second
@@ -429,7 +422,9 @@ impl Model {
                 LinkDrive::Unpowered => {
                     // Eq. (5b) at the rotor, reflected through the gearbox.
                     let w_r = self.gear_ratio * v[link];
-                    let t = -self.gear_ratio * (self.rotor_friction_nm + self.rotor_windage * w_r.abs()) * powertrain::smooth_sign(w_r, self.rotor_smoothing);
+                    let t = -self.gear_ratio
+                        * (self.rotor_friction_nm + self.rotor_windage * w_r.abs())
+                        * powertrain::smooth_sign(w_r, self.rotor_smoothing);
                     rhs[link] += t;
                     p_fric += t * v[link];
                 }

@@ -202,7 +202,8 @@ impl Plant {
         let e = |k: usize| s[ien(k)];
         let port: f64 = self.port_work.iter().sum();
         let energy_in = e(E_ENGINE) + port;
-        let energy_out = e(E_AERO) + e(E_SLIP) + e(E_ROLLING) + e(E_DAMPER) + e(E_TIRE_DAMPING) + e(E_DIFF) + e(E_BRAKES) + e(E_LINK_FRICTION) + self.lock_loss;
+        let energy_out =
+            e(E_AERO) + e(E_SLIP) + e(E_ROLLING) + e(E_DAMPER) + e(E_TIRE_DAMPING) + e(E_DIFF) + e(E_BRAKES) + e(E_LINK_FRICTION) + self.lock_loss;
         let gravitational = aux.potential_gravity - self.pe0;
         let e_sys = aux.kinetic + gravitational + aux.spring;
         PlantOutput {
@@ -276,13 +277,21 @@ fn build_model(preset: &Preset) -> Result<(Model, f64, [[f64; 3]; 4]), PlantErro
             return Err(PlantError::Geometry {
                 corner: c.name(),
                 key: keys[ax],
-                message: format!("link of {:.1} mm is too long for a strut of {:.1} mm from lower eye to link pivot (at most half of it)", links[ax] * 1e3, eg * 1e3),
+                message: format!(
+                    "link of {:.1} mm is too long for a strut of {:.1} mm from lower eye to link pivot (at most half of it)",
+                    links[ax] * 1e3,
+                    eg * 1e3
+                ),
             });
         }
         let (_, dh, _) = geo.hub_derivatives(geo.th_lw_se);
         let dl = geo.dl_dth_lw(geo.th_lw_se, geo.th_sl_se);
         if dl.abs() < 1e-6 || dh[1].abs() < 1e-6 {
-            return Err(PlantError::Geometry { corner: c.name(), key: "hardpoints", message: "the strut does not compress with wheel travel".into() });
+            return Err(PlantError::Geometry {
+                corner: c.name(),
+                key: "hardpoints",
+                message: "the strut does not compress with wheel travel".into(),
+            });
         }
         // Eq. (18): F_SD_se from the virtual work of the corner, with the
         // tire load pushing the wheel up and the unsprung weight pulling it
@@ -316,7 +325,11 @@ fn build_model(preset: &Preset) -> Result<(Model, f64, [[f64; 3]; 4]), PlantErro
     let mz = (ix + iy - iz) / 2.0 / (2.0 * d * d);
     let m_centre = ms - 2.0 * (mx + my + mz);
     if m_centre <= 0.0 {
-        return Err(PlantError::Geometry { corner: "chassis", key: "pitch_inertia_kg_m2", message: "sprung inertias too large for the sprung mass (radius of gyration above 2 m)".into() });
+        return Err(PlantError::Geometry {
+            corner: "chassis",
+            key: "pitch_inertia_kg_m2",
+            message: "sprung inertias too large for the sprung mass (radius of gyration above 2 m)".into(),
+        });
     }
     let chassis_points = [
         ([0.0, 0.0, 0.0], m_centre),
@@ -419,7 +432,10 @@ fn equilibrium(model: &Model, z_cg: f64, v0: f64) -> Result<(State, f64), PlantE
     // NaN-safe: a NaN residual is not converged.
     let converged = res.norm() < 1e-6 * scale;
     if !converged || !(-1e-9..=1.0).contains(&x[11]) {
-        return Err(PlantError::Equilibrium { speed_mps: v0, message: format!("no equilibrium: residual {:.3e} N, throttle {:.3}", res.norm(), x[11]) });
+        return Err(PlantError::Equilibrium {
+            speed_mps: v0,
+            message: format!("no equilibrium: residual {:.3e} N, throttle {:.3}", res.norm(), x[11]),
+        });
     }
     Ok((equilibrium_state(model, &x, v0), x[11].max(0.0)))
 }

@@ -50,10 +50,7 @@ pub fn forces(t: &Tire, kappa: f64, slip_y: f64, fz: f64, v_sx: f64, v_sy: f64, 
 /// is the contact deflection divided by sigma, a spring, not a division by
 /// zero. Returns (d kappa/dt, d slip_y/dt).
 pub fn slip_rates(t: &Tire, kappa: f64, slip_y: f64, v_sx: f64, v_sy: f64, v_x: f64) -> (f64, f64) {
-    (
-        (-v_sx - v_x.abs() * kappa) / t.relaxation_x_m,
-        (-v_sy - v_x.abs() * slip_y) / t.relaxation_y_m,
-    )
+    ((-v_sx - v_x.abs() * kappa) / t.relaxation_x_m, (-v_sy - v_x.abs() * slip_y) / t.relaxation_y_m)
 }
 
 /// The steady longitudinal slip that gives force `fx` at load `fz` (pure

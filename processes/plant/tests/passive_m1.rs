@@ -77,7 +77,12 @@ fn m1_steady_acceleration_pitch_matches_hand_estimate() {
     let rear_drop = (1.0 - anti_squat) * df / 2.0 / k_wr + df / 2.0 / k_t;
     let estimate = (front_rise + rear_drop) / l;
     let rel = (pitch - estimate).abs() / estimate;
-    println!("pitch {:.4} deg vs estimate {:.4} deg ({:.1} %), a = {a:.3}, anti-squat {anti_squat:.3}", pitch.to_degrees(), estimate.to_degrees(), rel * 100.0);
+    println!(
+        "pitch {:.4} deg vs estimate {:.4} deg ({:.1} %), a = {a:.3}, anti-squat {anti_squat:.3}",
+        pitch.to_degrees(),
+        estimate.to_degrees(),
+        rel * 100.0
+    );
     assert!(pitch > 0.0, "nose-up while accelerating");
     assert!(rel <= 0.15, "pitch {:.4} deg vs estimate {:.4} deg ({:.1} %), a = {a:.3}", pitch.to_degrees(), estimate.to_degrees(), rel * 100.0);
 }
@@ -93,7 +98,14 @@ fn m1_energy_books_close() {
     assert!(max < 3.0, "max |E_err| = {max:.3e} J");
     // Every term is there and has the right sign.
     let e = &last.energy;
-    for (name, v) in [("aero", e.aero_out_j), ("slip", e.tire_slip_out_j), ("damper", e.strut_damper_out_j), ("brakes", e.brakes_out_j), ("rolling", e.tire_rolling_out_j), ("tire damping", e.tire_radial_damping_out_j)] {
+    for (name, v) in [
+        ("aero", e.aero_out_j),
+        ("slip", e.tire_slip_out_j),
+        ("damper", e.strut_damper_out_j),
+        ("brakes", e.brakes_out_j),
+        ("rolling", e.tire_rolling_out_j),
+        ("tire damping", e.tire_radial_damping_out_j),
+    ] {
         assert!(v > 0.0, "{name} out {v}");
     }
     assert!(e.brakes_out_j > 0.5 * e_in, "brakes dissipate most of the kinetic energy");

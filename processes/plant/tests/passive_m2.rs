@@ -13,7 +13,11 @@ fn m2_tracks_its_speed_profile() {
     let peak = s.iter().map(|o| o.speed_mps).fold(0.0, f64::max);
     let max_pitch = s.iter().map(|o| o.pitch_rad.abs()).fold(0.0, f64::max);
     let max = max_abs_error(&s);
-    println!("m2: worst speed error {worst:.3} m/s, peak {:.2} km/h, peak |pitch| {:.3} deg, max |E_err| {max:.3e} J", peak * 3.6, max_pitch.to_degrees());
+    println!(
+        "m2: worst speed error {worst:.3} m/s, peak {:.2} km/h, peak |pitch| {:.3} deg, max |E_err| {max:.3e} J",
+        peak * 3.6,
+        max_pitch.to_degrees()
+    );
     let rms = (s.iter().map(|o| (o.speed_mps - o.speed_ref_mps).powi(2)).sum::<f64>() / s.len() as f64).sqrt();
     println!("m2: rms speed error {rms:.3} m/s");
     // The worst error sits at the kinks of the profile (6.5 m/s^2 ramps start

@@ -15,8 +15,7 @@ use savgs_shell::{cleanup_run, Launcher, RunControl, RunId};
 use std::path::PathBuf;
 use std::time::{Duration, Instant, SystemTime, UNIX_EPOCH};
 
-const ALL: [SenderId; 6] =
-    [SenderId::Plant, SenderId::DriveFL, SenderId::DriveFR, SenderId::DriveRL, SenderId::DriveRR, SenderId::Supervisor];
+const ALL: [SenderId; 6] = [SenderId::Plant, SenderId::DriveFL, SenderId::DriveFR, SenderId::DriveRL, SenderId::DriveRR, SenderId::Supervisor];
 
 struct Figures {
     cycles_per_s: f64,
@@ -113,10 +112,7 @@ fn main() {
     println!("{:<22} {:>12} {:>10} {:>10} {:>10} {:>9}", "config", "cycles/s", "p50 us", "p99 us", "max us", "cycles");
     for (label, cpu) in [("unpinned", None), ("all-on-cpu0", Some(0))] {
         match run_once(label, steps, cpu) {
-            Ok(f) => println!(
-                "{label:<22} {:>12.0} {:>10.1} {:>10.1} {:>10.1} {:>9}",
-                f.cycles_per_s, f.p50_us, f.p99_us, f.max_us, f.samples
-            ),
+            Ok(f) => println!("{label:<22} {:>12.0} {:>10.1} {:>10.1} {:>10.1} {:>9}", f.cycles_per_s, f.p50_us, f.p99_us, f.max_us, f.samples),
             Err(e) => {
                 eprintln!("{label}: {e}");
                 std::process::exit(1);

@@ -29,8 +29,8 @@ use crate::bus::{event_id, Bus, IpcError, Rx, Tx, WaitFor, Wake, ACTOR_BUFFER, M
 use crate::control::{ControlRx, StatusReporter};
 use crate::process::{stop_requested, Mode, ProcessError, Setup, StopReason};
 use crate::protocol::{
-    finish_drive_sample, finish_plant_sample, finish_reference_sample, initial_links, DriveModel, LinkCmd, PlantModel,
-    ReferenceLine, SupervisorModel, REFERENCE_RING,
+    finish_drive_sample, finish_plant_sample, finish_reference_sample, initial_links, DriveModel, LinkCmd, PlantModel, ReferenceLine,
+    SupervisorModel, REFERENCE_RING,
 };
 use crate::rt::{sleep_until, MonoNs};
 use savgs_config::Corner;

@@ -159,30 +159,14 @@ impl Bus {
     }
 
     /// A typed publisher on `factory`.
-    pub fn publisher<T: Debug + ZeroCopySend + Copy + HasHeader>(
-        &self,
-        factory: &PubSub<T>,
-        what: &str,
-    ) -> Result<Tx<T>, IpcError> {
-        let port = factory
-            .publisher_builder()
-            .create()
-            .map_err(|e| IpcError::new(format!("publisher {what}"), e))?;
+    pub fn publisher<T: Debug + ZeroCopySend + Copy + HasHeader>(&self, factory: &PubSub<T>, what: &str) -> Result<Tx<T>, IpcError> {
+        let port = factory.publisher_builder().create().map_err(|e| IpcError::new(format!("publisher {what}"), e))?;
         Ok(Tx { port, what: what.to_string() })
     }
 
     /// A typed subscriber on `factory` buffering `buffer` samples.
-    pub fn subscriber<T: Debug + ZeroCopySend + Copy>(
-        &self,
-        factory: &PubSub<T>,
-        buffer: usize,
-        what: &str,
-    ) -> Result<Rx<T>, IpcError> {
-        let port = factory
-            .subscriber_builder()
-            .buffer_size(buffer)
-            .create()
-            .map_err(|e| IpcError::new(format!("subscriber {what}"), e))?;
+    pub fn subscriber<T: Debug + ZeroCopySend + Copy>(&self, factory: &PubSub<T>, buffer: usize, what: &str) -> Result<Rx<T>, IpcError> {
+        let port = factory.subscriber_builder().buffer_size(buffer).create().map_err(|e| IpcError::new(format!("subscriber {what}"), e))?;
         Ok(Rx { port, what: what.to_string() })
     }
 
@@ -282,10 +266,7 @@ pub struct Wake {
 
 impl Wake {
     pub fn notify(&self, id: usize) -> Result<(), IpcError> {
-        self.port
-            .notify_with_custom_event_id(EventId::new(id))
-            .map(|_| ())
-            .map_err(|e| IpcError::new(format!("notify {}", self.what), e))
+        self.port.notify_with_custom_event_id(EventId::new(id)).map(|_| ()).map_err(|e| IpcError::new(format!("notify {}", self.what), e))
     }
 }
 

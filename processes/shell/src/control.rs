@@ -3,9 +3,7 @@
 
 use crate::bus::{event_id, Bus, IpcError, Rx, Tx, WaitFor, Wake, MAX_BUFFER};
 use crate::run::RunId;
-use savgs_ipc_types::{
-    Command, ControlSample, ErrorCode, Header, ProcessState, SenderId, StatusSample,
-};
+use savgs_ipc_types::{Command, ControlSample, ErrorCode, Header, ProcessState, SenderId, StatusSample};
 use std::collections::BTreeMap;
 use std::time::{Duration, Instant};
 
@@ -24,11 +22,7 @@ impl StatusReporter {
     pub fn open(bus: &Bus, sender: SenderId, incarnation: u32) -> Result<StatusReporter, IpcError> {
         let tx = bus.publisher(&bus.status()?, "status")?;
         let wake = bus.notifier(&bus.status_event()?, "status")?;
-        let status = StatusSample {
-            header: Header::new(sender, incarnation, 0, 0.0),
-            last_step: u64::MAX,
-            ..StatusSample::default()
-        };
+        let status = StatusSample { header: Header::new(sender, incarnation, 0, 0.0), last_step: u64::MAX, ..StatusSample::default() };
         Ok(StatusReporter { tx, wake, status })
     }
 
@@ -159,17 +153,7 @@ impl RunControl {
         let status_wait = bus.listener(&bus.status_event()?, "status")?;
         let wake = bus.notifier(&bus.wake()?, "plant/wake")?;
         let inbox = bus.notifier(&bus.inbox()?, "plant/inbox")?;
-        Ok(RunControl {
-            bus,
-            control,
-            status_rx,
-            status_wait,
-            wake,
-            inbox,
-            latest: BTreeMap::new(),
-            auto_stop: true,
-            stop_sent: false,
-        })
+        Ok(RunControl { bus, control, status_rx, status_wait, wake, inbox, latest: BTreeMap::new(), auto_stop: true, stop_sent: false })
     }
 
     pub fn bus(&self) -> &Bus {
@@ -181,13 +165,8 @@ impl RunControl {
     }
 
     fn send_sample(&self, command: Command, source: u32, source_incarnation: u32) -> Result<(), IpcError> {
-        let s = ControlSample {
-            header: Header::new(SenderId::Orchestrator, 1, 0, 0.0),
-            command: command as u32,
-            source,
-            source_incarnation,
-            _pad: 0,
-        };
+        let s =
+            ControlSample { header: Header::new(SenderId::Orchestrator, 1, 0, 0.0), command: command as u32, source, source_incarnation, _pad: 0 };
         self.control.send(&s)?;
         self.wake.notify(event_id::CONTROL)?;
         self.inbox.notify(event_id::CONTROL)
@@ -246,9 +225,7 @@ impl RunControl {
         self.control.update_connections()?;
         let latest = &mut self.latest;
         let n = self.status_rx.drain(|s| {
-            let keep = latest
-                .get(&s.header.sender)
-                .is_none_or(|old| s.header.incarnation >= old.header.incarnation);
+            let keep = latest.get(&s.header.sender).is_none_or(|old| s.header.incarnation >= old.header.incarnation);
             if keep {
                 latest.insert(s.header.sender, s);
             }
@@ -301,8 +278,7 @@ impl RunControl {
             if let Some(e) = self.failed(expected) {
                 return Err(e);
             }
-            let missing: Vec<&str> =
-                expected.iter().filter(|w| !self.latest(**w).is_some_and(&done)).map(|w| w.name()).collect();
+            let missing: Vec<&str> = expected.iter().filter(|w| !self.latest(**w).is_some_and(&done)).map(|w| w.name()).collect();
             if missing.is_empty() {
                 return Ok(Ok(()));
             }
@@ -317,8 +293,7 @@ impl RunControl {
     /// Waits until every process in `expected` has reported Ready (or a later
     /// state). Fails at once if one reports Failed.
     pub fn wait_ready(&mut self, expected: &[SenderId], timeout: Duration) -> Result<(), RunControlError> {
-        self.wait_for(expected, timeout, |s| s.state != 0)?
-            .map_err(|missing| RunControlError::NotReady { timeout, missing })
+        self.wait_for(expected, timeout, |s| s.state != 0)?.map_err(|missing| RunControlError::NotReady { timeout, missing })
     }
 
     /// Waits until every process in `expected` has reported Finished.

@@ -86,12 +86,7 @@ impl Launcher {
         self.spawn_inner(name, args, Some((out, err)))
     }
 
-    fn spawn_inner<S: AsRef<OsStr>>(
-        &self,
-        name: &str,
-        args: &[S],
-        log: Option<(std::fs::File, std::fs::File)>,
-    ) -> Result<ChildProcess, LaunchError> {
+    fn spawn_inner<S: AsRef<OsStr>>(&self, name: &str, args: &[S], log: Option<(std::fs::File, std::fs::File)>) -> Result<ChildProcess, LaunchError> {
         let path = self.binary(name);
         if !path.is_file() {
             return Err(LaunchError::NotFound { name: name.to_string(), path });
@@ -277,9 +272,7 @@ fn remove_domain(tag: &str, shm: &[PathBuf]) -> Result<bool, CleanupError> {
 /// not changed for `min_age` (a run that is starting has files before its
 /// first node). Returns what was removed, one entry per domain.
 pub fn cleanup_stale_domains(min_age: Duration) -> Result<Vec<StaleDomain>, CleanupError> {
-    let old_enough = |p: &Path| {
-        std::fs::metadata(p).and_then(|m| m.modified()).ok().and_then(|t| t.elapsed().ok()).is_some_and(|age| age >= min_age)
-    };
+    let old_enough = |p: &Path| std::fs::metadata(p).and_then(|m| m.modified()).ok().and_then(|t| t.elapsed().ok()).is_some_and(|age| age >= min_age);
     let mut shm_by_tag = shm_files_by_domain();
     let mut tags: std::collections::BTreeSet<String> = shm_by_tag.keys().cloned().collect();
     if let Ok(entries) = std::fs::read_dir("/tmp") {
@@ -397,8 +390,7 @@ fn cleanup_services(run: &RunId) -> Result<CleanupReport, CleanupError> {
         let service_name = ServiceName::new(&name).map_err(|e| IpcError::new("service name", e))?;
         // SAFETY: no node of the run is alive (checked above), so nothing
         // uses the service any more.
-        let removed = unsafe { node.force_remove_service(&service_name, pattern) }
-            .map_err(|e| IpcError::new(format!("remove service {name}"), e))?;
+        let removed = unsafe { node.force_remove_service(&service_name, pattern) }.map_err(|e| IpcError::new(format!("remove service {name}"), e))?;
         if removed {
             report.services_removed.push(name);
         }

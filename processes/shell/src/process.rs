@@ -220,9 +220,7 @@ pub enum ProcessError {
 impl ProcessError {
     pub fn code(&self) -> ErrorCode {
         match self {
-            ProcessError::RunId { .. } | ProcessError::Config { .. } | ProcessError::Args { .. } | ProcessError::Pin { .. } => {
-                ErrorCode::Config
-            }
+            ProcessError::RunId { .. } | ProcessError::Config { .. } | ProcessError::Args { .. } | ProcessError::Pin { .. } => ErrorCode::Config,
             ProcessError::Ipc { .. } => ErrorCode::Ipc,
             ProcessError::Model { .. } => ErrorCode::Model,
             ProcessError::PlantLost { .. } => ErrorCode::PlantLost,

@@ -5,9 +5,7 @@
 //! models).
 
 use savgs_config::Suspension;
-use savgs_ipc_types::{
-    DriveSample, PlantSample, ReferenceSample, LINK_LOCKED, LINK_TORQUE, LINK_UNPOWERED,
-};
+use savgs_ipc_types::{DriveSample, PlantSample, ReferenceSample, LINK_LOCKED, LINK_TORQUE, LINK_UNPOWERED};
 
 /// How one corner's link is driven over a period, in sample terms (the
 /// shell cannot name `savgs_plant::LinkDrive`; `convert/plant.rs` maps the two).
@@ -108,13 +106,7 @@ impl ReferenceLine {
 /// incarnation, how each link was driven during the period that led to the
 /// sample (with the incarnation of the drive applied, 0 for none), and
 /// whether the drives may use the reference of step `step - d`.
-pub fn finish_plant_sample(
-    s: &mut PlantSample,
-    incarnation: u32,
-    links: &[LinkCmd; 4],
-    drive_incarnation: &[u32; 4],
-    reference_valid: bool,
-) {
+pub fn finish_plant_sample(s: &mut PlantSample, incarnation: u32, links: &[LinkCmd; 4], drive_incarnation: &[u32; 4], reference_valid: bool) {
     s.header.protocol_version = savgs_ipc_types::PROTOCOL_VERSION;
     s.header.sender = savgs_ipc_types::SenderId::Plant as u32;
     s.header.incarnation = incarnation;
@@ -141,12 +133,7 @@ pub fn finish_drive_sample(s: &mut DriveSample, plant: &PlantSample, corner: usi
 
 /// Fills the header of a reference sample: the plant sample's step and time.
 pub fn finish_reference_sample(s: &mut ReferenceSample, plant: &PlantSample, incarnation: u32) {
-    s.header = savgs_ipc_types::Header::new(
-        savgs_ipc_types::SenderId::Supervisor,
-        incarnation,
-        plant.header.step,
-        plant.header.sim_time_s,
-    );
+    s.header = savgs_ipc_types::Header::new(savgs_ipc_types::SenderId::Supervisor, incarnation, plant.header.step, plant.header.sim_time_s);
 }
 
 /// The plant as the shell's loop drives it. `convert/plant.rs` implements it

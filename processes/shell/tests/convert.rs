@@ -3,13 +3,13 @@
 //! exist for: a lock-step run of the real processes with the real physics
 //! gives bit for bit the samples of the same exchange computed in one process.
 
+mod common;
 #[path = "../src/convert/drive.rs"]
 mod convert_drive;
 #[path = "../src/convert/plant.rs"]
 mod convert_plant;
 #[path = "../src/convert/supervisor.rs"]
 mod convert_supervisor;
-mod common;
 
 use common::*;
 use convert_drive::{drive_input, drive_sample, DriveActor};
@@ -20,9 +20,7 @@ use savgs_config::{Corner, Maneuver, Preset, Suspension};
 use savgs_drive::{DriveEnergy, DriveOutput, LimitFlags};
 use savgs_ipc_types::{limit, Columns, DriveSample, PlantSample, ReferenceSample, SenderId, Value};
 use savgs_plant::{CornerOutput, LinkDrive, PlantEnergy, PlantOutput};
-use savgs_shell::protocol::{
-    finish_drive_sample, finish_plant_sample, finish_reference_sample, initial_links, DriveModel, LinkCmd, ReferenceLine,
-};
+use savgs_shell::protocol::{finish_drive_sample, finish_plant_sample, finish_reference_sample, initial_links, DriveModel, LinkCmd, ReferenceLine};
 use savgs_supervisor::SupervisorOutput;
 use std::collections::BTreeMap;
 use std::time::Duration;
@@ -244,10 +242,7 @@ fn in_process(preset: &Preset, maneuver: &Maneuver, case: Suspension, steps: u64
     let mut inc = [0u32; 4];
     let mut ps = plant_sample(&plant.output());
     finish_plant_sample(&mut ps, 1, &links, &inc, true);
-    let mut drives: Vec<DriveActor> = Corner::ALL
-        .iter()
-        .map(|c| DriveActor::new(preset, *c, maneuver.actuator_envelope, &ps).unwrap())
-        .collect();
+    let mut drives: Vec<DriveActor> = Corner::ALL.iter().map(|c| DriveActor::new(preset, *c, maneuver.actuator_envelope, &ps).unwrap()).collect();
     let (mut p_out, mut d_out, mut r_out) = (Vec::new(), Vec::new(), Vec::new());
     for k in 0..=steps {
         p_out.push(ps);

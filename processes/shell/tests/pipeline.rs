@@ -5,12 +5,12 @@
 mod common;
 
 use common::*;
-use savgs_ipc_types::{ProcessState, SenderId, LINK_TORQUE, LINK_UNPOWERED};
-use savgs_shell::control::describe;
-use savgs_shell::launch::RunResources;
 use savgs_config::Suspension;
 use savgs_ipc_types::PlantSample;
+use savgs_ipc_types::{ProcessState, SenderId, LINK_TORQUE, LINK_UNPOWERED};
 use savgs_shell::bus::Bus;
+use savgs_shell::control::describe;
+use savgs_shell::launch::RunResources;
 use savgs_shell::protocol::{finish_plant_sample, initial_links, NullDrive, NullSupervisor};
 use std::time::Duration;
 
@@ -557,7 +557,12 @@ fn stale_domains_of_killed_runs_are_removed_and_live_ones_kept() {
     assert!(mine.root_removed && mine.shm_files > 0, "{mine:?}");
     assert!(!root.exists());
     let prefix = run.id.shm_prefix();
-    let left: Vec<String> = std::fs::read_dir("/dev/shm").unwrap().flatten().map(|e| e.file_name().to_string_lossy().into_owned()).filter(|n| n.starts_with(&prefix)).collect();
+    let left: Vec<String> = std::fs::read_dir("/dev/shm")
+        .unwrap()
+        .flatten()
+        .map(|e| e.file_name().to_string_lossy().into_owned())
+        .filter(|n| n.starts_with(&prefix))
+        .collect();
     assert!(left.is_empty(), "{left:?}");
 }
 

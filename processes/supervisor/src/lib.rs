@@ -142,12 +142,7 @@ mod tests {
     fn nose_up_error_lowers_front_and_raises_rear() {
         let mut s = Supervisor::new(&config(), false, 1e-3);
         let theta = 0.5;
-        let out = s.step(&SupervisorInput {
-            pitch_rad: 0.01,
-            pitch_rate_rad_s: 0.0,
-            ax_mps2: 5.0,
-            link_angle_rad: [theta; 4],
-        });
+        let out = s.step(&SupervisorInput { pitch_rad: 0.01, pitch_rate_rad_s: 0.0, ax_mps2: 5.0, link_angle_rad: [theta; 4] });
         for c in Corner::ALL {
             let i = c as usize;
             if c.is_front() {

@@ -243,9 +243,8 @@ pub fn read_json(p: &Path) -> serde_json::Value {
 pub fn wait_until_stepping(child: &mut Guarded, log_dir: &Path) {
     let plant = log_dir.join("plant");
     let t0 = Instant::now();
-    let has_segment = || {
-        std::fs::read_dir(&plant).map(|rd| rd.flatten().any(|e| e.path().extension().is_some_and(|x| x == "parquet"))).unwrap_or(false)
-    };
+    let has_segment =
+        || std::fs::read_dir(&plant).map(|rd| rd.flatten().any(|e| e.path().extension().is_some_and(|x| x == "parquet"))).unwrap_or(false);
     while !has_segment() {
         assert!(t0.elapsed() < Duration::from_secs(120), "{}: the run never wrote a segment", child.what);
         assert!(child.child.try_wait().unwrap().is_none(), "{}: the run ended before it was stepping", child.what);

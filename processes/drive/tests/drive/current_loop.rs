@@ -3,9 +3,9 @@
 
 use crate::common::preset;
 use savgs_config::maneuver::ActuatorEnvelope;
+use savgs_config::Corner;
 use savgs_config::Preset;
 use savgs_drive::{Drive, DriveInput};
-use savgs_config::Corner;
 
 fn locked() -> DriveInput {
     DriveInput {
@@ -98,7 +98,13 @@ fn locked_link_current_steps_settle_without_overshoot_at_the_chosen_rate_and_rin
     let p = preset();
     // d axis (C1, the fast loop): 1 A keeps the modulation linear (m ~ 0.6).
     let d = step_response(&p, true, 1.0, 3);
-    println!("d axis at {} kHz: overshoot {:.4}, crossings {}, final error {:.2e}", p.actuator.current_loop_rate_hz * 1e-3, d.overshoot, d.crossings, d.final_error);
+    println!(
+        "d axis at {} kHz: overshoot {:.4}, crossings {}, final error {:.2e}",
+        p.actuator.current_loop_rate_hz * 1e-3,
+        d.overshoot,
+        d.crossings,
+        d.final_error
+    );
     assert!(d.overshoot <= 0.10 && d.crossings <= 1 && d.final_error.abs() < 0.01);
     // q axis (C2): 4 A, ten times slower loop.
     let q = step_response(&p, false, 4.0, 10);

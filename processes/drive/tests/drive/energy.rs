@@ -27,15 +27,29 @@ fn energy_balance_closes_to_1e_6_over_a_random_10_s_profile() {
         }
         let out = drive.step(&bench.input(reference, ax, ActuatorEnvelope::AccelerationBlend));
         moved += out.dc_power_w.abs() * dt;
-        for (n, w) in [out.bridge_loss_w, out.copper_loss_w, out.core_loss_w, out.stray_loss_w, out.mechanical_loss_w, out.gearbox_loss_w].iter().enumerate() {
+        for (n, w) in
+            [out.bridge_loss_w, out.copper_loss_w, out.core_loss_w, out.stray_loss_w, out.mechanical_loss_w, out.gearbox_loss_w].iter().enumerate()
+        {
             assert!(*w >= -1e-9, "negative loss #{n} {w} W at period {k}: {out:?}");
         }
         bench.advance(&out, dt);
         last = Some(out);
     }
     let e = last.unwrap().energy;
-    let sum = e.link_work_out_j + e.bridge_loss_j + e.copper_loss_j + e.core_loss_j + e.stray_loss_j + e.mechanical_loss_j + e.gearbox_loss_j + e.magnetic_j;
-    println!("{e:#?}\nenergy moved {moved:.3} J, relative error {:.3e}; port work at the bench {:.4} J vs drive {:.4} J", e.error_j / moved, bench.port_work_j, e.link_work_out_j);
+    let sum = e.link_work_out_j
+        + e.bridge_loss_j
+        + e.copper_loss_j
+        + e.core_loss_j
+        + e.stray_loss_j
+        + e.mechanical_loss_j
+        + e.gearbox_loss_j
+        + e.magnetic_j;
+    println!(
+        "{e:#?}\nenergy moved {moved:.3} J, relative error {:.3e}; port work at the bench {:.4} J vs drive {:.4} J",
+        e.error_j / moved,
+        bench.port_work_j,
+        e.link_work_out_j
+    );
     // The ledger's own error term is what it says it is.
     assert!((e.dc_in_j - sum - e.error_j).abs() <= 1e-9 * moved);
     assert!(moved > 100.0, "profile too gentle: {moved} J");

@@ -28,7 +28,8 @@ fn rated_point_and_no_load_speeds_match_hand_calculations() {
     let env = &maps.pmsm_continuous;
     let k = env.iter().position(|q| q.link_speed_rad_s >= r.link_speed_rad_s).unwrap();
     let (a, b) = (env[k - 1], env[k]);
-    let t_env = a.link_torque_nm + (b.link_torque_nm - a.link_torque_nm) * (r.link_speed_rad_s - a.link_speed_rad_s) / (b.link_speed_rad_s - a.link_speed_rad_s);
+    let t_env = a.link_torque_nm
+        + (b.link_torque_nm - a.link_torque_nm) * (r.link_speed_rad_s - a.link_speed_rad_s) / (b.link_speed_rad_s - a.link_speed_rad_s);
     println!("continuous envelope at the rated speed: {t_env:.2} N m, rated {:.2} N m", r.link_torque_nm);
     assert!(t_env >= r.link_torque_nm && t_env <= 1.02 * r.link_torque_nm, "{t_env}");
 

@@ -53,7 +53,10 @@ fn position_steps_are_stable_and_stay_in_the_continuous_envelope_with_the_blend_
     let limit = p.actuator.link_torque_continuous_nm;
     for envelope in [ActuatorEnvelope::AccelerationBlend, ActuatorEnvelope::Continuous] {
         let r = run(&STEPS, 0.8, 40.0, 0.0, envelope);
-        println!("{envelope:?}, a_x = 0: max |T_lss| {:.3} N m (limit {limit}), end errors {:?}, max speed {:.2}", r.max_torque, r.end_errors, r.max_speed);
+        println!(
+            "{envelope:?}, a_x = 0: max |T_lss| {:.3} N m (limit {limit}), end errors {:?}, max speed {:.2}",
+            r.max_torque, r.end_errors, r.max_speed
+        );
         for e in &r.end_errors {
             assert!(*e < 5e-3, "did not settle: {:?}", r.end_errors);
         }

@@ -83,8 +83,7 @@ impl Columns for Synthetic {
     }
 }
 
-pub const SPECIAL: [f64; 8] =
-    [f64::NAN, f64::INFINITY, f64::NEG_INFINITY, -0.0, 0.0, f64::MIN_POSITIVE / 3.0, f64::MAX, -f64::EPSILON];
+pub const SPECIAL: [f64; 8] = [f64::NAN, f64::INFINITY, f64::NEG_INFINITY, -0.0, 0.0, f64::MIN_POSITIVE / 3.0, f64::MAX, -f64::EPSILON];
 
 pub fn synthetic(step: u64) -> Synthetic {
     let mut x = [0.0; 4];
@@ -92,14 +91,7 @@ pub fn synthetic(step: u64) -> Synthetic {
         *v = f64::from_bits(bits(step, k as u64));
     }
     x[3] = SPECIAL[(step % 8) as usize];
-    Synthetic {
-        step,
-        x,
-        count: bits(step, 10),
-        code: bits(step, 11) as u32,
-        flag: bits(step, 12) & 1 == 1,
-        wall_ns: bits(step, 13),
-    }
+    Synthetic { step, x, count: bits(step, 10), code: bits(step, 11) as u32, flag: bits(step, 12) & 1 == 1, wall_ns: bits(step, 13) }
 }
 
 /// A plant sample with many fields set from the step.
@@ -120,9 +112,8 @@ pub fn plant(step: u64) -> PlantSample {
 
 /// Names of the files of a directory, sorted.
 pub fn files(dir: &Path) -> Vec<String> {
-    let mut v: Vec<String> = std::fs::read_dir(dir)
-        .map(|d| d.filter_map(|e| e.ok()?.file_name().to_str().map(str::to_string)).collect())
-        .unwrap_or_default();
+    let mut v: Vec<String> =
+        std::fs::read_dir(dir).map(|d| d.filter_map(|e| e.ok()?.file_name().to_str().map(str::to_string)).collect()).unwrap_or_default();
     v.sort();
     v
 }

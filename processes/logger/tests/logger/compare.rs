@@ -91,10 +91,7 @@ fn negative_zero_and_a_bool_are_differences() {
     assert!(matches!(compare_logs(&a, &b), Err(Difference::Value { ref column, step: 5, .. }) if column == "brake"));
     // The first differing column of drive-FL at step 600 is the raw flag word.
     let d = compare_logs(&a, &c).unwrap_err();
-    assert!(
-        matches!(&d, Difference::Value { stream, column, step: 600, .. } if stream == "drive-FL" && column == "limit_flags"),
-        "{d}"
-    );
+    assert!(matches!(&d, Difference::Value { stream, column, step: 600, .. } if stream == "drive-FL" && column == "limit_flags"), "{d}");
 }
 
 #[test]
@@ -104,10 +101,7 @@ fn a_missing_step_or_stream_is_a_difference() {
     write(&a, |_, _, _| true);
     write(&b, |step, _, _| step != 450);
     let d = compare_logs(&a, &b).unwrap_err();
-    assert!(
-        matches!(&d, Difference::MissingStep { stream, step: 450, missing_in } if stream == "drive-FL" && missing_in == &b),
-        "{d}"
-    );
+    assert!(matches!(&d, Difference::MissingStep { stream, step: 450, missing_in } if stream == "drive-FL" && missing_in == &b), "{d}");
     std::fs::create_dir_all(&c).unwrap();
     let mut log = Log::open(&c, config(300, Some(1000), 1)).unwrap();
     let p = log.add::<savgs_ipc_types::PlantSample>("plant").unwrap();

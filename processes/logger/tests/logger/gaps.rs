@@ -67,10 +67,7 @@ fn a_late_first_step_is_a_gap_only_when_the_step_count_is_declared() {
     let mb = open_ended.finish().unwrap();
     let sa = ma.stream("s").unwrap();
     let sb = mb.stream("s").unwrap();
-    assert_eq!(
-        sa.gaps.iter().map(|g| (g.start, g.end)).collect::<Vec<_>>(),
-        vec![(0, 9), (90, 99)]
-    );
+    assert_eq!(sa.gaps.iter().map(|g| (g.start, g.end)).collect::<Vec<_>>(), vec![(0, 9), (90, 99)]);
     assert_eq!(sa.expected, 100);
     assert!(sb.gaps.is_empty());
     assert_eq!(sb.expected, 80);

@@ -59,9 +59,7 @@ print(json.dumps(out))
 fn python_with_pyarrow() -> Result<(), String> {
     match Command::new("python3").args(["-c", "import pyarrow"]).output() {
         Err(e) => Err(format!("python3 not runnable: {e}")),
-        Ok(o) if !o.status.success() => {
-            Err(format!("python3 has no pyarrow: {}", String::from_utf8_lossy(&o.stderr).trim()))
-        }
+        Ok(o) if !o.status.success() => Err(format!("python3 has no pyarrow: {}", String::from_utf8_lossy(&o.stderr).trim())),
         Ok(_) => Ok(()),
     }
 }

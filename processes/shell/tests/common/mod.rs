@@ -15,8 +15,7 @@ use savgs_shell::{cleanup_run, ChildProcess, Launcher, RunControl, RunId};
 use std::path::PathBuf;
 use std::time::{Duration, SystemTime, UNIX_EPOCH};
 
-pub const ALL: [SenderId; 6] =
-    [SenderId::Plant, SenderId::DriveFL, SenderId::DriveFR, SenderId::DriveRL, SenderId::DriveRR, SenderId::Supervisor];
+pub const ALL: [SenderId; 6] = [SenderId::Plant, SenderId::DriveFL, SenderId::DriveFR, SenderId::DriveRL, SenderId::DriveRR, SenderId::Supervisor];
 
 pub fn root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..")
@@ -91,10 +90,7 @@ impl Observer {
     pub fn open(run: &RunId) -> Observer {
         let bus = Bus::open(run, "test-observer").unwrap();
         let plant = bus.subscriber(&bus.plant_state().unwrap(), MAX_BUFFER, "plant").unwrap();
-        let drives = Corner::ALL
-            .iter()
-            .map(|c| bus.subscriber(&bus.drive_state(*c).unwrap(), MAX_BUFFER, "drive").unwrap())
-            .collect();
+        let drives = Corner::ALL.iter().map(|c| bus.subscriber(&bus.drive_state(*c).unwrap(), MAX_BUFFER, "drive").unwrap()).collect();
         let refs = bus.subscriber(&bus.reference().unwrap(), MAX_BUFFER, "ref").unwrap();
         Observer { _bus: bus, plant, drives, refs }
     }
@@ -210,4 +206,3 @@ impl Run {
         assert!(after.services.is_empty() && after.nodes.is_empty(), "{after:?}");
     }
 }
-
