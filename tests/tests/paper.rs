@@ -160,6 +160,38 @@ fn m1_links_generate_below_the_motoring_speed_limit() {
     }
 }
 
+/// The brake's fade band is a regularisation, so the results must not
+/// depend on it (README: the brake's fade band). Against a band seven times
+/// narrower, stepped with four times the substeps it needs, the preset's
+/// run must give the same rebound after the stop and the same mean power.
+/// The band of 1 rad/s the preset had before gave a rebound 19 % short.
+#[test]
+fn m1_results_are_converged_in_the_brake_band() {
+    static CELL: OnceLock<PathBuf> = OnceLock::new();
+    let dir = shared_run(
+        &CELL,
+        "m1-narrow-brake-band",
+        &["run", "--suspension", "savgs", "--mode", "in-process", "--set", "vehicle.brakes.smoothing_rad_s=0.03", "--set", "sim.plant_substeps=40"],
+    );
+    let narrow = read_json(&dir.join("savgs/summary.json"));
+    let preset = summary("savgs");
+    assert_eq!(preset["pitch_max_phase"], "lead-out", "the largest nose-up pitch is the rebound after the stop");
+    assert_eq!(narrow["pitch_max_phase"], "lead-out");
+    for (key, tolerance) in [("pitch_max_deg", 0.05), ("power_mean_w", 0.01), ("pitch_brake_mean_deg", 0.001)] {
+        let (a, b) = (f(&preset, key), f(&narrow, key));
+        let rel = (a - b).abs() / b.abs();
+        println!("{key}: preset {a:.4}, narrow band {b:.4}: {:.2} %", 100.0 * rel);
+        assert!(
+            rel <= tolerance,
+            "{key}: preset {a:.4} against {b:.4} with a 0.03 rad/s band: {:.1} % apart, allowed {:.1} %",
+            100.0 * rel,
+            100.0 * tolerance
+        );
+    }
+    let err = f(&narrow, "energy_error_max_j");
+    assert!(err < 3.0, "narrow band: max |E_err| {err:.3} J: the 40 substeps do not resolve it");
+}
+
 #[test]
 fn m1_energy_balance_through_the_pipeline() {
     for case in ["passive", "savgs", "savgs-offset"] {
