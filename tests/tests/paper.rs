@@ -162,8 +162,9 @@ fn m1_links_generate_below_the_motoring_speed_limit() {
 
 /// The brake's fade band is a regularisation, so the results must not
 /// depend on it (README: the brake's fade band). Against a band seven times
-/// narrower, stepped with four times the substeps it needs, the preset's
-/// run must give the same rebound after the stop and the same mean power.
+/// narrower, stepped with four times the preset's substeps (the loader
+/// asks for at least 34 at that band), the preset's run must give the same
+/// rebound after the stop and the same mean power.
 /// The band of 1 rad/s the preset had before gave a rebound 19 % short.
 #[test]
 fn m1_results_are_converged_in_the_brake_band() {
