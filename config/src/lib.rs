@@ -242,11 +242,10 @@ impl Preset {
         let ctx = Ctx::new(self.dir.join("vehicle.toml"));
         let b = &self.vehicle.brakes;
         let h = 1.0 / (self.sim.actuator_rate_hz * f64::from(self.sim.plant_substeps));
-        for (axle, share, inertia) in [
-            ("front", b.front_fraction, self.vehicle.front.wheel_inertia_kg_m2),
-            ("rear", 1.0 - b.front_fraction, self.vehicle.rear.wheel_inertia_kg_m2),
-        ] {
-            let wheel_torque = 0.5 * share * b.max_total_torque_nm;
+        for (axle, front, inertia) in
+            [("front", true, self.vehicle.front.wheel_inertia_kg_m2), ("rear", false, self.vehicle.rear.wheel_inertia_kg_m2)]
+        {
+            let wheel_torque = b.wheel_max_torque_nm(front);
             let lambda_h = wheel_torque / (b.smoothing_rad_s * inertia) * h;
             if lambda_h > RK4_REAL_AXIS_LIMIT {
                 let min = wheel_torque * h / (RK4_REAL_AXIS_LIMIT * inertia);

@@ -421,6 +421,15 @@ impl Validate for Powertrain {
     }
 }
 
+impl Brakes {
+    /// Brake torque on one wheel of the front or rear axle at full pedal
+    /// [N m]: half its axle's share of `max_total_torque_nm`.
+    pub fn wheel_max_torque_nm(&self, front: bool) -> f64 {
+        let share = if front { self.front_fraction } else { 1.0 - self.front_fraction };
+        0.5 * share * self.max_total_torque_nm
+    }
+}
+
 impl Validate for Brakes {
     fn validate(&self, ctx: &Ctx) -> Result<(), ConfigError> {
         ctx.range("max_total_torque_nm", self.max_total_torque_nm, 100.0, 1e5)?;
