@@ -225,50 +225,9 @@ impl Preset {
         if th_off > th_max {
             return Err(ctx.invalid("theta_offset_deg", th_off.to_degrees(), format!("must not exceed theta_max_deg = {}", th_max.to_degrees())));
         }
-        self.check_brake_band()
-    }
-
-    /// The brake's fade band against the plant integrator. Below
-    /// `brakes.smoothing_rad_s` of wheel speed the brake torque is linear in
-    /// the speed (a regularised Coulomb friction), so a braked wheel near rest
-    /// is a first-order mode with eigenvalue -T_wheel / (w_band I_wheel). RK4
-    /// is stable on the negative real axis only for |lambda| h <= 2.785; past
-    /// that the wheel's speed diverges within the band (measured: a band of
-    /// 0.1 rad/s with the pedal held full at rest gave an energy error of
-    /// 671 J; 0.11 rad/s, |lambda| h = 2.54, stayed at 0.5 J). Checked at
-    /// full pedal, on the wheel's own spin inertia (the driveline adds to the
-    /// rear wheels' common mode only), for each axle.
-    fn check_brake_band(&self) -> Result<(), ConfigError> {
-        let ctx = Ctx::new(self.dir.join("vehicle.toml"));
-        let b = &self.vehicle.brakes;
-        let h = 1.0 / (self.sim.actuator_rate_hz * f64::from(self.sim.plant_substeps));
-        for (axle, front, inertia) in
-            [("front", true, self.vehicle.front.wheel_inertia_kg_m2), ("rear", false, self.vehicle.rear.wheel_inertia_kg_m2)]
-        {
-            let wheel_torque = b.wheel_max_torque_nm(front);
-            let lambda_h = wheel_torque / (b.smoothing_rad_s * inertia) * h;
-            if lambda_h > RK4_REAL_AXIS_LIMIT {
-                let min = wheel_torque * h / (RK4_REAL_AXIS_LIMIT * inertia);
-                return Err(ctx.invalid(
-                    "brakes.smoothing_rad_s",
-                    b.smoothing_rad_s,
-                    format!(
-                        "too small for the plant integrator: a {axle} wheel braked at full pedal near rest \
-                         ({wheel_torque:.0} N m over this band, {axle}.wheel_inertia_kg_m2 = {inertia}) has |lambda| h = {lambda_h:.2} \
-                         at the RK4 step h = {:.0} us (sim.toml: actuator_rate_hz, plant_substeps), and RK4 diverges above \
-                         {RK4_REAL_AXIS_LIMIT}; use a band above {min:.4} rad/s, or more plant_substeps",
-                        h * 1e6
-                    ),
-                ));
-            }
-        }
         Ok(())
     }
 }
-
-/// Where the stability region of the classical fourth-order Runge-Kutta
-/// method crosses the negative real axis: |lambda| h = 2.7853.
-pub const RK4_REAL_AXIS_LIMIT: f64 = 2.785;
 
 /// The preset shipped with the tool (relative to the workspace root).
 pub const DEFAULT_PRESET_DIR: &str = "config/presets/sports-car";

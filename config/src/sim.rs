@@ -9,8 +9,14 @@ use serde::Deserialize;
 pub struct Sim {
     /// Rate at which plant, drives and supervisor exchange samples [Hz].
     pub actuator_rate_hz: f64,
-    /// Fixed integration steps of the plant inside one actuator period.
+    /// Integration steps of the plant inside one actuator period, with the
+    /// stiff dissipative terms (brakes in their fade band, the tire's
+    /// low-speed contact damping) taken implicitly.
     pub plant_substeps: u32,
+    /// Explicit integration steps per period while the car moves through
+    /// the low-speed regime (launch, the end of a stop): the fast transients
+    /// of the tires and brakes there are resolved rather than damped.
+    pub plant_substeps_low_speed: u32,
     /// Periods by which the supervisor's reference lags the plant sample it
     /// was computed from (a vehicle-network delay, explicit in the protocol).
     pub supervisor_delay_steps: u32,
@@ -48,6 +54,9 @@ impl Validate for Sim {
         ctx.range("actuator_rate_hz", self.actuator_rate_hz, 100.0, 20_000.0)?;
         if !(1..=1000).contains(&self.plant_substeps) {
             return Err(ctx.invalid("plant_substeps", self.plant_substeps, "must be in [1, 1000]"));
+        }
+        if !(1..=1000).contains(&self.plant_substeps_low_speed) {
+            return Err(ctx.invalid("plant_substeps_low_speed", self.plant_substeps_low_speed, "must be in [1, 1000]"));
         }
         if self.supervisor_delay_steps > 100 {
             return Err(ctx.invalid("supervisor_delay_steps", self.supervisor_delay_steps, "must be in [0, 100]"));

@@ -83,8 +83,8 @@ fn malformed_other_files_name_their_key() {
     expect_error::<Actuator>("unknown limit mode", &edit(&a, mode, "generating_limit_mode = \"sometimes\""), "overhauling-load");
     expect_error::<Actuator>("missing limit mode", &edit(&a, &format!("{mode}\n"), ""), "generating_limit_mode");
     let s = shipped("sim.toml");
-    expect_error::<Sim>("zero substeps", &edit(&s, "plant_substeps = 10", "plant_substeps = 0"), "plant_substeps");
-    expect_error::<Sim>("negative substeps", &edit(&s, "plant_substeps = 10", "plant_substeps = -10"), "plant_substeps");
+    expect_error::<Sim>("zero substeps", &edit(&s, "plant_substeps = 1", "plant_substeps = 0"), "plant_substeps");
+    expect_error::<Sim>("negative substeps", &edit(&s, "plant_substeps = 1", "plant_substeps = -10"), "plant_substeps");
     expect_error::<Sim>(
         "watchdog under two periods",
         &edit(&s, "realtime_watchdog_ms = 20.0", "realtime_watchdog_ms = 1.5"),
@@ -123,34 +123,19 @@ fn preset_load_on_a_temp_copy_names_file_and_key() {
     assert!(err.contains("vehicle.toml") && err.contains("track_mm"), "{err}");
 }
 
-/// The brake's fade band is checked against the plant's RK4 step: a front
-/// wheel at full pedal has 0.5 * 0.62 * 9000 = 2790 N m on 1.0 kg m^2, so at
-/// h = 100 us the narrowest stable band is 2790e-4 / 2.785 = 0.1002 rad/s.
-/// More substeps allow a narrower band.
+/// The plant takes the brakes implicitly, so the loader accepts any
+/// positive fade band at any step; a band that is not positive is refused
+/// with its key.
 #[test]
-fn a_brake_band_the_integrator_cannot_step_is_refused_with_its_keys() {
-    let dir = preset_copy("brake-band", "vehicle.toml", "smoothing_rad_s = 0.2", "smoothing_rad_s = 0.1");
+fn any_positive_brake_band_loads_and_zero_is_refused() {
+    let dir = preset_copy("brake-band", "vehicle.toml", "smoothing_rad_s = 0.2", "smoothing_rad_s = 0.002");
+    let loaded = Preset::load(&dir);
+    std::fs::remove_dir_all(&dir).unwrap();
+    loaded.unwrap_or_else(|e| panic!("band 0.002 rad/s: {e}"));
+    let dir = preset_copy("brake-band-zero", "vehicle.toml", "smoothing_rad_s = 0.2", "smoothing_rad_s = 0.0");
     let err = Preset::load(&dir).map(|_| ()).unwrap_err().to_string();
-    println!("{err}");
-    assert!(
-        err.contains("vehicle.toml")
-            && err.contains("brakes.smoothing_rad_s")
-            && err.contains("front")
-            && err.contains("plant_substeps")
-            && err.contains("above 0.1002"),
-        "{err}"
-    );
-    // Twice the substeps halve the step: the same band is now stable.
-    let sim = shipped("sim.toml");
-    std::fs::write(dir.join("sim.toml"), edit(&sim, "plant_substeps = 10", "plant_substeps = 20")).unwrap();
-    let loaded = Preset::load(&dir);
     std::fs::remove_dir_all(&dir).unwrap();
-    loaded.unwrap_or_else(|e| panic!("20 substeps, band 0.1 rad/s: {e}"));
-    // Just above the limit at the shipped step loads.
-    let dir = preset_copy("brake-band-ok", "vehicle.toml", "smoothing_rad_s = 0.2", "smoothing_rad_s = 0.101");
-    let loaded = Preset::load(&dir);
-    std::fs::remove_dir_all(&dir).unwrap();
-    loaded.unwrap_or_else(|e| panic!("band 0.101 rad/s: {e}"));
+    assert!(err.contains("vehicle.toml") && err.contains("smoothing_rad_s"), "{err}");
 }
 
 #[test]

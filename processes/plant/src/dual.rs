@@ -12,6 +12,8 @@ pub trait Real: Copy + Add<Output = Self> + Sub<Output = Self> + Mul<Output = Se
     fn val(self) -> f64;
     fn sin(self) -> Self;
     fn cos(self) -> Self;
+    /// (sin, cos) from one evaluation of the pair.
+    fn sin_cos(self) -> (Self, Self);
     fn sqrt(self) -> Self;
     fn atan2(self, x: Self) -> Self;
 }
@@ -28,6 +30,9 @@ impl Real for f64 {
     }
     fn cos(self) -> Self {
         f64::cos(self)
+    }
+    fn sin_cos(self) -> (Self, Self) {
+        f64::sin_cos(self)
     }
     fn sqrt(self) -> Self {
         f64::sqrt(self)
@@ -95,6 +100,10 @@ impl<T: Real> Real for Dual<T> {
     }
     fn cos(self) -> Self {
         Dual { re: self.re.cos(), du: -(self.du * self.re.sin()) }
+    }
+    fn sin_cos(self) -> (Self, Self) {
+        let (s, c) = self.re.sin_cos();
+        (Dual { re: s, du: self.du * c }, Dual { re: c, du: -(self.du * s) })
     }
     fn sqrt(self) -> Self {
         let s = self.re.sqrt();

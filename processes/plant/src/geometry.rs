@@ -13,6 +13,17 @@ use std::f64::consts::PI;
 
 pub type P2 = [f64; 2];
 
+/// The strut length and its partial derivatives at one configuration.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Strut {
+    /// l_SD, eq. (8) [m].
+    pub length: f64,
+    /// dl_SD / dth_LW, eq. (14) [m/rad].
+    pub dl_dth_lw: f64,
+    /// dl_SD / dth_SL, eq. (20) [m/rad].
+    pub dl_dth_sl: f64,
+}
+
 fn sub(a: P2, b: P2) -> P2 {
     [a[0] - b[0], a[1] - b[1]]
 }
@@ -34,8 +45,8 @@ pub struct CornerGeometry {
     pub l_bd: f64,
     /// Which of the two closures of the four-bar the design uses (+1 / -1).
     branch: f64,
-    /// Upright angle (B to D) at static equilibrium [rad].
-    upright_se: f64,
+    /// Sine and cosine of the upright angle (B to D) at static equilibrium.
+    upright_se: (f64, f64),
     /// Wheel centre H relative to B at static equilibrium [m].
     hub_from_b: P2,
     /// AE*, EE* [m] (strut lower eye E relative to the lower wishbone).
@@ -73,7 +84,7 @@ impl CornerGeometry {
             l_cd,
             l_bd,
             branch,
-            upright_se: bd[1].atan2(bd[0]),
+            upright_se: bd[1].atan2(bd[0]).sin_cos(),
             hub_from_b: sub(hub, b),
             ae: h.ae_star_m,
             ee: h.ee_star_m,
@@ -125,26 +136,34 @@ impl CornerGeometry {
 
     /// Eq. (8): strut length l_SD = |EF|.
     pub fn strut_length(&self, th_lw: f64, th_sl: f64) -> f64 {
-        let (a0, a1) = self.a0_a1(th_lw, th_sl);
-        (self.l_sl * self.l_sl + a1 * self.l_sl + a0).sqrt()
+        self.strut(th_lw, th_sl).length
     }
 
     /// Eq. (14): dl_SD / dth_LW.
     pub fn dl_dth_lw(&self, th_lw: f64, th_sl: f64) -> f64 {
-        let al = &self.al;
-        let (s1, c1) = th_lw.sin_cos();
-        let (s12, c12) = (th_lw - th_sl).sin_cos();
-        let l = self.strut_length(th_lw, th_sl);
-        (-al[1] * s1 + al[2] * c1 - self.l_sl * (al[5] * s12 - al[6] * c12)) / (2.0 * l)
+        self.strut(th_lw, th_sl).dl_dth_lw
     }
 
     /// Eq. (20): dl_SD / dth_SL.
     pub fn dl_dth_sl(&self, th_lw: f64, th_sl: f64) -> f64 {
+        self.strut(th_lw, th_sl).dl_dth_sl
+    }
+
+    /// Eqs. (8), (9), (14) and (20) from one set of sines and cosines: the
+    /// strut length and its partial derivatives.
+    pub fn strut(&self, th_lw: f64, th_sl: f64) -> Strut {
         let al = &self.al;
+        let (s1, c1) = th_lw.sin_cos();
         let (s2, c2) = th_sl.sin_cos();
         let (s12, c12) = (th_lw - th_sl).sin_cos();
-        let l = self.strut_length(th_lw, th_sl);
-        self.l_sl / (2.0 * l) * (-al[3] * s2 + al[4] * c2 + al[5] * s12 - al[6] * c12)
+        let a0 = al[0] + al[1] * c1 + al[2] * s1;
+        let a1 = al[3] * c2 + al[4] * s2 + al[5] * c12 + al[6] * s12;
+        let l = (self.l_sl * self.l_sl + a1 * self.l_sl + a0).sqrt();
+        Strut {
+            length: l,
+            dl_dth_lw: (-al[1] * s1 + al[2] * c1 - self.l_sl * (al[5] * s12 - al[6] * c12)) / (2.0 * l),
+            dl_dth_sl: self.l_sl / (2.0 * l) * (-al[3] * s2 + al[4] * c2 + al[5] * s12 - al[6] * c12),
+        }
     }
 
     /// Eq. (16): the link angle th_SL_se aligned with the strut and pointing
@@ -177,8 +196,9 @@ impl CornerGeometry {
     /// closing the four-bar A-B-D-C (generic for exact derivatives).
     pub fn hub<T: Real>(&self, th_lw: T) -> [T; 2] {
         let k = T::cst;
-        let bx = k(self.a[0]) + k(self.l_ab) * th_lw.cos();
-        let by = k(self.a[1]) + k(self.l_ab) * th_lw.sin();
+        let (st, ct) = th_lw.sin_cos();
+        let bx = k(self.a[0]) + k(self.l_ab) * ct;
+        let by = k(self.a[1]) + k(self.l_ab) * st;
         let dx = k(self.c[0]) - bx;
         let dy = k(self.c[1]) - by;
         let d2 = dx * dx + dy * dy;
@@ -188,8 +208,12 @@ impl CornerGeometry {
         let (ux, uy) = (dx / d, dy / d);
         let px = bx + a * ux + k(self.branch) * h * uy;
         let py = by + a * uy - k(self.branch) * h * ux;
-        let rot = (py - by).atan2(px - bx) - k(self.upright_se);
-        let (s, c) = (rot.sin(), rot.cos());
+        // The upright's rotation from static equilibrium, from the
+        // direction of B-D (|BD| = l_BD by construction) and its angle at
+        // static equilibrium, without an arctangent.
+        let (su, cu) = self.upright_se;
+        let (ex, ey) = ((px - bx) / k(self.l_bd), (py - by) / k(self.l_bd));
+        let (c, s) = (ex * k(cu) + ey * k(su), ey * k(cu) - ex * k(su));
         let [hx, hy] = self.hub_from_b;
         [bx + k(hx) * c - k(hy) * s, by + k(hx) * s + k(hy) * c]
     }

@@ -19,11 +19,11 @@
 //! of every force equal to its generalized force times q', so energy is
 //! conserved in continuous time apart from the named inputs and losses.
 
-use crate::dual::{Dual, Real};
+use crate::dual::Real;
 use crate::geometry::CornerGeometry;
 use crate::io::LinkDrive;
 use crate::{aero, powertrain, tire};
-use nalgebra::{Matrix3, SMatrix, SVector, Vector3};
+use nalgebra::{Cholesky, Const, Matrix3, Matrix6, SMatrix, SVector, Vector3, Vector6};
 use savgs_config::vehicle::{Aero, Brakes, Powertrain, Tire};
 
 pub const NQ: usize = 18;
@@ -33,7 +33,6 @@ pub const NE: usize = 10;
 pub const NS: usize = 2 * NQ + 8 + NE;
 
 pub type VecQ = SVector<f64, NQ>;
-pub type MatQ = SMatrix<f64, NQ, NQ>;
 pub type State = SVector<f64, NS>;
 
 pub const IX: usize = 0;
@@ -101,8 +100,10 @@ pub struct CornerParams {
 #[derive(Debug, Clone, PartialEq)]
 pub struct Model {
     pub corners: [CornerParams; 4],
-    /// Sprung point masses: chassis-frame position, mass.
-    pub chassis_points: [([f64; 3], f64); 7],
+    /// Sprung mass [kg] and its principal inertias about its centre of
+    /// mass, roll, pitch, yaw [kg m^2].
+    pub sprung_mass: f64,
+    pub sprung_inertia: Vector3<f64>,
     pub gravity: f64,
     pub tire: Tire,
     pub tire_k: f64,
@@ -157,76 +158,234 @@ pub struct Aux {
 
 /// R = Rz(yaw) Ry(pitch) Rx(roll): chassis to world.
 pub fn rotation<T: Real>(roll: T, pitch: T, yaw: T) -> [[T; 3]; 3] {
-    let (sr, cr) = (roll.sin(), roll.cos());
-    let (sp, cp) = (pitch.sin(), pitch.cos());
-    let (sy, cy) = (yaw.sin(), yaw.cos());
+    let (sr, cr) = roll.sin_cos();
+    let (sp, cp) = pitch.sin_cos();
+    let (sy, cy) = yaw.sin_cos();
     [[cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr], [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr], [-sp, cp * sr, cp * cr]]
 }
 
-fn mat3(m: [[f64; 3]; 3]) -> Matrix3<f64> {
-    Matrix3::new(m[0][0], m[0][1], m[0][2], m[1][0], m[1][1], m[1][2], m[2][0], m[2][1], m[2][2])
+/// [w]x, the cross-product matrix: [w]x r = w x r.
+fn skew(w: &Vector3<f64>) -> Matrix3<f64> {
+    Matrix3::new(0.0, -w[2], w[1], w[2], 0.0, -w[0], -w[1], w[0], 0.0)
 }
 
-/// The chassis rotation, its partial derivatives with respect to the three
-/// angles, and its first and second time derivatives at angle rates `w`.
+/// The chassis rotation R (chassis to world) and the body-frame angular
+/// velocity it turns with. With Z-Y-X angles a = (roll, pitch, yaw) the
+/// body rate is w = E(a) a', so that dR/dt = R [w]x, dR/da_k = R [E_k]x,
+/// and the velocity-product part of d2R/dt2 is R ([w]x^2 + [E' a']x).
 pub struct Pose {
     pub r: Matrix3<f64>,
-    pub dr: [Matrix3<f64>; 3],
-    pub rdot: Matrix3<f64>,
-    pub rddot: Matrix3<f64>,
+    /// Columns E_k: the body rate per unit rate of roll, pitch, yaw.
+    pub e: Matrix3<f64>,
+    /// Body-frame angular velocity w = E a' [rad/s].
+    pub w: Vector3<f64>,
+    /// E' a', the part of dw/dt that is not E a'' [rad/s^2].
+    pub w_dot: Vector3<f64>,
+    /// sin and cos of roll and pitch.
+    pub sr: f64,
+    pub cr: f64,
+    pub sp: f64,
+    pub cp: f64,
 }
 
 impl Pose {
-    pub fn new(a: [f64; 3], w: [f64; 3]) -> Pose {
-        let mut dr = [Matrix3::zeros(); 3];
-        for (k, d) in dr.iter_mut().enumerate() {
-            let v = |i: usize| Dual { re: a[i], du: if i == k { 1.0 } else { 0.0 } };
-            let m = rotation(v(0), v(1), v(2));
-            *d = mat3(m.map(|row| row.map(|x| x.du)));
-        }
-        let v = |i: usize| Dual { re: Dual { re: a[i], du: w[i] }, du: Dual { re: w[i], du: 0.0 } };
-        let m = rotation(v(0), v(1), v(2));
-        Pose {
-            r: mat3(m.map(|row| row.map(|x| x.re.re))),
-            dr,
-            rdot: mat3(m.map(|row| row.map(|x| x.re.du))),
-            rddot: mat3(m.map(|row| row.map(|x| x.du.du))),
-        }
+    pub fn new(a: [f64; 3], rate: [f64; 3]) -> Pose {
+        let (sr, cr) = a[0].sin_cos();
+        let (sp, cp) = a[1].sin_cos();
+        let (sy, cy) = a[2].sin_cos();
+        let r = Matrix3::new(cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr, sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr, -sp, cp * sr, cp * cr);
+        let e = Matrix3::new(1.0, 0.0, -sp, 0.0, cr, cp * sr, 0.0, -sr, cp * cr);
+        let (wr, wp, wy) = (rate[0], rate[1], rate[2]);
+        let w = e * Vector3::new(wr, wp, wy);
+        let w_dot = Vector3::new(-cp * wp * wy, -sr * wr * wp + (cp * cr * wr - sp * sr * wp) * wy, -cr * wr * wp - (sp * cr * wp + cp * sr * wr) * wy);
+        Pose { r, e, w, w_dot, sr, cr, sp, cp }
+    }
+
+    /// dR/da_k.
+    pub fn dr(&self, k: usize) -> Matrix3<f64> {
+        self.r * skew(&self.e.column(k).into_owned())
+    }
+
+    /// dR/dt.
+    pub fn rdot(&self) -> Matrix3<f64> {
+        self.r * skew(&self.w)
+    }
+
+    /// d2R/dt2 at zero angle accelerations.
+    pub fn rddot(&self) -> Matrix3<f64> {
+        let s = skew(&self.w);
+        self.r * (s * s + skew(&self.w_dot))
+    }
+
+    /// Velocity of the chassis-fixed point `p` relative to the chassis origin, world frame.
+    fn point_velocity(&self, p: &Vector3<f64>) -> Vector3<f64> {
+        self.r * self.w.cross(p)
     }
 }
 
-/// A Jacobian with at most seven non-zero columns: the six chassis
-/// coordinates and one more (`extra`).
-struct Jac {
-    cols: [Vector3<f64>; 7],
-    extra: usize,
+/// The mass matrix in the structure the model gives it. The chassis
+/// coordinates (x, y, z, roll, pitch, yaw) form a dense block; each
+/// wishbone angle and each wheel spin couples to the chassis alone (the
+/// two rear spins also to each other, through the differential carrier's
+/// inertia); each link only to itself (its inertia turns relative to the
+/// chassis about the link axis). The full 18 x 18 matrix is never formed:
+/// the solve eliminates the corner coordinates onto the chassis block
+/// (a Schur complement) and factors only that 6 x 6 block.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MassMatrix {
+    pub chassis: Matrix6<f64>,
+    /// Wishbone angle c: its column in the chassis rows, and its diagonal entry.
+    pub th_col: [Vector6<f64>; 4],
+    pub th_diag: [f64; 4],
+    /// Wheel spin c: its column in the chassis rows, and its diagonal entry.
+    pub spin_col: [Vector6<f64>; 4],
+    pub spin_diag: [f64; 4],
+    /// The entry between the two rear spins.
+    pub rear_spin_cross: f64,
+    /// Each link's inertia, with the reflected rotor and gearbox.
+    pub link: f64,
 }
 
-impl Jac {
-    fn idx(&self, k: usize) -> usize {
-        if k < 6 {
-            k
-        } else {
-            self.extra
+fn chassis_part(v: &VecQ) -> Vector6<f64> {
+    Vector6::new(v[0], v[1], v[2], v[3], v[4], v[5])
+}
+
+impl MassMatrix {
+    /// M v.
+    pub fn mul(&self, v: &VecQ) -> VecQ {
+        let vc = chassis_part(v);
+        let mut out = VecQ::zeros();
+        let mut c = self.chassis * vc;
+        for k in 0..4 {
+            c += self.th_col[k] * v[ith(k)] + self.spin_col[k] * v[ispin(k)];
+            out[ith(k)] = self.th_col[k].dot(&vc) + self.th_diag[k] * v[ith(k)];
+            out[ispin(k)] = self.spin_col[k].dot(&vc) + self.spin_diag[k] * v[ispin(k)];
+            out[ilink(k)] = self.link * v[ilink(k)];
         }
+        out[ispin(2)] += self.rear_spin_cross * v[ispin(3)];
+        out[ispin(3)] += self.rear_spin_cross * v[ispin(2)];
+        for i in 0..6 {
+            out[i] = c[i];
+        }
+        out
     }
-    fn add_mass(&self, m: f64, mm: &mut MatQ) {
-        for a in 0..7 {
-            for b in 0..7 {
-                mm[(self.idx(a), self.idx(b))] += m * self.cols[a].dot(&self.cols[b]);
-            }
+
+    /// The dense matrix (tests and diagnostics).
+    pub fn dense(&self) -> SMatrix<f64, NQ, NQ> {
+        let mut m = SMatrix::<f64, NQ, NQ>::zeros();
+        for i in 0..NQ {
+            let mut e = VecQ::zeros();
+            e[i] = 1.0;
+            m.set_column(i, &self.mul(&e));
         }
+        m
     }
-    fn add_force(&self, f: &Vector3<f64>, rhs: &mut VecQ) {
-        for a in 0..7 {
-            rhs[self.idx(a)] += self.cols[a].dot(f);
+
+    /// Factors the matrix with the links in `locked` held (their rows and
+    /// columns removed, their accelerations zero). None if it is not
+    /// positive definite.
+    pub fn factor(&self, locked: [bool; 4]) -> Option<Factored> {
+        let mut s = self.chassis;
+        for k in 0..4 {
+            s -= self.th_col[k] * self.th_col[k].transpose() / self.th_diag[k];
         }
+        for k in 0..2 {
+            s -= self.spin_col[k] * self.spin_col[k].transpose() / self.spin_diag[k];
+        }
+        // The rear pair: D = [[d2, x], [x, d3]], S -= B D^-1 B^T.
+        let (d2, d3, x) = (self.spin_diag[2], self.spin_diag[3], self.rear_spin_cross);
+        let det = d2 * d3 - x * x;
+        if !(det > 0.0 && self.th_diag.iter().chain(&self.spin_diag[..2]).all(|d| *d > 0.0) && self.link > 0.0) {
+            return None;
+        }
+        let rear_inv = [d3 / det, -x / det, d2 / det];
+        let (b2, b3) = (self.spin_col[2], self.spin_col[3]);
+        s -= (b2 * b2.transpose()) * rear_inv[0] + (b2 * b3.transpose() + b3 * b2.transpose()) * rear_inv[1] + (b3 * b3.transpose()) * rear_inv[2];
+        let chassis = s.cholesky()?;
+        Some(Factored { m: *self, chassis, rear_inv, locked })
     }
 }
 
-/// Jacobian of a chassis-fixed point `r` (chassis frame).
-fn chassis_jac(p: &Pose, r: &Vector3<f64>) -> Jac {
-    Jac { cols: [Vector3::x(), Vector3::y(), Vector3::z(), p.dr[0] * r, p.dr[1] * r, p.dr[2] * r, Vector3::zeros()], extra: 0 }
+/// A factored [`MassMatrix`], for solves.
+pub struct Factored {
+    m: MassMatrix,
+    chassis: Cholesky<f64, Const<6>>,
+    rear_inv: [f64; 3],
+    locked: [bool; 4],
+}
+
+impl Factored {
+    /// M^-1 rhs (the locked links' entries zero).
+    pub fn solve(&self, rhs: &VecQ) -> VecQ {
+        let m = &self.m;
+        let mut rc = chassis_part(rhs);
+        for k in 0..4 {
+            rc -= m.th_col[k] * (rhs[ith(k)] / m.th_diag[k]);
+        }
+        for k in 0..2 {
+            rc -= m.spin_col[k] * (rhs[ispin(k)] / m.spin_diag[k]);
+        }
+        let (r2, r3) = (rhs[ispin(2)], rhs[ispin(3)]);
+        let (y2, y3) = (self.rear_inv[0] * r2 + self.rear_inv[1] * r3, self.rear_inv[1] * r2 + self.rear_inv[2] * r3);
+        rc -= m.spin_col[2] * y2 + m.spin_col[3] * y3;
+        let ac = self.chassis.solve(&rc);
+        let mut a = VecQ::zeros();
+        for i in 0..6 {
+            a[i] = ac[i];
+        }
+        for k in 0..4 {
+            a[ith(k)] = (rhs[ith(k)] - m.th_col[k].dot(&ac)) / m.th_diag[k];
+            a[ilink(k)] = if self.locked[k] { 0.0 } else { rhs[ilink(k)] / m.link };
+        }
+        for k in 0..2 {
+            a[ispin(k)] = (rhs[ispin(k)] - m.spin_col[k].dot(&ac)) / m.spin_diag[k];
+        }
+        let (e2, e3) = (r2 - m.spin_col[2].dot(&ac), r3 - m.spin_col[3].dot(&ac));
+        a[ispin(2)] = self.rear_inv[0] * e2 + self.rear_inv[1] * e3;
+        a[ispin(3)] = self.rear_inv[1] * e2 + self.rear_inv[2] * e3;
+        a
+    }
+}
+
+/// Adds a point mass `m` at chassis-frame position `p` that also moves with
+/// one wishbone angle (`dp` = dp/dth, chassis frame) to the mass matrix.
+/// Its world Jacobian is [I3 | R [E_k]x p ... | R dp]; the products follow
+/// with R^T R = I: translation-rotation -m R [p]x E, rotation-rotation
+/// m E^T (|p|^2 I - p p^T) E, translation-th m R dp, rotation-th
+/// m E^T (p x dp), th-th m |dp|^2.
+fn add_hub_mass(pose: &Pose, m: f64, p: &Vector3<f64>, dp: &Vector3<f64>, th: usize, mm: &mut MassMatrix) {
+    let c = th - ith(0);
+    let tr = -(pose.r * skew(p) * pose.e) * m;
+    let inertia = (Matrix3::identity() * p.norm_squared() - p * p.transpose()) * m;
+    let rr = pose.e.transpose() * inertia * pose.e;
+    for i in 0..3 {
+        mm.chassis[(i, i)] += m;
+        for j in 0..3 {
+            mm.chassis[(i, 3 + j)] += tr[(i, j)];
+            mm.chassis[(3 + j, i)] += tr[(i, j)];
+            mm.chassis[(3 + i, 3 + j)] += rr[(i, j)];
+        }
+    }
+    let t = pose.r * dp * m;
+    let rot = pose.e.transpose() * p.cross(dp) * m;
+    mm.th_col[c] += Vector6::new(t[0], t[1], t[2], rot[0], rot[1], rot[2]);
+    mm.th_diag[c] += m * dp.norm_squared();
+}
+
+/// Adds the generalized force of a world force `f` acting at the
+/// chassis-frame point `p` of a body that moves with the chassis (and with
+/// wishbone angle `th`, `dp` = dp/dth, when given): f on the translation,
+/// E^T (p x R^T f) on the angles, dp . R^T f on th.
+fn add_point_force(pose: &Pose, f: &Vector3<f64>, p: &Vector3<f64>, th: Option<(usize, &Vector3<f64>)>, rhs: &mut VecQ) {
+    let fb = pose.r.transpose() * f;
+    let tq = pose.e.transpose() * p.cross(&fb);
+    for i in 0..3 {
+        rhs[i] += f[i];
+        rhs[3 + i] += tq[i];
+    }
+    if let Some((i, dp)) = th {
+        rhs[i] += dp.dot(&fb);
+    }
 }
 
 /// Chassis-frame wheel centre of corner `c` and its first and second
@@ -248,32 +407,60 @@ pub fn hub_local(cp: &CornerParams, th: f64) -> (Vector3<f64>, Vector3<f64>, Vec
 /// -I a (a' . q') - I s (a' - A^T q') to the right-hand side, with
 /// s = a . q', A = da/dq, a' = A q'. This carries the reaction of the wheels'
 /// angular acceleration to the chassis (pitch).
-fn wheel_spin_inertia(inertia: f64, spin: usize, q: &VecQ, v: &VecQ, mass: &mut MatQ, rhs: &mut VecQ) {
-    let (sr, cr) = q[IROLL].sin_cos();
-    let (sp, cp) = q[IPITCH].sin_cos();
+fn wheel_spin_inertia(inertia: f64, c: usize, pose: &Pose, v: &VecQ, mass: &mut MassMatrix, rhs: &mut VecQ) {
+    let spin = ispin(c);
+    let (sr, cr, sp, cp) = (pose.sr, pose.cr, pose.sp, pose.cp);
     let (wr, wp, wy) = (v[IROLL], v[IPITCH], v[IYAW]);
-    let idx = [spin, IPITCH, IYAW];
-    let a = [1.0, cr, cp * sr];
-    let a_dot = [0.0, -sr * wr, cp * cr * wr - sp * sr * wp];
+    let a = [cr, cp * sr];
+    let a_dot = [-sr * wr, cp * cr * wr - sp * sr * wp];
     // A^T q' on (roll, pitch).
     let at_roll = -sr * wp + cp * cr * wy;
     let at_pitch = -sp * sr * wy;
-    let s = a[0] * v[spin] + a[1] * wp + a[2] * wy;
-    let adq = a_dot[1] * wp + a_dot[2] * wy;
-    for i in 0..3 {
-        for j in 0..3 {
-            mass[(idx[i], idx[j])] += inertia * a[i] * a[j];
+    let s = v[spin] + a[0] * wp + a[1] * wy;
+    let adq = a_dot[0] * wp + a_dot[1] * wy;
+    mass.spin_diag[c] += inertia;
+    for i in 0..2 {
+        mass.spin_col[c][IPITCH + i] += inertia * a[i];
+        for j in 0..2 {
+            mass.chassis[(IPITCH + i, IPITCH + j)] += inertia * a[i] * a[j];
         }
-        rhs[idx[i]] -= inertia * a[i] * adq;
+        rhs[IPITCH + i] -= inertia * a[i] * adq;
     }
-    rhs[IPITCH] -= inertia * s * (a_dot[1] - at_pitch);
-    rhs[IYAW] -= inertia * s * a_dot[2];
+    rhs[spin] -= inertia * adq;
+    rhs[IPITCH] -= inertia * s * (a_dot[0] - at_pitch);
+    rhs[IYAW] -= inertia * s * a_dot[1];
     rhs[IROLL] -= inertia * s * (0.0 - at_roll);
+}
+
+/// Which stiff dissipative terms an evaluation leaves out, for the plant's
+/// step to apply them implicitly (see `Plant::step`): the brake torque of
+/// each wheel near rest (in or near its fade band), and the tire's
+/// low-speed contact damping. Outputs evaluate every term at the state.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct StiffTerms {
+    pub implicit_brakes: [bool; 4],
+    pub implicit_contact: bool,
+}
+
+impl StiffTerms {
+    /// Every term in the evaluation.
+    pub const INCLUDED: StiffTerms = StiffTerms { implicit_brakes: [false; 4], implicit_contact: false };
+}
+
+/// A damper on one slip direction of one tire's contact: the slip speed is
+/// `row . q'`, the force along it -rate * slip speed.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ContactDamper {
+    /// The Jacobian row of the slip speed; also the generalized force of a
+    /// unit force along the direction (virtual power).
+    pub row: VecQ,
+    /// Damping rate [N s/m], zero above the tire's low speed.
+    pub rate: f64,
 }
 
 /// The right-hand side of the equations of motion before the solve.
 pub struct Assembly {
-    pub mass: MatQ,
+    pub mass: MassMatrix,
     pub rhs: VecQ,
     /// Time derivatives of the slip and energy states.
     pub other: [f64; 8 + NE],
@@ -287,30 +474,111 @@ impl Model {
         s.fixed_rows::<NQ>(NQ).into_owned()
     }
 
+    /// Whether the tire's low-speed contact damping acts on some tire at
+    /// state `s` (a loaded tire whose wheel centre moves forward slower than
+    /// the tire's low speed).
+    pub fn contact_damping_acts(&self, s: &State) -> bool {
+        let q = Self::q(s);
+        let v = Self::v(s);
+        let pose = Pose::new([q[IROLL], q[IPITCH], q[IYAW]], [v[IROLL], v[IPITCH], v[IYAW]]);
+        let x = Vector3::new(q[0], q[1], q[2]);
+        let xd = Vector3::new(v[0], v[1], v[2]);
+        let (syaw, cyaw) = q[IYAW].sin_cos();
+        let heading = Vector3::new(cyaw, syaw, 0.0);
+        self.corners.iter().enumerate().any(|(c, cp)| {
+            let (r, r1, _) = hub_local(cp, q[ith(c)]);
+            let p_hub = x + pose.r * r;
+            let v_hub = xd + pose.point_velocity(&r) + pose.r * r1 * v[ith(c)];
+            p_hub[2] < cp.tire_radius && heading.dot(&v_hub).abs() < self.tire.low_speed_mps
+        })
+    }
+
+    /// What the implicit sub-steps need at state `s`: the mass matrix and
+    /// the low-speed contact dampers, longitudinal and lateral per tire
+    /// (indices 2c and 2c + 1), with the same kinematics as [`Model::assemble`].
+    pub fn implicit_terms(&self, s: &State) -> (MassMatrix, [ContactDamper; 8]) {
+        let q = Self::q(s);
+        let v = Self::v(s);
+        let pose = Pose::new([q[IROLL], q[IPITCH], q[IYAW]], [v[IROLL], v[IPITCH], v[IYAW]]);
+        let x = Vector3::new(q[0], q[1], q[2]);
+        let xd = Vector3::new(v[0], v[1], v[2]);
+        let (syaw, cyaw) = q[IYAW].sin_cos();
+        let heading = Vector3::new(cyaw, syaw, 0.0);
+        let lateral = Vector3::new(-syaw, cyaw, 0.0);
+        let mut mass = self.mass_base(&pose);
+        let mut dampers = [ContactDamper { row: VecQ::zeros(), rate: 0.0 }; 8];
+        for (c, cp) in self.corners.iter().enumerate() {
+            let (r, r1, _) = hub_local(cp, q[ith(c)]);
+            add_hub_mass(&pose, cp.unsprung_mass, &r, &r1, ith(c), &mut mass);
+            wheel_spin_inertia(cp.wheel_inertia, c, &pose, &VecQ::zeros(), &mut mass, &mut VecQ::zeros());
+            let p_hub = x + pose.r * r;
+            let v_hub = xd + pose.point_velocity(&r) + pose.r * r1 * v[ith(c)];
+            let defl = cp.tire_radius - p_hub[2];
+            let fz = if defl > 0.0 { (self.tire_k * defl - self.tire_c * v_hub[2]).max(0.0) } else { 0.0 };
+            let rate = tire::contact_damping(&self.tire, fz, heading.dot(&v_hub));
+            if rate == 0.0 {
+                continue;
+            }
+            let p = r + pose.r.transpose() * Vector3::new(0.0, 0.0, -cp.rolling_radius);
+            for (k, dir) in [heading, lateral].iter().enumerate() {
+                let mut row = VecQ::zeros();
+                add_point_force(&pose, dir, &p, Some((ith(c), &r1)), &mut row);
+                row[ispin(c)] -= cp.rolling_radius * heading.dot(dir);
+                dampers[2 * c + k] = ContactDamper { row, rate };
+            }
+        }
+        (mass, dampers)
+    }
+
+    /// The sprung body (mass and principal inertias about its centre of
+    /// mass: T = m/2 |x'|^2 + 1/2 w^T I w), the carrier and the links.
+    fn mass_base(&self, pose: &Pose) -> MassMatrix {
+        let mut chassis = Matrix6::zeros();
+        let rot = pose.e.transpose() * Matrix3::from_diagonal(&self.sprung_inertia) * pose.e;
+        for i in 0..3 {
+            chassis[(i, i)] = self.sprung_mass;
+            for j in 0..3 {
+                chassis[(3 + i, 3 + j)] = rot[(i, j)];
+            }
+        }
+        let ci = self.carrier_inertia / 4.0;
+        MassMatrix {
+            chassis,
+            th_col: [Vector6::zeros(); 4],
+            th_diag: [0.0; 4],
+            spin_col: [Vector6::zeros(); 4],
+            spin_diag: [0.0, 0.0, ci, ci],
+            rear_spin_cross: ci,
+            link: self.link_inertia,
+        }
+    }
+
     /// Mass matrix, generalized forces minus velocity-product terms, slip
     /// and energy rates, and (into `aux`) the quantities of the outputs.
-    pub fn assemble(&self, s: &State, u: &Inputs, aux: &mut Aux) -> Assembly {
+    pub fn assemble(&self, s: &State, u: &Inputs, stiff: StiffTerms, aux: &mut Aux) -> Assembly {
         let q = Self::q(s);
         let v = Self::v(s);
         let g = self.gravity;
         let pose = Pose::new([q[IROLL], q[IPITCH], q[IYAW]], [v[IROLL], v[IPITCH], v[IYAW]]);
         let x = Vector3::new(q[0], q[1], q[2]);
         let xd = Vector3::new(v[0], v[1], v[2]);
-        let mut mass = MatQ::zeros();
+        let mut mass = self.mass_base(&pose);
         let mut rhs = VecQ::zeros();
         let mut other = [0.0; 8 + NE];
-        let mut pe = 0.0;
         let mut spring = 0.0;
+        // Gravity in the chassis frame.
+        let g_body = Vector3::new(pose.r[(2, 0)], pose.r[(2, 1)], pose.r[(2, 2)]) * -g;
 
-        // Sprung point masses.
-        for (r, m) in &self.chassis_points {
-            let r = Vector3::new(r[0], r[1], r[2]);
-            let j = chassis_jac(&pose, &r);
-            j.add_mass(*m, &mut mass);
-            let b = pose.rddot * r;
-            j.add_force(&(Vector3::new(0.0, 0.0, -m * g) - b * *m), &mut rhs);
-            pe += m * g * (x + pose.r * r)[2];
+        // The sprung body: gravity at its centre of mass, and Euler's
+        // velocity-product term -E^T (I E' a' + w x I w).
+        let iw = self.sprung_inertia.component_mul(&pose.w);
+        let euler = self.sprung_inertia.component_mul(&pose.w_dot) + pose.w.cross(&iw);
+        let tq = pose.e.transpose() * euler;
+        rhs[IZ] -= self.sprung_mass * g;
+        for i in 0..3 {
+            rhs[3 + i] -= tq[i];
         }
+        let mut pe = self.sprung_mass * g * x[2];
 
         let (syaw, cyaw) = q[IYAW].sin_cos();
         let heading = Vector3::new(cyaw, syaw, 0.0);
@@ -336,12 +604,6 @@ impl Model {
         p_diff += t_rl * v[ispin(2)] + t_rr * v[ispin(3)] - t_c * w_c;
         rhs[ispin(2)] += t_rl;
         rhs[ispin(3)] += t_rr;
-        let ci = self.carrier_inertia / 4.0;
-        for a in [ispin(2), ispin(3)] {
-            for b in [ispin(2), ispin(3)] {
-                mass[(a, b)] += ci;
-            }
-        }
 
         for (c, cp) in self.corners.iter().enumerate() {
             let th = q[ith(c)];
@@ -349,13 +611,14 @@ impl Model {
             let (r, r1, r2) = hub_local(cp, th);
             hub_z[c] = r[2];
             hub_dz[c] = r1[2];
-            let mut cols = [Vector3::x(), Vector3::y(), Vector3::z(), pose.dr[0] * r, pose.dr[1] * r, pose.dr[2] * r, pose.r * r1];
-            let jh = Jac { cols, extra: ith(c) };
-            jh.add_mass(cp.unsprung_mass, &mut mass);
-            let b = pose.rddot * r + pose.rdot * r1 * (2.0 * thd) + pose.r * r2 * (thd * thd);
-            jh.add_force(&(Vector3::new(0.0, 0.0, -cp.unsprung_mass * g) - b * cp.unsprung_mass), &mut rhs);
+            add_hub_mass(&pose, cp.unsprung_mass, &r, &r1, ith(c), &mut mass);
+            // Velocity-product acceleration of the hub, chassis frame:
+            // w x (w x r) + (E' a') x r + 2 th' w x r1 + th'^2 r2.
+            let b = pose.w.cross(&pose.w.cross(&r)) + pose.w_dot.cross(&r) + pose.w.cross(&r1) * (2.0 * thd) + r2 * (thd * thd);
+            let f_hub = pose.r * ((g_body - b) * cp.unsprung_mass);
+            add_point_force(&pose, &f_hub, &r, Some((ith(c), &r1)), &mut rhs);
             let p_hub = x + pose.r * r;
-            let v_hub = xd + pose.rdot * r + pose.r * r1 * thd;
+            let v_hub = xd + pose.point_velocity(&r) + pose.r * r1 * thd;
             pe += cp.unsprung_mass * g * p_hub[2];
 
             // Tire: radial spring-damper (no tension), contact forces at the
@@ -369,21 +632,21 @@ impl Model {
                 (0.0, 0.0)
             };
             let r_b = pose.r.transpose() * Vector3::new(0.0, 0.0, -cp.rolling_radius);
-            for k in 0..3 {
-                cols[3 + k] += pose.dr[k] * r_b;
-            }
-            let jc = Jac { cols, extra: ith(c) };
             let spin = ispin(c);
             let w = v[spin];
-            let v_c = v_hub + pose.rdot * r_b - heading * (cp.rolling_radius * w);
+            let v_c = v_hub + pose.point_velocity(&r_b) - heading * (cp.rolling_radius * w);
             let v_sx = heading.dot(&v_c);
             let v_sy = lateral.dot(&v_c);
             let v_x = heading.dot(&v_hub);
             let kap = s[ikappa(c)];
             let sly = s[islip_y(c)];
-            let f = tire::forces(&self.tire, kap, sly, fz, v_sx, v_sy, v_x);
+            let f = if stiff.implicit_contact {
+                tire::forces_undamped(&self.tire, kap, sly, fz, v_x)
+            } else {
+                tire::forces(&self.tire, kap, sly, fz, v_sx, v_sy, v_x)
+            };
             let fc = heading * f.fx + lateral * f.fy + Vector3::new(0.0, 0.0, fz);
-            jc.add_force(&fc, &mut rhs);
+            add_point_force(&pose, &fc, &(r + r_b), Some((ith(c), &r1)), &mut rhs);
             rhs[spin] -= cp.rolling_radius * heading.dot(&fc);
             p_slip += f.fx * v_sx + f.fy * v_sy;
             p_tdamp += (fz - fz_spring) * v_c[2];
@@ -393,18 +656,20 @@ impl Model {
 
             // Rolling resistance and brakes on the wheel spin.
             let t_roll = -self.tire.rolling_resistance * fz * cp.rolling_radius * powertrain::smooth_sign(w, self.brakes.smoothing_rad_s);
-            let t_brake = powertrain::brake_torque(&self.brakes, cp.front, u.brake, w, kap);
-            rhs[spin] += t_roll + t_brake;
+            rhs[spin] += t_roll;
             p_roll += t_roll * w;
-            p_brake += t_brake * w;
-            wheel_spin_inertia(cp.wheel_inertia, spin, &q, &v, &mut mass, &mut rhs);
+            if !stiff.implicit_brakes[c] {
+                let t_brake = powertrain::brake_torque(&self.brakes, cp.front, u.brake, w, kap);
+                rhs[spin] += t_brake;
+                p_brake += t_brake * w;
+            }
+            wheel_spin_inertia(cp.wheel_inertia, c, &pose, &v, &mut mass, &mut rhs);
 
             // Strut between E (lower wishbone) and F (link end), eqs. (8), (14), (20).
             let link = ilink(c);
             let th_sl = cp.geo.th_sl_se + q[link];
-            let l = cp.geo.strut_length(th, th_sl);
-            let dl_lw = cp.geo.dl_dth_lw(th, th_sl);
-            let dl_sl = cp.geo.dl_dth_sl(th, th_sl);
+            let st = cp.geo.strut(th, th_sl);
+            let (l, dl_lw, dl_sl) = (st.length, st.dl_dth_lw, st.dl_dth_sl);
             let ld = dl_lw * thd + dl_sl * v[link];
             let f_spring = cp.spring_k * (cp.strut_free_length - l);
             let f_damp = -cp.damper_c * ld;
@@ -412,7 +677,6 @@ impl Model {
             rhs[ith(c)] += (f_spring + f_damp) * dl_lw;
             rhs[link] += (f_spring + f_damp) * dl_sl;
             p_damp += f_damp * ld;
-            mass[(link, link)] += self.link_inertia;
             match u.links[c] {
                 LinkDrive::Locked => {}
                 LinkDrive::Torque(t) => {
@@ -450,21 +714,21 @@ impl Model {
 
         // Aero: drag at its centre of pressure, downforce at the axles.
         let rd = Vector3::new(self.drag_point[0], self.drag_point[1], self.drag_point[2]);
-        let vd = xd + pose.rdot * rd;
+        let vd = xd + pose.point_velocity(&rd);
         let fd = aero::drag(&self.aero, [vd[0], vd[1], vd[2]]);
         let fd = Vector3::new(fd[0], fd[1], fd[2]);
-        chassis_jac(&pose, &rd).add_force(&fd, &mut rhs);
+        add_point_force(&pose, &fd, &rd, None, &mut rhs);
         p_aero += fd.dot(&vd);
         let (ff, fr) = aero::downforce(&self.aero, heading.dot(&xd));
         for (pt, f) in self.downforce_points.iter().zip([ff, fr]) {
             let rp = Vector3::new(pt[0], pt[1], pt[2]);
-            let vp = xd + pose.rdot * rp;
+            let vp = xd + pose.point_velocity(&rp);
             let fv = Vector3::new(0.0, 0.0, -f);
-            chassis_jac(&pose, &rp).add_force(&fv, &mut rhs);
+            add_point_force(&pose, &fv, &rp, None, &mut rhs);
             p_aero += fv.dot(&vp);
         }
 
-        aux.kinetic = 0.5 * v.dot(&(mass * v));
+        aux.kinetic = 0.5 * v.dot(&mass.mul(&v));
         aux.potential_gravity = pe;
         aux.spring = spring;
         other[8 + E_ENGINE] = p_engine;
@@ -482,28 +746,15 @@ impl Model {
 
     /// Generalized accelerations from an assembly, with locked links frozen.
     pub fn accelerations(&self, a: &Assembly, links: &[LinkDrive; 4]) -> VecQ {
-        let mut m = a.mass;
-        let mut rhs = a.rhs;
-        for (c, d) in links.iter().enumerate() {
-            if matches!(d, LinkDrive::Locked) {
-                let i = ilink(c);
-                for k in 0..NQ {
-                    m[(i, k)] = 0.0;
-                    m[(k, i)] = 0.0;
-                }
-                m[(i, i)] = 1.0;
-                rhs[i] = 0.0;
-            }
-        }
-        match m.cholesky() {
-            Some(ch) => ch.solve(&rhs),
+        match a.mass.factor(locked(links)) {
+            Some(f) => f.solve(&a.rhs),
             None => VecQ::from_element(f64::NAN),
         }
     }
 
     /// ds/dt.
-    pub fn derivative(&self, s: &State, u: &Inputs, aux: &mut Aux) -> State {
-        let a = self.assemble(s, u, aux);
+    pub fn derivative(&self, s: &State, u: &Inputs, stiff: StiffTerms, aux: &mut Aux) -> State {
+        let a = self.assemble(s, u, stiff, aux);
         let acc = self.accelerations(&a, &u.links);
         let mut d = State::zeros();
         for i in 0..NQ {
@@ -517,9 +768,18 @@ impl Model {
     }
 }
 
+/// Which links are locked.
+pub fn locked(links: &[LinkDrive; 4]) -> [bool; 4] {
+    links.map(|d| matches!(d, LinkDrive::Locked))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    fn mat3(m: [[f64; 3]; 3]) -> Matrix3<f64> {
+        Matrix3::new(m[0][0], m[0][1], m[0][2], m[1][0], m[1][1], m[1][2], m[2][0], m[2][1], m[2][2])
+    }
 
     #[test]
     fn wheel_spin_terms_are_lagranges_equation() {
@@ -553,12 +813,21 @@ mod tests {
             dtdq[k] = (kinetic(&(q + e), &v) - kinetic(&(q - e), &v)) / (2.0 * h);
         }
         let expected = -(dp - dtdq);
-        let mut mass = MatQ::zeros();
+        let pose = Pose::new([q[IROLL], q[IPITCH], q[IYAW]], [v[IROLL], v[IPITCH], v[IYAW]]);
+        let mut mass = MassMatrix {
+            chassis: Matrix6::zeros(),
+            th_col: [Vector6::zeros(); 4],
+            th_diag: [0.0; 4],
+            spin_col: [Vector6::zeros(); 4],
+            spin_diag: [0.0; 4],
+            rear_spin_cross: 0.0,
+            link: 0.0,
+        };
         let mut rhs = VecQ::zeros();
-        wheel_spin_inertia(inertia, spin, &q, &v, &mut mass, &mut rhs);
+        wheel_spin_inertia(inertia, 2, &pose, &v, &mut mass, &mut rhs);
         assert!((rhs - expected).norm() < 1e-6 * expected.norm().max(1.0), "{rhs} vs {expected}");
         let a = a_of(&q);
-        assert!((mass - a * a.transpose() * inertia).norm() < 1e-12);
+        assert!((mass.dense() - a * a.transpose() * inertia).norm() < 1e-12);
     }
 
     #[test]
@@ -570,10 +839,18 @@ mod tests {
         let h = 1e-4;
         let rdot = (at(h) - at(-h)) / (2.0 * h);
         let rddot = (at(h) - at(0.0) * 2.0 + at(-h)) / (h * h);
-        assert!((p.rdot - rdot).norm() < 1e-7);
-        assert!((p.rddot - rddot).norm() < 1e-5);
+        assert!((p.rdot() - rdot).norm() < 1e-7);
+        assert!((p.rddot() - rddot).norm() < 1e-5);
         assert!((p.r * p.r.transpose() - Matrix3::identity()).norm() < 1e-14);
         let d1 = (mat3(rotation(a[0], a[1] + h, a[2])) - mat3(rotation(a[0], a[1] - h, a[2]))) / (2.0 * h);
-        assert!((p.dr[1] - d1).norm() < 1e-7);
+        assert!((p.dr(1) - d1).norm() < 1e-7);
+        for k in [0, 2] {
+            let mut ap = a;
+            ap[k] += h;
+            let mut am = a;
+            am[k] -= h;
+            let dk = (mat3(rotation(ap[0], ap[1], ap[2])) - mat3(rotation(am[0], am[1], am[2]))) / (2.0 * h);
+            assert!((p.dr(k) - dk).norm() < 1e-7, "dR/da_{k}");
+        }
     }
 }

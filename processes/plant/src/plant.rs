@@ -22,6 +22,7 @@ pub struct Plant {
     step: u64,
     dt: f64,
     substeps: u32,
+    substeps_low_speed: u32,
     inputs: Inputs,
     pedals: Pedals,
     /// The brake actually applied (0..1 of full torque): the pedal through
@@ -43,6 +44,11 @@ pub struct Plant {
 }
 
 const ALL_LOCKED: [LinkDrive; 4] = [LinkDrive::Locked; 4];
+
+/// A stiff term is taken explicitly while its |lambda| h stays within half
+/// of RK4's stability limit on the negative real axis (2.785): a factor 2
+/// in hand. Past that it is taken implicitly (see [`Plant::stiff_substep`]).
+const EXPLICIT_LIMIT: f64 = 2.785 / 2.0;
 
 /// exp(-dt / tau), the per-period decay of a first-order lag (0 when tau = 0).
 fn brake_decay(tau_s: f64, dt: f64) -> f64 {
@@ -88,7 +94,7 @@ impl Plant {
         driver.preset_force(&maneuver.reference(0.0), v0, throttle * f_drive);
         let inputs = Inputs { throttle, brake: 0.0, links: ALL_LOCKED };
         let mut aux = Aux::default();
-        let _ = model.assemble(&state, &inputs, &mut aux);
+        let _ = model.assemble(&state, &inputs, StiffTerms::INCLUDED, &mut aux);
         let mut plant = Plant {
             model,
             maneuver: maneuver.clone(),
@@ -97,6 +103,7 @@ impl Plant {
             step: 0,
             dt: 1.0 / preset.sim.actuator_rate_hz,
             substeps: preset.sim.plant_substeps,
+            substeps_low_speed: preset.sim.plant_substeps_low_speed,
             inputs,
             pedals: Pedals { throttle, brake: 0.0 },
             brake_applied: 0.0,
@@ -142,15 +149,20 @@ impl Plant {
         }
         self.brake_applied = brake_pressure_step(self.brake_applied, self.pedals.brake, self.brake_decay);
         self.inputs = Inputs { throttle: self.pedals.throttle, brake: self.brake_applied, links: input.links };
-        let h = self.dt / self.substeps as f64;
+        let low_speed = self.in_low_speed_regime();
+        let n = if low_speed { self.substeps_low_speed } else { self.substeps };
+        let h = self.dt / n as f64;
         let mut aux = Aux::default();
-        for _ in 0..self.substeps {
+        for _ in 0..n {
+            let split = self.split(h);
+            self.stiff_substep(&split, 0.5 * h);
             let s = self.state;
-            let k1 = self.model.derivative(&s, &self.inputs, &mut aux);
-            let k2 = self.model.derivative(&(s + k1 * (0.5 * h)), &self.inputs, &mut aux);
-            let k3 = self.model.derivative(&(s + k2 * (0.5 * h)), &self.inputs, &mut aux);
-            let k4 = self.model.derivative(&(s + k3 * h), &self.inputs, &mut aux);
+            let k1 = self.model.derivative(&s, &self.inputs, split, &mut aux);
+            let k2 = self.model.derivative(&(s + k1 * (0.5 * h)), &self.inputs, split, &mut aux);
+            let k3 = self.model.derivative(&(s + k2 * (0.5 * h)), &self.inputs, split, &mut aux);
+            let k4 = self.model.derivative(&(s + k3 * h), &self.inputs, split, &mut aux);
             self.state = s + (k1 + k2 * 2.0 + k3 * 2.0 + k4) * (h / 6.0);
+            self.stiff_substep(&split, 0.5 * h);
         }
         for (c, d) in input.links.iter().enumerate() {
             if let LinkDrive::Torque(tq) = d {
@@ -162,13 +174,201 @@ impl Plant {
         self.output
     }
 
+    /// The stiff dissipative terms over `tau` seconds with the coordinates
+    /// held: the implicit half of a Strang splitting (these terms for
+    /// tau = h/2, the rest of the model by RK4 for h, these terms for h/2
+    /// again). Two terms are this stiff:
+    /// - the brakes in their fade band, where a brake is a damper of rate
+    ///   T_max / band on the wheel spin: an eigenvalue of about
+    ///   -T_max / (band I_wheel), -14000 1/s at full pedal with the preset;
+    /// - the tire's low-speed contact damping (below `tire.low_speed_kmh`),
+    ///   a damper of rate c = low_speed_damping F_z on the contact's slip
+    ///   speeds: about -R^2 c / I_wheel on the wheel spin, -2000 to -3000 1/s
+    ///   at rest.
+    ///
+    /// Both are solved by backward Euler, which is stable for any rate and
+    /// step and L-stable (a stopped wheel stays stopped): first the contact
+    /// dampers (linear: the impulses lam = tau c J v1 on the slip speeds
+    /// J q' give v1 = v0 - M^-1 J^T lam, so (1/(tau c) + J M^-1 J^T) lam = J v0,
+    /// at most 8 x 8), then the brakes (piecewise linear in the wheel speed:
+    /// impulses p = tau T(w1) with w1 = w0 + (B^T M^-1 B) p, B the spin
+    /// columns, solved per wheel in closed form and iterated over the four
+    /// wheels, which couple only weakly, through the chassis and the carrier).
+    /// Outside the fade band a brake's torque does not depend on the speed,
+    /// and its sub-step is exact.
+    ///
+    /// The books: with M held, an impulse P changes the kinetic energy by
+    /// exactly P . (v0 + v1) / 2, which is booked as the heat of its term
+    /// (contact damping as tire slip, brakes as brakes), so E_err is not
+    /// touched by the splitting.
+    fn stiff_substep(&mut self, split: &StiffTerms, tau: f64) {
+        let braking = self.inputs.brake != 0.0 && split.implicit_brakes.iter().any(|b| *b);
+        if !braking && !split.implicit_contact {
+            return;
+        }
+        let (mass, mut dampers) = self.model.implicit_terms(&self.state);
+        if !split.implicit_contact {
+            dampers = dampers.map(|d| ContactDamper { rate: 0.0, ..d });
+        }
+        let Some(f) = mass.factor(locked(&self.inputs.links)) else {
+            return;
+        };
+        let v0 = Model::v(&self.state);
+        if dampers.iter().any(|d| d.rate != 0.0) {
+            let mut u = [VecQ::zeros(); 8];
+            let mut a = SMatrix::<f64, 8, 8>::identity();
+            let mut b = SVector::<f64, 8>::zeros();
+            for (i, d) in dampers.iter().enumerate() {
+                if d.rate != 0.0 {
+                    u[i] = f.solve(&d.row);
+                    b[i] = d.row.dot(&v0);
+                }
+            }
+            for (i, di) in dampers.iter().enumerate() {
+                if di.rate == 0.0 {
+                    continue;
+                }
+                a[(i, i)] = 1.0 / (tau * di.rate);
+                for (j, dj) in dampers.iter().enumerate() {
+                    if dj.rate != 0.0 {
+                        a[(i, j)] += di.row.dot(&u[j]);
+                    }
+                }
+            }
+            let Some(ch) = a.cholesky() else {
+                return;
+            };
+            let lam = ch.solve(&b);
+            let mut dv = VecQ::zeros();
+            for (i, ui) in u.iter().enumerate() {
+                dv -= ui * lam[i];
+            }
+            let v1 = v0 + dv;
+            let mid = (v0 + v1) * 0.5;
+            let heat: f64 = dampers.iter().enumerate().map(|(i, d)| lam[i] * d.row.dot(&mid)).sum();
+            for i in 0..NQ {
+                self.state[NQ + i] = v1[i];
+            }
+            self.state[ien(E_SLIP)] += heat;
+        }
+        if braking {
+            self.brake_impulses(&f, split, tau);
+        }
+    }
+
+    /// Whether the car moves through the low-speed regime at the current
+    /// sample: faster than 1 % of the tire's low speed (not at rest) and
+    /// either slower than twice it or with a braked wheel within reach of
+    /// its fade band in one coarse step (see [`Plant::split`]). There the
+    /// period takes `plant_substeps_low_speed` explicit steps: the tires'
+    /// low-speed damping and the brakes' fade band are then resolved as
+    /// they act, which the end of a stop and the launch need (their pitch
+    /// transients depend on it), while the implicit sub-steps of the
+    /// coarse step damp them at once. At rest and above the low-speed
+    /// regime the coarse step holds.
+    fn in_low_speed_regime(&self) -> bool {
+        let low = self.model.tire.low_speed_mps;
+        let o = &self.output;
+        let moving = o.speed_mps.abs() > 0.01 * low
+            || (0..4).any(|c| (o.corners[c].wheel_speed_rad_s * self.model.corners[c].rolling_radius).abs() > 0.01 * low);
+        let h = self.dt / self.substeps as f64;
+        let braked_near_band = self.brakes_near_band(h).iter().any(|b| *b);
+        moving && (o.speed_mps.abs() < 2.0 * low || braked_near_band)
+    }
+
+    /// Which stiff terms the next substep of `h` takes implicitly: those
+    /// whose |lambda| h would pass [`EXPLICIT_LIMIT`] and that can act
+    /// within the step.
+    /// - A brake, at |lambda| = T_max b / (band I_wheel), when its wheel can
+    ///   reach its fade band within the step (|w| below the band plus h times
+    ///   a bound on the wheel's angular acceleration: full brake torque and
+    ///   the tire's peak force at twice the axle's static load). A brake on a
+    ///   wheel that stays out of its band sees a torque independent of the
+    ///   wheel speed and stays in the explicit step, where it is integrated
+    ///   with the tire's slip dynamics it balances.
+    /// - The contact damping, at |lambda| = R^2 c / I_wheel with the damping
+    ///   at twice the axle's static load, when it acts on some tire at the
+    ///   state (below the tire's low speed); the evaluations then leave it
+    ///   out for the whole step.
+    ///
+    /// With the preset, the coarse 1 ms step takes both implicitly where
+    /// they act (|lambda| h = 14 and 3.3) and the 100 us low-speed step
+    /// takes both explicitly (1.4 and 0.33).
+    fn split(&self, h: f64) -> StiffTerms {
+        let near = self.brakes_near_band(h);
+        let band = self.model.brakes.smoothing_rad_s;
+        let implicit_brakes = std::array::from_fn(|c| {
+            let cp = &self.model.corners[c];
+            let rate = self.model.brakes.wheel_max_torque_nm(cp.front) * self.inputs.brake / (band * cp.wheel_inertia);
+            near[c] && rate * h > EXPLICIT_LIMIT
+        });
+        let contact_rate = self.model.corners.iter().map(|cp| {
+            cp.rolling_radius * cp.rolling_radius * self.model.tire.low_speed_damping_s_per_m * 2.0 * cp.static_tire_load / cp.wheel_inertia
+        });
+        let implicit_contact = contact_rate.fold(0.0, f64::max) * h > EXPLICIT_LIMIT && self.model.contact_damping_acts(&self.state);
+        StiffTerms { implicit_brakes, implicit_contact }
+    }
+
+    /// The braked wheels that can reach their fade band within a step of `h`.
+    fn brakes_near_band(&self, h: f64) -> [bool; 4] {
+        let band = self.model.brakes.smoothing_rad_s;
+        std::array::from_fn(|c| {
+            let cp = &self.model.corners[c];
+            let reach = (self.model.brakes.wheel_max_torque_nm(cp.front) + cp.rolling_radius * self.model.tire.mu_x * 2.0 * cp.static_tire_load)
+                / cp.wheel_inertia
+                * h;
+            self.inputs.brake != 0.0 && self.state[NQ + ispin(c)].abs() <= band + reach
+        })
+    }
+
+    /// The brakes' backward-Euler sub-step (see [`Plant::stiff_substep`]).
+    fn brake_impulses(&mut self, f: &Factored, split: &StiffTerms, tau: f64) {
+        let band = self.model.brakes.smoothing_rad_s;
+        let mut cols = [VecQ::zeros(); 4];
+        for (c, col) in cols.iter_mut().enumerate() {
+            let mut e = VecQ::zeros();
+            e[ispin(c)] = 1.0;
+            *col = f.solve(&e);
+        }
+        let w0: [f64; 4] = std::array::from_fn(|c| self.state[NQ + ispin(c)]);
+        let k: [f64; 4] = std::array::from_fn(|c| {
+            if split.implicit_brakes[c] {
+                powertrain::brake_torque_magnitude(&self.model.brakes, self.model.corners[c].front, self.inputs.brake, self.state[ikappa(c)])
+            } else {
+                0.0
+            }
+        });
+        let mut p = [0.0; 4];
+        for _ in 0..64 {
+            let mut change: f64 = 0.0;
+            for c in 0..4 {
+                let a = w0[c] + (0..4).filter(|&d| d != c).map(|d| cols[d][ispin(c)] * p[d]).sum::<f64>();
+                let gk = tau * cols[c][ispin(c)] * k[c];
+                let w = if a.abs() >= band + gk { a - gk * a.signum() } else { a / (1.0 + gk / band) };
+                let pc = -tau * k[c] * powertrain::smooth_sign(w, band);
+                change = change.max((pc - p[c]).abs());
+                p[c] = pc;
+            }
+            if change <= 1e-14 * p.iter().fold(0.0, |m: f64, x| m.max(x.abs())) {
+                break;
+            }
+        }
+        for (c, col) in cols.iter().enumerate() {
+            for i in 0..NQ {
+                self.state[NQ + i] += col[i] * p[c];
+            }
+        }
+        let work: f64 = (0..4).map(|c| p[c] * 0.5 * (w0[c] + self.state[NQ + ispin(c)])).sum();
+        self.state[ien(E_BRAKES)] -= work;
+    }
+
     /// The sample of the current state. Energy, eq. (26) for the plant:
     /// E_err = (engine + link port) - (every named loss) - (E_sys - E_sys(0)),
     /// E_sys = kinetic + gravitational + spring energy from the state.
     fn compute_output(&self) -> PlantOutput {
         let s = &self.state;
         let mut aux = Aux::default();
-        let a = self.model.assemble(s, &self.inputs, &mut aux);
+        let a = self.model.assemble(s, &self.inputs, StiffTerms::INCLUDED, &mut aux);
         let acc = self.model.accelerations(&a, &self.inputs.links);
         let pose = Pose::new([s[IROLL], s[IPITCH], s[IYAW]], [s[NQ + IROLL], s[NQ + IPITCH], s[NQ + IYAW]]);
         let x = Vector3::new(s[0], s[1], s[2]);
@@ -317,29 +517,18 @@ fn build_model(preset: &Preset) -> Result<(Model, f64, [[f64; 3]; 4]), PlantErro
         });
     }
     let corners: [CornerParams; 4] = corners.try_into().map_err(|_| PlantError::Internal("four corners".into()))?;
-    // Sprung inertia as point masses at +-d on the principal axes.
-    let d = 2.0;
+    // Principal inertias of a physical body: each at most the sum of the
+    // other two (the second moments about the axes are then not negative).
     let (ix, iy, iz) = (veh.roll_inertia_kg_m2, veh.pitch_inertia_kg_m2, veh.yaw_inertia_kg_m2);
-    let mx = (iy + iz - ix) / 2.0 / (2.0 * d * d);
-    let my = (ix + iz - iy) / 2.0 / (2.0 * d * d);
-    let mz = (ix + iy - iz) / 2.0 / (2.0 * d * d);
-    let m_centre = ms - 2.0 * (mx + my + mz);
-    if m_centre <= 0.0 {
-        return Err(PlantError::Geometry {
-            corner: "chassis",
-            key: "pitch_inertia_kg_m2",
-            message: "sprung inertias too large for the sprung mass (radius of gyration above 2 m)".into(),
-        });
+    for (key, i, a, b) in [("roll_inertia_kg_m2", ix, iy, iz), ("pitch_inertia_kg_m2", iy, ix, iz), ("yaw_inertia_kg_m2", iz, ix, iy)] {
+        if !(i > 0.0 && i <= a + b) {
+            return Err(PlantError::Geometry {
+                corner: "chassis",
+                key,
+                message: format!("{i} kg m^2 is not a principal inertia of a body whose other two are {a} and {b} kg m^2 (it must be positive and at most their sum)"),
+            });
+        }
     }
-    let chassis_points = [
-        ([0.0, 0.0, 0.0], m_centre),
-        ([d, 0.0, 0.0], mx),
-        ([-d, 0.0, 0.0], mx),
-        ([0.0, d, 0.0], my),
-        ([0.0, -d, 0.0], my),
-        ([0.0, 0.0, d], mz),
-        ([0.0, 0.0, -d], mz),
-    ];
     let cl = &veh.clearance;
     let clearance_points = [
         [x_axle[0] + cl.front_overhang_m, 0.0, cl.front_end_m - h_s],
@@ -350,7 +539,8 @@ fn build_model(preset: &Preset) -> Result<(Model, f64, [[f64; 3]; 4]), PlantErro
     let g_ratio = act.gear_ratio;
     let model = Model {
         corners,
-        chassis_points,
+        sprung_mass: ms,
+        sprung_inertia: Vector3::new(ix, iy, iz),
         gravity: g,
         tire: veh.tire.clone(),
         tire_k: k_t,
@@ -393,7 +583,7 @@ fn equilibrium_residual(model: &Model, x: &SVector<f64, NU>, v0: f64) -> SVector
     let s = equilibrium_state(model, x, v0);
     let u = Inputs { throttle: x[11], brake: 0.0, links: ALL_LOCKED };
     let mut aux = Aux::default();
-    let a = model.assemble(&s, &u, &mut aux);
+    let a = model.assemble(&s, &u, StiffTerms::INCLUDED, &mut aux);
     let idx = [IZ, IROLL, IPITCH, ith(0), ith(1), ith(2), ith(3), ispin(0), ispin(1), ispin(2), ispin(3), IX];
     SVector::<f64, NU>::from_fn(|i, _| a.rhs[idx[i]])
 }
@@ -409,7 +599,7 @@ fn equilibrium(model: &Model, z_cg: f64, v0: f64) -> Result<(State, f64), PlantE
         let fz = model.corners[c].static_tire_load;
         x[7 + c] = if model.corners[c].front { 0.0 } else { tire::steady_kappa(&model.tire, 0.0, fz) };
     }
-    let scale = model.chassis_points.iter().map(|p| p.1).sum::<f64>() * model.gravity;
+    let scale = model.sprung_mass * model.gravity;
     let mut res = equilibrium_residual(model, &x, v0);
     for _ in 0..50 {
         if res.norm() < 1e-9 * scale {
@@ -468,12 +658,14 @@ mod tests {
         let preset = Preset::load(&root.join("config/presets/sports-car")).unwrap();
         let m = Maneuver::load(&root.join("config/maneuvers/m2.toml")).unwrap();
         let mut plant = Plant::new(&preset, &m).unwrap();
+        // A fine step: this checks the model's terms, not the integrator.
+        plant.substeps = 10;
         let kick = [(1, 0.8), (2, 0.2), (IROLL, 0.6), (IPITCH, -0.3), (IYAW, 0.4), (ith(0), 1.0), (ith(3), -1.0), (ilink(1), 3.0), (ilink(2), -2.0)];
         for (i, w) in kick {
             plant.state[NQ + i] += w;
         }
         let mut aux = Aux::default();
-        let _ = plant.model.assemble(&plant.state, &plant.inputs, &mut aux);
+        let _ = plant.model.assemble(&plant.state, &plant.inputs, StiffTerms::INCLUDED, &mut aux);
         plant.e_sys0 = aux.kinetic + aux.spring + aux.potential_gravity - plant.pe0;
         let input = PlantInput { links: [LinkDrive::Torque(5.0), LinkDrive::Unpowered, LinkDrive::Torque(-5.0), LinkDrive::Locked] };
         let mut max: f64 = 0.0;

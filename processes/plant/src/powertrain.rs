@@ -28,8 +28,14 @@ pub fn rear_wheel_torques(p: &Powertrain, t_c: f64, w_left: f64, w_right: f64) -
 /// Brake torque on one wheel at pedal `brake` (0..1), opposing its spin,
 /// with the anti-lock fade on the wheel's longitudinal slip `kappa`.
 pub fn brake_torque(b: &Brakes, front: bool, brake: f64, w: f64, kappa: f64) -> f64 {
+    -brake_torque_magnitude(b, front, brake, kappa) * smooth_sign(w, b.smoothing_rad_s)
+}
+
+/// The brake torque a wheel sees outside the fade band at zero wheel speed
+/// [N m], >= 0: full torque times the pedal times the anti-lock fade.
+pub fn brake_torque_magnitude(b: &Brakes, front: bool, brake: f64, kappa: f64) -> f64 {
     let abs = ((b.abs_slip_end + kappa) / (b.abs_slip_end - b.abs_slip_start)).clamp(0.0, 1.0);
-    -b.wheel_max_torque_nm(front) * brake * abs * smooth_sign(w, b.smoothing_rad_s)
+    b.wheel_max_torque_nm(front) * brake * abs
 }
 
 #[cfg(test)]

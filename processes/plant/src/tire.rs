@@ -8,7 +8,9 @@ use savgs_config::vehicle::Tire;
 /// Magic Formula: D sin(C atan(B x - E (B x - atan(B x)))).
 fn magic(x: f64, b: f64, c: f64, d: f64, e: f64) -> f64 {
     let bx = b * x;
-    d * (c * (bx - e * (bx - bx.atan())).atan()).sin()
+    // E = 0 (a common fit) needs no inner arctangent: the same value.
+    let arg = if e == 0.0 { bx } else { bx - e * (bx - bx.atan()) };
+    d * (c * arg.atan()).sin()
 }
 
 /// Contact forces of one tire in the wheel's heading frame [N].
@@ -39,10 +41,25 @@ pub fn forces(t: &Tire, kappa: f64, slip_y: f64, fz: f64, v_sx: f64, v_sy: f64, 
     // without shifts): G = cos(atan(B s)) = 1 / sqrt(1 + (B s)^2).
     let gx = 1.0 / (1.0 + (t.combined_b_x_alpha * slip_y).powi(2)).sqrt();
     let gy = 1.0 / (1.0 + (t.combined_b_y_kappa * kappa).powi(2)).sqrt();
-    // Low-speed damping of the contact, faded out linearly up to low_speed.
-    let w = (1.0 - v_x.abs() / t.low_speed_mps).max(0.0);
-    let c = t.low_speed_damping_s_per_m * fz * w;
+    let c = contact_damping(t, fz, v_x);
     ContactForce { fx: gx * fx0 - c * v_sx, fy: gy * fy0 - c * v_sy }
+}
+
+/// [`forces`] without the low-speed contact damping (which the plant then
+/// applies implicitly, see `Plant::step`).
+pub fn forces_undamped(t: &Tire, kappa: f64, slip_y: f64, fz: f64, v_x: f64) -> ContactForce {
+    forces(t, kappa, slip_y, fz, 0.0, 0.0, v_x)
+}
+
+/// Low-speed damping of the contact [N s/m] on both slip speeds, faded out
+/// linearly up to `low_speed`: it gives the contact the damping that the
+/// transient slip loses as the speed goes to zero.
+pub fn contact_damping(t: &Tire, fz: f64, v_x: f64) -> f64 {
+    if fz <= 0.0 {
+        return 0.0;
+    }
+    let w = (1.0 - v_x.abs() / t.low_speed_mps).max(0.0);
+    t.low_speed_damping_s_per_m * fz * w
 }
 
 /// Transient slip, first-order relaxation (Pacejka, Tire and Vehicle

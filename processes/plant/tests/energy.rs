@@ -9,21 +9,16 @@ use std::f64::consts::PI;
 
 /// RK4: halving the step divides the truncation error by ~16. Coarse steps
 /// (1, 2, 4 substeps per 1 ms period) keep the error far above rounding.
-/// At a 1 ms step the preset's brake band (0.2 rad/s) is past RK4's
-/// stability limit even for the 0.2 pedal that holds the car at the start
-/// (|lambda| h = 2.79). This test is about the integrator's order, so it
-/// widens the band to 1 rad/s, which all three steps hold at that pedal
-/// (|lambda| h <= 0.56). It sets the substeps on the loaded preset; the
-/// loader, which checks a full pedal, would refuse 1 substep even with the
-/// wider band (|lambda| h = 2.79).
+/// Manoeuvre 2 at speed: no stiff term acts (no wheel near its brake band,
+/// no tire below its low speed), so the step is plain RK4.
 #[test]
 fn energy_error_shrinks_with_the_integrator_order() {
-    let m = maneuver("m1");
+    let m = maneuver("m2");
     let mut errors = Vec::new();
     for substeps in [1u32, 2, 4] {
         let mut p = preset();
         p.sim.plant_substeps = substeps;
-        p.vehicle.brakes.smoothing_rad_s = 1.0;
+        p.sim.plant_substeps_low_speed = substeps;
         let s = run(&p, &m, 4.0, locked);
         errors.push(max_abs_error(&s));
     }
@@ -32,6 +27,26 @@ fn energy_error_shrinks_with_the_integrator_order() {
         let ratio = w[0] / w[1];
         assert!(ratio > 8.0 && ratio < 40.0, "ratio {ratio} not fourth order: {errors:?}");
     }
+}
+
+/// The brakes are implicit at the coarse step: a fade band of 0.01 rad/s
+/// (|lambda| h = 280 at full pedal and 1 ms, 100 times past explicit RK4's
+/// limit) brakes manoeuvre 1's car to rest and holds it there, with the
+/// books closed and the wheels stopped.
+#[test]
+fn a_narrow_brake_band_stops_and_holds_the_car_at_the_coarse_step() {
+    let mut p = preset();
+    p.vehicle.brakes.smoothing_rad_s = 0.01;
+    p.sim.plant_substeps = 1;
+    p.sim.plant_substeps_low_speed = 1;
+    let m = maneuver("m1");
+    let s = run(&p, &m, 14.0, locked);
+    let last = s.last().unwrap();
+    let max = max_abs_error(&s);
+    let spin = last.corners.iter().map(|c| c.wheel_speed_rad_s.abs()).fold(0.0, f64::max);
+    println!("band 0.01 rad/s at 1 ms: max |E_err| {max:.3e} J, speed at 14 s {:.2e} m/s, wheel spin {spin:.2e} rad/s", last.speed_mps);
+    assert!(last.speed_mps.abs() < 1e-3 && spin < 1e-2, "at rest: {} m/s, {spin} rad/s", last.speed_mps);
+    assert!(max < 0.1, "max |E_err| = {max} J");
 }
 
 #[test]
