@@ -161,10 +161,9 @@ fn m1_links_generate_below_the_motoring_speed_limit() {
 }
 
 /// The brake's fade band is a regularisation, so the results must not
-/// depend on it (README: the brake's fade band). Against a band seven times
-/// narrower, stepped with four times the preset's substeps (the loader
-/// asks for at least 34 at that band), the preset's run must give the same
-/// rebound after the stop and the same mean power.
+/// depend on it (docs/validation.md). Against a band seven times narrower,
+/// stepped with 40 steps per period throughout, the preset's run must give
+/// the same rebound after the stop and the same mean power.
 /// The band of 1 rad/s the preset had before gave a rebound 19 % short.
 #[test]
 fn m1_results_are_converged_in_the_brake_band() {
@@ -172,7 +171,19 @@ fn m1_results_are_converged_in_the_brake_band() {
     let dir = shared_run(
         &CELL,
         "m1-narrow-brake-band",
-        &["run", "--suspension", "savgs", "--mode", "in-process", "--set", "vehicle.brakes.smoothing_rad_s=0.03", "--set", "sim.plant_substeps=40"],
+        &[
+            "run",
+            "--suspension",
+            "savgs",
+            "--mode",
+            "in-process",
+            "--set",
+            "vehicle.brakes.smoothing_rad_s=0.03",
+            "--set",
+            "sim.plant_substeps=40",
+            "--set",
+            "sim.plant_substeps_low_speed=40",
+        ],
     );
     let narrow = read_json(&dir.join("savgs/summary.json"));
     let preset = summary("savgs");
@@ -191,6 +202,48 @@ fn m1_results_are_converged_in_the_brake_band() {
     }
     let err = f(&narrow, "energy_error_max_j");
     assert!(err < 3.0, "narrow band: max |E_err| {err:.3} J: the 40 substeps do not resolve it");
+}
+
+/// The shipped step (1 ms, with the stiff terms implicit, and 100 us
+/// explicit steps in the low-speed regime) against the fine-step
+/// reference: 40 explicit RK4 steps of 25 us in every period, where no
+/// term of the preset is stiff (|lambda| h <= 0.35). Every key figure of
+/// every case agrees within 1 %.
+#[test]
+fn m1_shipped_step_matches_the_fine_step_reference() {
+    static CELL: OnceLock<PathBuf> = OnceLock::new();
+    let dir = shared_run(
+        &CELL,
+        "m1-fine-step",
+        &["run", "--mode", "in-process", "--set", "sim.plant_substeps=40", "--set", "sim.plant_substeps_low_speed=40"],
+    );
+    let keys = [
+        "pitch_brake_mean_deg",
+        "pitch_brake_peak_deg",
+        "pitch_accel_mean_deg",
+        "pitch_max_deg",
+        "clearance_variation_front_mm",
+        "clearance_variation_rear_mm",
+        "brake_mean_decel_g",
+        "accel_time_s",
+        "power_mean_w",
+        "power_peak_w",
+    ];
+    for case in ["passive", "savgs", "savgs-offset"] {
+        let fine = read_json(&dir.join(case).join("summary.json"));
+        let shipped = summary(case);
+        for key in keys {
+            let (a, b) = (f(&shipped, key), f(&fine, key));
+            if case == "passive" && key.starts_with("power") {
+                continue;
+            }
+            let rel = (a - b).abs() / b.abs().max(1e-9);
+            println!("{case} {key}: shipped {a:.5}, fine step {b:.5}: {:.3} %", 100.0 * rel);
+            assert!(rel <= 0.01, "{case} {key}: shipped step {a:.5} against the fine-step reference {b:.5}: {:.2} % apart", 100.0 * rel);
+        }
+        let err = f(&shipped, "energy_error_max_j");
+        assert!(err < 1.0, "{case}: max |E_err| {err:.3} J at the shipped step");
+    }
 }
 
 #[test]
