@@ -19,12 +19,81 @@ use convert_plant::PlantActor;
 use convert_supervisor::SupervisorActor;
 use savgs_config::Corner;
 use savgs_ipc_types::{DriveSample, PlantSample, ReferenceSample};
-use savgs_logger::{Log, LogConfig, STREAM_DRIVES, STREAM_PLANT, STREAM_SUPERVISOR};
+use savgs_logger::{Log, LogConfig, StreamId, STREAM_DRIVES, STREAM_PLANT, STREAM_SUPERVISOR};
 use savgs_shell::protocol::{
     finish_drive_sample, finish_plant_sample, finish_reference_sample, initial_links, DriveModel, LinkCmd, PlantModel, ReferenceLine, SupervisorModel,
 };
-use std::sync::atomic::Ordering;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
 use std::time::Instant;
+
+/// One period's samples, in the order the lock-step exchange makes them.
+struct Batch {
+    plant: PlantSample,
+    supervisor: Option<ReferenceSample>,
+    drives: [Option<DriveSample>; 4],
+}
+
+/// Periods in flight between the simulation and the writer thread: enough
+/// to ride out a slow disk write of one segment, small in memory (~2 KB each).
+const WRITER_QUEUE: usize = 4096;
+
+/// The recording, on a thread of its own so that it stays off the
+/// simulation's path (on the other core where there is one). Lossless: the
+/// queue is bounded and the simulation waits when it is full. A write error
+/// stops the writer and raises `failed`, which ends the run early; the error
+/// comes back from `finish` with everything recorded before it.
+struct Writer {
+    tx: Option<crossbeam::channel::Sender<Batch>>,
+    failed: Arc<AtomicBool>,
+    thread: Option<std::thread::JoinHandle<Result<savgs_logger::Manifest, savgs_logger::WriteError>>>,
+}
+
+impl Writer {
+    fn spawn(mut log: Log, plant: StreamId, supervisor: Option<StreamId>, drives: Vec<StreamId>) -> Writer {
+        let (tx, rx) = crossbeam::channel::bounded::<Batch>(WRITER_QUEUE);
+        let failed = Arc::new(AtomicBool::new(false));
+        let flag = failed.clone();
+        let thread = std::thread::spawn(move || {
+            let mut result: Result<(), savgs_logger::WriteError> = Ok(());
+            for b in rx.iter() {
+                if result.is_ok() {
+                    result = (|| {
+                        log.append(plant, &b.plant)?;
+                        if let (Some(id), Some(r)) = (supervisor, &b.supervisor) {
+                            log.append(id, r)?;
+                        }
+                        for (id, d) in drives.iter().zip(&b.drives) {
+                            if let Some(d) = d {
+                                log.append(*id, d)?;
+                            }
+                        }
+                        Ok(())
+                    })();
+                    if result.is_err() {
+                        flag.store(true, Ordering::SeqCst);
+                    }
+                }
+            }
+            result?;
+            log.finish()
+        });
+        Writer { tx: Some(tx), failed, thread: Some(thread) }
+    }
+
+    /// Queues one period; false once the writer has failed.
+    fn send(&self, batch: Batch) -> bool {
+        !self.failed.load(Ordering::SeqCst) && self.tx.as_ref().is_some_and(|tx| tx.send(batch).is_ok())
+    }
+
+    fn finish(mut self) -> Result<savgs_logger::Manifest, savgs_logger::WriteError> {
+        drop(self.tx.take());
+        match self.thread.take().map(|t| t.join()) {
+            Some(Ok(r)) => r,
+            _ => Err(savgs_logger::WriteError::Io { path: "log writer thread".into(), source: std::io::Error::other("the writer thread panicked") }),
+        }
+    }
+}
 
 /// Every actor of the in-process run has incarnation 1, as a first start of
 /// each process does.
@@ -63,6 +132,7 @@ pub fn run(spec: &CaseSpec) -> Result<CaseOutcome, Error> {
     let mut line = ReferenceLine::new(spec.preset.sim.supervisor_delay_steps);
     let d = line.delay();
 
+    let writer = Writer::spawn(log, plant_stream, sup_stream, drive_streams);
     let mut links = initial_links(spec.suspension);
     let mut drive_inc = [0u32; 4];
     let mut sample = plant.initial();
@@ -70,12 +140,12 @@ pub fn run(spec: &CaseSpec) -> Result<CaseOutcome, Error> {
     for k in 0..=spec.steps {
         // No sample is ever lost in-process: every reference is valid.
         finish_plant_sample(&mut sample, INCARNATION, &links, &drive_inc, true);
-        log.append(plant_stream, &sample).map_err(werr)?;
+        let mut batch = Batch { plant: sample, supervisor: None, drives: [None; 4] };
         if active {
             let mut r = supervisor.step(&sample);
             finish_reference_sample(&mut r, &sample, INCARNATION);
             line.push(r);
-            log.append(sup_stream.expect("active case"), &r).map_err(werr)?;
+            batch.supervisor = Some(r);
             for c in Corner::ALL {
                 let i = c as usize;
                 if drives[i].is_none() {
@@ -87,10 +157,13 @@ pub fn run(spec: &CaseSpec) -> Result<CaseOutcome, Error> {
                 let drive = drives[i].as_mut().expect("made above");
                 let mut out = drive.step(&sample, reference).map_err(|e| spec.err(format!("drive {c}: {e}")))?;
                 finish_drive_sample(&mut out, &sample, i, INCARNATION, reference);
-                log.append(drive_streams[i], &out).map_err(werr)?;
+                batch.drives[i] = Some(out);
                 links[i] = LinkCmd::Torque(out.link_torque_nm);
                 drive_inc[i] = out.header.incarnation;
             }
+        }
+        if !writer.send(batch) {
+            break;
         }
         if k % 100 == 0 {
             spec.progress.set_position(k);
@@ -105,7 +178,7 @@ pub fn run(spec: &CaseSpec) -> Result<CaseOutcome, Error> {
         sample = plant.step(&links).map_err(|e| spec.err(format!("plant: {e}")))?;
     }
     spec.progress.set_position(spec.steps);
-    let manifest = log.finish().map_err(werr)?;
+    let manifest = writer.finish().map_err(werr)?;
     let (samples_expected, samples_recorded) = sample_counts(&manifest);
     Ok(CaseOutcome {
         fault_sent_after_step: None,

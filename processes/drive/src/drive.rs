@@ -303,7 +303,7 @@ impl Drive {
                 core: self.pmsm.core_loss(&mid),
                 stray: self.pmsm.stray_loss(mid.i_qm, w_r, k_e),
                 mechanical: self.pmsm.mechanical_loss(w_r),
-                gearbox: self.gbx.loss(w_r, t_out),
+                gearbox: self.gbx.loss_at(w_r, t_out, t_lss),
             };
             self.ledger.add(&p, h);
             torque_int += t_lss * h;

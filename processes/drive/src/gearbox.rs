@@ -15,6 +15,9 @@ pub struct Gearbox {
     pub efficiency: f64,
     /// Power threshold P_th of eq. (7) [W].
     pub p_th: f64,
+    /// eta_gbx^M at M = +1 and M = -1, by the same `powf` as any other M.
+    eta_motoring: f64,
+    eta_generating: f64,
 }
 
 /// The mode M of eq. (7) for a power `p` at one shaft: sgn(p) min(1, |p|/P_th).
@@ -24,7 +27,22 @@ pub fn mode(p: f64, p_th: f64) -> f64 {
 
 impl Gearbox {
     pub fn from_actuator(a: &Actuator) -> Gearbox {
-        Gearbox { ratio: a.gear_ratio, efficiency: a.gearbox_efficiency, p_th: a.gearbox_mode_threshold_w }
+        Gearbox::new(a.gear_ratio, a.gearbox_efficiency, a.gearbox_mode_threshold_w)
+    }
+
+    pub fn new(ratio: f64, efficiency: f64, p_th: f64) -> Gearbox {
+        Gearbox { ratio, efficiency, p_th, eta_motoring: efficiency.powf(1.0), eta_generating: efficiency.powf(-1.0) }
+    }
+
+    /// eta_gbx^M.
+    fn eta_pow(&self, m: f64) -> f64 {
+        if m == 1.0 {
+            self.eta_motoring
+        } else if m == -1.0 {
+            self.eta_generating
+        } else {
+            self.efficiency.powf(m)
+        }
     }
 
     /// M = sgn(w_hss T_hss) min(1, |w_hss T_hss| / P_th) (eq. 7).
@@ -34,12 +52,17 @@ impl Gearbox {
 
     /// T_lss = eta_gbx^M G T_hss (eq. 6) [N m].
     pub fn link_torque(&self, w_hss: f64, t_hss: f64) -> f64 {
-        self.efficiency.powf(self.mode(w_hss, t_hss)) * self.ratio * t_hss
+        self.eta_pow(self.mode(w_hss, t_hss)) * self.ratio * t_hss
     }
 
     /// Loss w_hss T_hss - w_lss T_lss >= 0 [W] (eq. 6 with w_hss = G w_lss).
     pub fn loss(&self, w_hss: f64, t_hss: f64) -> f64 {
-        w_hss * t_hss - (w_hss / self.ratio) * self.link_torque(w_hss, t_hss)
+        self.loss_at(w_hss, t_hss, self.link_torque(w_hss, t_hss))
+    }
+
+    /// [`Gearbox::loss`] with the link torque `t_lss` of (w_hss, t_hss) known.
+    pub fn loss_at(&self, w_hss: f64, t_hss: f64, t_lss: f64) -> f64 {
+        w_hss * t_hss - (w_hss / self.ratio) * t_lss
     }
 
     /// The largest |T_hss| in direction `dir` (+1 or -1) whose link torque
@@ -51,20 +74,24 @@ impl Gearbox {
         if w_hss.abs() * full >= self.p_th || w_hss == 0.0 {
             return if w_hss == 0.0 { t_lss_max / self.ratio } else { full };
         }
-        // |M| = |w| x / P_th < 1: solve eta^(+-|w| x / P_th) G x = T_lss_max,
-        // increasing in x on [0, P_th/|w|]; bisection (once per period).
+        // |M| = |w| x / P_th < 1: solve eta^(+-|w| x / P_th) G x = T_lss_max
+        // on [0, P_th/|w|], where it has one root: Newton on
+        // ln(G x) + a x = ln(T_lss_max), a = +-|w| ln(eta) / P_th, whose
+        // slope 1/x + a stays positive there (|a| x <= |ln eta|).
         let s = if motoring { 1.0 } else { -1.0 };
-        let (mut lo, mut hi) = (0.0, self.p_th / w_hss.abs());
-        for _ in 0..60 {
-            let x = 0.5 * (lo + hi);
-            let t = self.efficiency.powf(s * w_hss.abs() * x / self.p_th) * self.ratio * x;
-            if t > t_lss_max {
-                hi = x;
-            } else {
-                lo = x;
+        let hi = self.p_th / w_hss.abs();
+        let a = s * w_hss.abs() * self.efficiency.ln() / self.p_th;
+        let target = t_lss_max.ln();
+        let mut x = (t_lss_max / self.ratio).min(hi);
+        for _ in 0..20 {
+            let r = (self.ratio * x).ln() + a * x - target;
+            let dx = r / (1.0 / x + a);
+            x = (x - dx).clamp(0.5 * x, hi);
+            if dx.abs() <= 1e-15 * x {
+                break;
             }
         }
-        lo
+        x
     }
 }
 
@@ -72,26 +99,30 @@ impl Gearbox {
 mod tests {
     use super::*;
 
-    const G: Gearbox = Gearbox { ratio: 40.0, efficiency: 0.9, p_th: 2.0 };
+    fn g() -> Gearbox {
+        Gearbox::new(40.0, 0.9, 2.0)
+    }
 
     #[test]
     fn eq_6_in_both_modes_and_the_blend() {
-        assert!((G.link_torque(100.0, 1.0) - 36.0).abs() < 1e-12);
-        assert!((G.link_torque(100.0, -1.0) + 40.0 / 0.9).abs() < 1e-12);
-        assert_eq!(G.link_torque(0.0, 2.0), 80.0);
+        let g = g();
+        assert!((g.link_torque(100.0, 1.0) - 36.0).abs() < 1e-12);
+        assert!((g.link_torque(100.0, -1.0) + 40.0 / 0.9).abs() < 1e-12);
+        assert_eq!(g.link_torque(0.0, 2.0), 80.0);
         // Inside the blend: M = 0.5.
-        assert!((G.link_torque(1.0, 1.0) - 0.9f64.sqrt() * 40.0).abs() < 1e-12);
+        assert!((g.link_torque(1.0, 1.0) - 0.9f64.sqrt() * 40.0).abs() < 1e-12);
     }
 
     #[test]
     fn loss_is_non_negative_and_the_inverse_is_exact() {
+        let g = g();
         for &w in &[-300.0, -1.0, -0.01, 0.0, 0.01, 1.0, 300.0] {
             for &t in &[-3.0, -0.1, 0.0, 0.1, 3.0] {
-                assert!(G.loss(w, t) >= -1e-12, "w {w} t {t}");
+                assert!(g.loss(w, t) >= -1e-12, "w {w} t {t}");
             }
             for &dir in &[-1.0, 1.0] {
-                let x = G.max_hss_torque(w, dir, 89.0);
-                let t = G.link_torque(w, dir * x).abs();
+                let x = g.max_hss_torque(w, dir, 89.0);
+                let t = g.link_torque(w, dir * x).abs();
                 assert!((t - 89.0).abs() < 1e-6, "w {w} dir {dir}: {t}");
             }
         }
