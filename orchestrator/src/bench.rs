@@ -7,9 +7,9 @@ use crate::commands::{stop_flag, RunSetup};
 use crate::error::Error;
 use crate::paths;
 use crate::runner::{run_case, CaseSpec};
+use crate::table::{num, Table};
 use indicatif::ProgressBar;
 use savgs_config::Suspension;
-use std::fmt::Write;
 
 #[derive(Debug, Clone, serde::Serialize)]
 pub struct BenchRow {
@@ -54,19 +54,18 @@ pub fn run(args: &BenchArgs) -> Result<(), Error> {
             real_time_factor: steps as f64 / rate / wall,
         });
     }
-    let mut md = String::from("| what | steps | wall time (s) | steps/s | real-time factor | vs in-process |\n|---|---|---|---|---|---|\n");
+    let mut t = Table::new(&["what", "steps", "wall time (s)", "steps/s", "real-time factor", "vs in-process"]);
     for r in &rows {
-        let _ = writeln!(
-            md,
-            "| {} | {} | {:.2} | {:.0} | {:.2} | {:.2} |",
-            r.what,
-            r.steps,
-            r.wall_time_s,
-            r.steps_per_s,
-            r.real_time_factor,
-            r.steps_per_s / rows[0].steps_per_s
-        );
+        t.row([
+            r.what.clone(),
+            r.steps.to_string(),
+            num(r.wall_time_s),
+            num(r.steps_per_s),
+            num(r.real_time_factor),
+            num(r.steps_per_s / rows[0].steps_per_s),
+        ]);
     }
+    let md = t.markdown();
     let json = serde_json::to_string_pretty(&rows).map_err(|e| Error::Log { path: dir.join("bench.json"), message: e.to_string() })?;
     std::fs::write(dir.join("bench.json"), json + "\n").map_err(Error::io(dir.join("bench.json")))?;
     std::fs::write(dir.join("bench.md"), &md).map_err(Error::io(dir.join("bench.md")))?;

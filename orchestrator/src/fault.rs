@@ -13,6 +13,7 @@ use crate::error::Error;
 use crate::paths;
 use crate::plot::{self, Cell, Line, Panel, Style};
 use crate::runner::{CaseOutcome, CaseSpec, Fault};
+use crate::table::Table;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use savgs_ipc_types::{SenderId, LINK_TORQUE, LINK_UNPOWERED};
 use serde::Serialize;
@@ -162,11 +163,12 @@ fn report_md(r: &FaultReport) -> String {
         "# Fault injection: {} to {}\n\nCase {} in {} mode; the signal was sent after plant step {} (requested at {} s); a fault-free in-process run of the same case is the reference.\n\n",
         r.signal, r.target, r.suspension, r.mode, r.signal_sent_after_step, r.requested_at_s
     );
-    s += "| | step | simulated time after the last answer |\n|---|---|---|\n";
-    s += &format!("| last answer of incarnation 1 | {} | 0 ms |\n", r.last_answer_step);
-    s += &format!("| {what_lost} from | {} | {} ms ({} periods) |\n", opt(r.lost_from_step), ms(r.periods_to_loss), opt(r.periods_to_loss));
+    let mut t = Table::new(&["", "step", "simulated time after the last answer"]);
+    t.row(["last answer of incarnation 1".to_string(), r.last_answer_step.to_string(), "0 ms".into()]);
+    t.row([format!("{what_lost} from"), opt(r.lost_from_step), format!("{} ms ({} periods)", ms(r.periods_to_loss), opt(r.periods_to_loss))]);
     let back_after = r.back_from_step.map(|b| b - r.last_answer_step);
-    s += &format!("| incarnation 2 takes over from | {} | {} ms |\n", opt(r.back_from_step), ms(back_after));
+    t.row(["incarnation 2 takes over from".to_string(), opt(r.back_from_step), format!("{} ms", ms(back_after))]);
+    s += &t.markdown();
     s += &format!(
         "\nLost for {} periods ({} ms of simulated time, {} ms of wall-clock time).\n",
         opt(r.lost_periods),

@@ -19,6 +19,7 @@ use crate::error::Error;
 use crate::paths;
 use crate::plot::{self, Line, Panel, Style};
 use crate::runner::{run_case, CaseSpec};
+use crate::table::{num, Table};
 use indicatif::ProgressBar;
 use savgs_config::Corner;
 use std::fmt::Write;
@@ -325,22 +326,15 @@ pub fn report(f: &JitterFile) -> String {
         f.period_us,
         f.pin_cpu.map_or("unpinned".to_string(), |c| format!("every process and cyclictest on CPU {c}"))
     );
-    md += "| source | samples | min (us) | p50 (us) | p90 (us) | p99 (us) | p99.9 (us) | max (us) | later than one period |\n|---|---|---|---|---|---|---|---|---|\n";
+    let mut t = Table::new(&["source", "samples", "min (us)", "p50 (us)", "p90 (us)", "p99 (us)", "p99.9 (us)", "max (us)", "later than one period"]);
     for l in std::iter::once(&f.os_baseline).chain(std::iter::once(&f.plant_wake)).chain(&f.drive_answer) {
-        let _ = writeln!(
-            md,
-            "| {} | {} | {:.0} | {:.0} | {:.0} | {:.0} | {:.0} | {:.0} | {:.3} % |",
-            l.what,
-            l.samples,
-            l.min_us,
-            l.p50_us,
-            l.p90_us,
-            l.p99_us,
-            l.p999_us,
-            l.max_us,
-            100.0 * l.over_one_period
-        );
+        let q = [l.min_us, l.p50_us, l.p90_us, l.p99_us, l.p999_us, l.max_us];
+        let mut cells = vec![l.what.clone(), l.samples.to_string()];
+        cells.extend(q.iter().map(|&v| num(v)));
+        cells.push(format!("{} %", num(100.0 * l.over_one_period)));
+        t.row(cells);
     }
+    md += &t.markdown();
     let _ = write!(
         md,
         "\nPlant wake-up over the OS baseline: p50 x{:.2}, p99 x{:.2}, max x{:.2}.\nReal-time misses of the pipeline run: {}; samples recorded {} of {}; processes the watchdog declared lost and the orchestrator reset: {}.\n",

@@ -7,7 +7,8 @@
 //! - [`runlog`]: a run's log as time series, with the whole-system energy
 //!   audit; [`analysis`]: summary.json from them.
 //! - [`plot`]: PNG + SVG figures; [`figures`], [`maps`]: the paper's figures.
-//! - [`report`]: report.md against the paper.
+//! - [`report`]: report.md against the paper; [`table`]: the one
+//!   formatting of every table.
 //! - [`paths`]: the shipped config, run directories, run ids.
 //! - [`bench`], [`jitter`]: throughput and timing jitter side by side.
 //! - [`vary`]: a parameter study, one value of the preset at several values.
@@ -28,4 +29,5 @@ pub mod plot;
 pub mod report;
 pub mod runlog;
 pub mod runner;
+pub mod table;
 pub mod vary;

@@ -1,7 +1,8 @@
-//! report.md: each paper result of model.md section 8 beside this tool's
-//! value and the relative difference.
+//! report.md: each result of the paper's section V (listed in
+//! docs/validation.md) beside this tool's value and the relative difference.
 
 use crate::analysis::Summary;
+use crate::table::{self, num, num_if, Table};
 use savgs_config::actuator::GeneratingLimitMode;
 use savgs_config::Suspension;
 use std::fmt::Write;
@@ -86,7 +87,7 @@ pub fn m1_rows(cases: &[Summary]) -> Vec<Row> {
         }
     }
     for c in cases {
-        rows.push(Row::new(format!("M1 energy input, {}", c.suspension), Some(700e3), "more than 700 kJ", c.energy_input_j, "J"));
+        rows.push(Row::new(format!("M1 energy input, {}", c.suspension), Some(700.0), "more than 700 kJ", c.energy_input_j / 1e3, "kJ"));
         rows.push(Row::new(format!("M1 max |E_err|, {}", c.suspension), Some(3.0), "less than 3 J", c.energy_error_max_j, "J"));
     }
     rows
@@ -155,7 +156,7 @@ pub fn m1_deviations(cases: &[Summary], ctx: &NoteContext) -> Vec<String> {
             let rears = if c.power_peak_corners_w[2..].iter().all(|&p| p >= on_limit_w) { "are on theirs too" } else { "climb towards theirs" };
             note += &format!(
                 " The cause is a documented model choice: the blend f of eq. (21a) uses |a_x| (control.toml `blend_uses_abs_ax = true`; \
-                 model.md section 5: braking must behave like accelerating). While braking, f follows the measured link angle, so the \
+                 docs/model.md, \"The pitch controller\": braking must behave like accelerating). While braking, f follows the measured link angle, so the \
                  front links integrate towards Sat A's {:.0} deg, and without the offset the rear links stay at 0 deg. As the car \
                  stands the chassis pitches back, and block A's derivative gains (Table III) move both axles' references at once: the \
                  front links down from Sat A, the rear links up from 0 deg. Both sit near a dead centre of the link, where the \
@@ -163,11 +164,11 @@ pub fn m1_deviations(cases: &[Summary], ctx: &NoteContext) -> Vec<String> {
                  rotor inertia reflected through the gearbox) up to {speed_limit}, while the rear drives, \
                  lifting the rear, {rears}. The overlap lasts a few milliseconds, and within the ranges of choices \
                  the paper leaves open (the rotor inertia, the anti-dive geometry, the brake's fade band) it falls on either side of \
-                 the bound (README, \"The no-offset power peak\"; `savgs vary actuator.rotor_inertia_kg_cm2=0.8,1.2,1.6` or `savgs \
+                 the bound (docs/validation.md, \"The no-offset power peak\"; `savgs vary actuator.rotor_inertia_kg_cm2=0.8,1.2,1.6` or `savgs \
                  vary vehicle.brakes.smoothing_rad_s=0.2,0.3,1.0` measures it). With the paper's signed a_x (`--set control.blend_uses_abs_ax=false`) the front links brake at about \
                  80 deg, where the strut's torque is largest, and regenerate as they come down, so the peak stays near the paper's; \
-                 but the integrating action in braking is gone, and with it the braking result. The README gives the measured \
-                 figures of both.",
+                 but the integrating action in braking is gone, and with it the braking result. docs/validation.md gives the \
+                 measured figures of both.",
                 ctx.theta_max_deg
             );
         }
@@ -176,64 +177,42 @@ pub fn m1_deviations(cases: &[Summary], ctx: &NoteContext) -> Vec<String> {
     notes
 }
 
-/// A value for a table: "-" for a figure the run did not reach (NaN).
-pub(crate) fn fmt_num(v: f64) -> String {
-    if !v.is_finite() {
-        return "-".into();
-    }
-    let a = v.abs();
-    if a >= 1e5 {
-        format!("{v:.3e}")
-    } else if a >= 100.0 {
-        format!("{v:.0}")
-    } else if a >= 1.0 {
-        format!("{v:.2}")
-    } else {
-        format!("{v:.4}")
-    }
-}
-
 /// The markdown table of `rows`.
 pub fn table(rows: &[Row]) -> String {
-    let mut s = String::from("| result | paper | this tool | relative difference |\n|---|---|---|---|\n");
+    let mut t = Table::new(&["result", "paper", "this tool", "relative difference"]);
     for r in rows {
-        let rel = r.relative_difference().map(|d| format!("{:+.1} %", d * 100.0)).unwrap_or_else(|| "-".into());
-        let _ = writeln!(s, "| {} | {} | {} {} | {} |", r.result, r.paper_text, fmt_num(r.tool), r.unit, rel);
+        let rel = r.relative_difference().map(|d| format!("{:+.1} %", d * 100.0)).unwrap_or_else(|| table::NONE.into());
+        t.row([r.result.clone(), r.paper_text.clone(), format!("{} {}", num(r.tool), r.unit), rel]);
     }
-    s
+    t.markdown()
 }
 
 /// The key figures of each case, one column per case, for the terminal and
-/// the report.
+/// the report. The passive car has no drives: its power cells are `-`.
 pub fn key_figures(cases: &[Summary]) -> String {
     type Get = fn(&Summary) -> f64;
-    let rows: [(&str, Get); 14] = [
-        ("0-cruise time (s)", |s| s.accel_time_s),
-        ("braking mean decel (g)", |s| s.brake_mean_decel_g),
-        ("pitch max (deg)", |s| s.pitch_max_deg),
-        ("pitch min (deg)", |s| s.pitch_min_deg),
-        ("steady accel pitch (deg)", |s| s.pitch_accel_mean_deg),
-        ("steady brake pitch (deg)", |s| s.pitch_brake_mean_deg),
-        ("brake peak pitch (deg)", |s| s.pitch_brake_peak_deg),
-        ("clearance var. front (mm)", |s| s.clearance_variation_front_mm),
-        ("clearance var. rear (mm)", |s| s.clearance_variation_rear_mm),
-        ("power peak (W)", |s| s.power_peak_w),
-        ("power mean (W)", |s| s.power_mean_w),
-        ("regen peak (W)", |s| s.power_peak_regen_w),
-        ("energy input (J)", |s| s.energy_input_j),
-        ("max |E_err| (J)", |s| s.energy_error_max_j),
+    // (label, figure, needs the drives)
+    let rows: [(&str, Get, bool); 14] = [
+        ("0-cruise time (s)", |s| s.accel_time_s, false),
+        ("braking mean decel (g)", |s| s.brake_mean_decel_g, false),
+        ("pitch max (deg)", |s| s.pitch_max_deg, false),
+        ("pitch min (deg)", |s| s.pitch_min_deg, false),
+        ("steady accel pitch (deg)", |s| s.pitch_accel_mean_deg, false),
+        ("steady brake pitch (deg)", |s| s.pitch_brake_mean_deg, false),
+        ("brake peak pitch (deg)", |s| s.pitch_brake_peak_deg, false),
+        ("clearance var. front (mm)", |s| s.clearance_variation_front_mm, false),
+        ("clearance var. rear (mm)", |s| s.clearance_variation_rear_mm, false),
+        ("power peak (W)", |s| s.power_peak_w, true),
+        ("power mean (W)", |s| s.power_mean_w, true),
+        ("regen peak (W)", |s| s.power_peak_regen_w, true),
+        ("energy input (kJ)", |s| s.energy_input_j / 1e3, false),
+        ("max |E_err| (J)", |s| s.energy_error_max_j, false),
     ];
-    let mut s = String::from("| |");
-    for c in cases {
-        let _ = write!(s, " {} |", c.suspension);
-    }
-    s.push_str("\n|---|");
-    for _ in cases {
-        s.push_str("---|");
-    }
-    s.push('\n');
-    for (name, get) in rows {
-        let _ = write!(s, "| {name} |");
+    let mut header = vec![String::new()];
+    header.extend(cases.iter().map(|c| c.suspension.clone()));
+    let mut t = Table::new(&header);
+    for (name, get, needs_drives) in rows {
+        let mut cells = vec![name.to_string()];
         for c in cases {
             // The extremes say in which phase they fall: a nose-up peak in
             // the lead-out is the rebound after the stop, not the launch.
@@ -242,21 +221,24 @@ pub fn key_figures(cases: &[Summary]) -> String {
                 "pitch min (deg)" => in_phase(&c.pitch_min_phase),
                 _ => String::new(),
             };
-            let _ = write!(s, " {}{phase} |", fmt_num(get(c)));
+            let figure = num_if(!needs_drives || has_drives(c), get(c));
+            cells.push(if figure == table::NONE { figure } else { figure + &phase });
         }
-        s.push('\n');
+        t.row(cells);
     }
-    let _ = write!(s, "| samples recorded/expected |");
-    for c in cases {
-        let _ = write!(s, " {}/{} |", c.samples_recorded, c.samples_expected);
-    }
-    s.push('\n');
-    let _ = write!(s, "| wall time (s) |");
-    for c in cases {
-        let _ = write!(s, " {:.1} |", c.wall_time_s);
-    }
-    s.push('\n');
-    s
+    let mut cells = vec!["samples recorded/expected".to_string()];
+    cells.extend(cases.iter().map(|c| format!("{}/{}", c.samples_recorded, c.samples_expected)));
+    t.row(cells);
+    let mut cells = vec!["wall time (s)".to_string()];
+    cells.extend(cases.iter().map(|c| num(c.wall_time_s)));
+    t.row(cells);
+    t.markdown()
+}
+
+/// Whether the case has drives (an active suspension): the power figures
+/// apply to it.
+pub(crate) fn has_drives(s: &Summary) -> bool {
+    Suspension::parse(&s.suspension).is_some_and(|s| s.is_active())
 }
 
 /// " (phase)" for a table cell, or nothing when the phase is unknown.
@@ -280,19 +262,22 @@ pub fn sweep_report(file: &crate::commands::SweepFile) -> String {
          one in `cruise` is the transient just after the acceleration ramp ends, one in `lead-out` the transient after braking.\n\n",
         file.maneuver, file.preset
     );
-    md += "| ramp (s) | passive max/min (deg) | savgs max/min (deg) | savgs-offset max/min (deg) | offset beats no offset |\n|---|---|---|---|---|\n";
+    let mut t = Table::new(&["ramp (s)", "passive max/min (deg)", "savgs max/min (deg)", "savgs-offset max/min (deg)", "offset beats no offset"]);
     for &d in &durations {
         let cell = |s: Suspension| {
             get(d, s)
-                .map(|x| format!("{:.3}{} / {:.3}{}", x.pitch_max_deg, in_phase(&x.pitch_max_phase), x.pitch_min_deg, in_phase(&x.pitch_min_phase)))
-                .unwrap_or_else(|| "-".into())
+                .map(|x| {
+                    format!("{}{} / {}{}", num(x.pitch_max_deg), in_phase(&x.pitch_max_phase), num(x.pitch_min_deg), in_phase(&x.pitch_min_phase))
+                })
+                .unwrap_or_else(|| table::NONE.into())
         };
         let beats = match (get(d, Suspension::Savgs), get(d, Suspension::SavgsOffset)) {
             (Some(a), Some(b)) => if peak_abs(b) < peak_abs(a) { "yes" } else { "no" }.to_string(),
-            _ => "-".into(),
+            _ => table::NONE.into(),
         };
-        let _ = writeln!(md, "| {d} | {} | {} | {} | {beats} |", cell(Suspension::Passive), cell(Suspension::Savgs), cell(Suspension::SavgsOffset));
+        t.row([d.to_string(), cell(Suspension::Passive), cell(Suspension::Savgs), cell(Suspension::SavgsOffset), beats]);
     }
+    md += &t.markdown();
     if let Some(&d) = durations.first() {
         let mut rows = Vec::new();
         if let Some(p) = get(d, Suspension::Passive) {
@@ -404,10 +389,23 @@ mod tests {
         a.pitch_max_phase = Some("lead-out".into());
         a.pitch_min_deg = -1.22;
         a.pitch_min_phase = Some("brake".into());
-        let t = key_figures(&[a]);
-        assert!(t.contains("| pitch max (deg) | 0.9350 (lead-out) |"), "{t}");
+        let t = key_figures(&[a.clone()]);
+        assert!(t.contains("| pitch max (deg) | 0.935 (lead-out) |"), "{t}");
         assert!(t.contains("| pitch min (deg) | -1.22 (brake) |"), "{t}");
         assert!(t.contains("| power peak (W) | 1855 |"), "no phase on other rows: {t}");
+        // The passive car has no drives: its power figures do not apply.
+        let mut p = summary("passive", 0.0, 0.0, 0.0);
+        p.energy_input_j = 709_812.0;
+        let t = key_figures(&[p, a]);
+        for row in [
+            "| power peak (W) | - | 1855 |",
+            "| power mean (W) | - |",
+            "| regen peak (W) | - |",
+            "| energy input (kJ) | 710 |",
+            "| max \\|E_err\\| (J) |",
+        ] {
+            assert!(t.contains(row), "{row}: {t}");
+        }
     }
 
     #[test]

@@ -17,7 +17,8 @@ use crate::error::Error;
 use crate::figures::color;
 use crate::paths;
 use crate::plot::{self, Line, Panel, PlotError, Style};
-use crate::report::{fmt_num, in_phase, incomplete_section, reduction, wall_time_line};
+use crate::report::{in_phase, incomplete_section, reduction, wall_time_line};
+use crate::table::{num, Table};
 use indicatif::{MultiProgress, ProgressDrawTarget};
 use savgs_config::Suspension;
 use std::fmt::Write as _;
@@ -233,14 +234,33 @@ pub fn report(file: &VaryFile) -> String {
             continue;
         }
         let _ = write!(md, "\n## {} ({})\n\n", s.label(), s.name());
-        if s.is_active() {
-            md += "| value | power peak (W) | power mean (W) | regen peak (W) | steady accel pitch (deg) | steady brake pitch (deg), reduction | brake peak pitch (deg), reduction | pitch max (deg) | hold per actuator (W) | max \\|E_err\\| (J) |\n|---|---|---|---|---|---|---|---|---|---|\n";
+        let mut t = if s.is_active() {
+            Table::new(&[
+                "value",
+                "power peak (W)",
+                "power mean (W)",
+                "regen peak (W)",
+                "steady accel pitch (deg)",
+                "steady brake pitch (deg), reduction",
+                "brake peak pitch (deg), reduction",
+                "pitch max (deg)",
+                "hold per actuator (W)",
+                "max |E_err| (J)",
+            ])
         } else {
-            md += "| value | pitch max (deg) | pitch min (deg) | steady accel pitch (deg) | steady brake pitch (deg) | clearance var. front / rear (mm) | max \\|E_err\\| (J) |\n|---|---|---|---|---|---|---|\n";
-        }
+            Table::new(&[
+                "value",
+                "pitch max (deg)",
+                "pitch min (deg)",
+                "steady accel pitch (deg)",
+                "steady brake pitch (deg)",
+                "clearance var. front / rear (mm)",
+                "max |E_err| (J)",
+            ])
+        };
         for v in &file.values {
             let Some(x) = get(file, v, s) else {
-                let _ = writeln!(md, "| {v} | not run |");
+                t.row([v.clone(), "not run".into()]);
                 continue;
             };
             if s.is_active() {
@@ -249,38 +269,31 @@ pub fn report(file: &VaryFile) -> String {
                 let red = |f: fn(&Summary) -> f64| {
                     passive.map(|p| reduction(f(p), f(x))).filter(|r| r.is_finite()).map(|r| format!(", {r:.0} %")).unwrap_or_default()
                 };
-                let _ = writeln!(
-                    md,
-                    "| {v} | {} | {} | {} | {} | {}{} | {}{} | {}{} | {} | {} |",
-                    fmt_num(x.power_peak_w),
-                    fmt_num(x.power_mean_w),
-                    fmt_num(x.power_peak_regen_w),
-                    fmt_num(x.pitch_accel_mean_deg),
-                    fmt_num(x.pitch_brake_mean_deg),
-                    red(|r| r.pitch_brake_mean_deg),
-                    fmt_num(x.pitch_brake_peak_deg),
-                    red(|r| r.pitch_brake_peak_deg),
-                    fmt_num(x.pitch_max_deg),
-                    in_phase(&x.pitch_max_phase),
-                    fmt_num(x.power_hold_per_actuator_w),
-                    fmt_num(x.energy_error_max_j),
-                );
+                t.row([
+                    v.clone(),
+                    num(x.power_peak_w),
+                    num(x.power_mean_w),
+                    num(x.power_peak_regen_w),
+                    num(x.pitch_accel_mean_deg),
+                    format!("{}{}", num(x.pitch_brake_mean_deg), red(|r| r.pitch_brake_mean_deg)),
+                    format!("{}{}", num(x.pitch_brake_peak_deg), red(|r| r.pitch_brake_peak_deg)),
+                    format!("{}{}", num(x.pitch_max_deg), in_phase(&x.pitch_max_phase)),
+                    num(x.power_hold_per_actuator_w),
+                    num(x.energy_error_max_j),
+                ]);
             } else {
-                let _ = writeln!(
-                    md,
-                    "| {v} | {}{} | {}{} | {} | {} | {} / {} | {} |",
-                    fmt_num(x.pitch_max_deg),
-                    in_phase(&x.pitch_max_phase),
-                    fmt_num(x.pitch_min_deg),
-                    in_phase(&x.pitch_min_phase),
-                    fmt_num(x.pitch_accel_mean_deg),
-                    fmt_num(x.pitch_brake_mean_deg),
-                    fmt_num(x.clearance_variation_front_mm),
-                    fmt_num(x.clearance_variation_rear_mm),
-                    fmt_num(x.energy_error_max_j),
-                );
+                t.row([
+                    v.clone(),
+                    format!("{}{}", num(x.pitch_max_deg), in_phase(&x.pitch_max_phase)),
+                    format!("{}{}", num(x.pitch_min_deg), in_phase(&x.pitch_min_phase)),
+                    num(x.pitch_accel_mean_deg),
+                    num(x.pitch_brake_mean_deg),
+                    format!("{} / {}", num(x.clearance_variation_front_mm), num(x.clearance_variation_rear_mm)),
+                    num(x.energy_error_max_j),
+                ]);
             }
         }
+        md += &t.markdown();
     }
     md += &wall_time_line(file.wall_time_s, file.runs.len(), file.jobs, file.runs_wall_time_sum_s, file.wall_time_ratio);
     md += "Figure: fig-vary (power, pitch extremes and steady pitch against the value). Each value's directory holds its config/ and a case directory per suspension.\n";
@@ -413,8 +426,8 @@ mod tests {
         assert!(md.contains("# SAVGS study: control.theta_max_deg"), "{md}");
         assert!(md.contains("## SAVGS w/o offset (savgs)") && md.contains("## Passive (passive)"), "{md}");
         // -0.4 against -1.6: 75 % lower; -0.6: 62 %.
-        assert!(md.contains("| 150 | 1500 |") && md.contains("-0.4000, 75 %"), "{md}");
-        assert!(md.contains("| 170 | 1600 |") && md.contains("-0.6000, 62 %"), "{md}");
+        assert!(md.contains("| 150 | 1500 |") && md.contains("-0.400, 75 %"), "{md}");
+        assert!(md.contains("| 170 | 1600 |") && md.contains("-0.600, 62 %"), "{md}");
         assert!(
             md.contains("## Incomplete study") && md.contains("control.theta_max_deg=150, savgs-offset: failed: process savgs-drive FL died"),
             "{md}"
