@@ -71,6 +71,28 @@ fn parse_suspension(s: &str) -> Result<Suspension, String> {
     })
 }
 
+/// The CPUs this process may run on (its affinity mask), in order.
+pub fn available_cpus() -> Vec<usize> {
+    let mut ids: Vec<usize> = core_affinity::get_core_ids().unwrap_or_default().into_iter().map(|c| c.id).collect();
+    ids.sort_unstable();
+    ids
+}
+
+/// `--pin-cpu N`: a CPU this process may run on, checked before anything
+/// starts (clap then exits 2, naming the argument).
+fn parse_cpu(s: &str) -> Result<usize, String> {
+    let cpu: usize = s.trim().parse().map_err(|_| format!("`{s}` is not a CPU number"))?;
+    let cpus = available_cpus();
+    if cpus.contains(&cpu) {
+        return Ok(cpu);
+    }
+    let list: Vec<String> = cpus.iter().map(|c| c.to_string()).collect();
+    Err(format!(
+        "CPU {cpu} is not available; the CPUs this process may run on: {}",
+        if list.is_empty() { "none found".into() } else { list.join(", ") }
+    ))
+}
+
 #[derive(Debug, Clone, Args)]
 pub struct CommonOut {
     /// Preset directory (vehicle.toml, actuator.toml, control.toml, sim.toml).
@@ -113,7 +135,7 @@ pub struct RunArgs {
     #[command(flatten)]
     pub common: CommonOut,
     /// Pin every process of the run to this CPU.
-    #[arg(long, value_name = "N")]
+    #[arg(long, value_name = "N", value_parser = parse_cpu)]
     pub pin_cpu: Option<usize>,
     /// No progress bars.
     #[arg(long)]
@@ -231,7 +253,7 @@ pub struct JitterArgs {
     #[command(flatten)]
     pub common: CommonOut,
     /// Pin cyclictest and every process to this CPU (default: unpinned).
-    #[arg(long, value_name = "N")]
+    #[arg(long, value_name = "N", value_parser = parse_cpu)]
     pub pin_cpu: Option<usize>,
 }
 
@@ -243,7 +265,7 @@ pub struct BenchArgs {
     #[command(flatten)]
     pub common: CommonOut,
     /// Pin every process to this CPU (default: unpinned).
-    #[arg(long, value_name = "N")]
+    #[arg(long, value_name = "N", value_parser = parse_cpu)]
     pub pin_cpu: Option<usize>,
 }
 
@@ -310,7 +332,7 @@ pub struct FaultArgs {
     #[command(flatten)]
     pub common: CommonOut,
     /// Pin every process of the run to this CPU.
-    #[arg(long, value_name = "N")]
+    #[arg(long, value_name = "N", value_parser = parse_cpu)]
     pub pin_cpu: Option<usize>,
     /// No progress bar.
     #[arg(long)]
