@@ -304,7 +304,7 @@ impl Validate for Hardpoints {
 }
 
 impl Axle {
-    /// The strut's lower eye E at static equilibrium (model.md section 2).
+    /// The strut's lower eye E at static equilibrium (docs/model.md, "Link geometry").
     pub fn strut_lower_eye(&self) -> Point2 {
         let h = &self.hardpoints;
         let th = (h.lower_ball_joint[1] - h.lower_pivot[1]).atan2(h.lower_ball_joint[0] - h.lower_pivot[0]);

@@ -611,9 +611,9 @@ pub struct StatusSample {
     pub max_wait_ns: u64,
     /// A drive or the supervisor: plant samples it found after a wait that
     /// ended by its timeout, not by the plant's wake-up notification (the
-    /// notification was lost, or still on its way). iceoryx2 events can be
-    /// lost (eclipse-iceoryx/iceoryx2#925), so a follower never sleeps past
-    /// one period in real time; this counts how often that was needed.
+    /// notification was lost, or still on its way). In real time a follower
+    /// never sleeps past one period, since events can be lost
+    /// (docs/realtime.md); this counts how often that was needed.
     pub unnotified_samples: u64,
     /// Real-time mode: periods the plant itself overran by a whole period
     /// (the schedule was re-anchored).

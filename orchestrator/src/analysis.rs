@@ -81,7 +81,7 @@ pub struct RunMeta {
     pub unnotified_samples: u64,
 }
 
-/// summary.json: the keys documented in the README.
+/// summary.json: the keys documented in docs/outputs.md.
 #[derive(Debug, Clone, Serialize, PartialEq)]
 pub struct Summary {
     pub maneuver: String,

@@ -2,7 +2,7 @@
 //! plant for one case, hold a readiness barrier, start, supervise, stop, and
 //! clean every iceoryx2 resource of the run.
 //!
-//! Supervision (architecture.md, fail-safe): a drive, the supervisor or the
+//! Supervision (docs/architecture.md, "Supervision"): a drive, the supervisor or the
 //! logger that dies is restarted with the next incarnation, at most
 //! `max_restarts` (sim.toml) times each; past that a drive's corner stays
 //! unpowered and the supervisor's references stop for the rest of the run,
@@ -129,8 +129,8 @@ pub(crate) fn pin(pid: libc::pid_t, cpu: usize) -> std::io::Result<()> {
 }
 
 /// Once per orchestrator: removes what runs whose orchestrator was killed
-/// left of their iceoryx2 domains (architecture.md: stale shared memory is
-/// cleaned on the next start). Domains changed within the last minute are
+/// left of their iceoryx2 domains (docs/architecture.md, "Domains and
+/// cleanup"). Domains changed within the last minute are
 /// left alone: they may belong to a run that is starting.
 fn remove_stale_domains_once() {
     static ONCE: std::sync::Once = std::sync::Once::new();

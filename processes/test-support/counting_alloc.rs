@@ -12,9 +12,8 @@ static ALLOCS: AtomicUsize = AtomicUsize::new(0);
 
 thread_local! {
     /// Set on the thread that runs the steps while they run: only its
-    /// allocations count. The test harness's own threads may allocate
-    /// meanwhile (seen once in a full suite run: 4 allocations during the
-    /// plant's 500 steps, not reproduced in the test alone).
+    /// allocations count: the test harness's own threads may allocate
+    /// meanwhile.
     static COUNT_HERE: Cell<bool> = const { Cell::new(false) };
 }
 

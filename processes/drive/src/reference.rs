@@ -1,4 +1,4 @@
-//! Reference handling of the drive (architecture.md, fail-safe): Sat A,
+//! Reference handling of the drive (docs/architecture.md, "Supervision"): Sat A,
 //! bumpless start and restart, and the ramp to link rotation 0 when the
 //! supervisor is lost.
 

@@ -1,4 +1,5 @@
-//! Front-view kinematics of one corner (paper Fig. 6, model.md section 2):
+//! Front-view kinematics of one corner (paper Fig. 6, docs/model.md, "Link
+//! geometry"):
 //! the double-wishbone four-bar A-B-D-C, the strut E-F and the SAVGS link
 //! G-F, eqs. (8)-(20).
 //!
@@ -148,7 +149,7 @@ impl CornerGeometry {
     }
 
     /// Eq. (16): the link angle th_SL_se aligned with the strut and pointing
-    /// away from E (two-argument arctangent, model.md section 2).
+    /// away from E (two-argument arctangent, docs/model.md, "Link geometry").
     pub fn th_sl_static(&self, th_lw: f64) -> f64 {
         let [agy, agz] = self.ag();
         let (s1, c1) = th_lw.sin_cos();
@@ -161,7 +162,7 @@ impl CornerGeometry {
         strut_force * self.dl_dth_sl(th_lw, th_sl)
     }
 
-    /// The strut's lower eye E (model.md section 2 convention).
+    /// The strut's lower eye E (the convention of docs/model.md, "Link geometry").
     pub fn strut_lower_eye(&self, th_lw: f64) -> P2 {
         let (s1, c1) = th_lw.sin_cos();
         [self.a[0] + self.ae * c1 + self.ee * s1, self.a[1] + self.ae * s1 - self.ee * c1]
@@ -204,7 +205,7 @@ impl CornerGeometry {
 
     /// Installation ratio -dl_SD/dz_I (strut compression per unit of bump;
     /// the tire contact point moves vertically with the wheel centre,
-    /// model.md eq. 11's small-camber assumption), positive.
+    /// eq. (11)'s small-camber assumption), positive.
     pub fn installation_ratio(&self, th_lw: f64, th_sl: f64) -> f64 {
         let (_, dh, _) = self.hub_derivatives(th_lw);
         -self.dl_dth_lw(th_lw, th_sl) / dh[1]

@@ -69,10 +69,10 @@ pub struct PlantEnergy {
     pub brakes_out_j: f64,
     /// Friction of unpowered actuators (gearbox + rotor) on their links.
     pub unpowered_link_friction_out_j: f64,
-    /// Tire rolling resistance (added by the plant issue).
+    /// Tire rolling resistance.
     pub tire_rolling_out_j: f64,
     /// Kinetic energy of a link that was moving when its drive switched to
-    /// `Locked` (the link is frozen where it is; added by the plant issue).
+    /// `Locked` (the link is frozen where it is).
     pub link_lock_out_j: f64,
     /// Kinetic energy of all bodies, rotors included, now.
     pub kinetic_j: f64,

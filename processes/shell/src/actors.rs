@@ -2,7 +2,7 @@
 //! drive, the supervisor. Generic over the actor models, so the real
 //! libraries and the benchmark null models run the same exchange.
 //!
-//! Lock-step, step k (architecture.md, mode 1):
+//! Lock-step, step k (docs/architecture.md, "The modes"):
 //! 1. the plant publishes PlantSample(k) and notifies `plant/wake`;
 //! 2. the supervisor answers ReferenceSample(k) computed from PlantSample(k);
 //! 3. each active drive answers DriveSample(k) computed from PlantSample(k)
@@ -180,9 +180,7 @@ fn wait_start(
 
 /// The longest a drive or the supervisor sleeps between two looks for a
 /// plant sample. It wakes on the plant's notification, but iceoryx2 events
-/// can be lost (eclipse-iceoryx/iceoryx2#925, and a notifier whose
-/// connection to a listener failed to open does not retry until the
-/// listener list changes). In real time a follower that slept through a
+/// can be lost (eclipse-iceoryx/iceoryx2#925). In real time a follower that slept through a
 /// lost notification for [`SLICE`] would be silent for 50 periods, past the
 /// watchdog: there it looks again after one period at most. In lock-step the
 /// plant waits for it, so a lost notification costs only time.
@@ -735,10 +733,8 @@ impl DriveLoop {
                         // The plant has the reference of step j (it says so),
                         // this drive not yet. It was published before the
                         // plant sample, so it is on its way: wait for it, up
-                        // to the deadline. (Seen once, around a restarted
-                        // supervisor's first samples; the cause is not
-                        // confirmed.) Half the deadline: the plant waits the
-                        // whole of it for this drive's answer.
+                        // to the deadline. Half the deadline: the plant waits
+                        // the whole of it for this drive's answer.
                         (None, Some(j)) if valid => self.wait_reference(&mut line, j, self.setup.deadline() / 2)?,
                         (None, _) => {
                             self.f.status.status.lost_reference_samples += 1;

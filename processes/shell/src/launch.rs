@@ -267,8 +267,7 @@ fn remove_domain(tag: &str, shm: &[PathBuf]) -> Result<bool, CleanupError> {
 
 /// Removes the run domains on this machine that no live process uses any
 /// more: those of runs whose orchestrator was killed before it could clean
-/// up (architecture.md: "stale shared memory is cleaned on the next
-/// start"). A domain is stale when none of its nodes is alive and it has
+/// up (docs/architecture.md, "Domains and cleanup"). A domain is stale when none of its nodes is alive and it has
 /// not changed for `min_age` (a run that is starting has files before its
 /// first node). Returns what was removed, one entry per domain.
 pub fn cleanup_stale_domains(min_age: Duration) -> Result<Vec<StaleDomain>, CleanupError> {

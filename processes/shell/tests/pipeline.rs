@@ -184,7 +184,7 @@ fn realtime_null_model_runs_every_period() {
     let mut last = None;
     let mut misses_seen = 0u64;
     // Whether a corner's drive has had an answer applied yet: until then a
-    // miss holds the initial zero torque (seen once, at step 1).
+    // miss holds the initial zero torque.
     let mut answered = [false; 4];
     for s in plant {
         let k = s.header.step;
@@ -210,8 +210,8 @@ fn realtime_null_model_runs_every_period() {
     run.finish(resources);
 }
 
-/// iceoryx2 events can be lost (eclipse-iceoryx/iceoryx2#925): a real-time
-/// drive must not depend on the plant's wake-up notification. Here the test
+/// A real-time drive must not depend on the plant's wake-up notification,
+/// which can be lost (docs/realtime.md). Here the test
 /// is the plant and never notifies: it publishes each step once the drive
 /// has answered the one before. The drive answers every step, each found
 /// after a wait that ended by its own timeout, and counts them.
