@@ -1,4 +1,4 @@
-//! The paper's section-V results through the process pipeline (issue 5):
+//! The paper's section-V results through the process pipeline:
 //! manoeuvre 1 for the three suspensions and the manoeuvre-2 sweep, each run
 //! once per test binary and shared by the assertions below.
 
@@ -101,8 +101,8 @@ fn m1_power_peak_without_offset_within_a_factor_of_1_5_of_the_paper() {
     power_within_a_factor_of_1_5("savgs", "power_peak_w", 1200.0);
 }
 
-/// Why the blend of eq. (21a) reads |a_x| (README: the no-offset power
-/// peak), kept as a test so that it is re-measured whenever the model
+/// Why the blend of eq. (21a) reads |a_x| (docs/validation.md, "The
+/// no-offset power peak"), kept as a test so that it is re-measured whenever the model
 /// changes: with the paper's literal signed a_x the no-offset power peak is
 /// within its bound, but the steady braking pitch is no longer halved. If a
 /// change ever makes both hold, this fails, and the default should be
@@ -161,11 +161,11 @@ fn m1_links_generate_below_the_motoring_speed_limit() {
 }
 
 /// The brake's fade band is a regularisation, so the results must not
-/// depend on it (README: the brake's fade band). Against a band seven times
+/// depend on it (docs/validation.md, "The brake's fade band"). Against a band seven times
 /// narrower, stepped with four times the preset's substeps (the loader
 /// asks for at least 34 at that band), the preset's run must give the same
 /// rebound after the stop and the same mean power.
-/// The band of 1 rad/s the preset had before gave a rebound 19 % short.
+/// A band of 1 rad/s gives a rebound 19 % short.
 #[test]
 fn m1_results_are_converged_in_the_brake_band() {
     static CELL: OnceLock<PathBuf> = OnceLock::new();
@@ -233,6 +233,9 @@ fn m2_sweep_covers_24_runs_and_the_offset_wins_at_every_duration() {
         }
     }
     assert!(m2_sweep().join("fig17-sweep.png").is_file());
+    let md = std::fs::read_to_string(m2_sweep().join("report.md")).unwrap();
+    let tables = assert_md_tables(&md, "the sweep's report.md");
+    assert_eq!(tables[0].rows.len(), 8, "a row per ramp time: {md}");
 }
 
 #[test]

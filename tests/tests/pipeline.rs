@@ -117,6 +117,44 @@ fn a_bad_set_override_names_the_argument_and_writes_nothing() {
     }
 }
 
+/// `--pin-cpu` with a CPU the machine does not have is refused before
+/// anything starts: exit 2, naming the argument and the CPUs there are,
+/// and no run directory. The same for every command that takes it.
+#[test]
+fn a_cpu_the_machine_does_not_have_is_refused_before_anything_starts() {
+    let _g = serial();
+    let dir = TempDir::new("pin-bad");
+    let out = dir.path().join("run");
+    let before = iox_entries();
+    for cmd in ["run", "bench", "jitter", "fault"] {
+        let o = savgs(&[cmd, "--pin-cpu", "999", "--out", out.to_str().unwrap()]).output().unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "savgs {cmd} --pin-cpu 999: {err}");
+        assert!(err.contains("--pin-cpu") && err.contains("CPU 999 is not available") && err.contains("may run on: 0"), "savgs {cmd}: {err}");
+        assert!(!err.contains("panicked"), "{err}");
+        assert!(!out.exists(), "savgs {cmd} --pin-cpu 999 made a run directory");
+    }
+    assert!(savgs_processes().is_empty() && iox_entries() == before, "nothing was started");
+}
+
+/// `savgs bench`: bench.md has the three rows, each of the header's width.
+#[test]
+fn bench_writes_its_table() {
+    let _g = serial();
+    let before = iox_entries();
+    let dir = TempDir::new("bench");
+    let mut cmd = savgs(&["bench", "--seconds", "0.3", "--out", dir.path().to_str().unwrap()]);
+    cmd.stdout(std::process::Stdio::null()).stderr(std::process::Stdio::null());
+    let mut child = Guarded::spawn(cmd, "savgs bench");
+    let status = child.wait(LIMIT);
+    assert!(status.success(), "savgs bench: {status}");
+    let md = std::fs::read_to_string(dir.path().join("bench.md")).unwrap();
+    let tables = assert_md_tables(&md, "bench.md");
+    assert_eq!(tables[0].rows.len(), 3, "in-process, pipeline, IPC floor: {md}");
+    assert!(dir.path().join("bench.json").is_file());
+    assert_clean(&before, "savgs bench");
+}
+
 /// A real-time run's summary carries the plant's wake-up lateness.
 #[test]
 fn a_realtime_summary_has_the_wake_up_lateness() {
@@ -253,7 +291,9 @@ fn a_sweep_with_failed_runs_keeps_the_others() {
     assert_eq!(sweep["failed"][0]["suspension"], "savgs");
     assert!(sweep["failed"][0]["error"].as_str().unwrap().contains("savgs-drive"), "{sweep}");
     assert!(out.join("fig17-sweep.png").is_file() && out.join("fig17-sweep.svg").is_file());
-    assert!(std::fs::read_to_string(out.join("report.md")).unwrap().contains("## Incomplete sweep"));
+    let md = std::fs::read_to_string(out.join("report.md")).unwrap();
+    assert!(md.contains("## Incomplete sweep"), "{md}");
+    assert_md_tables(&md, "the sweep's report.md");
     assert_clean(&before, "failed sweep");
 }
 
@@ -280,6 +320,7 @@ fn jitter_writes_the_pipeline_beside_the_os_baseline() {
     assert!(j["processes_reset"].as_u64().is_some(), "{j}");
     let md = std::fs::read_to_string(dir.path().join("jitter.md")).unwrap();
     assert!(md.contains("OS baseline (cyclictest)") && md.contains("pipeline: plant wake-up") && md.contains("the orchestrator reset: "), "{md}");
+    assert_eq!(assert_md_tables(&md, "jitter.md")[0].rows.len(), 6, "the baseline, the plant and four drives: {md}");
     assert!(dir.path().join("fig-jitter.png").is_file() && dir.path().join("fig-jitter.svg").is_file());
     // cyclictest's own statistics file goes with it.
     let left: Vec<String> = std::fs::read_dir("/dev/shm")
@@ -297,7 +338,26 @@ fn main_job_writes_every_output() {
     let _g = serial();
     let before = iox_entries();
     let dir = TempDir::new("main-job");
-    run_ok(&["run", "--quiet", "--out", dir.path().to_str().unwrap()], "savgs run");
+    let mut cmd = savgs(&["run", "--quiet", "--out", dir.path().to_str().unwrap()]);
+    cmd.stdout(std::process::Stdio::piped());
+    let mut child = Guarded::spawn(cmd, "savgs run");
+    let mut stdout = child.child.stdout.take().unwrap();
+    let reader = std::thread::spawn(move || {
+        let mut s = String::new();
+        std::io::Read::read_to_string(&mut stdout, &mut s).map(|_| s)
+    });
+    let status = child.wait(LIMIT);
+    assert!(status.success(), "savgs run: exit status {status}");
+    let terminal = reader.join().unwrap().unwrap();
+    // The key figures, on the terminal and in report.md (with the paper's
+    // comparison): every row has the header's columns, and the passive
+    // car's power figures do not apply.
+    let report = std::fs::read_to_string(dir.path().join("report.md")).unwrap();
+    for (what, md) in [("the terminal", &terminal), ("report.md", &report)] {
+        let tables = assert_md_tables(md, what);
+        assert_eq!(passive_power_cells(&tables), Ok(3), "{what}: power peak, mean and regen peak of the passive car\n{md}");
+    }
+    assert!(report.contains("| max \\|E_err\\| (J) |") && report.contains("| energy input (kJ) |"), "{report}");
     for f in [
         "report.md",
         "fig12-speed.png",
@@ -481,8 +541,8 @@ fn a_killed_drive_is_restarted_and_the_run_completes() {
 /// once, and every reset the run counted (`counted`: the summary's
 /// `processes_reset`) is one that events.log announces. Real time on a
 /// 2-core VM promises no scheduling: a live process can miss the 20-period
-/// watchdog too (seen once in CI: the supervisor silent for the first 20
-/// periods of a run while the plant woke on time). Such a reset is the
+/// watchdog too (docs/realtime.md, "Lost wake-ups and starved processes").
+/// Such a reset is the
 /// watchdog doing its job, not a fault of the target, so it is allowed when
 /// it is a watchdog's (or the logger-stall check's) and is printed.
 fn assert_realtime_resets(events: &str, counted: u64, target: &str, what: &str) {
@@ -630,6 +690,7 @@ fn fault_injection_measures_the_reversion_and_the_recovery() {
         for f in ["fault.md", "fig-fault.png", "fig-fault.svg", "reference/summary.json", "savgs-offset/summary.json"] {
             assert!(out.join(f).is_file(), "{name}: no {f}");
         }
+        assert_md_tables(&std::fs::read_to_string(out.join("fault.md")).unwrap(), &format!("{name}: fault.md"));
         read_json(&out.join("fault.json"))
     };
     let u = |v: &serde_json::Value, k: &str| v[k].as_u64().unwrap_or_else(|| panic!("{k} in {v}"));

@@ -52,6 +52,7 @@ fn a_study_runs_every_case_at_every_value_and_each_value_changes_its_runs() {
     }
     let md = std::fs::read_to_string(out.join("report.md")).unwrap();
     assert!(md.contains("# SAVGS study: control.theta_offset_deg") && md.contains("| 60 |") && md.contains("| 90 |"), "{md}");
+    assert_eq!(assert_md_tables(&md, "the study's report.md").len(), 2, "a table per suspension: {md}");
     for f in ["fig-vary.png", "fig-vary.svg"] {
         assert!(std::fs::metadata(out.join(f)).map(|m| m.len() > 1000).unwrap_or(false), "{f}");
     }

@@ -251,3 +251,100 @@ pub fn wait_until_stepping(child: &mut Guarded, log_dir: &Path) {
         std::thread::sleep(Duration::from_millis(20));
     }
 }
+
+/// One Markdown table: its header cells and its rows' cells, as written
+/// (escaped pipes kept as `\|`).
+#[derive(Debug, Clone, PartialEq)]
+pub struct MdTable {
+    pub header: Vec<String>,
+    pub rows: Vec<Vec<String>>,
+}
+
+/// The cells of one table line: split at every `|` that is not escaped.
+fn md_cells(line: &str) -> Vec<String> {
+    let mut cells = Vec::new();
+    let mut cell = String::new();
+    let mut prev = '\0';
+    for ch in line.trim().chars() {
+        if ch == '|' && prev != '\\' {
+            cells.push(cell.trim().to_string());
+            cell.clear();
+        } else {
+            cell.push(ch);
+        }
+        prev = ch;
+    }
+    cells.push(cell.trim().to_string());
+    // The line's leading and trailing pipes leave an empty first and last.
+    if cells.first().is_some_and(|c| c.is_empty()) {
+        cells.remove(0);
+    }
+    if cells.last().is_some_and(|c| c.is_empty()) {
+        cells.pop();
+    }
+    cells
+}
+
+/// Every Markdown table in `md` (a run of lines starting with `|`, the
+/// second a `|---|` separator), or an error naming the first line whose
+/// cell count differs from its header's.
+pub fn md_tables(md: &str) -> Result<Vec<MdTable>, String> {
+    let lines: Vec<&str> = md.lines().collect();
+    let mut tables = Vec::new();
+    let mut i = 0;
+    while i < lines.len() {
+        if !lines[i].trim_start().starts_with('|') {
+            i += 1;
+            continue;
+        }
+        let start = i;
+        while i < lines.len() && lines[i].trim_start().starts_with('|') {
+            i += 1;
+        }
+        let block = &lines[start..i];
+        let header = md_cells(block[0]);
+        let Some(sep) = block.get(1) else { return Err(format!("line {}: a table with no separator line: {}", start + 1, block[0])) };
+        let sep_cells = md_cells(sep);
+        if !sep_cells.iter().all(|c| !c.is_empty() && c.chars().all(|ch| ch == '-' || ch == ':')) {
+            return Err(format!("line {}: the table's second line is not a separator: {sep}", start + 2));
+        }
+        let mut rows = Vec::new();
+        for (k, line) in block.iter().enumerate().skip(1) {
+            let cells = md_cells(line);
+            if cells.len() != header.len() {
+                return Err(format!("line {}: {} cells under a header of {}: {line}", start + k + 1, cells.len(), header.len()));
+            }
+            if k > 1 {
+                rows.push(cells);
+            }
+        }
+        tables.push(MdTable { header, rows });
+    }
+    Ok(tables)
+}
+
+/// Every table of `md` (what `what` wrote) is well formed, and there is at
+/// least one; returns them.
+pub fn assert_md_tables(md: &str, what: &str) -> Vec<MdTable> {
+    let tables = md_tables(md).unwrap_or_else(|e| panic!("{what}: {e}\n{md}"));
+    assert!(!tables.is_empty(), "{what}: no table\n{md}");
+    tables
+}
+
+/// The passive car's power cells (rows `power ...` and `regen ...` in a
+/// column headed `passive`) in `tables`: each is `-`. Returns how many.
+pub fn passive_power_cells(tables: &[MdTable]) -> Result<usize, String> {
+    let mut n = 0;
+    for t in tables {
+        let Some(col) = t.header.iter().position(|h| h == "passive") else { continue };
+        for r in &t.rows {
+            if r[0].starts_with("power") || r[0].starts_with("regen") {
+                if r[col] != "-" {
+                    return Err(format!("passive {}: `{}`, expected `-`", r[0], r[col]));
+                }
+                n += 1;
+            }
+        }
+    }
+    Ok(n)
+}
