@@ -90,7 +90,7 @@ fn without_urls(text: &str) -> String {
 }
 
 /// Every document path cited in `text`: a word ending in `.md` made of
-/// path characters (`docs/model.md`, `../README.md`).
+/// path characters, such as `docs/model.md`.
 fn cited_md_paths(text: &str) -> Vec<String> {
     let text = without_urls(text);
     let b = text.as_bytes();
