@@ -89,9 +89,29 @@ fn without_urls(text: &str) -> String {
     s
 }
 
+/// A section cited right after a document path, as in `docs/model.md,
+/// "Link geometry"`: the quoted title, its line breaks and comment leaders
+/// folded into single spaces.
+fn cited_title(after: &str) -> Option<String> {
+    let mut rest = after.strip_prefix(',')?;
+    loop {
+        let trimmed = rest.trim_start();
+        let unled = trimmed.trim_start_matches(['/', '!', '#']);
+        if unled.len() == rest.len() {
+            break;
+        }
+        rest = unled;
+    }
+    let rest = rest.strip_prefix('"')?;
+    let raw = &rest[..rest.find('"')?];
+    let words: Vec<&str> = raw.lines().map(|l| l.trim().trim_start_matches(['/', '!', '#']).trim()).filter(|l| !l.is_empty()).collect();
+    Some(words.join(" "))
+}
+
 /// Every document path cited in `text`: a word ending in `.md` made of
-/// path characters, such as `docs/model.md`.
-fn cited_md_paths(text: &str) -> Vec<String> {
+/// path characters, such as `docs/model.md`, with the section title cited
+/// after it, if any.
+fn cited_md_paths(text: &str) -> Vec<(String, Option<String>)> {
     let text = without_urls(text);
     let b = text.as_bytes();
     let mut out = Vec::new();
@@ -106,7 +126,7 @@ fn cited_md_paths(text: &str) -> Vec<String> {
             s -= 1;
         }
         if s < i {
-            out.push(text[s..i + 3].to_string());
+            out.push((text[s..i + 3].to_string(), cited_title(&text[i + 3..])));
         }
     }
     out
@@ -140,6 +160,21 @@ fn slug(heading: &str) -> String {
             _ => None,
         })
         .collect()
+}
+
+/// The headings of Markdown `md`, as written (code blocks left out).
+fn headings(md: &str) -> Vec<String> {
+    let mut in_code = false;
+    let mut v = Vec::new();
+    for l in md.lines() {
+        if l.trim_start().starts_with("```") {
+            in_code = !in_code;
+        }
+        if !in_code && l.starts_with('#') {
+            v.push(l.trim_start_matches('#').trim().to_string());
+        }
+    }
+    v
 }
 
 fn anchors(md: &str) -> Vec<String> {
@@ -193,12 +228,21 @@ fn check(root: &Path, files: &[PathBuf]) -> Vec<String> {
                 }
             }
         }
-        for p in cited_md_paths(&checked) {
+        for (p, title) in cited_md_paths(&checked) {
             if RUN_OUTPUTS.contains(&p.as_str()) {
                 continue;
             }
-            if let Err(e) = resolve(root, f, &p, true) {
-                problems.push(format!("{rel}: cites {e}"));
+            match resolve(root, f, &p, true) {
+                Err(e) => problems.push(format!("{rel}: cites {e}")),
+                Ok(doc) => {
+                    // A cited section: a heading of the document starts with its title.
+                    if let Some(t) = title {
+                        let md = std::fs::read_to_string(&doc).unwrap_or_default();
+                        if !headings(&md).iter().any(|h| h.to_lowercase().starts_with(&t.to_lowercase())) {
+                            problems.push(format!("{rel}: cites `{p}`, \"{t}\": no such section"));
+                        }
+                    }
+                }
             }
         }
         if f.extension().is_some_and(|e| e == "md") {
@@ -252,7 +296,13 @@ fn the_link_checker_finds_broken_links_and_outside_references() {
             "docs/model.md",
             "# The model\n\n## Equations\n\nBack to [the README](../README.md#nowhere); a [site](https://example.org/x.md).\n".to_string(),
         ),
-        ("src/lib.rs", format!("//! The plant (docs/model.md, eq. 8); see {missing}.\nfn f() {{}} // a report.md is written per run\nconst U: &str = \"https://example.org/y.md\";\n")),
+        (
+            "src/lib.rs",
+            format!(
+                "//! The plant (docs/model.md, eq. 8); see {missing}.\nfn f() {{}} // a report.md is written per run\nconst U: &str = \"https://example.org/y.md\";\n\
+                 /// As docs/model.md, \"The\n/// model\" says, and docs/model.md, \"Tires\" does not.\n"
+            ),
+        ),
     ];
     let mut paths = Vec::new();
     for (p, text) in &files {
@@ -266,15 +316,17 @@ fn the_link_checker_finds_broken_links_and_outside_references() {
     assert!(has("README.md:4: refers outside the repository"), "{problems:#?}");
     assert!(has("docs/model.md: links to `../README.md#nowhere`: no heading"), "{problems:#?}");
     assert!(has("src/lib.rs: cites `docs/gone.md` does not exist"), "{problems:#?}");
+    assert!(has("src/lib.rs: cites `docs/model.md`, \"Tires\": no such section"), "{problems:#?}");
+    assert!(!has("\"The model\""), "a title over two comment lines: {problems:#?}");
     // What resolves is not reported: the anchors #equations and #top, the
     // cited docs/model.md, a URL, a run's output file.
-    for fine in ["#equations", "#top", "`docs/model.md`", "example.org", "report.md"] {
+    for fine in ["#equations", "#top", "`docs/model.md` does not exist", "example.org", "report.md"] {
         assert!(!has(fine), "{fine}: {problems:#?}");
     }
     // Mended, nothing is reported.
     std::fs::write(root.join("docs/gone.md"), "# Gone\n").unwrap();
     std::fs::write(root.join("README.md"), "# Top\n\n[the model](docs/model.md#equations), [back](docs/gone.md).\n").unwrap();
-    std::fs::write(root.join("docs/model.md"), "# The model\n\n## Equations\n\n[Top](../README.md#top)\n").unwrap();
+    std::fs::write(root.join("docs/model.md"), "# The model\n\n## Equations\n\n## Tires\n\n[Top](../README.md#top)\n").unwrap();
     assert_eq!(check(&root, &paths), Vec::<String>::new());
 }
 
