@@ -4,7 +4,8 @@
 //!
 //! - A number has three significant figures, and whole numbers from 1000 up
 //!   (`0.960`, `1.10`, `76.9`, `1746`); below 0.001 it is written with an
-//!   exponent (`3.10e-7`).
+//!   exponent (`3.10e-7`), and below 1e-9 as `0` (the rounding noise of a
+//!   zero, such as the holding power of a link at rotation 0).
 //! - `-` stands for a figure that does not apply (the passive car has no
 //!   drive, so no electric power) or that the run did not reach.
 //! - A `|` inside a cell is escaped (`max \|E_err\| (J)`), so every row
@@ -15,16 +16,17 @@ use std::fmt::Write;
 /// The cell of a figure that does not apply or was not reached.
 pub const NONE: &str = "-";
 
-/// `v` to three significant figures (whole numbers from 1000 up); `-` for
-/// a figure that is not finite (NaN: a phase the run did not reach).
+/// `v` to three significant figures (whole numbers from 1000 up, `0` below
+/// 1e-9); `-` for a figure that is not finite (NaN: a phase the run did not
+/// reach).
 pub fn num(v: f64) -> String {
     if !v.is_finite() {
         return NONE.into();
     }
-    if v == 0.0 {
+    let a = v.abs();
+    if a < 1e-9 {
         return "0".into();
     }
-    let a = v.abs();
     if a >= 1000.0 {
         return format!("{v:.0}");
     }
@@ -123,6 +125,8 @@ mod tests {
             (709_812.0, "709812"),
             (0.0133, "0.0133"),
             (3.1e-7, "3.10e-7"),
+            (1.37e-15, "0"),
+            (-5.0e-23, "0"),
             (0.0, "0"),
             (f64::NAN, "-"),
         ];
