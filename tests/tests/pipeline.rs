@@ -130,7 +130,7 @@ fn a_cpu_the_machine_does_not_have_is_refused_before_anything_starts() {
         let o = savgs(&[cmd, "--pin-cpu", "999", "--out", out.to_str().unwrap()]).output().unwrap();
         let err = String::from_utf8_lossy(&o.stderr);
         assert_eq!(o.status.code(), Some(2), "savgs {cmd} --pin-cpu 999: {err}");
-        assert!(err.contains("--pin-cpu") && err.contains("CPU 999 is not available") && err.contains("may run on: 0"), "savgs {cmd}: {err}");
+        assert!(err.contains("--pin-cpu") && err.contains("CPU 999 is not available; the CPUs this process may run on: "), "savgs {cmd}: {err}");
         assert!(!err.contains("panicked"), "{err}");
         assert!(!out.exists(), "savgs {cmd} --pin-cpu 999 made a run directory");
     }
@@ -542,9 +542,9 @@ fn a_killed_drive_is_restarted_and_the_run_completes() {
 /// `processes_reset`) is one that events.log announces. Real time on a
 /// 2-core VM promises no scheduling: a live process can miss the 20-period
 /// watchdog too (docs/realtime.md, "Lost wake-ups and starved processes").
-/// Such a reset is the
-/// watchdog doing its job, not a fault of the target, so it is allowed when
-/// it is a watchdog's (or the logger-stall check's) and is printed.
+/// Such a reset is the watchdog doing its job, not a fault of the target,
+/// so it is allowed when it is a watchdog's (or the logger-stall check's)
+/// and is printed.
 fn assert_realtime_resets(events: &str, counted: u64, target: &str, what: &str) {
     let resets: Vec<&str> = events.lines().filter(|l| l.contains(": killed, to be restarted")).collect();
     let of_target = resets.iter().filter(|l| l.contains(target)).count();
