@@ -590,12 +590,7 @@ pub mod service {
 
     /// Every name of a run, in the order of the generated files.
     pub const ALL: &[Service] = &[
-        Service {
-            key: "plant_state",
-            pattern: "savgs/{run_id}/plant/state",
-            kind: Kind::PubSub(&PlantSample::LAYOUT),
-            doc: "The plant's samples.",
-        },
+        Service { key: "plant_state", pattern: "savgs/{run_id}/plant/state", kind: Kind::PubSub(&PlantSample::LAYOUT), doc: "The plant's samples." },
         Service {
             key: "drive_state",
             pattern: "savgs/{run_id}/drive/{corner}/state",
@@ -704,6 +699,58 @@ mod tests {
         let at = |name: &str| DriveSample::columns().iter().position(|c| c.name == name).unwrap();
         assert_eq!(v[at("limit_voltage")], Value::Bool(true));
         assert_eq!(v[at("limit_current")], Value::Bool(false));
+    }
+
+    /// A field's doc bracket (`[m/s]`) and its name's unit suffix agree:
+    /// a doc giving a unit the name lacks, or another one, fails.
+    #[test]
+    fn units_in_names_match_the_docs() {
+        let mut bad = Vec::new();
+        for l in generate::layouts() {
+            for f in l.fields {
+                let Some(bracket) = declare::doc_bracket(f.doc) else { continue };
+                let from_name = declare::unit_suffix(f.name).map(|i| declare::UNIT_SUFFIXES[i].1);
+                let ok = match from_name {
+                    Some(u) => bracket == u || bracket.starts_with(&format!("{u} ")),
+                    None => bracket == "-",
+                };
+                if !ok {
+                    bad.push(format!("{}::{}: doc says [{bracket}], name says {from_name:?}", l.name, f.name));
+                }
+            }
+        }
+        assert!(bad.is_empty(), "{bad:#?}");
+    }
+
+    #[test]
+    fn corner_columns_put_the_corner_before_the_unit() {
+        let name = |f: &str, c| {
+            String::from_utf8(match f.len() {
+                14 => declare::corner_name::<17>(f, c).to_vec(),
+                18 => declare::corner_name::<21>(f, c).to_vec(),
+                _ => unreachable!(),
+            })
+            .unwrap()
+        };
+        assert_eq!(name("link_torque_nm", 3), "link_torque_rr_nm");
+        assert_eq!(name("installation_r", 0), "installation_r_fl");
+        assert_eq!(name("installation_ratio", 1), "installation_ratio_fr");
+        assert_eq!(declare::unit_suffix("link_speed_rad_s").map(|i| declare::UNIT_SUFFIXES[i].0), Some("_rad_s"));
+        assert_eq!(declare::unit_suffix("lost_drive_samples"), None);
+    }
+
+    #[test]
+    fn layouts_cover_every_byte_and_column() {
+        for l in generate::layouts() {
+            let end = l.fields.iter().fold(0, |end, f| {
+                assert_eq!(f.offset, end, "{}::{}", l.name, f.name);
+                end + f.size
+            });
+            assert_eq!(end, l.size, "{}", l.name);
+            assert_eq!(l.columns.len(), l.fields.iter().map(|f| f.columns.len()).sum::<usize>(), "{}", l.name);
+        }
+        assert_eq!(PlantSample::columns().len(), PlantSample::LAYOUT.columns.len());
+        assert_eq!(DriveSample::columns()[0].name, "protocol_version");
     }
 
     #[test]

@@ -1,0 +1,441 @@
+"""The SAVGS sample types and constants, as ctypes structures.
+
+Generated from the declarations in ipc-types/src/lib.rs by
+    cargo run --release -p savgs-ipc-types --bin savgs-gen-samples
+Do not edit: a test fails when this file differs from what that writes.
+
+Every structure has the layout of the Rust #[repr(C)] type of the same name, and its
+type_name() is the Rust #[type_name]: iceoryx2 matches a payload by that name, its size
+and its alignment. Per-corner arrays are indexed FL FR RL RR (CORNER_FL ...).
+"""
+
+import ctypes
+import enum
+
+# The protocol version every Header carries.
+# Bumped whenever the layout or meaning of any sample changes.
+PROTOCOL_VERSION = 6
+
+# Corner indices of every per-corner array ([T; 4] fields), and of
+# SenderId::drive.
+CORNER_FL = 0
+CORNER_FR = 1
+CORNER_RL = 2
+CORNER_RR = 3
+
+# How a link was driven (PlantSample::link_drive).
+# PlantSample::link_drive code: the link is rigid at rotation 0.
+LINK_LOCKED = 0
+# PlantSample::link_drive code: a live drive's torque was applied.
+LINK_TORQUE = 1
+# PlantSample::link_drive code: no drive, unpowered gearbox friction only.
+LINK_UNPOWERED = 2
+
+# DriveSample::limit_flags bits.
+# Sat B1: current magnitude limit (22a).
+LIMIT_CURRENT = 1
+# Sat B2: gearbox torque limit (22b).
+LIMIT_TORQUE = 2
+# Speed-limit feedback (23) non-zero.
+LIMIT_SPEED = 4
+# Modulation circle m <= 1 (24).
+LIMIT_VOLTAGE = 8
+# V_max reduced by the power limit (25).
+LIMIT_POWER = 16
+# Anti-windup of loop B held its integrator.
+LIMIT_B_WINDUP = 32
+
+# Event ids notified on the wake and inbox event services.
+# A new plant, drive or reference sample.
+EVENT_ID_SAMPLE = 1
+# A new control sample (Start, Stop).
+EVENT_ID_CONTROL = 2
+# A new status sample.
+EVENT_ID_STATUS = 3
+
+# The corners' short names by corner index, as in the service names.
+CORNER_NAMES = ("FL", "FR", "RL", "RR")
+
+# Service and node names: str.format patterns with {run_id} and, where present,
+# {corner} (a name of CORNER_NAMES) or {who} (the process).
+# The plant's samples. Publish-subscribe of PlantSample.
+SERVICE_PLANT_STATE = "savgs/{run_id}/plant/state"
+# Each drive's samples. Publish-subscribe of DriveSample.
+SERVICE_DRIVE_STATE = "savgs/{run_id}/drive/{corner}/state"
+# The supervisor's references. Publish-subscribe of ReferenceSample.
+SERVICE_REFERENCE = "savgs/{run_id}/supervisor/reference"
+# Every process's status, to the orchestrator; the event of the same name
+# signals a new one. Publish-subscribe of StatusSample, and an event service.
+SERVICE_STATUS = "savgs/{run_id}/status"
+# The orchestrator's commands to every process. Publish-subscribe of
+# ControlSample.
+SERVICE_CONTROL = "savgs/{run_id}/control"
+# The plant (and the orchestrator, after a control sample) wakes the drives,
+# the supervisor and the logger. Event service.
+SERVICE_WAKE = "savgs/{run_id}/plant/wake"
+# The drives, the supervisor (and the orchestrator) wake the plant. Event
+# service.
+SERVICE_INBOX = "savgs/{run_id}/plant/inbox"
+# The node name of a process of the run. Node name.
+SERVICE_NODE = "savgs/{run_id}/{who}"
+
+
+class SenderId(enum.IntEnum):
+    """The actor that sent a sample (Header::sender)."""
+
+    PLANT = 1
+    DRIVE_FL = 10
+    DRIVE_FR = 11
+    DRIVE_RL = 12
+    DRIVE_RR = 13
+    SUPERVISOR = 20
+    LOGGER = 30
+    ORCHESTRATOR = 40
+
+
+class ProcessState(enum.IntEnum):
+    """Life cycle of a process, as reported in StatusSample::state."""
+
+    # Services are open; waiting for Start.
+    READY = 1
+    # Stepping.
+    RUNNING = 2
+    # Reached its last step or was told to stop; exits with code 0.
+    FINISHED = 3
+    # Stopped on an error (StatusSample::error_code); exits non-zero.
+    FAILED = 4
+
+
+class ErrorCode(enum.IntEnum):
+    """Why a process failed, as reported in StatusSample::error_code."""
+
+    NONE = 0
+    # The preset or manoeuvre could not be loaded.
+    CONFIG = 1
+    # An iceoryx2 node, service, port or sample operation failed.
+    IPC = 2
+    # The actor library rejected its parameters or failed to step.
+    MODEL = 3
+    # The plant's samples stopped arriving (drive, supervisor: deadline).
+    PLANT_LOST = 4
+    # The parent (orchestrator) died.
+    PARENT_DIED = 5
+    # A sample with a step the protocol cannot explain arrived.
+    PROTOCOL = 6
+
+
+class Command(enum.IntEnum):
+    """What the orchestrator asks of the processes (ControlSample::command)."""
+
+    # Begin stepping (sent once every process reported ready).
+    START = 1
+    # Stop now, report Finished and exit 0.
+    STOP = 2
+    # The process ControlSample::source of incarnation
+    # ControlSample::source_incarnation has died (the orchestrator saw it
+    # exit): its samples will not come, so the plant takes its corner (or the
+    # references) as lost at once instead of at the deadline.
+    SOURCE_LOST = 3
+
+
+class Header(ctypes.Structure):
+    """Who sent a sample. Size 40 bytes, alignment 8."""
+
+    _fields_ = [
+        # PROTOCOL_VERSION of the sender.
+        ("protocol_version", ctypes.c_uint32),  # offset 0
+        # SenderId as u32.
+        ("sender", ctypes.c_uint32),  # offset 4
+        # Starts at 1 and grows by one each time the orchestrator restarts the
+        # sending process; a sample from an old incarnation is ignored.
+        ("incarnation", ctypes.c_uint32),  # offset 8
+        ("_pad", ctypes.c_uint32),  # offset 12
+        # Actuator-period index the sample belongs to.
+        ("step", ctypes.c_uint64),  # offset 16
+        # Simulated time of step [s].
+        ("sim_time_s", ctypes.c_double),  # offset 24 [s]
+        # Wall-clock send time [ns since the Unix epoch]. Not a simulated
+        # value: it differs between runs and is left out of bit-for-bit
+        # comparisons.
+        ("send_time_ns", ctypes.c_uint64),  # offset 32 [ns]
+    ]
+
+    @staticmethod
+    def type_name() -> str:
+        return "savgs::Header"
+
+
+class PlantSample(ctypes.Structure):
+    """The plant's state at the end of step header.step
+    (savgs_plant::PlantOutput field for field), plus how each link was
+    driven during the period that led to it. Per-corner arrays are indexed
+    FL FR RL RR. Size 696 bytes, alignment 8.
+    """
+
+    _fields_ = [
+        ("header", Header),  # offset 0
+        # Forward speed of the chassis [m/s].
+        ("speed_mps", ctypes.c_double),  # offset 40 [m/s]
+        # The manoeuvre's reference speed [m/s].
+        ("speed_ref_mps", ctypes.c_double),  # offset 48 [m/s]
+        # Longitudinal acceleration (sensor, chassis frame) [m/s^2].
+        ("ax_mps2", ctypes.c_double),  # offset 56 [m/s^2]
+        # Pitch, positive nose-up [rad].
+        ("pitch_rad", ctypes.c_double),  # offset 64 [rad]
+        # Pitch rate, positive nose-up [rad/s].
+        ("pitch_rate_rad_s", ctypes.c_double),  # offset 72 [rad/s]
+        # Roll, positive right side down [rad].
+        ("roll_rad", ctypes.c_double),  # offset 80 [rad]
+        # Heave of the CoM from static equilibrium, up [m].
+        ("heave_m", ctypes.c_double),  # offset 88 [m]
+        # Ground clearance at the front/rear ends of the underbody [m].
+        ("clearance_front_m", ctypes.c_double),  # offset 96 [m]
+        ("clearance_rear_m", ctypes.c_double),  # offset 104 [m]
+        # Ground clearance below the front/rear axles [m].
+        ("clearance_front_axle_m", ctypes.c_double),  # offset 112 [m]
+        ("clearance_rear_axle_m", ctypes.c_double),  # offset 120 [m]
+        # Driver commands, 0..1.
+        ("throttle", ctypes.c_double),  # offset 128
+        ("brake", ctypes.c_double),  # offset 136
+        # Link rotation theta [rad].
+        ("link_angle_rad", ctypes.c_double * 4),  # offset 144 [rad]
+        # Link speed [rad/s].
+        ("link_speed_rad_s", ctypes.c_double * 4),  # offset 176 [rad/s]
+        # Link acceleration [rad/s^2].
+        ("link_accel_rad_s2", ctypes.c_double * 4),  # offset 208 [rad/s^2]
+        # Strut force, positive in compression [N].
+        ("strut_force_n", ctypes.c_double * 4),  # offset 240 [N]
+        # Strut length [m].
+        ("strut_length_m", ctypes.c_double * 4),  # offset 272 [m]
+        # Vertical tire load [N].
+        ("tire_load_n", ctypes.c_double * 4),  # offset 304 [N]
+        # Lower wishbone angle [rad].
+        ("wishbone_angle_rad", ctypes.c_double * 4),  # offset 336 [rad]
+        # Wheel spin speed [rad/s].
+        ("wheel_speed_rad_s", ctypes.c_double * 4),  # offset 368 [rad/s]
+        # Longitudinal tire force, positive forward [N].
+        ("tire_fx_n", ctypes.c_double * 4),  # offset 400 [N]
+        # Installation ratio dl_SD/dz_I [-].
+        ("installation_ratio", ctypes.c_double * 4),  # offset 432 [-]
+        # Actuator work on the link since t = 0 [J].
+        ("link_port_work_j", ctypes.c_double * 4),  # offset 464 [J]
+        # Energy ledger of the plant (eq. 26) [J]; see
+        # savgs_plant::PlantEnergy.
+        ("energy_engine_in_j", ctypes.c_double),  # offset 496 [J]
+        ("energy_link_port_in_j", ctypes.c_double),  # offset 504 [J]
+        ("energy_aero_out_j", ctypes.c_double),  # offset 512 [J]
+        ("energy_tire_slip_out_j", ctypes.c_double),  # offset 520 [J]
+        ("energy_strut_damper_out_j", ctypes.c_double),  # offset 528 [J]
+        ("energy_tire_radial_damping_out_j", ctypes.c_double),  # offset 536 [J]
+        ("energy_differential_out_j", ctypes.c_double),  # offset 544 [J]
+        ("energy_brakes_out_j", ctypes.c_double),  # offset 552 [J]
+        ("energy_unpowered_link_friction_out_j", ctypes.c_double),  # offset 560 [J]
+        ("energy_tire_rolling_out_j", ctypes.c_double),  # offset 568 [J]
+        ("energy_link_lock_out_j", ctypes.c_double),  # offset 576 [J]
+        ("energy_kinetic_j", ctypes.c_double),  # offset 584 [J]
+        ("energy_gravitational_j", ctypes.c_double),  # offset 592 [J]
+        ("energy_spring_j", ctypes.c_double),  # offset 600 [J]
+        ("energy_error_j", ctypes.c_double),  # offset 608 [J]
+        # How each link was driven during the period ending at this sample:
+        # LINK_LOCKED, LINK_TORQUE or LINK_UNPOWERED.
+        ("link_drive", ctypes.c_uint32 * 4),  # offset 616
+        # Incarnation of the drive whose torque was applied (0: none).
+        ("drive_incarnation", ctypes.c_uint32 * 4),  # offset 632
+        # 1 if the drives are to use the supervisor's reference of step step -
+        # supervisor_delay_steps (the plant received it in time, or the step
+        # is before the delay, when the reference is 0); 0 if the plant
+        # declared it lost, so that every drive uses None for it. With a delay
+        # of 0 the plant cannot know yet: always 1, each drive applies its own
+        # deadline.
+        ("reference_valid", ctypes.c_uint32),  # offset 648
+        ("_pad", ctypes.c_uint32),  # offset 652
+        # The torque applied over that period [N m] (0 unless LINK_TORQUE).
+        ("link_torque_nm", ctypes.c_double * 4),  # offset 656 [N m]
+        # Real-time mode: how late the plant woke for this step's period, the
+        # overshoot of clock_nanosleep(TIMER_ABSTIME) past t0 + k * period, or
+        # the overrun if the previous step ran past it (what cyclictest
+        # measures for a bare thread) [ns]. 0 in lock-step.
+        ("wake_late_ns", ctypes.c_uint64),  # offset 688 [ns]
+    ]
+
+    @staticmethod
+    def type_name() -> str:
+        return "savgs::PlantSample"
+
+
+class DriveSample(ctypes.Structure):
+    """One drive's output for the period starting at plant step header.step
+    (savgs_drive::DriveOutput field for field), and the reference it got.
+    Size 320 bytes, alignment 8.
+    """
+
+    _fields_ = [
+        ("header", Header),  # offset 0
+        # Corner index, FL FR RL RR = 0..4.
+        ("corner", ctypes.c_uint32),  # offset 40
+        # Limits active at any substep of the period, bits of limit.
+        ("limit_flags", ctypes.c_uint32),  # offset 44
+        # 1 if the drive received a reference for this period, 0 if the
+        # supervisor was lost (the drive ramps to 0).
+        ("reference_valid", ctypes.c_uint32),  # offset 48
+        ("_pad", ctypes.c_uint32),  # offset 52
+        # The reference received [rad] (0 when not valid).
+        ("reference_in_rad", ctypes.c_double),  # offset 56 [rad]
+        # Link torque for the period [N m].
+        ("link_torque_nm", ctypes.c_double),  # offset 64 [N m]
+        # The reference actually tracked (after ramps and Sat A) [rad].
+        ("reference_used_rad", ctypes.c_double),  # offset 72 [rad]
+        # End-of-period currents [A] and voltages [V].
+        ("i_d_a", ctypes.c_double),  # offset 80 [A]
+        ("i_q_a", ctypes.c_double),  # offset 88 [A]
+        ("i_dm_a", ctypes.c_double),  # offset 96 [A]
+        ("i_qm_a", ctypes.c_double),  # offset 104 [A]
+        ("v_d_v", ctypes.c_double),  # offset 112 [V]
+        ("v_q_v", ctypes.c_double),  # offset 120 [V]
+        # Modulation index [-].
+        ("modulation", ctypes.c_double),  # offset 128 [-]
+        # Mean DC power over the period, positive drawn [W].
+        ("dc_power_w", ctypes.c_double),  # offset 136 [W]
+        # Mean losses over the period [W].
+        ("bridge_loss_w", ctypes.c_double),  # offset 144 [W]
+        ("copper_loss_w", ctypes.c_double),  # offset 152 [W]
+        ("core_loss_w", ctypes.c_double),  # offset 160 [W]
+        ("stray_loss_w", ctypes.c_double),  # offset 168 [W]
+        ("mechanical_loss_w", ctypes.c_double),  # offset 176 [W]
+        ("gearbox_loss_w", ctypes.c_double),  # offset 184 [W]
+        # Motor speed at the end of the period [rad/s].
+        ("rotor_speed_rad_s", ctypes.c_double),  # offset 192 [rad/s]
+        # The drive's energy ledger since start [J]; see
+        # savgs_drive::DriveEnergy.
+        ("energy_dc_in_j", ctypes.c_double),  # offset 200 [J]
+        ("energy_link_work_out_j", ctypes.c_double),  # offset 208 [J]
+        ("energy_bridge_loss_j", ctypes.c_double),  # offset 216 [J]
+        ("energy_copper_loss_j", ctypes.c_double),  # offset 224 [J]
+        ("energy_core_loss_j", ctypes.c_double),  # offset 232 [J]
+        ("energy_stray_loss_j", ctypes.c_double),  # offset 240 [J]
+        ("energy_mechanical_loss_j", ctypes.c_double),  # offset 248 [J]
+        ("energy_gearbox_loss_j", ctypes.c_double),  # offset 256 [J]
+        ("energy_magnetic_j", ctypes.c_double),  # offset 264 [J]
+        ("energy_error_j", ctypes.c_double),  # offset 272 [J]
+        # Largest modulation index of any substep of the period [-].
+        ("modulation_max", ctypes.c_double),  # offset 280 [-]
+        # Mean drive-side link power over the period [W].
+        ("link_power_w", ctypes.c_double),  # offset 288 [W]
+        # q-axis current reference after Sat B1, B2 and g [A].
+        ("i_qm_ref_a", ctypes.c_double),  # offset 296 [A]
+        # Current limit I_max in effect for the period [A].
+        ("current_limit_a", ctypes.c_double),  # offset 304 [A]
+        # Link torque limit in effect for the period [N m].
+        ("link_torque_limit_nm", ctypes.c_double),  # offset 312 [N m]
+    ]
+
+    @staticmethod
+    def type_name() -> str:
+        return "savgs::DriveSample"
+
+
+class ReferenceSample(ctypes.Structure):
+    """The supervisor's references computed from plant sample header.step
+    (savgs_supervisor::SupervisorOutput), per corner FL FR RL RR. Size 136
+    bytes, alignment 8.
+    """
+
+    _fields_ = [
+        ("header", Header),  # offset 0
+        # Link reference theta* after Sat A [rad].
+        ("reference_rad", ctypes.c_double * 4),  # offset 40 [rad]
+        # The blend term f(a_x, th_off, th) [rad].
+        ("blend_rad", ctypes.c_double * 4),  # offset 72 [rad]
+        # Block A's pitch correction [rad].
+        ("delta_rad", ctypes.c_double * 4),  # offset 104 [rad]
+    ]
+
+    @staticmethod
+    def type_name() -> str:
+        return "savgs::ReferenceSample"
+
+
+class StatusSample(ctypes.Structure):
+    """A process's health, published on the run's status service on every state
+    change and every status_period steps. Size 184 bytes, alignment 8.
+    """
+
+    _fields_ = [
+        ("header", Header),  # offset 0
+        # ProcessState as u32.
+        ("state", ctypes.c_uint32),  # offset 40
+        # ErrorCode as u32 (0 unless failed).
+        ("error_code", ctypes.c_uint32),  # offset 44
+        # Last step completed (the plant: last sample published; a drive or
+        # the supervisor: last sample answered); u64::MAX before the first.
+        ("last_step", ctypes.c_uint64),  # offset 48
+        # Steps completed by this incarnation.
+        ("steps_done", ctypes.c_uint64),  # offset 56
+        # Real-time mode: periods whose sample (any source) missed the
+        # deadline.
+        ("deadline_misses", ctypes.c_uint64),  # offset 64
+        # Samples declared lost, by source: drives FL FR RL RR (plant), the
+        # supervisor's reference (plant and drives).
+        ("lost_drive_samples", ctypes.c_uint64 * 4),  # offset 72
+        ("lost_reference_samples", ctypes.c_uint64),  # offset 104
+        # Samples that arrived after they were declared lost or missed, and
+        # samples of an older incarnation; ignored.
+        ("stale_samples", ctypes.c_uint64),  # offset 112
+        # Times a wait ran past a deadline but the re-check found every sample
+        # in (a stall of the whole VM, not a lost process).
+        ("stall_rechecks", ctypes.c_uint64),  # offset 120
+        # Longest wall-clock wait for the samples of one step [ns].
+        ("max_wait_ns", ctypes.c_uint64),  # offset 128 [ns]
+        # A drive or the supervisor: plant samples it found after a wait that
+        # ended by its timeout, not by the plant's wake-up notification (the
+        # notification was lost, or still on its way). iceoryx2 events can be
+        # lost (eclipse-iceoryx/iceoryx2#925), so a follower never sleeps past
+        # one period in real time; this counts how often that was needed.
+        ("unnotified_samples", ctypes.c_uint64),  # offset 136
+        # Real-time mode: periods the plant itself overran by a whole period
+        # (the schedule was re-anchored).
+        ("overruns", ctypes.c_uint64),  # offset 144
+        # Lock-step plant: times the logger fell more than the back-pressure
+        # window behind for a whole deadline (its streams get gaps).
+        ("logger_waits_timed_out", ctypes.c_uint64),  # offset 152
+        # Plant: the incarnation of each drive (FL FR RL RR) it last declared
+        # lost, by deadline, watchdog or the orchestrator's report; 0 if none.
+        # The orchestrator resets a process whose live incarnation is here.
+        ("lost_drive_incarnation", ctypes.c_uint32 * 4),  # offset 160
+        # Plant: the supervisor's incarnation it last declared lost; 0 if
+        # none.
+        ("lost_supervisor_incarnation", ctypes.c_uint32),  # offset 176
+        # Lock-step plant: the logger's incarnation it last waited a whole
+        # deadline for in vain (see logger_waits_timed_out); 0 if none.
+        ("logger_stalled_incarnation", ctypes.c_uint32),  # offset 180
+    ]
+
+    @staticmethod
+    def type_name() -> str:
+        return "savgs::StatusSample"
+
+
+class ControlSample(ctypes.Structure):
+    """A command from the orchestrator to every process of the run. Size 56
+    bytes, alignment 8.
+    """
+
+    _fields_ = [
+        ("header", Header),  # offset 0
+        # Command as u32.
+        ("command", ctypes.c_uint32),  # offset 40
+        # Command::SourceLost: the SenderId (as u32) of the dead process; 0
+        # otherwise.
+        ("source", ctypes.c_uint32),  # offset 44
+        # Command::SourceLost: the incarnation that died; 0 otherwise.
+        ("source_incarnation", ctypes.c_uint32),  # offset 48
+        ("_pad", ctypes.c_uint32),  # offset 52
+    ]
+
+    @staticmethod
+    def type_name() -> str:
+        return "savgs::ControlSample"
+
+
+# Every structure, the header first.
+STRUCTURES = (Header, PlantSample, DriveSample, ReferenceSample, StatusSample, ControlSample)
