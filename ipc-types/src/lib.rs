@@ -563,6 +563,16 @@ pub mod event_id {
 /// `{run_id}` stands for the run id and `{corner}` for a corner's short name
 /// ([`CORNER_NAMES`]).
 pub mod service {
+    /// Declares a pattern constant per service and [`ALL`].
+    macro_rules! services {
+        ($($(#[doc = $doc:literal])* $name:ident = $pattern:literal, $kind:expr;)*) => {
+            $($(#[doc = $doc])* pub const $name: &str = $pattern;)*
+
+            /// Every name of a run, in the order of the generated files.
+            pub const ALL: &[Service] = &[$(Service { key: stringify!($name), pattern: $name, kind: $kind, doc: concat!($($doc),*) }),*];
+        };
+    }
+
     use crate::{ControlSample, Described, DriveSample, Layout, PlantSample, ReferenceSample, StatusSample};
 
     /// What a service carries.
@@ -581,63 +591,37 @@ pub mod service {
     /// One service of a run.
     #[derive(Debug, Clone, Copy)]
     pub struct Service {
-        /// Snake-case key: the name of the constant in C and Python (`plant_state`).
+        /// The name of the Rust constant, and of the C and Python ones after
+        /// their prefix (`PLANT_STATE`).
         pub key: &'static str,
         pub pattern: &'static str,
         pub kind: Kind,
         pub doc: &'static str,
     }
 
-    /// Every name of a run, in the order of the generated files.
-    pub const ALL: &[Service] = &[
-        Service { key: "plant_state", pattern: "savgs/{run_id}/plant/state", kind: Kind::PubSub(&PlantSample::LAYOUT), doc: "The plant's samples." },
-        Service {
-            key: "drive_state",
-            pattern: "savgs/{run_id}/drive/{corner}/state",
-            kind: Kind::PubSub(&DriveSample::LAYOUT),
-            doc: "Each drive's samples.",
-        },
-        Service {
-            key: "reference",
-            pattern: "savgs/{run_id}/supervisor/reference",
-            kind: Kind::PubSub(&ReferenceSample::LAYOUT),
-            doc: "The supervisor's references.",
-        },
-        Service {
-            key: "status",
-            pattern: "savgs/{run_id}/status",
-            kind: Kind::PubSubAndEvent(&StatusSample::LAYOUT),
-            doc: "Every process's status, to the orchestrator; the event of the same name signals a new one.",
-        },
-        Service {
-            key: "control",
-            pattern: "savgs/{run_id}/control",
-            kind: Kind::PubSub(&ControlSample::LAYOUT),
-            doc: "The orchestrator's commands to every process.",
-        },
-        Service {
-            key: "wake",
-            pattern: "savgs/{run_id}/plant/wake",
-            kind: Kind::Event,
-            doc: "The plant (and the orchestrator, after a control sample) wakes the drives, the supervisor and the logger.",
-        },
-        Service {
-            key: "inbox",
-            pattern: "savgs/{run_id}/plant/inbox",
-            kind: Kind::Event,
-            doc: "The drives, the supervisor (and the orchestrator) wake the plant.",
-        },
-        Service { key: "node", pattern: "savgs/{run_id}/{who}", kind: Kind::Node, doc: "The node name of a process of the run." },
-    ];
-
-    /// `pattern` with `{run_id}`, `{corner}` and `{who}` filled in.
-    pub fn fill(pattern: &str, run_id: &str, corner_or_who: &str) -> String {
-        pattern.replace("{run_id}", run_id).replace("{corner}", corner_or_who).replace("{who}", corner_or_who)
+    services! {
+        /// The plant's samples.
+        PLANT_STATE = "savgs/{run_id}/plant/state", Kind::PubSub(&PlantSample::LAYOUT);
+        /// Each drive's samples.
+        DRIVE_STATE = "savgs/{run_id}/drive/{corner}/state", Kind::PubSub(&DriveSample::LAYOUT);
+        /// The supervisor's references.
+        REFERENCE = "savgs/{run_id}/supervisor/reference", Kind::PubSub(&ReferenceSample::LAYOUT);
+        /// Every process's status, to the orchestrator; the event of the same name signals a new one.
+        STATUS = "savgs/{run_id}/status", Kind::PubSubAndEvent(&StatusSample::LAYOUT);
+        /// The orchestrator's commands to every process.
+        CONTROL = "savgs/{run_id}/control", Kind::PubSub(&ControlSample::LAYOUT);
+        /// The plant (and the orchestrator, after a control sample) wakes the drives, the supervisor and the logger.
+        WAKE = "savgs/{run_id}/plant/wake", Kind::Event;
+        /// The drives, the supervisor (and the orchestrator) wake the plant.
+        INBOX = "savgs/{run_id}/plant/inbox", Kind::Event;
+        /// The node name of a process of the run.
+        NODE = "savgs/{run_id}/{who}", Kind::Node;
     }
 
-    /// The pattern of `key` in [`ALL`].
-    pub fn pattern(key: &str) -> Option<&'static str> {
-        ALL.iter().find(|s| s.key == key).map(|s| s.pattern)
+    /// `pattern` with `{run_id}` filled in, and `{corner}` or `{who}` with
+    /// `part` (ignored by the patterns that have neither).
+    pub fn fill(pattern: &str, run_id: &str, part: &str) -> String {
+        pattern.replace("{run_id}", run_id).replace("{corner}", part).replace("{who}", part)
     }
 }
 
