@@ -39,15 +39,9 @@ pub const ACTOR_BUFFER: usize = 64;
 /// references of the last steps (>= supervisor_delay_steps + 1, config max 100).
 pub const REFERENCE_HISTORY: usize = 128;
 
-/// Event ids on the wake and inbox services.
-pub mod event_id {
-    /// A new plant, drive or reference sample.
-    pub const SAMPLE: usize = 1;
-    /// A new control sample (Start, Stop).
-    pub const CONTROL: usize = 2;
-    /// A new status sample.
-    pub const STATUS: usize = 3;
-}
+/// Event ids on the wake and inbox services (declared with the samples, so
+/// that the generated C header and Python module have them).
+pub use savgs_ipc_types::event_id;
 
 type PubSub<T> = publish_subscribe::PortFactory<ipc::Service, T, ()>;
 

@@ -3,6 +3,7 @@
 use crate::bus::IpcError;
 use iceoryx2::prelude::{Config, FileName, Path as IoxPath, SemanticString};
 use savgs_config::Corner;
+use savgs_ipc_types::service;
 use std::fmt;
 use std::path::PathBuf;
 
@@ -118,45 +119,45 @@ impl RunId {
 
     /// Pub-sub of [`savgs_ipc_types::PlantSample`]: `savgs/<run-id>/plant/state`.
     pub fn plant_state(&self) -> String {
-        format!("savgs/{}/plant/state", self.0)
+        service::fill(service::PLANT_STATE, &self.0, "")
     }
 
     /// Pub-sub of [`savgs_ipc_types::DriveSample`]: `savgs/<run-id>/drive/FL/state` ...
     pub fn drive_state(&self, corner: Corner) -> String {
-        format!("savgs/{}/drive/{}/state", self.0, corner.name())
+        service::fill(service::DRIVE_STATE, &self.0, corner.name())
     }
 
     /// Pub-sub of [`savgs_ipc_types::ReferenceSample`]: `savgs/<run-id>/supervisor/reference`.
     pub fn reference(&self) -> String {
-        format!("savgs/{}/supervisor/reference", self.0)
+        service::fill(service::REFERENCE, &self.0, "")
     }
 
     /// Pub-sub of [`savgs_ipc_types::StatusSample`] (every process -> orchestrator),
     /// and the event service of the same name that signals a new status.
     pub fn status(&self) -> String {
-        format!("savgs/{}/status", self.0)
+        service::fill(service::STATUS, &self.0, "")
     }
 
     /// Pub-sub of [`savgs_ipc_types::ControlSample`] (orchestrator -> every process).
     pub fn control(&self) -> String {
-        format!("savgs/{}/control", self.0)
+        service::fill(service::CONTROL, &self.0, "")
     }
 
     /// Event: the plant (and the orchestrator, after a control sample) wakes
     /// the drives, the supervisor and the logger: `savgs/<run-id>/plant/wake`.
     pub fn wake(&self) -> String {
-        format!("savgs/{}/plant/wake", self.0)
+        service::fill(service::WAKE, &self.0, "")
     }
 
     /// Event: the drives, the supervisor (and the orchestrator) wake the
     /// plant: `savgs/<run-id>/plant/inbox`.
     pub fn inbox(&self) -> String {
-        format!("savgs/{}/plant/inbox", self.0)
+        service::fill(service::INBOX, &self.0, "")
     }
 
     /// Node name of a process of the run: `savgs/<run-id>/<who>`.
     pub fn node(&self, who: &str) -> String {
-        format!("savgs/{}/{}", self.0, who)
+        service::fill(service::NODE, &self.0, who)
     }
 }
 
