@@ -1,7 +1,7 @@
 //! The declaration machinery: each sample is written once, as a struct whose
 //! fields carry their doc comment and, where needed, a `#[column(...)]`
-//! attribute; [`sample!`] derives from it the Rust type, its [`Layout`]
-//! (field names, types, offsets, units, docs), its [`Columns`], and static
+//! attribute; `sample!` derives from it the Rust type, its [`Layout`]
+//! (field names, types, offsets, units, docs), its [`Columns`](crate::Columns), and static
 //! size, alignment and offset assertions. The C header, `docs/samples.md` and
 //! the Python module are generated from the layouts (see [`crate::generate`]).
 
@@ -13,7 +13,7 @@ pub enum FieldType {
     U32,
     U64,
     F64,
-    /// A nested `#[repr(C)]` struct declared with [`sample!`] (the header).
+    /// A nested `#[repr(C)]` struct declared with `sample!` (the header).
     Struct(&'static Layout),
 }
 
@@ -53,7 +53,7 @@ pub struct Layout {
     pub columns: &'static [Column],
 }
 
-/// A struct declared with [`sample!`].
+/// A struct declared with `sample!`.
 pub trait Described {
     const LAYOUT: Layout;
     /// Appends the values of [`Layout::columns`] to `out`.

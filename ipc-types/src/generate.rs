@@ -278,6 +278,12 @@ fn logged_as(f: &Field) -> String {
     }
 }
 
+/// A doc comment as one line of Markdown: intra-doc links become code.
+fn md_text(doc: &str) -> String {
+    let joined = doc.lines().map(str::trim).filter(|l| !l.is_empty()).collect::<Vec<_>>().join(" ");
+    joined.replace("[`", "`").replace("`]", "`")
+}
+
 fn md_cell(text: &str) -> String {
     text.replace('|', "\\|")
 }
@@ -303,7 +309,7 @@ pub fn markdown() -> String {
 
     for l in layouts() {
         let _ = writeln!(w, "## {}\n", l.name);
-        let _ = writeln!(w, "{}\n", plain(l.doc));
+        let _ = writeln!(w, "{}\n", md_text(l.doc));
         let mut facts = vec![format!("iceoryx2 type name `{}`", l.type_name), format!("size {} bytes", l.size), format!("alignment {}", l.align)];
         for s in service::ALL {
             if let Kind::PubSub(p) | Kind::PubSubAndEvent(p) = s.kind {
@@ -325,7 +331,7 @@ pub fn markdown() -> String {
                 rust_type(f),
                 unit_of(f.name, f.doc),
                 logged_as(f),
-                md_cell(&plain(f.doc))
+                md_cell(&md_text(f.doc))
             );
         }
         let _ = writeln!(w);
@@ -337,7 +343,7 @@ pub fn markdown() -> String {
     let _ = writeln!(w, "|---|---|---:|---|");
     for g in constant_groups() {
         for c in g.items {
-            let doc = if c.doc.is_empty() { plain(g.doc) } else { plain(c.doc) };
+            let doc = if c.doc.is_empty() { md_text(g.doc) } else { md_text(c.doc) };
             let _ = writeln!(w, "| `{}` | `{}::{}` | {} | {} |", constant_name(g, c.name), g.rust_path, c.name, c.value, md_cell(&doc));
         }
     }
@@ -347,11 +353,11 @@ pub fn markdown() -> String {
     let _ = writeln!(w, "Carried as u32. C: `SAVGS_<ENUM>_<VARIANT>`; Python: `enum.IntEnum` classes named as in Rust.\n");
     for e in enums() {
         let _ = writeln!(w, "### {}\n", e.name);
-        let _ = writeln!(w, "{}\n", plain(e.doc));
+        let _ = writeln!(w, "{}\n", md_text(e.doc));
         let _ = writeln!(w, "| variant | C name | value | meaning |");
         let _ = writeln!(w, "|---|---|---:|---|");
         for v in e.variants {
-            let _ = writeln!(w, "| `{}` | `SAVGS_{}` | {} | {} |", v.name, variant_name(e, v.name), v.value, md_cell(&plain(v.doc)));
+            let _ = writeln!(w, "| `{}` | `SAVGS_{}` | {} | {} |", v.name, variant_name(e, v.name), v.value, md_cell(&md_text(v.doc)));
         }
         let _ = writeln!(w);
     }
@@ -362,7 +368,7 @@ pub fn markdown() -> String {
     let _ = writeln!(w, "| key | name | kind | meaning |");
     let _ = writeln!(w, "|---|---|---|---|");
     for s in service::ALL {
-        let _ = writeln!(w, "| `{}` | `{}` | {} | {} |", s.key, s.pattern, kind_text(s.kind), md_cell(&plain(s.doc)));
+        let _ = writeln!(w, "| `{}` | `{}` | {} | {} |", s.key, s.pattern, kind_text(s.kind), md_cell(&md_text(s.doc)));
     }
     o
 }

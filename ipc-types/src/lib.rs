@@ -9,7 +9,7 @@
 //! values, which the logger writes as Parquet columns and the tests compare
 //! bit for bit.
 //!
-//! Each sample is declared once, with [`sample!`](declare): column names come
+//! Each sample is declared once, with `sample!` (see [`declare`]): column names come
 //! from the field names, column types from the field types, units from the
 //! name suffixes ([`declare::UNIT_SUFFIXES`]); compile-time assertions pin
 //! every size, alignment and offset. The C header
