@@ -41,6 +41,22 @@ pub enum GeneratingLimitMode {
     CommandedTorque,
 }
 
+/// What the drive's hardware connects to the motor's phases while the drive
+/// is dead, hung or switched off (normally-closed contacts that the live
+/// drive holds open): the safe state of an unpowered corner.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum SafeState {
+    /// Nothing: the phases are open; only friction, windage and iron loss
+    /// brake the rotor.
+    OpenPhases,
+    /// The three phases shorted together (active short circuit).
+    ShortCircuit,
+    /// A star of three dynamic-braking resistors of `braking_resistance_ohm`
+    /// each across the phases.
+    BrakingResistor,
+}
+
 #[derive(Debug, Clone, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Actuator {
@@ -136,6 +152,12 @@ pub struct Actuator {
     pub speed_feedback_gain_a_s_per_rad: f64,
     /// Power threshold P_th of eq. (7), high-speed shaft [W].
     pub gearbox_mode_threshold_w: f64,
+
+    /// The safe state of an unpowered drive.
+    pub safe_state: SafeState,
+    /// Resistance per phase of the dynamic-braking resistor star [ohm]
+    /// (used by `safe_state = "braking-resistor"`).
+    pub braking_resistance_ohm: f64,
 
     /// Rate of the current loops C1/C2 and of the electrical model [Hz];
     /// an integer multiple of the actuator rate (sim.toml).
@@ -243,6 +265,8 @@ impl Validate for Actuator {
         ctx.non_negative("speed_feedback_gain_a_s_per_rad", self.speed_feedback_gain_a_s_per_rad)?;
         ctx.range("gearbox_mode_threshold_w", self.gearbox_mode_threshold_w, 1e-6, 1e3)?;
 
+        ctx.range("braking_resistance_ohm", self.braking_resistance_ohm, 1e-3, 1e6)?;
+
         ctx.range("current_loop_rate_khz", self.current_loop_rate_hz * 1e-3, 1.0, 1000.0)?;
         self.position_loop.validate(&ctx.sub("position_loop"))?;
         self.current_loop_d.validate(&ctx.sub("current_loop_d"))?;
@@ -273,6 +297,7 @@ mod tests {
         let w_g_link = a.generating_speed_limit_rad_s / a.gear_ratio;
         assert!((w_g_link - 5.0).abs() < 0.05, "{w_g_link}");
         assert_eq!(a.position_loop, PositionGains { kp: 200.0, ki: 1064.4, kd: 8.35 });
+        assert_eq!(a.safe_state, SafeState::BrakingResistor);
     }
 
     #[test]
@@ -282,6 +307,9 @@ mod tests {
         let text = shipped().replace("current_peak_a = 24.0", "current_peak_a = 4.0");
         let err = crate::parse_str::<Actuator>(&text, Path::new("actuator.toml")).unwrap_err();
         assert!(err.to_string().contains("current_peak_a"), "{err}");
+        let text = shipped().replace("safe_state = \"braking-resistor\"", "safe_state = \"brake\"");
+        let err = crate::parse_str::<Actuator>(&text, Path::new("actuator.toml")).unwrap_err();
+        assert!(err.to_string().contains("safe_state"), "{err}");
         let text = shipped().replace("generating_speed_limit_rpm = 1910.0", "generating_speed_limit_rpm = 9000.0");
         let err = crate::parse_str::<Actuator>(&text, Path::new("actuator.toml")).unwrap_err();
         assert!(err.to_string().contains("generating_speed_limit_rpm"), "{err}");

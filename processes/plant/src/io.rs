@@ -10,9 +10,10 @@ pub enum LinkDrive {
     /// A live drive applies this torque to the link about G [N m], held over
     /// the period (positive increases the link rotation theta).
     Torque(f64),
-    /// The drive is dead or switched off: no actuator torque, only the passive
-    /// friction of the unpowered gearbox and rotor. The strut force drives the
-    /// link back to link rotation 0 (fail-safe reversion).
+    /// The drive is dead or switched off: no actuator torque, only the
+    /// passive braking of the unpowered actuator, its safe state (back-emf
+    /// into the phases' circuit, friction, windage; `safe_state`). The strut
+    /// force drives the link back to link rotation 0 (fail-safe reversion).
     Unpowered,
 }
 
@@ -67,7 +68,9 @@ pub struct PlantEnergy {
     pub tire_radial_damping_out_j: f64,
     pub differential_out_j: f64,
     pub brakes_out_j: f64,
-    /// Friction of unpowered actuators (gearbox + rotor) on their links.
+    /// Heat of unpowered actuators on their links: the safe state's
+    /// electrical braking (copper, resistor, iron), rotor friction and
+    /// windage, and the back-driven gearbox's loss.
     pub unpowered_link_friction_out_j: f64,
     /// Tire rolling resistance (added by the plant issue).
     pub tire_rolling_out_j: f64,

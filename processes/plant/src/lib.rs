@@ -54,6 +54,7 @@ pub mod io;
 pub mod multibody;
 pub mod plant;
 pub mod powertrain;
+pub mod safe_state;
 pub mod study;
 pub mod tire;
 

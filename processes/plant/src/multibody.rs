@@ -22,6 +22,7 @@
 use crate::dual::{Dual, Real};
 use crate::geometry::CornerGeometry;
 use crate::io::LinkDrive;
+use crate::safe_state::SafeCircuit;
 use crate::{aero, powertrain, tire};
 use nalgebra::{Matrix3, SMatrix, SVector, Vector3};
 use savgs_config::vehicle::{Aero, Brakes, Powertrain, Tire};
@@ -118,9 +119,8 @@ pub struct Model {
     /// Link inertia about G including the reflected rotor and gearbox [kg m^2].
     pub link_inertia: f64,
     pub gear_ratio: f64,
-    pub rotor_friction_nm: f64,
-    pub rotor_windage: f64,
-    pub rotor_smoothing: f64,
+    /// What brakes an unpowered link (friction, windage, the safe state's circuit).
+    pub safe_state: SafeCircuit,
     pub carrier_inertia: f64,
 }
 
@@ -420,11 +420,9 @@ impl Model {
                     p_port += t * v[link];
                 }
                 LinkDrive::Unpowered => {
-                    // Eq. (5b) at the rotor, reflected through the gearbox.
-                    let w_r = self.gear_ratio * v[link];
-                    let t = -self.gear_ratio
-                        * (self.rotor_friction_nm + self.rotor_windage * w_r.abs())
-                        * powertrain::smooth_sign(w_r, self.rotor_smoothing);
+                    // The safe state's back-emf braking, friction and windage,
+                    // through the back-driven gearbox; all of it heat.
+                    let t = self.safe_state.link_torque(v[link]);
                     rhs[link] += t;
                     p_fric += t * v[link];
                 }

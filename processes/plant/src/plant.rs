@@ -8,6 +8,7 @@ use crate::geometry::CornerGeometry;
 use crate::io::{CornerOutput, LinkDrive, PlantEnergy, PlantInput, PlantOutput};
 use crate::multibody::*;
 use crate::powertrain;
+use crate::safe_state::SafeCircuit;
 use crate::tire;
 use nalgebra::{SMatrix, SVector, Vector3};
 use savgs_config::{Corner, Maneuver, Preset};
@@ -363,9 +364,7 @@ fn build_model(preset: &Preset) -> Result<(Model, f64, [[f64; 3]; 4]), PlantErro
         downforce_points: [[x_axle[0], 0.0, z_hub[0] - h_s], [x_axle[1], 0.0, z_hub[1] - h_s]],
         link_inertia: act.link_inertia_kgm2 + (act.rotor_inertia_kgm2 + act.gearbox_inertia_kgm2) * g_ratio * g_ratio,
         gear_ratio: g_ratio,
-        rotor_friction_nm: act.friction_torque_nm,
-        rotor_windage: act.windage_nm_s_per_rad,
-        rotor_smoothing: act.friction_smoothing_rad_s,
+        safe_state: SafeCircuit::from_actuator(act),
         carrier_inertia: veh.powertrain.carrier_inertia_kg_m2,
     };
     Ok((model, h_s, clearance_points))
