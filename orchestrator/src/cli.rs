@@ -304,7 +304,10 @@ pub struct FaultArgs {
     pub duration: Option<f64>,
     #[arg(long, value_parser = parse_suspension, default_value = "savgs-offset")]
     pub suspension: Suspension,
-    /// lockstep or realtime (a fault needs the processes).
+    /// lockstep or realtime (a fault needs the processes); in-process
+    /// replays a drive's outage without restart (with --set
+    /// sim.max_restarts=0): the drive answers up to the step of --at, its
+    /// corner is unpowered from the next step on.
     #[arg(long, value_enum, default_value = "realtime")]
     pub mode: Mode,
     #[command(flatten)]
@@ -312,6 +315,12 @@ pub struct FaultArgs {
     /// Pin every process of the run to this CPU.
     #[arg(long, value_name = "N")]
     pub pin_cpu: Option<usize>,
+    /// Drive faults: also replay the drive's outage in process, without
+    /// restart, once with each safe state of actuator.toml (open phases,
+    /// short circuit, braking resistor): fig-safe-states and fault.json's
+    /// `safe_state_comparison`.
+    #[arg(long)]
+    pub compare_safe_states: bool,
     /// No progress bar.
     #[arg(long)]
     pub quiet: bool,

@@ -12,7 +12,7 @@ use crate::commands::{run_and_summarize, stop_flag, write_json, RunSetup};
 use crate::error::Error;
 use crate::paths;
 use crate::plot::{self, Cell, Line, Panel, Style};
-use crate::runner::{CaseOutcome, CaseSpec, Fault};
+use crate::runner::{CaseOutcome, CaseSpec, Fault, Outage};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use savgs_ipc_types::{SenderId, LINK_TORQUE, LINK_UNPOWERED};
 use serde::Serialize;
@@ -53,6 +53,21 @@ pub struct FaultReport {
     /// when it was taken back [deg]; the spring reverts it towards 0.
     pub link_angle_at_loss_deg: Option<f64>,
     pub link_angle_at_return_deg: Option<f64>,
+    /// Drive faults: the most negative rotation of the target's link from
+    /// the loss until it is taken back (or the end) [deg].
+    pub link_min_after_loss_deg: Option<f64>,
+    /// Drive faults: time from the loss until the link stays within 5 deg
+    /// of rotation 0 while unpowered [s] (None: taken back, or the run
+    /// ended, before it settled).
+    pub settle_5deg_s: Option<f64>,
+    /// The same, predicted by the design model of docs/safe-state.md from
+    /// the corner's state at the loss (the link alone, released at rest).
+    pub settle_predicted_s: Option<f64>,
+    /// `actuator.toml` `safe_state` (with its resistance).
+    pub safe_state: String,
+    /// `--compare-safe-states`: the outage replayed in process without
+    /// restart with each safe state.
+    pub safe_state_comparison: Option<Vec<SafeStateRun>>,
     /// Largest |pitch(fault) - pitch(fault-free reference)| from the loss
     /// to the end, and when [deg, s].
     pub pitch_deviation_max_deg: f64,
@@ -60,6 +75,16 @@ pub struct FaultReport {
     /// From the case's supervision.
     pub process_restarts: u64,
     pub processes_reset: u64,
+}
+
+/// One safe state's reversion in `--compare-safe-states`.
+#[derive(Debug, Clone, Serialize, PartialEq)]
+pub struct SafeStateRun {
+    pub safe_state: String,
+    pub link_min_after_loss_deg: f64,
+    pub settle_5deg_s: Option<f64>,
+    pub settle_predicted_s: Option<f64>,
+    pub pitch_deviation_max_deg: f64,
 }
 
 /// Rows of a stream by step: the plant logs every step, so row k is step k
@@ -70,6 +95,8 @@ struct Plant {
     send_ns: Vec<u64>,
     pitch: Vec<f64>,
     link_angle: [Vec<f64>; 4],
+    strut_force: [Vec<f64>; 4],
+    wishbone_angle: [Vec<f64>; 4],
     link_drive: [Vec<u32>; 4],
     drive_incarnation: [Vec<u32>; 4],
     reference_valid: Vec<bool>,
@@ -95,6 +122,8 @@ fn read_plant(log: &Path) -> Result<Plant, Error> {
         send_ns: t.u64("send_time_ns").map(<[u64]>::to_vec).ok_or_else(|| col("send_time_ns"))?,
         pitch: f("pitch_rad")?,
         link_angle: corners("link_angle_{}_rad", f)?,
+        strut_force: corners("strut_force_{}_n", f)?,
+        wishbone_angle: corners("wishbone_angle_{}_rad", f)?,
         link_drive: corners("link_drive_{}", u)?,
         drive_incarnation: corners("drive_incarnation_{}", u)?,
         reference_valid: t.bool("reference_valid").map(<[bool]>::to_vec).ok_or_else(|| col("reference_valid"))?,
@@ -149,6 +178,51 @@ fn measure(plant: &Plant, reference: &Plant, target: SenderId, last: u64) -> (Op
     (lost, back, worst.0, worst.1)
 }
 
+/// How an unpowered link reverted: its most negative rotation, when it
+/// settled within 5 deg of 0, and the design model's prediction.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Reversion {
+    min_deg: f64,
+    settle_s: Option<f64>,
+    predicted_s: Option<f64>,
+}
+
+/// The reversion of corner `c` lost at row `lost` and (maybe) taken back
+/// at row `back`.
+fn reversion(
+    preset: &savgs_config::Preset,
+    maneuver: &savgs_config::Maneuver,
+    plant: &Plant,
+    c: usize,
+    lost: usize,
+    back: Option<usize>,
+) -> Result<Reversion, Error> {
+    use savgs_plant::safe_state::{predicted_settle_s, settle_time, LinkAlone, SafeCircuit, SETTLE_BAND_RAD};
+    let end = back.unwrap_or(plant.steps.len());
+    let angles = &plant.link_angle[c][lost..end];
+    let min_deg = angles.iter().copied().fold(f64::INFINITY, f64::min).to_degrees();
+    // The loss is the last sample that still had the drive's torque applied
+    // over its period: the link is unpowered from the row before `lost`.
+    let from = lost.saturating_sub(1);
+    let dt = 1.0 / preset.sim.actuator_rate_hz;
+    let settle_s = settle_time(&plant.link_angle[c][from..end], dt, 0.0, SETTLE_BAND_RAD);
+    let model_plant = savgs_plant::Plant::new(preset, maneuver).map_err(|e| Error::Case { case: "fault".into(), message: format!("plant: {e}") })?;
+    let theta = plant.link_angle[c][from];
+    let link = LinkAlone::from_model(model_plant.model(), c, plant.wishbone_angle[c][from], plant.strut_force[c][from]);
+    let predicted_s = predicted_settle_s(&link, &SafeCircuit::from_actuator(&preset.actuator), theta);
+    Ok(Reversion { min_deg, settle_s, predicted_s })
+}
+
+/// `braking-resistor 12 ohm`, `short-circuit`, `open-phases`.
+fn safe_state_name(a: &savgs_config::actuator::Actuator) -> String {
+    use savgs_config::actuator::SafeState;
+    match a.safe_state {
+        SafeState::OpenPhases => "open-phases".into(),
+        SafeState::ShortCircuit => "short-circuit".into(),
+        SafeState::BrakingResistor => format!("braking-resistor {} ohm", savgs_config::num(a.braking_resistance_ohm)),
+    }
+}
+
 fn report_md(r: &FaultReport) -> String {
     let opt = |v: Option<u64>| v.map_or("-".to_string(), |v| v.to_string());
     let ms = |v: Option<u64>| v.map_or("-".to_string(), |v| format!("{:.1}", v as f64 * 1e3 / r.actuator_rate_hz));
@@ -179,6 +253,29 @@ fn report_md(r: &FaultReport) -> String {
             deg(r.link_angle_at_loss_deg),
             deg(r.link_angle_at_return_deg)
         );
+        let secs = |v: Option<f64>| v.map_or("-".to_string(), |v| format!("{v:.3}"));
+        s += &format!(
+            "Safe state {}: the link's most negative rotation while unpowered {} deg; within 5 deg of 0 from {} s after the loss on (design model: {} s).\n",
+            r.safe_state,
+            deg(r.link_min_after_loss_deg),
+            secs(r.settle_5deg_s),
+            secs(r.settle_predicted_s)
+        );
+    }
+    if let Some(runs) = &r.safe_state_comparison {
+        let secs = |v: Option<f64>| v.map_or("-".to_string(), |v| format!("{v:.3}"));
+        s += "\nThe outage replayed in process without restart, by safe state (fig-safe-states):\n\n| safe state | most negative rotation [deg] | within 5 deg of 0 after [s] | design model [s] | largest pitch deviation [deg] |\n|---|---|---|---|---|\n";
+        for x in runs {
+            s += &format!(
+                "| {} | {:.1} | {} | {} | {:.3} |\n",
+                x.safe_state,
+                x.link_min_after_loss_deg,
+                secs(x.settle_5deg_s),
+                secs(x.settle_predicted_s),
+                x.pitch_deviation_max_deg
+            );
+        }
+        s += "\n";
     }
     s += &format!(
         "Largest pitch deviation from the fault-free run: {:.3} deg at t = {:.3} s.\nProcess restarts: {}; of them resets of a lost process that still ran: {}.\n\nFigure: fig-fault.png / fig-fault.svg. The case's log and events.log are in {}/.\n",
@@ -272,6 +369,84 @@ fn figure(
     Ok(())
 }
 
+/// The drive's outage replayed in process without restart, once with each
+/// safe state; the target's link and the pitch of the three in
+/// fig-safe-states.
+fn compare_safe_states(
+    setup: &RunSetup,
+    args: &FaultArgs,
+    steps: u64,
+    dir: &Path,
+    corner: usize,
+    at_step: u64,
+    reference: &Plant,
+) -> Result<Vec<SafeStateRun>, Error> {
+    use savgs_config::actuator::SafeState;
+    let hidden = ProgressBar::hidden();
+    let mut runs = Vec::new();
+    let mut link_lines = Vec::new();
+    let mut pitch_lines = Vec::new();
+    let rate = setup.preset.sim.actuator_rate_hz;
+    let t_lo = at_step as f64 / rate - 0.2;
+    for (i, s) in [SafeState::OpenPhases, SafeState::ShortCircuit, SafeState::BrakingResistor].into_iter().enumerate() {
+        let mut preset = setup.preset.clone();
+        preset.actuator.safe_state = s;
+        let name = safe_state_name(&preset.actuator);
+        let stop = stop_flag();
+        let case_dir = dir.join("safe-states").join(name.split(' ').next().unwrap_or("safe-state"));
+        let spec = CaseSpec {
+            preset: &preset,
+            outage: Some(Outage { corner, last_answer_step: at_step }),
+            ..CaseSpec::of(setup, args.suspension, Mode::InProcess, steps, case_dir, &hidden, &stop)
+        };
+        let (outcome, result) = run_and_summarize(setup, &spec)?;
+        if outcome.interrupted || stop.load(Ordering::SeqCst) {
+            return Err(Error::Interrupted { run_dir: result.case_dir });
+        }
+        let plant = read_plant(&outcome.log_dir)?;
+        let target = args.target;
+        let (lost, _, dev, _) = measure(&plant, reference, target, at_step);
+        let lost = lost.ok_or_else(|| Error::Case { case: name.clone(), message: "the replayed outage left the corner powered".into() })?;
+        let r = reversion(&preset, &setup.maneuver, &plant, corner, lost, None)?;
+        runs.push(SafeStateRun {
+            safe_state: name.clone(),
+            link_min_after_loss_deg: r.min_deg,
+            settle_5deg_s: r.settle_s,
+            settle_predicted_s: r.predicted_s,
+            pitch_deviation_max_deg: dev,
+        });
+        let pts = |ys: &[f64], scale: f64| -> Vec<(f64, f64)> {
+            plant.t.iter().zip(ys).filter(|(&t, _)| t >= t_lo).map(|(&t, &y)| (t, y * scale)).collect()
+        };
+        let deg = 180.0 / std::f64::consts::PI;
+        link_lines.push(Line::new(name.clone(), pts(&plant.link_angle[corner], deg), 1 + i, Style::Solid));
+        pitch_lines.push(Line::new(name, pts(&plant.pitch, deg), 1 + i, Style::Solid));
+    }
+    let ref_pitch: Vec<(f64, f64)> =
+        reference.t.iter().zip(&reference.pitch).filter(|(&t, _)| t >= t_lo).map(|(&t, &p)| (t, p.to_degrees())).collect();
+    pitch_lines.push(Line::new("fault-free", ref_pitch, 4, Style::Dashed));
+    let panels = [
+        Panel {
+            title: format!("{}: link angle, unpowered from {} s without restart, by safe state", args.target.name(), savgs_config::num(args.at)),
+            x_label: "Time (s)".into(),
+            y_label: "Link rotation (deg)".into(),
+            lines: link_lines,
+            y_range: None,
+            cells: Vec::new(),
+        },
+        Panel {
+            title: "Pitch angle (positive nose-up)".into(),
+            x_label: "Time (s)".into(),
+            y_label: "Pitch (deg)".into(),
+            lines: pitch_lines,
+            y_range: None,
+            cells: Vec::new(),
+        },
+    ];
+    plot::save(&dir.join("fig-safe-states"), &panels, 900, 360)?;
+    Ok(runs)
+}
+
 fn run_one(
     setup: &RunSetup,
     args: &FaultArgs,
@@ -292,8 +467,12 @@ fn run_one(
 
 /// `savgs fault`.
 pub fn run(args: &FaultArgs) -> Result<(), Error> {
-    if args.mode == Mode::InProcess {
-        return Err(Error::Argument { arg: "--mode", message: "in-process: a fault needs the processes; use lockstep or realtime".into() });
+    let in_process = args.mode == Mode::InProcess;
+    if in_process && args.target.corner_index().is_none() {
+        return Err(Error::Argument {
+            arg: "--mode",
+            message: "in-process replays a drive's outage only; a supervisor fault needs lockstep or realtime".into(),
+        });
     }
     if !args.suspension.is_active() {
         return Err(Error::Argument {
@@ -302,6 +481,12 @@ pub fn run(args: &FaultArgs) -> Result<(), Error> {
         });
     }
     let mut setup = RunSetup::load(&args.common, &args.maneuver)?;
+    if in_process && setup.preset.sim.max_restarts != 0 {
+        return Err(Error::Argument {
+            arg: "--mode",
+            message: "in-process replays a drive's outage without a restart: add --set sim.max_restarts=0".into(),
+        });
+    }
     let rate = setup.preset.sim.actuator_rate_hz;
     let total = setup.maneuver.duration();
     let duration = args.duration.unwrap_or(args.at + 3.0).min(total);
@@ -343,7 +528,20 @@ pub fn run(args: &FaultArgs) -> Result<(), Error> {
     bar.set_message(format!("{} to {}", args.signal.name(), args.target.name()));
     let fault = Fault { target: args.target, signal: args.signal, at_step: (args.at * rate).round() as u64 };
     let case_dir = dir.join(args.suspension.name());
-    let outcome = run_one(&setup, args, args.mode, steps, case_dir.clone(), Some(fault), &bar)?;
+    let outcome = match args.target.corner_index() {
+        Some(corner) if in_process => {
+            let outage = Outage { corner, last_answer_step: fault.at_step };
+            let stop = stop_flag();
+            let spec =
+                CaseSpec { outage: Some(outage), ..CaseSpec::of(&setup, args.suspension, Mode::InProcess, steps, case_dir.clone(), &bar, &stop) };
+            let (outcome, result) = run_and_summarize(&setup, &spec)?;
+            if outcome.interrupted || stop.load(Ordering::SeqCst) {
+                return Err(Error::Interrupted { run_dir: result.case_dir });
+            }
+            CaseOutcome { fault_sent_after_step: Some(fault.at_step), ..outcome }
+        }
+        _ => run_one(&setup, args, args.mode, steps, case_dir.clone(), Some(fault), &bar)?,
+    };
     bar.finish_and_clear();
     let sent = outcome.fault_sent_after_step.ok_or_else(|| Error::Case {
         case: args.suspension.name().into(),
@@ -364,6 +562,10 @@ pub fn run(args: &FaultArgs) -> Result<(), Error> {
     let step = |r: Option<usize>| r.map(|r| plant.steps[r]);
     let corner = args.target.corner_index();
     let last_row = plant.steps.iter().position(|&s| s >= last).unwrap_or(0);
+    let reversion = match (corner, lost) {
+        (Some(c), Some(l)) => Some(reversion(&setup.preset, &setup.maneuver, &plant, c, l, back)?),
+        _ => None,
+    };
     let report = FaultReport {
         target: args.target.name().into(),
         signal: args.signal.name().into(),
@@ -380,11 +582,21 @@ pub fn run(args: &FaultArgs) -> Result<(), Error> {
         lost_wall_ms: lost.zip(back).map(|(l, b)| plant.send_ns[b].saturating_sub(plant.send_ns[l]) as f64 * 1e-6),
         link_angle_at_loss_deg: corner.zip(lost).map(|(c, l)| plant.link_angle[c][l].to_degrees()),
         link_angle_at_return_deg: corner.zip(back).map(|(c, b)| plant.link_angle[c][b].to_degrees()),
+        link_min_after_loss_deg: reversion.map(|r| r.min_deg),
+        settle_5deg_s: reversion.and_then(|r| r.settle_s),
+        settle_predicted_s: reversion.and_then(|r| r.predicted_s),
+        safe_state: safe_state_name(&setup.preset.actuator),
+        safe_state_comparison: None,
         pitch_deviation_max_deg: dev,
         pitch_deviation_max_at_s: dev_at,
         process_restarts: outcome.meta.process_restarts,
         processes_reset: outcome.meta.processes_reset,
     };
+    let mut report = report;
+    if let (true, Some(c)) = (args.compare_safe_states, corner) {
+        let runs = compare_safe_states(&setup, args, steps, &dir, c, fault.at_step, &refp)?;
+        report.safe_state_comparison = Some(runs);
+    }
     write_json(&dir.join("fault.json"), &report)?;
     let md = report_md(&report);
     std::fs::write(dir.join("fault.md"), &md).map_err(Error::io(dir.join("fault.md")))?;

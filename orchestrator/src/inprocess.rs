@@ -78,6 +78,13 @@ pub fn run(spec: &CaseSpec) -> Result<CaseOutcome, Error> {
             log.append(sup_stream.expect("active case"), &r).map_err(werr)?;
             for c in Corner::ALL {
                 let i = c as usize;
+                if spec.outage.is_some_and(|o| o.corner == i && k > o.last_answer_step) {
+                    // The drive is silent: the plant finds no answer and
+                    // runs the corner unpowered (its safe state).
+                    links[i] = LinkCmd::Unpowered;
+                    drive_inc[i] = 0;
+                    continue;
+                }
                 if drives[i].is_none() {
                     drives[i] = Some(
                         DriveActor::new(spec.preset, c, spec.maneuver.actuator_envelope, &sample).map_err(|e| spec.err(format!("drive {c}: {e}")))?,

@@ -29,6 +29,18 @@ pub struct CaseSpec<'a> {
     pub stop: &'a AtomicBool,
     /// Pipeline modes: a fault to inject (`savgs fault`).
     pub fault: Option<Fault>,
+    /// In-process mode: a drive's outage to replay (`savgs fault --mode in-process`).
+    pub outage: Option<Outage>,
+}
+
+/// A drive's outage replayed in process, as lock-step sees a drive that
+/// dies and is not restarted: the drive answers up to `last_answer_step`;
+/// the plant, finding no answer at the next step, runs its corner
+/// unpowered from there to the end.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Outage {
+    pub corner: usize,
+    pub last_answer_step: u64,
 }
 
 /// A signal sent by the orchestrator to one process of the case once the
@@ -80,6 +92,7 @@ impl<'a> CaseSpec<'a> {
             progress,
             stop,
             fault: None,
+            outage: None,
         }
     }
 
@@ -105,6 +118,7 @@ pub fn run_case(spec: &CaseSpec) -> Result<CaseOutcome, Error> {
         Mode::InProcess if spec.null_model => Err(spec.err("--null-model needs a pipeline mode")),
         Mode::InProcess if spec.fault.is_some() => Err(spec.err("fault injection needs a pipeline mode (lockstep or realtime)")),
         Mode::InProcess => crate::inprocess::run(spec),
+        Mode::Lockstep | Mode::Realtime if spec.outage.is_some() => Err(spec.err("an outage replay needs the in-process mode")),
         Mode::Lockstep | Mode::Realtime => crate::pipeline::run(spec),
     }
 }
