@@ -85,7 +85,7 @@ fn unpowered_links_revert_without_swinging_through_zero() {
 }
 
 /// The same FL loss with the real process killed in lock-step gives the
-/// same reversion.
+/// same reversion, and its in-process replay is bit-identical to it.
 #[test]
 fn a_drive_killed_in_lockstep_reverts_without_swinging_through_zero() {
     let _g = serial();
@@ -95,5 +95,17 @@ fn a_drive_killed_in_lockstep_reverts_without_swinging_through_zero() {
     let (j, log) = fault(&dir, "kill", &["--target", "FL", "--mode", "lockstep", "--at", "10.5", "--duration", "12.5"]);
     assert_eq!(j["periods_to_loss"].as_u64(), Some(2), "{j}");
     assert_reverts(&j, &log, bound, "FL killed in lock-step");
+    // The in-process replay of the same outage (the drive's last answer
+    // where the killed process gave it) is bit-identical to the kill.
+    let last = j["last_answer_step"].as_u64().unwrap();
+    let at = format!("{}", last as f64 / j["actuator_rate_hz"].as_f64().unwrap());
+    let (r, replay) = fault(&dir, "replay", &["--target", "FL", "--mode", "in-process", "--at", &at, "--duration", "12.5"]);
+    assert_eq!(r["last_answer_step"].as_u64(), Some(last), "{r}");
+    if let Err(d) = savgs_logger::compare_logs(&log, &replay) {
+        panic!("the lock-step kill and its in-process replay differ: {d}");
+    }
+    for k in ["lost_from_step", "link_min_after_loss_deg", "settle_5deg_s", "settle_predicted_s", "pitch_deviation_max_deg"] {
+        assert_eq!(j[k], r[k], "{k}: lock-step {j}, replay {r}");
+    }
     assert_clean(&before, "safe state, lock-step kill");
 }
