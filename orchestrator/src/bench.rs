@@ -19,13 +19,36 @@ pub struct BenchRow {
     pub steps_per_s: f64,
     /// Simulated seconds per wall-clock second.
     pub real_time_factor: f64,
+    /// Actuator rate of the measurement [Hz].
+    pub rate_hz: f64,
+    /// Peak resident set size [MB]: of this process for the in-process
+    /// case; of the largest process of the run for a pipeline case.
+    pub peak_rss_mb: f64,
+}
+
+/// getrusage's peak resident set size [MB] of this process (`RUSAGE_SELF`)
+/// or of its largest waited-for child (`RUSAGE_CHILDREN`).
+fn peak_rss_mb(who: libc::c_int) -> f64 {
+    // SAFETY: getrusage fills the struct it is given; zeroed is a valid rusage.
+    let mut u: libc::rusage = unsafe { std::mem::zeroed() };
+    if unsafe { libc::getrusage(who, &mut u) } != 0 {
+        return f64::NAN;
+    }
+    u.ru_maxrss as f64 / 1024.0
 }
 
 pub fn run(args: &BenchArgs) -> Result<(), Error> {
     if !(args.seconds.is_finite() && args.seconds > 0.0) {
         return Err(Error::Argument { arg: "--seconds", message: format!("{}: must be positive", args.seconds) });
     }
-    let mut setup = RunSetup::load(&args.common, "m1")?;
+    let mut common = args.common.clone();
+    if let Some(hz) = args.rate {
+        let o = format!("sim.actuator_rate_hz={hz}")
+            .parse()
+            .map_err(|e: savgs_config::ConfigError| Error::Argument { arg: "--rate", message: format!("{hz}: {e}") })?;
+        common.set.push(o);
+    }
+    let mut setup = RunSetup::load(&common, "m1")?;
     let rate = setup.preset.sim.actuator_rate_hz;
     let steps = (args.seconds * rate).round() as u64;
     let dir = paths::create_run_dir(args.common.out.as_deref())?;
@@ -52,17 +75,21 @@ pub fn run(args: &BenchArgs) -> Result<(), Error> {
             wall_time_s: wall,
             steps_per_s: steps as f64 / wall,
             real_time_factor: steps as f64 / rate / wall,
+            rate_hz: rate,
+            peak_rss_mb: peak_rss_mb(if *mode == Mode::InProcess { libc::RUSAGE_SELF } else { libc::RUSAGE_CHILDREN }),
         });
     }
-    let mut t = Table::new(&["what", "steps", "wall time (s)", "steps/s", "real-time factor", "vs in-process"]);
+    let mut t = Table::new(&["what", "rate (Hz)", "steps", "wall time (s)", "steps/s", "real-time factor", "vs in-process", "peak RSS (MB)"]);
     for r in &rows {
         t.row([
             r.what.clone(),
+            num(r.rate_hz),
             r.steps.to_string(),
             num(r.wall_time_s),
             num(r.steps_per_s),
             num(r.real_time_factor),
             num(r.steps_per_s / rows[0].steps_per_s),
+            num(r.peak_rss_mb),
         ]);
     }
     let md = t.markdown();

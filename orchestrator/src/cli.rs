@@ -262,6 +262,10 @@ pub struct BenchArgs {
     /// Simulated seconds of manoeuvre 1 per measurement.
     #[arg(long, default_value = "3")]
     pub seconds: f64,
+    /// Actuator rate [Hz] to measure at (default: the preset's); the same as
+    /// `--set sim.actuator_rate_hz=HZ`, validated like it.
+    #[arg(long, value_name = "HZ")]
+    pub rate: Option<f64>,
     #[command(flatten)]
     pub common: CommonOut,
     /// Pin every process to this CPU (default: unpinned).

@@ -15,7 +15,16 @@ fn main() {
         let o = plant.step(&PlantInput { links: [LinkDrive::Locked; 4] });
         let e = o.energy.error_j;
         if k % 250 == 0 || (e - last).abs() > 0.5 {
-            println!("{:.3} v={:.3} E_err={:.4} brake={:.3} thr={:.3} w0={:.3} pitch={:.4}", o.t_s, o.speed_mps, e, o.brake, o.throttle, o.corners[0].wheel_speed_rad_s, o.pitch_rad.to_degrees());
+            println!(
+                "{:.3} v={:.3} E_err={:.4} brake={:.3} thr={:.3} w0={:.3} pitch={:.4}",
+                o.t_s,
+                o.speed_mps,
+                e,
+                o.brake,
+                o.throttle,
+                o.corners[0].wheel_speed_rad_s,
+                o.pitch_rad.to_degrees()
+            );
             last = e;
         }
     }

@@ -193,11 +193,22 @@ impl Pose {
         let (sr, cr) = a[0].sin_cos();
         let (sp, cp) = a[1].sin_cos();
         let (sy, cy) = a[2].sin_cos();
-        let r = Matrix3::new(cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr, sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr, -sp, cp * sr, cp * cr);
+        let r = Matrix3::new(
+            cy * cp,
+            cy * sp * sr - sy * cr,
+            cy * sp * cr + sy * sr,
+            sy * cp,
+            sy * sp * sr + cy * cr,
+            sy * sp * cr - cy * sr,
+            -sp,
+            cp * sr,
+            cp * cr,
+        );
         let e = Matrix3::new(1.0, 0.0, -sp, 0.0, cr, cp * sr, 0.0, -sr, cp * cr);
         let (wr, wp, wy) = (rate[0], rate[1], rate[2]);
         let w = e * Vector3::new(wr, wp, wy);
-        let w_dot = Vector3::new(-cp * wp * wy, -sr * wr * wp + (cp * cr * wr - sp * sr * wp) * wy, -cr * wr * wp - (sp * cr * wp + cp * sr * wr) * wy);
+        let w_dot =
+            Vector3::new(-cp * wp * wy, -sr * wr * wp + (cp * cr * wr - sp * sr * wp) * wy, -cr * wr * wp - (sp * cr * wp + cp * sr * wr) * wy);
         Pose { r, e, w, w_dot, sr, cr, sp, cp }
     }
 
