@@ -22,8 +22,13 @@
 //!   constant reflected inertia, open differential with viscous coupling.
 //!   Brakes: front/rear split, smoothed at zero wheel speed, anti-lock fade.
 //! - Driver: feedforward + PI on speed at the actuator rate.
-//! - Integrator: fixed-step RK4, `plant_substeps` per actuator period; every
-//!   energy term of [`PlantEnergy`] is a state of the same integrator.
+//! - Integrator: RK4, `plant_substeps` steps per actuator period, with the
+//!   stiff dissipative terms (brakes near their fade band, the tire's
+//!   low-speed contact damping) implicit in a Strang splitting, and
+//!   `plant_substeps_low_speed` explicit steps while the car moves through
+//!   the low-speed regime (docs/model.md, "The integrator"); every energy
+//!   term of [`PlantEnergy`] is a state of the integrator or booked exactly
+//!   by the implicit sub-steps.
 //! - `LinkDrive::Locked` freezes the link where it is (at rotation 0 in a
 //!   passive run); a link that is moving when it is locked loses its kinetic
 //!   energy, booked as `link_lock_out_j`. There is no end stop: a torque above

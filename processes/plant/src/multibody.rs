@@ -8,13 +8,12 @@
 //! the link rotation theta of each corner; the wheel spin angle of each
 //! corner relative to the chassis.
 //!
-//! Kinetic energy: the sprung mass is seven point masses (a centre mass and
-//! three pairs on the principal axes, 2 m from the centre) that reproduce
-//! its mass and principal inertias exactly; each corner's unsprung mass is a
-//! point at the wheel centre; each wheel's spin inertia turns about the
-//! chassis y axis at (spin relative to the chassis + chassis pitch rate);
-//! link (+ reflected rotor and gearbox) and driveline inertias turn
-//! relative to the chassis.
+//! Kinetic energy: the sprung mass is a rigid body (its mass, and its
+//! principal inertias about its centre of mass turning at the body rate
+//! w = E(angles) angles'); each corner's unsprung mass is a point at the
+//! wheel centre; each wheel's spin inertia turns about the chassis y axis at
+//! (spin relative to the chassis + chassis pitch rate); link (+ reflected
+//! rotor and gearbox) and driveline inertias turn relative to the chassis.
 //! Exact Jacobians and velocity-product terms (dual numbers) make the power
 //! of every force equal to its generalized force times q', so energy is
 //! conserved in continuous time apart from the named inputs and losses.
@@ -83,6 +82,8 @@ pub struct CornerParams {
     pub x_axle: f64,
     /// Wheel-centre height above the sprung centre of mass at static equilibrium [m].
     pub z_hub0: f64,
+    /// The front-view wheel-centre height of the four-bar at th_LW_se [m].
+    pub hub_height_se: f64,
     /// tan of the side-view angle of the wheel-centre path.
     pub tan_side: f64,
     pub unsprung_mass: f64,
@@ -403,7 +404,7 @@ fn add_point_force(pose: &Pose, f: &Vector3<f64>, p: &Vector3<f64>, th: Option<(
 /// derivatives with respect to th_LW.
 pub fn hub_local(cp: &CornerParams, th: f64) -> (Vector3<f64>, Vector3<f64>, Vector3<f64>) {
     let (h, d1, d2) = cp.geo.hub_derivatives(th);
-    let z0 = cp.geo.hub(cp.geo.th_lw_se)[1];
+    let z0 = cp.hub_height_se;
     (
         Vector3::new(cp.x_axle + cp.tan_side * (h[1] - z0), cp.side * h[0], cp.z_hub0 + h[1] - z0),
         Vector3::new(cp.tan_side * d1[1], cp.side * d1[0], d1[1]),

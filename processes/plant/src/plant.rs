@@ -500,12 +500,14 @@ fn build_model(preset: &Preset) -> Result<(Model, f64, [[f64; 3]; 4]), PlantErro
         let f_sd = -(loads[ax] - axle.unsprung_mass_kg * g) * dh[1] / dl;
         let l_se = geo.strut_length(geo.th_lw_se, geo.th_sl_se);
         let k = axle.spring_stiffness_n_per_m;
+        let hub_height_se = geo.hub(geo.th_lw_se)[1];
         corners.push(CornerParams {
             geo,
             front: c.is_front(),
             side: if c.is_left() { 1.0 } else { -1.0 },
             x_axle: x_axle[ax],
             z_hub0: z_hub[ax] - h_s,
+            hub_height_se,
             tan_side: axle.side_view_angle_rad.tan(),
             unsprung_mass: axle.unsprung_mass_kg,
             tire_radius: axle.tire_radius_m,
