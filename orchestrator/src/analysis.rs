@@ -79,6 +79,9 @@ pub struct RunMeta {
     /// own wait timed out: the plant's wake-up notification was lost or
     /// late (as last reported by each).
     pub unnotified_samples: u64,
+    /// Real time: how the processes were conditioned (policy, priorities,
+    /// memory lock, timer slack).
+    pub rt: Option<crate::sched::RtPlan>,
 }
 
 /// summary.json: the keys documented in the README.
@@ -159,6 +162,9 @@ pub struct Summary {
     pub rt_wake_late_p99_us: f64,
     pub rt_wake_late_max_us: f64,
     pub rt_wake_late_over_one_period: f64,
+    /// Real-time runs: the scheduling policy, each role's priority, whether
+    /// memory was locked and the timer slack; null in the other modes.
+    pub realtime: Option<crate::sched::RtPlan>,
 }
 
 /// The window of a phase taken as its steady part: the phase less its first
@@ -381,6 +387,7 @@ pub fn summarize(m: &Maneuver, suspension: &str, d: &RunData, meta: &RunMeta, li
         rt_wake_late_p99_us: rt.as_ref().map_or(f64::NAN, |l| l.p99_us),
         rt_wake_late_max_us: rt.as_ref().map_or(f64::NAN, |l| l.max_us),
         rt_wake_late_over_one_period: rt.as_ref().map_or(f64::NAN, |l| l.over_one_period),
+        realtime: meta.rt.clone(),
     }
 }
 

@@ -115,6 +115,14 @@ pub struct RunArgs {
     /// Pin every process of the run to this CPU.
     #[arg(long, value_name = "N")]
     pub pin_cpu: Option<usize>,
+    /// Real-time scheduling policy: other (default, no privilege needed),
+    /// fifo[:PRIO] or rr[:PRIO] (PRIO: the plant's priority, default 80;
+    /// the drives run at PRIO-1, the supervisor at PRIO-2, the logger at
+    /// SCHED_OTHER). Needs CAP_SYS_NICE or RLIMIT_RTPRIO >= PRIO, and
+    /// lockable memory; refused with exit 2 otherwise. Only with --mode
+    /// realtime. See docs/realtime-policy.md.
+    #[arg(long, value_name = "other|fifo[:PRIO]|rr[:PRIO]", default_value = "other", value_parser = crate::sched::parse_sched)]
+    pub sched: savgs_shell::rt::Sched,
     /// No progress bars.
     #[arg(long)]
     pub quiet: bool,
@@ -233,6 +241,18 @@ pub struct JitterArgs {
     /// Pin cyclictest and every process to this CPU (default: unpinned).
     #[arg(long, value_name = "N")]
     pub pin_cpu: Option<usize>,
+    /// Scheduling policy of the pipeline, and of cyclictest at the plant's
+    /// priority: other (default), fifo[:PRIO] or rr[:PRIO] (PRIO: the
+    /// plant's, default 80; drives PRIO-1, supervisor PRIO-2, logger
+    /// SCHED_OTHER). Refused with exit 2 without the privilege. See
+    /// docs/realtime-policy.md.
+    #[arg(long, value_name = "other|fifo[:PRIO]|rr[:PRIO]", default_value = "other", value_parser = crate::sched::parse_sched)]
+    pub sched: savgs_shell::rt::Sched,
+    /// Background load (stress-ng) during both the baseline and the
+    /// pipeline: none, cpu (a worker per core at 60 %), mixed (cpu plus
+    /// memory, file I/O and context switches).
+    #[arg(long, value_enum, default_value = "none")]
+    pub load: crate::load::LoadKind,
 }
 
 #[derive(Debug, Clone, Args)]
@@ -312,6 +332,14 @@ pub struct FaultArgs {
     /// Pin every process of the run to this CPU.
     #[arg(long, value_name = "N")]
     pub pin_cpu: Option<usize>,
+    /// Real-time scheduling policy: other (default, no privilege needed),
+    /// fifo[:PRIO] or rr[:PRIO] (PRIO: the plant's priority, default 80;
+    /// the drives run at PRIO-1, the supervisor at PRIO-2, the logger at
+    /// SCHED_OTHER). Needs CAP_SYS_NICE or RLIMIT_RTPRIO >= PRIO, and
+    /// lockable memory; refused with exit 2 otherwise. Only with --mode
+    /// realtime. See docs/realtime-policy.md.
+    #[arg(long, value_name = "other|fifo[:PRIO]|rr[:PRIO]", default_value = "other", value_parser = crate::sched::parse_sched)]
+    pub sched: savgs_shell::rt::Sched,
     /// No progress bar.
     #[arg(long)]
     pub quiet: bool,

@@ -160,10 +160,11 @@ fn run_one(
     steps: u64,
     case_dir: PathBuf,
     pin_cpu: Option<usize>,
+    rt: Option<&crate::sched::RtPlan>,
     bar: &ProgressBar,
 ) -> Result<CaseResult, Error> {
     let stop = stop_flag();
-    let spec = CaseSpec { maneuver, maneuver_file, pin_cpu, ..CaseSpec::of(setup, suspension, mode, steps, case_dir, bar, &stop) };
+    let spec = CaseSpec { maneuver, maneuver_file, pin_cpu, rt: rt.cloned(), ..CaseSpec::of(setup, suspension, mode, steps, case_dir, bar, &stop) };
     let (outcome, result) = run_and_summarize(setup, &spec)?;
     figures::fig13_energy(&result.case_dir, &result.data, suspension)?;
     if outcome.interrupted {
@@ -192,11 +193,16 @@ pub fn run(args: &RunArgs) -> Result<RunResult, Error> {
         return Err(Error::Argument { arg: "--suspension", message: "give at least one of passive, savgs, savgs-offset".into() });
     }
     let steps = steps_for(&setup.preset, &setup.maneuver, args.duration)?;
+    // Before anything is written or started: a refused policy is an error.
+    let rt = crate::sched::resolve_for(args.mode, args.sched)?;
     let run_dir = paths::create_run_dir(args.common.out.as_deref())?;
     setup.snapshot(&run_dir)?;
     let multi = MultiProgress::with_draw_target(if args.quiet { ProgressDrawTarget::hidden() } else { ProgressDrawTarget::stderr() });
     for o in &setup.overrides {
         eprintln!("savgs run: --set {}", o.arg);
+    }
+    if let Some(rt) = &rt {
+        eprintln!("savgs run: real time at {}", rt.describe());
     }
     eprintln!(
         "savgs run: {} ({}), {} steps at {} Hz, {} mode, cases {}; run directory {}",
@@ -217,7 +223,18 @@ pub fn run(args: &RunArgs) -> Result<RunResult, Error> {
         let bar = multi.add(ProgressBar::new(steps));
         bar.set_style(bar_style());
         bar.set_prefix(format!("{} {}", setup.maneuver.name, case.name()));
-        let r = run_one(&setup, &setup.maneuver, &setup.maneuver_file, case, args.mode, steps, run_dir.join(case.name()), args.pin_cpu, &bar);
+        let r = run_one(
+            &setup,
+            &setup.maneuver,
+            &setup.maneuver_file,
+            case,
+            args.mode,
+            steps,
+            run_dir.join(case.name()),
+            args.pin_cpu,
+            rt.as_ref(),
+            &bar,
+        );
         bar.finish();
         match r {
             Ok(r) => results.push(r),
@@ -400,7 +417,7 @@ pub(crate) fn run_batch(
                     bar.set_style(bar_style());
                     bar.set_prefix(job.label.clone());
                     let c = job.suspension;
-                    let r = run_one(job.setup, &job.maneuver, &job.maneuver_file, c, mode, job.steps, job.dir, None, &bar);
+                    let r = run_one(job.setup, &job.maneuver, &job.maneuver_file, c, mode, job.steps, job.dir, None, None, &bar);
                     bar.finish_and_clear();
                     overall.inc(1);
                     if let Err(e) = &r {

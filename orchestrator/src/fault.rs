@@ -279,10 +279,11 @@ fn run_one(
     steps: u64,
     case_dir: std::path::PathBuf,
     fault: Option<Fault>,
+    rt: Option<&crate::sched::RtPlan>,
     bar: &ProgressBar,
 ) -> Result<CaseOutcome, Error> {
     let stop = stop_flag();
-    let spec = CaseSpec { pin_cpu: args.pin_cpu, fault, ..CaseSpec::of(setup, args.suspension, mode, steps, case_dir, bar, &stop) };
+    let spec = CaseSpec { pin_cpu: args.pin_cpu, fault, rt: rt.cloned(), ..CaseSpec::of(setup, args.suspension, mode, steps, case_dir, bar, &stop) };
     let (outcome, result) = run_and_summarize(setup, &spec)?;
     if outcome.interrupted || stop.load(Ordering::SeqCst) {
         return Err(Error::Interrupted { run_dir: result.case_dir });
@@ -319,6 +320,8 @@ pub fn run(args: &FaultArgs) -> Result<(), Error> {
         });
     }
     let steps = (duration * rate).round() as u64;
+    // Before anything is written or started: a refused policy is an error.
+    let rt = crate::sched::resolve_for(args.mode, args.sched)?;
     let dir = paths::create_run_dir(args.common.out.as_deref())?;
     setup.snapshot(&dir)?;
     let bar = if args.quiet {
@@ -339,11 +342,11 @@ pub fn run(args: &FaultArgs) -> Result<(), Error> {
     );
     bar.set_message("fault-free reference");
     let hidden = ProgressBar::hidden();
-    let reference = run_one(&setup, args, Mode::InProcess, steps, dir.join("reference"), None, &hidden)?;
+    let reference = run_one(&setup, args, Mode::InProcess, steps, dir.join("reference"), None, None, &hidden)?;
     bar.set_message(format!("{} to {}", args.signal.name(), args.target.name()));
     let fault = Fault { target: args.target, signal: args.signal, at_step: (args.at * rate).round() as u64 };
     let case_dir = dir.join(args.suspension.name());
-    let outcome = run_one(&setup, args, args.mode, steps, case_dir.clone(), Some(fault), &bar)?;
+    let outcome = run_one(&setup, args, args.mode, steps, case_dir.clone(), Some(fault), rt.as_ref(), &bar)?;
     bar.finish_and_clear();
     let sent = outcome.fault_sent_after_step.ok_or_else(|| Error::Case {
         case: args.suspension.name().into(),

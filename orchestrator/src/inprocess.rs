@@ -122,6 +122,7 @@ pub fn run(spec: &CaseSpec) -> Result<CaseOutcome, Error> {
             processes_given_up: 0,
             processes_reset: 0,
             unnotified_samples: 0,
+            rt: None,
         },
     })
 }

@@ -2,25 +2,33 @@
 //! one run on one machine.
 //!
 //! 1. OS baseline: `cyclictest` (Debian's rt-tests) with one thread at the
-//!    actuator period, the scheduling class the plant runs in (SCHED_OTHER),
-//!    for the same time, pinned where the pipeline is: how late a bare
-//!    thread wakes from clock_nanosleep(TIMER_ABSTIME).
+//!    actuator period, the plant's scheduling policy and priority (`--sched`;
+//!    memory locked, `-m`, when the processes lock theirs; the same 1 ns
+//!    timer slack), for the same time, pinned where the pipeline is: how
+//!    late a bare thread wakes from clock_nanosleep(TIMER_ABSTIME).
 //! 2. The pipeline: a real-time run of manoeuvre 1 through every process;
 //!    the plant's wake-up lateness for each period (`wake_late_ns` of the
 //!    plant log, the same quantity), and each drive's answer latency (its
 //!    sample's send time less the plant sample's, same step).
 //!
+//! With `--load cpu|mixed` a stress-ng load runs during each of the two,
+//! the same command line both times.
+//!
 //! Outputs: jitter.json, jitter.md (percentiles side by side, ratios to the
-//! baseline) and fig-jitter.{png,svg} (the distributions).
+//! baseline), fig-jitter.{png,svg} (the distributions) and
+//! fig-jitter-histogram.{png,svg} (the counts on log axes: the tails).
 
 use crate::cli::{JitterArgs, Mode};
 use crate::commands::{stop_flag, RunSetup};
 use crate::error::Error;
+use crate::load::{Load, LoadKind};
 use crate::paths;
 use crate::plot::{self, Line, Panel, Style};
 use crate::runner::{run_case, CaseSpec};
+use crate::sched::RtPlan;
 use indicatif::ProgressBar;
 use savgs_config::Corner;
+use savgs_shell::rt::Sched;
 use std::fmt::Write;
 use std::path::Path;
 use std::process::{Command, Stdio};
@@ -42,6 +50,12 @@ pub struct Latencies {
     /// or below it), at most a few hundred points.
     #[serde(skip)]
     pub cdf: Vec<(f64, f64)>,
+    /// The occupied buckets (us, count), and the samples beyond the last
+    /// bucket, for the histogram figure.
+    #[serde(skip)]
+    pub buckets: Vec<(f64, u64)>,
+    #[serde(skip)]
+    pub overflow: u64,
 }
 
 impl Latencies {
@@ -96,6 +110,8 @@ impl Latencies {
             max_us: max_us.max(min_us),
             over_one_period: over as f64 / n as f64,
             cdf,
+            buckets: buckets.iter().copied().filter(|b| b.1 > 0).collect(),
+            overflow,
         })
     }
 
@@ -140,17 +156,33 @@ pub fn parse_cyclictest(text: &str, period_us: f64) -> Result<Latencies, String>
     Latencies::from_histogram("OS baseline (cyclictest)", &buckets, overflow, max, period_us).ok_or_else(|| "no samples in the histogram".to_string())
 }
 
-fn cyclictest(period_us: f64, seconds: f64, cpu: Option<usize>, hist_us: u64) -> Result<Latencies, Error> {
-    let mut cmd = Command::new("cyclictest");
-    cmd.args(["-q", "-m", "-t", "1"])
-        .arg(format!("-i{}", period_us.round() as u64))
-        .arg(format!("-D{}", seconds.ceil() as u64))
-        .arg(format!("-h{hist_us}"))
-        .stdin(Stdio::null())
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped());
+/// cyclictest's arguments: one thread at `period_us` for `seconds`, at the
+/// plant's policy and priority, memory locked if `lock_memory`.
+pub fn cyclictest_args(period_us: f64, seconds: f64, cpu: Option<usize>, hist_us: u64, sched: Sched, lock_memory: bool) -> Vec<String> {
+    let mut a: Vec<String> = vec!["-q".into()];
+    if lock_memory {
+        a.push("-m".into());
+    }
+    a.extend(["-t".into(), "1".into(), format!("--policy={}", sched.policy.name()), format!("-p{}", sched.priority)]);
+    a.extend([format!("-i{}", period_us.round() as u64), format!("-D{}", seconds.ceil() as u64), format!("-h{hist_us}")]);
     if let Some(c) = cpu {
-        cmd.arg(format!("-a{c}"));
+        a.push(format!("-a{c}"));
+    }
+    a
+}
+
+fn cyclictest(args: &[String], timer_slack_ns: u64, period_us: f64) -> Result<Latencies, Error> {
+    use std::os::unix::process::CommandExt;
+    let mut cmd = Command::new("cyclictest");
+    cmd.args(args).stdin(Stdio::null()).stdout(Stdio::piped()).stderr(Stdio::piped());
+    // The processes' timer slack (inherited across exec; a real-time policy
+    // has none anyway).
+    // SAFETY: prctl is async-signal-safe; nothing else runs between fork and exec.
+    unsafe {
+        cmd.pre_exec(move || {
+            libc::prctl(libc::PR_SET_TIMERSLACK, timer_slack_ns as libc::c_ulong, 0, 0, 0);
+            Ok(())
+        });
     }
     let tool_err = |message: String| Error::Tool { tool: "cyclictest", message };
     let mut child = cmd
@@ -214,6 +246,15 @@ pub struct JitterFile {
     pub seconds: f64,
     pub period_us: f64,
     pub pin_cpu: Option<usize>,
+    /// The pipeline's policy, each role's priority, memory lock, timer slack.
+    pub realtime: RtPlan,
+    /// cyclictest's policy and priority (the plant's) and its command line.
+    pub baseline_sched: String,
+    pub baseline_command: String,
+    /// `--load`, and the stress-ng command line run during each measurement
+    /// (null without a load).
+    pub load: LoadKind,
+    pub load_command: Option<String>,
     pub os_baseline: Latencies,
     pub plant_wake: Latencies,
     /// The plant's wake-up lateness over the baseline's, per figure.
@@ -221,6 +262,12 @@ pub struct JitterFile {
     pub ratio_p99: f64,
     pub ratio_max: f64,
     pub drive_answer: Vec<Latencies>,
+    /// Per drive (FL FR RL RR): periods whose torque the plant held because
+    /// the drive's answer was not in (from the logs: the torque applied over
+    /// period k is not the drive's answer to sample k), and the longest run
+    /// of such periods in a row, which `realtime_watchdog_ms` must exceed.
+    pub drive_held_periods: Vec<u64>,
+    pub drive_longest_held_run: Vec<u64>,
     /// Real-time misses of the pipeline run (summary key `deadline_misses`).
     pub deadline_misses: u64,
     /// Drives or the supervisor the real-time watchdog declared lost while
@@ -241,6 +288,58 @@ fn read_u64<const N: usize>(log: &Path, stream: &str, cols: [&str; N]) -> Result
     Ok((t.steps().to_vec(), out))
 }
 
+/// Per drive: periods whose torque the plant held, and the longest run of
+/// them in a row. The plant's sample k+1 carries the torque applied over
+/// period k (`link_torque_<c>_nm`, `link_drive_<c>` = torque): the drive's
+/// answer to sample k if it was in, else the one held from before. An
+/// answer equal to the previous one, bit for bit, cannot be told from a
+/// held one and counts as in; a sample the drive never answered (it skips
+/// to the newest when late) counts as held.
+pub fn held_periods(log: &Path) -> Result<(Vec<u64>, Vec<u64>), Error> {
+    let err = |message: String| Error::Log { path: log.to_path_buf(), message };
+    let plant = savgs_logger::read_stream(log, "plant").map_err(|e| err(format!("plant: {e}")))?;
+    let (mut held, mut longest) = (Vec::new(), Vec::new());
+    for c in Corner::ALL {
+        let lc = c.name().to_ascii_lowercase();
+        let applied = plant.f64(&format!("link_torque_{lc}_nm")).ok_or_else(|| err(format!("plant: no column link_torque_{lc}_nm")))?;
+        let how = plant.u32(&format!("link_drive_{lc}")).ok_or_else(|| err(format!("plant: no column link_drive_{lc}")))?;
+        let stream = format!("drive-{}", c.name());
+        let d = savgs_logger::read_stream(log, &stream).map_err(|e| err(format!("{stream}: {e}")))?;
+        let torque = d.f64("link_torque_nm").ok_or_else(|| err(format!("{stream}: no column link_torque_nm")))?;
+        let answer: std::collections::HashMap<u64, u64> = d.steps().iter().zip(torque).map(|(&k, t)| (k, t.to_bits())).collect();
+        let (mut n, mut run, mut worst) = (0u64, 0u64, 0u64);
+        for (r, &k1) in plant.steps().iter().enumerate() {
+            // Row r is step k1 = k + 1: the period after sample k.
+            if k1 == 0 || how[r] != savgs_ipc_types::LINK_TORQUE {
+                run = 0;
+                continue;
+            }
+            // No answer at all (the drive skipped the sample, late) is held too.
+            if answer.get(&(k1 - 1)) == Some(&applied[r].to_bits()) {
+                run = 0;
+            } else {
+                n += 1;
+                run += 1;
+                worst = worst.max(run);
+            }
+        }
+        held.push(n);
+        longest.push(worst);
+    }
+    Ok((held, longest))
+}
+
+/// Starts the load of `kind` (none: nothing), logging to `<dir>/load.log`.
+fn start_load(command: &Option<Vec<String>>, dir: &Path) -> Result<Option<Load>, Error> {
+    match command {
+        None => Ok(None),
+        Some(c) => {
+            eprintln!("savgs jitter: load: {}", c.join(" "));
+            Load::start(c, &dir.join("load.log"), std::time::Duration::from_secs(1)).map(Some)
+        }
+    }
+}
+
 /// `savgs jitter`.
 pub fn run(args: &JitterArgs) -> Result<(), Error> {
     if !(args.seconds.is_finite() && (1.0..=3600.0).contains(&args.seconds)) {
@@ -253,11 +352,29 @@ pub fn run(args: &JitterArgs) -> Result<(), Error> {
     let period_us = 1e6 / rate;
     let seconds = args.seconds.min(setup.maneuver.duration());
     let steps = (seconds * rate).round() as u64;
+    // Before anything is written or started: a refused policy, or a load
+    // that cannot run, is an error.
+    let rt = RtPlan::resolve(args.sched)?;
+    if args.load != LoadKind::None {
+        crate::load::check_available()?;
+    }
     let dir = paths::create_run_dir(args.common.out.as_deref())?;
     setup.snapshot(&dir)?;
+    // A bound for a load whose parent died unseen (it gets SIGTERM then).
+    let load_timeout = (2.0 * seconds) as u64 + 120;
+    let load_command = args.load.command(crate::load::cpus(), &dir, load_timeout);
 
-    eprintln!("savgs jitter: OS baseline, cyclictest at {period_us} us for {seconds} s ...");
-    let os = cyclictest(period_us, seconds, args.pin_cpu, 100_000);
+    let base_args = cyclictest_args(period_us, seconds, args.pin_cpu, 100_000, rt.plant(), rt.memory_locked);
+    eprintln!("savgs jitter: real time at {}", rt.describe());
+    eprintln!("savgs jitter: OS baseline, cyclictest {} ...", base_args.join(" "));
+    let os = {
+        let mut load = start_load(&load_command, &dir)?;
+        let os = cyclictest(&base_args, rt.timer_slack_ns, period_us);
+        if let Some(l) = load.as_mut() {
+            l.check_running()?;
+        }
+        os
+    };
     // Ctrl-C: no second measurement.
     if stop.load(std::sync::atomic::Ordering::SeqCst) {
         return Err(Error::Interrupted { run_dir: dir });
@@ -268,8 +385,19 @@ pub fn run(args: &JitterArgs) -> Result<(), Error> {
     let bar = ProgressBar::hidden();
     let case_dir = dir.join(args.suspension.name());
     std::fs::create_dir_all(&case_dir).map_err(Error::io(&case_dir))?;
-    let spec = CaseSpec { pin_cpu: args.pin_cpu, ..CaseSpec::of(&setup, args.suspension, Mode::Realtime, steps, case_dir.clone(), &bar, &stop) };
-    let outcome = run_case(&spec)?;
+    let spec = CaseSpec {
+        pin_cpu: args.pin_cpu,
+        rt: Some(rt.clone()),
+        ..CaseSpec::of(&setup, args.suspension, Mode::Realtime, steps, case_dir.clone(), &bar, &stop)
+    };
+    let outcome = {
+        let mut load = start_load(&load_command, &dir)?;
+        let outcome = run_case(&spec)?;
+        if let Some(l) = load.as_mut() {
+            l.check_running()?;
+        }
+        outcome
+    };
     if outcome.interrupted {
         return Err(Error::Interrupted { run_dir: dir });
     }
@@ -280,6 +408,7 @@ pub fn run(args: &JitterArgs) -> Result<(), Error> {
         .ok_or_else(|| Error::Log { path: outcome.log_dir.clone(), message: "plant: no real-time samples".into() })?;
     let sent: std::collections::HashMap<u64, u64> = plant_steps.iter().copied().zip(plant_send).collect();
     let mut drives = Vec::new();
+    let (mut held, mut longest) = (Vec::new(), Vec::new());
     if args.suspension.is_active() {
         for c in Corner::ALL {
             let stream = format!("drive-{}", c.name());
@@ -289,18 +418,26 @@ pub fn run(args: &JitterArgs) -> Result<(), Error> {
                 drives.push(l);
             }
         }
+        (held, longest) = held_periods(&outcome.log_dir)?;
     }
     let ratio = |a: f64, b: f64| if b > 0.0 { a / b } else { f64::NAN };
     let file = JitterFile {
         seconds,
         period_us,
         pin_cpu: args.pin_cpu,
+        baseline_sched: rt.plant().to_string(),
+        baseline_command: format!("cyclictest {}", base_args.join(" ")),
+        realtime: rt,
+        load: args.load,
+        load_command: load_command.map(|c| c.join(" ")),
         ratio_p50: ratio(plant.p50_us, os.p50_us),
         ratio_p99: ratio(plant.p99_us, os.p99_us),
         ratio_max: ratio(plant.max_us, os.max_us),
         os_baseline: os,
         plant_wake: plant,
         drive_answer: drives,
+        drive_held_periods: held,
+        drive_longest_held_run: longest,
         deadline_misses: outcome.meta.deadline_misses,
         processes_reset: outcome.meta.processes_reset,
         samples_expected: outcome.meta.samples_expected,
@@ -311,6 +448,7 @@ pub fn run(args: &JitterArgs) -> Result<(), Error> {
     let md = report(&file);
     std::fs::write(dir.join("jitter.md"), &md).map_err(Error::io(dir.join("jitter.md")))?;
     figure(&dir, &file)?;
+    histogram_figure(&dir, &file)?;
     println!("{md}");
     println!("run directory: {}", dir.display());
     Ok(())
@@ -319,11 +457,16 @@ pub fn run(args: &JitterArgs) -> Result<(), Error> {
 /// jitter.md.
 pub fn report(f: &JitterFile) -> String {
     let mut md = format!(
-        "# Timing jitter: the pipeline against the OS baseline\n\n{} s at a {} us period, {}. Both at SCHED_OTHER, as the plant runs. \
+        "# Timing jitter: the pipeline against the OS baseline\n\n{} s at a {} us period, {}. The pipeline at {}; the baseline at the plant's {} \
+         (`{}`). Load: {}. \
          Latency: how late a wake-up from clock_nanosleep(TIMER_ABSTIME) came (the plant: also a period its previous step overran).\n\n",
         f.seconds,
         f.period_us,
-        f.pin_cpu.map_or("unpinned".to_string(), |c| format!("every process and cyclictest on CPU {c}"))
+        f.pin_cpu.map_or("unpinned".to_string(), |c| format!("every process and cyclictest on CPU {c}")),
+        f.realtime.describe(),
+        f.baseline_sched,
+        f.baseline_command,
+        f.load_command.as_ref().map_or("none".to_string(), |c| format!("`{c}` during each measurement")),
     );
     md += "| source | samples | min (us) | p50 (us) | p90 (us) | p99 (us) | p99.9 (us) | max (us) | later than one period |\n|---|---|---|---|---|---|---|---|---|\n";
     for l in std::iter::once(&f.os_baseline).chain(std::iter::once(&f.plant_wake)).chain(&f.drive_answer) {
@@ -346,6 +489,15 @@ pub fn report(f: &JitterFile) -> String {
         "\nPlant wake-up over the OS baseline: p50 x{:.2}, p99 x{:.2}, max x{:.2}.\nReal-time misses of the pipeline run: {}; samples recorded {} of {}; processes the watchdog declared lost and the orchestrator reset: {}.\n",
         f.ratio_p50, f.ratio_p99, f.ratio_max, f.deadline_misses, f.samples_recorded, f.samples_expected, f.processes_reset
     );
+    if !f.drive_held_periods.is_empty() {
+        let list = |v: &[u64]| v.iter().map(u64::to_string).collect::<Vec<_>>().join(" / ");
+        let _ = writeln!(
+            md,
+            "Periods whose torque the plant held (the answer was not in), FL / FR / RL / RR: {}; the longest run of them in a row: {} (the watchdog trips at realtime_watchdog_ms).",
+            list(&f.drive_held_periods),
+            list(&f.drive_longest_held_run)
+        );
+    }
     md
 }
 
@@ -374,6 +526,57 @@ fn figure(dir: &Path, f: &JitterFile) -> Result<(), Error> {
     Ok(())
 }
 
+/// Bins per decade of the histogram figure.
+const BINS_PER_DECADE: f64 = 20.0;
+
+/// Counts in log-spaced bins (BINS_PER_DECADE per decade from 1 us), from
+/// 1 us buckets: (bin low, bin high, count); the samples below 1 us fall
+/// in the first bin, the overflow in the bin of `max_us`.
+pub fn log_bins(buckets: &[(f64, u64)], overflow: u64, max_us: f64) -> Vec<(f64, f64, u64)> {
+    let bin = |us: f64| (us.max(1.0).log10() * BINS_PER_DECADE).floor() as usize;
+    let top = bin(buckets.iter().map(|b| b.0).fold(max_us, f64::max));
+    let mut counts = vec![0u64; top + 1];
+    for &(us, c) in buckets {
+        counts[bin(us)] += c;
+    }
+    counts[bin(max_us).min(top)] += overflow;
+    let edge = |i: usize| 10f64.powf(i as f64 / BINS_PER_DECADE);
+    counts.iter().enumerate().map(|(i, &c)| (edge(i), edge(i + 1), c)).collect()
+}
+
+/// fig-jitter-histogram: the counts of the baseline, the plant's wake-ups
+/// and the drives' answers (all four) on log-log axes, where the tails that
+/// decide misses are seen.
+fn histogram_figure(dir: &Path, f: &JitterFile) -> Result<(), Error> {
+    let mut series = vec![
+        plot::Histogram {
+            label: f.os_baseline.what.clone(),
+            color: 0,
+            bins: log_bins(&f.os_baseline.buckets, f.os_baseline.overflow, f.os_baseline.max_us),
+        },
+        plot::Histogram {
+            label: f.plant_wake.what.clone(),
+            color: 1,
+            bins: log_bins(&f.plant_wake.buckets, f.plant_wake.overflow, f.plant_wake.max_us),
+        },
+    ];
+    if !f.drive_answer.is_empty() {
+        let mut all: std::collections::BTreeMap<u64, u64> = Default::default();
+        let mut max = 0.0f64;
+        for d in &f.drive_answer {
+            for &(us, c) in &d.buckets {
+                *all.entry(us as u64).or_default() += c;
+            }
+            max = max.max(d.max_us);
+        }
+        let buckets: Vec<(f64, u64)> = all.into_iter().map(|(us, c)| (us as f64, c)).collect();
+        series.push(plot::Histogram { label: "pipeline: drive answers (all four)".into(), color: 2, bins: log_bins(&buckets, 0, max) });
+    }
+    let title = format!("Latency histogram ({}, load {})", f.realtime.sched, f.load.name());
+    plot::save_log_histogram(&dir.join("fig-jitter-histogram"), &title, "latency (us)", "samples per bin (log)", &series, 900, 500)?;
+    Ok(())
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -397,6 +600,24 @@ mod tests {
         assert_eq!(l.p50_us, 249.0);
         assert_eq!(l.max_us, 499.5);
         assert!((l.over_one_period - 0.798).abs() < 1e-9, "{}", l.over_one_period);
+    }
+
+    #[test]
+    fn log_bins_keep_every_sample() {
+        let b = [(0.0, 5), (1.0, 3), (9.0, 2), (10.0, 4), (250.0, 1)];
+        let bins = log_bins(&b, 2, 5000.0);
+        assert_eq!(bins.iter().map(|x| x.2).sum::<u64>(), 17);
+        let at = |us: f64| bins.iter().find(|x| x.0 <= us && us < x.1).unwrap().2;
+        assert_eq!(at(1.0), 8, "below 1 us and 1 us share the first bin");
+        assert_eq!(at(10.0), 4);
+        assert_eq!(at(5000.0), 2, "the overflow sits at the maximum");
+    }
+
+    #[test]
+    fn cyclictest_gets_the_plants_policy() {
+        let s = Sched { policy: savgs_shell::rt::Policy::Fifo, priority: 80 };
+        assert_eq!(cyclictest_args(1000.0, 30.0, None, 100, s, true).join(" "), "-q -m -t 1 --policy=fifo -p80 -i1000 -D30 -h100");
+        assert_eq!(cyclictest_args(1000.0, 2.5, Some(1), 100, Sched::OTHER, false).join(" "), "-q -t 1 --policy=other -p0 -i1000 -D3 -h100 -a1");
     }
 
     #[test]

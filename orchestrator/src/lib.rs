@@ -11,6 +11,8 @@
 //! - [`paths`]: the shipped config, run directories, run ids.
 //! - [`bench`], [`jitter`]: throughput and timing jitter side by side.
 //! - [`vary`]: a parameter study, one value of the preset at several values.
+//! - [`sched`]: `--sched`, the real-time policy and priorities; [`load`]:
+//!   `savgs jitter --load`.
 
 pub mod analysis;
 pub mod bench;
@@ -21,6 +23,7 @@ pub mod fault;
 pub mod figures;
 pub mod inprocess;
 pub mod jitter;
+pub mod load;
 pub mod maps;
 pub mod paths;
 pub mod pipeline;
@@ -28,4 +31,5 @@ pub mod plot;
 pub mod report;
 pub mod runlog;
 pub mod runner;
+pub mod sched;
 pub mod vary;

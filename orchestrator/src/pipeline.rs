@@ -163,6 +163,8 @@ fn run_inner(spec: &CaseSpec, run: &RunId) -> Result<CaseOutcome, Error> {
     let launcher = Launcher::new().map_err(|e| spec.err(e))?;
     let mut control = RunControl::open(run).map_err(|e| spec.err(format!("orchestrator: {e}")))?;
     let mode = if spec.mode == Mode::Realtime { "realtime" } else { "lockstep" };
+    // Real time: every process conditioned for it (policy, memory, slack).
+    let rt = (spec.mode == Mode::Realtime).then(|| spec.rt.clone().unwrap_or_else(crate::sched::RtPlan::other));
     // Every process: the run, the preset, the case.
     let base: Vec<OsString> =
         vec!["--run-id".into(), run.as_str().into(), "--preset".into(), spec.preset_dir.into(), "--case".into(), spec.suspension.name().into()];
@@ -193,6 +195,9 @@ fn run_inner(spec: &CaseSpec, run: &RunId) -> Result<CaseOutcome, Error> {
             if let Some(c) = corner {
                 args.extend(["--corner".into(), c.name().into()]);
             }
+        }
+        if let Some(rt) = &rt {
+            args.extend(rt.process_args(bin));
         }
         let who = who(bin, corner);
         let log = proc_dir.join(format!("{}.log", who.replace(' ', "-")));
@@ -490,6 +495,7 @@ fn run_inner(spec: &CaseSpec, run: &RunId) -> Result<CaseOutcome, Error> {
             processes_given_up: given_up,
             processes_reset: resets,
             unnotified_samples,
+            rt,
         },
     })
 }

@@ -348,6 +348,109 @@ pub fn save(stem: &Path, panels: &[Panel], width: u32, height_per_panel: u32) ->
     Ok(vec![png, svg])
 }
 
+/// One series of a histogram on log-log axes: (bin low, bin high, count).
+#[derive(Debug, Clone)]
+pub struct Histogram {
+    pub label: String,
+    /// Index into the palette.
+    pub color: usize,
+    pub bins: Vec<(f64, f64, u64)>,
+}
+
+/// The outline of a histogram's bins as a step line; an empty bin drops to
+/// `floor` (below a count of 1, the bottom of the log axis).
+fn histogram_outline(bins: &[(f64, f64, u64)], floor: f64) -> Vec<(f64, f64)> {
+    let mut pts = Vec::with_capacity(2 * bins.len() + 2);
+    let y = |c: u64| if c == 0 { floor } else { c as f64 };
+    if let Some(first) = bins.first() {
+        pts.push((first.0, floor));
+    }
+    for &(lo, hi, c) in bins {
+        pts.push((lo, y(c)));
+        pts.push((hi, y(c)));
+    }
+    if let Some(last) = bins.last() {
+        pts.push((last.1, floor));
+    }
+    pts
+}
+
+fn draw_log_histogram<DB: DrawingBackend>(
+    root: DrawingArea<DB, Shift>,
+    title: &str,
+    x_label: &str,
+    y_label: &str,
+    series: &[Histogram],
+) -> Result<(), String>
+where
+    DB::ErrorType: 'static,
+{
+    root.fill(&WHITE).map_err(|e| e.to_string())?;
+    let occupied = || series.iter().flat_map(|s| s.bins.iter().filter(|b| b.2 > 0));
+    let x_lo = occupied().map(|b| b.0).fold(f64::INFINITY, f64::min).max(1.0);
+    let x_hi = occupied().map(|b| b.1).fold(0.0f64, f64::max);
+    let y_hi = occupied().map(|b| b.2 as f64).fold(1.0f64, f64::max) * 3.0;
+    let floor = 0.5;
+    let mut chart = chart_builder(&root, title)
+        .build_cartesian_2d((x_lo..x_hi.max(x_lo * 10.0)).log_scale(), (floor..y_hi).log_scale())
+        .map_err(|e| e.to_string())?;
+    chart
+        .configure_mesh()
+        .x_desc(x_label)
+        .y_desc(y_label)
+        .label_style(("sans-serif", 15))
+        .axis_desc_style(("sans-serif", 17))
+        .light_line_style(RGBColor(235, 235, 235))
+        .y_label_formatter(&|v| if *v >= 1.0 { format!("{v:.0}") } else { String::new() })
+        .x_label_formatter(&|v| format!("{v:.0}"))
+        .draw()
+        .map_err(|e| e.to_string())?;
+    for s in series {
+        let color = PALETTE[s.color % PALETTE.len()];
+        let pts = histogram_outline(&s.bins, floor);
+        chart
+            .draw_series(pts.windows(2).map(|w| PathElement::new(vec![w[0], w[1]], color.stroke_width(2))))
+            .map_err(|e| e.to_string())?
+            .label(&s.label)
+            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2)));
+    }
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .label_font(("sans-serif", 15))
+        .position(SeriesLabelPosition::UpperRight)
+        .draw()
+        .map_err(|e| e.to_string())?;
+    root.present().map_err(|e| e.to_string())
+}
+
+/// Writes `<stem>.png` and `<stem>.svg`: histograms on a log latency axis
+/// and a log count axis (a tail of single samples stays visible beside a
+/// peak of thousands); returns both paths.
+pub fn save_log_histogram(
+    stem: &Path,
+    title: &str,
+    x_label: &str,
+    y_label: &str,
+    series: &[Histogram],
+    width: u32,
+    height: u32,
+) -> Result<Vec<PathBuf>, PlotError> {
+    ensure_font()?;
+    let name = stem.file_name().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
+    if !series.iter().any(|s| s.bins.iter().any(|b| b.2 > 0)) {
+        return Err(PlotError::Empty { name, panel: title.to_string() });
+    }
+    let png = stem.with_extension("png");
+    let svg = stem.with_extension("svg");
+    draw_log_histogram(BitMapBackend::new(&png, (width, height)).into_drawing_area(), title, x_label, y_label, series)
+        .map_err(|message| PlotError::Draw { path: png.clone(), message })?;
+    draw_log_histogram(SVGBackend::new(&svg, (width, height)).into_drawing_area(), title, x_label, y_label, series)
+        .map_err(|message| PlotError::Draw { path: svg.clone(), message })?;
+    Ok(vec![png, svg])
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -452,6 +555,24 @@ mod tests {
         let legend_sample = top_row(&buf, w as usize, h as usize, 1, 600, 900).unwrap();
         let data_line = top_row(&buf, w as usize, h as usize, 1, 150, 300).unwrap();
         assert!(data_line > legend_sample + 20, "data line at row {data_line}, legend sample at row {legend_sample}");
+    }
+
+    #[test]
+    fn histogram_outline_drops_to_the_floor_at_empty_bins() {
+        let o = histogram_outline(&[(1.0, 2.0, 3), (2.0, 4.0, 0), (4.0, 8.0, 1)], 0.5);
+        assert_eq!(o, vec![(1.0, 0.5), (1.0, 3.0), (2.0, 3.0), (2.0, 0.5), (4.0, 0.5), (4.0, 1.0), (8.0, 1.0), (8.0, 0.5)]);
+    }
+
+    #[test]
+    fn writes_a_log_histogram() {
+        let dir = std::env::temp_dir().join(format!("savgs-plot-hist-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let h = Histogram { label: "a".into(), color: 1, bins: vec![(1.0, 2.0, 1000), (2.0, 4.0, 10), (100.0, 200.0, 1)] };
+        let files = save_log_histogram(&dir.join("h"), "hist", "us", "count", &[h], 600, 400).unwrap();
+        assert!(std::fs::read_to_string(&files[1]).unwrap().contains("hist"));
+        let none = Histogram { label: "b".into(), color: 1, bins: vec![(1.0, 2.0, 0)] };
+        assert!(save_log_histogram(&dir.join("e"), "empty", "us", "count", &[none], 600, 400).is_err());
+        std::fs::remove_dir_all(&dir).unwrap();
     }
 
     #[test]

@@ -29,6 +29,10 @@ pub struct CaseSpec<'a> {
     pub stop: &'a AtomicBool,
     /// Pipeline modes: a fault to inject (`savgs fault`).
     pub fault: Option<Fault>,
+    /// Real time: the processes' policy, priorities, memory lock and timer
+    /// slack, checked by [`crate::sched::RtPlan::resolve`] (None:
+    /// SCHED_OTHER, [`crate::sched::RtPlan::other`]).
+    pub rt: Option<crate::sched::RtPlan>,
 }
 
 /// A signal sent by the orchestrator to one process of the case once the
@@ -80,6 +84,7 @@ impl<'a> CaseSpec<'a> {
             progress,
             stop,
             fault: None,
+            rt: None,
         }
     }
 

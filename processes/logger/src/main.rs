@@ -76,6 +76,9 @@ struct Args {
     /// Incarnation (1 for the first start, +1 per restart by the orchestrator).
     #[arg(long, default_value_t = 1)]
     incarnation: u32,
+    /// Real-time conditioning (the orchestrator keeps the logger at SCHED_OTHER).
+    #[command(flatten)]
+    rt: savgs_shell::rt::RtArgs,
 }
 
 /// Why the logger stopped with an error; each message starts with `logger:`.
@@ -318,6 +321,8 @@ enum End {
 /// (it is large), so that `main` reports Failed.
 fn run(args: Args) -> Result<End, (LoggerError, Option<Box<StatusReporter>>)> {
     install_stop_handler(WHO).map_err(|e| (e.into(), None))?;
+    // Before the writer thread starts, so that it inherits the policy.
+    args.rt.conditioning().apply().map_err(|m| (LoggerError::Setup(m), None))?;
     let fail = |e: LoggerError| (e, None);
     let run = RunId::new(&args.run_id).map_err(|e| fail(LoggerError::Setup(e.to_string())))?;
     if args.incarnation == 0 {

@@ -97,6 +97,9 @@ pub struct CommonArgs {
     /// are copied to outputs). For measuring the IPC floor only.
     #[arg(long)]
     pub null_model: bool,
+    /// Real-time conditioning: policy, memory lock, timer slack.
+    #[command(flatten)]
+    pub rt: crate::rt::RtArgs,
 }
 
 /// `savgs-plant`: the vehicle, time master of the run.
@@ -183,6 +186,7 @@ impl CommonArgs {
         if self.null_model {
             a.push("--null-model".into());
         }
+        a.extend(self.rt.to_args());
         a
     }
 }
@@ -215,12 +219,19 @@ pub enum ProcessError {
     /// Pinning to a CPU failed.
     #[error("{who}: cannot pin to CPU {cpu}: {message}")]
     Pin { who: &'static str, cpu: usize, message: String },
+    /// The scheduling policy, memory lock or timer slack was refused.
+    #[error("{who}: {message}")]
+    Realtime { who: &'static str, message: String },
 }
 
 impl ProcessError {
     pub fn code(&self) -> ErrorCode {
         match self {
-            ProcessError::RunId { .. } | ProcessError::Config { .. } | ProcessError::Args { .. } | ProcessError::Pin { .. } => ErrorCode::Config,
+            ProcessError::RunId { .. }
+            | ProcessError::Config { .. }
+            | ProcessError::Args { .. }
+            | ProcessError::Pin { .. }
+            | ProcessError::Realtime { .. } => ErrorCode::Config,
             ProcessError::Ipc { .. } => ErrorCode::Ipc,
             ProcessError::Model { .. } => ErrorCode::Model,
             ProcessError::PlantLost { .. } => ErrorCode::PlantLost,
@@ -257,8 +268,9 @@ pub struct Setup {
 }
 
 impl Setup {
-    /// Validates the run id, loads the preset and manoeuvre, and pins the
-    /// process if `--cpu` is given.
+    /// Validates the run id, loads the preset and manoeuvre, pins the
+    /// process if `--cpu` is given, and conditions it for real time
+    /// (`--timer-slack-ns`, `--lock-memory`, `--sched`).
     pub fn load(who: &'static str, sender: SenderId, args: &CommonArgs) -> Result<Setup, ProcessError> {
         let run = RunId::new(&args.run_id).map_err(|source| ProcessError::RunId { who, source })?;
         let preset = Preset::load(&args.preset).map_err(|source| ProcessError::Config { who, source })?;
@@ -277,6 +289,7 @@ impl Setup {
         if let Some(cpu) = args.cpu {
             crate::rt::pin_to_cpu(cpu).map_err(|message| ProcessError::Pin { who, cpu, message })?;
         }
+        args.rt.conditioning().apply().map_err(|message| ProcessError::Realtime { who, message })?;
         Ok(Setup {
             who,
             sender,

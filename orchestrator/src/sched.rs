@@ -1,0 +1,267 @@
+//! `--sched`: the scheduling policy of a real-time run, each role's
+//! priority, locked memory and the timer slack, checked against what the
+//! kernel allows before anything is written or started.
+//!
+//! The order of the priorities (docs/realtime-policy.md has the long form):
+//! - the plant, highest (`PRIO`): it is the time master. Every period starts
+//!   with its wake-up; anything that delays it delays every process of the
+//!   period, and its lateness is what `savgs jitter` measures.
+//! - the drives, `PRIO - 1`: each answers the plant's sample within the
+//!   period it was published in, or the plant holds its last torque (a
+//!   miss). They run only after the plant has published, so below it they
+//!   never delay it, and above everything else they answer first.
+//! - the supervisor, `PRIO - 2`: its reference reaches the drives
+//!   `supervisor_delay_steps` periods later, so it has more slack than a
+//!   drive's answer (none at a delay of 0, where it is still one level
+//!   below: the drives wait for it within the step).
+//! - the logger stays SCHED_OTHER: it is throughput, not latency. It drains
+//!   buffers that hold seconds of samples, and its Parquet encoding comes in
+//!   bursts of milliseconds that must never hold up a control process on a
+//!   2-core machine.
+//!
+//! Every process of a real-time run, under every policy, sets its timer
+//! slack to 1 ns (the default 50 us is most of a SCHED_OTHER wake-up's
+//! lateness), pre-faults its stack and locks its memory (mlockall
+//! MCL_CURRENT | MCL_FUTURE), where memory can be locked without a limit.
+
+use crate::error::Error;
+use savgs_shell::rt::{self, Policy, Sched};
+use std::ffi::OsString;
+
+/// The plant's priority when `--sched fifo` or `rr` names none: above the
+/// kernel's threaded interrupts (50 on PREEMPT_RT), below its own per-CPU
+/// threads at 99, as cyclictest is usually run.
+pub const DEFAULT_PRIORITY: i32 = 80;
+
+/// Timer slack of every process of a real-time run [ns].
+pub const TIMER_SLACK_NS: u64 = 1;
+
+/// Parses `--sched`: other, fifo[:PRIO], rr[:PRIO] (PRIO: the plant's).
+pub fn parse_sched(s: &str) -> Result<Sched, String> {
+    let sched = Sched::parse(s, DEFAULT_PRIORITY)?;
+    if sched.policy.is_realtime() && sched.priority < 3 {
+        return Err(format!("`{s}`: the plant's priority must be at least 3 (the drives run at PRIO-1, the supervisor at PRIO-2)"));
+    }
+    Ok(sched)
+}
+
+/// Each role's policy and priority in a run.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+pub struct Roles {
+    #[serde(serialize_with = "as_text")]
+    pub plant: Sched,
+    #[serde(serialize_with = "as_text")]
+    pub drive: Sched,
+    #[serde(serialize_with = "as_text")]
+    pub supervisor: Sched,
+    #[serde(serialize_with = "as_text")]
+    pub logger: Sched,
+}
+
+fn as_text<S: serde::Serializer>(s: &Sched, ser: S) -> Result<S::Ok, S::Error> {
+    ser.collect_str(s)
+}
+
+impl Roles {
+    /// The order derived above, from the plant's priority.
+    pub fn of(requested: Sched) -> Roles {
+        let at =
+            |d: i32| if requested.policy.is_realtime() { Sched { policy: requested.policy, priority: requested.priority - d } } else { Sched::OTHER };
+        Roles { plant: at(0), drive: at(1), supervisor: at(2), logger: Sched::OTHER }
+    }
+
+    /// The role of a process binary.
+    pub fn of_bin(&self, bin: &str) -> Sched {
+        match bin {
+            "savgs-plant" => self.plant,
+            "savgs-drive" => self.drive,
+            "savgs-supervisor" => self.supervisor,
+            _ => self.logger,
+        }
+    }
+}
+
+/// How a real-time run's processes are conditioned (jitter.json and
+/// summary.json key `realtime`).
+#[derive(Debug, Clone, PartialEq, Eq, serde::Serialize)]
+pub struct RtPlan {
+    /// `other`, `fifo` or `rr`.
+    pub policy: String,
+    /// `--sched` as resolved: `other`, `fifo:80`.
+    pub sched: String,
+    pub priorities: Roles,
+    /// Every process locked its memory (mlockall MCL_CURRENT | MCL_FUTURE)
+    /// after pre-faulting its stack.
+    pub memory_locked: bool,
+    /// Every process's timer slack [ns].
+    pub timer_slack_ns: u64,
+}
+
+impl RtPlan {
+    /// Checks `requested` against what the kernel allows this process and
+    /// its children, without changing anything: a refused real-time policy
+    /// or memory lock is an error naming `--sched`, the limit and how to
+    /// grant it (exit 2). SCHED_OTHER always runs; its memory is locked
+    /// where it can be, and said on stderr where it cannot.
+    pub fn resolve(requested: Sched) -> Result<RtPlan, Error> {
+        let lockable = rt::memory_lockable();
+        if requested.policy.is_realtime() {
+            if let Err(e) = rt::probe_sched(requested) {
+                return Err(Error::Argument { arg: "--sched", message: refusal(requested, &e) });
+            }
+            if !lockable {
+                return Err(Error::Argument { arg: "--sched", message: memlock_refusal(requested) });
+            }
+        } else if !lockable {
+            eprintln!(
+                "savgs: note: the processes' memory is not locked: {} (a real-time policy would refuse to run so; SCHED_OTHER runs unlocked, memory_locked = false in summary.json)",
+                memlock_state()
+            );
+        }
+        Ok(RtPlan::new(requested, lockable))
+    }
+
+    /// SCHED_OTHER without a check (commands without `--sched`): memory
+    /// locked where it can be.
+    pub fn other() -> RtPlan {
+        RtPlan::new(Sched::OTHER, rt::memory_lockable())
+    }
+
+    fn new(requested: Sched, memory_locked: bool) -> RtPlan {
+        RtPlan {
+            policy: requested.policy.name().to_string(),
+            sched: requested.to_string(),
+            priorities: Roles::of(requested),
+            memory_locked,
+            timer_slack_ns: TIMER_SLACK_NS,
+        }
+    }
+
+    /// The plant's policy and priority (cyclictest's in `savgs jitter`).
+    pub fn plant(&self) -> Sched {
+        self.priorities.plant
+    }
+
+    /// The arguments that condition process `bin`.
+    pub fn process_args(&self, bin: &str) -> Vec<OsString> {
+        let mut a: Vec<OsString> = vec!["--sched".into(), self.priorities.of_bin(bin).to_string().into()];
+        a.extend(["--timer-slack-ns".into(), self.timer_slack_ns.to_string().into()]);
+        if self.memory_locked {
+            a.push("--lock-memory".into());
+        }
+        a
+    }
+
+    /// One line for reports: `SCHED_FIFO (plant 80, drives 79, supervisor 78, logger SCHED_OTHER), memory locked, timer slack 1 ns`.
+    pub fn describe(&self) -> String {
+        let p = &self.priorities;
+        let policy = if p.plant.policy == Policy::Other {
+            "SCHED_OTHER (every process)".to_string()
+        } else {
+            format!(
+                "{} (plant {}, drives {}, supervisor {}, logger SCHED_OTHER)",
+                p.plant.policy.kernel_name(),
+                p.plant.priority,
+                p.drive.priority,
+                p.supervisor.priority
+            )
+        };
+        format!("{policy}, memory {}, timer slack {} ns", if self.memory_locked { "locked" } else { "not locked" }, self.timer_slack_ns)
+    }
+}
+
+/// `--sched` of a command in `mode`: resolved (checked) in real time; an
+/// error for a real-time policy in another mode; None for SCHED_OTHER
+/// outside real time (nothing is conditioned there).
+pub fn resolve_for(mode: crate::cli::Mode, requested: Sched) -> Result<Option<RtPlan>, Error> {
+    match mode {
+        crate::cli::Mode::Realtime => RtPlan::resolve(requested).map(Some),
+        _ if requested.policy.is_realtime() => Err(Error::Argument {
+            arg: "--sched",
+            message: format!("{requested}: a scheduling policy is for --mode realtime; {} runs are not paced by the clock", mode.name()),
+        }),
+        _ => Ok(None),
+    }
+}
+
+/// The user this process runs as, for the limits.conf line.
+fn user() -> String {
+    // SAFETY: getpwuid returns a pointer into static storage or null; the
+    // name is copied out at once, on this one thread.
+    let name = unsafe {
+        let pw = libc::getpwuid(libc::geteuid());
+        if pw.is_null() || (*pw).pw_name.is_null() {
+            None
+        } else {
+            Some(std::ffi::CStr::from_ptr((*pw).pw_name).to_string_lossy().into_owned())
+        }
+    };
+    name.or_else(|| std::env::var("USER").ok()).filter(|u| !u.is_empty()).unwrap_or_else(|| "USER".into())
+}
+
+fn memlock_state() -> String {
+    format!(
+        "RLIMIT_MEMLOCK is {} (`ulimit -l`) and this process does not hold CAP_IPC_LOCK",
+        rt::soft_limit(libc::RLIMIT_MEMLOCK).map_or("unlimited".to_string(), |v| format!("{} KiB", v / 1024))
+    )
+}
+
+/// Why the kernel refused `s`, and how to grant it.
+fn refusal(s: Sched, e: &std::io::Error) -> String {
+    let limit = rt::soft_limit(libc::RLIMIT_RTPRIO);
+    let limit_text = limit.map_or("unlimited".to_string(), |v| v.to_string());
+    let why = if rt::has_capability(rt::CAP_SYS_NICE) {
+        "although this process holds CAP_SYS_NICE: its cgroup may have no real-time budget (cpu.rt_runtime_us of 0 with CONFIG_RT_GROUP_SCHED)"
+            .to_string()
+    } else {
+        format!("this process does not hold CAP_SYS_NICE and its RLIMIT_RTPRIO is {limit_text} (`ulimit -r`), which must be at least the plant's priority {}", s.priority)
+    };
+    format!(
+        "{s}: the kernel refused {} at priority {} ({e}): {why}. Grant it: `ulimit -r {}` in the shell that runs savgs (up to the hard limit, `ulimit -Hr`), \
+         or for good a line `{} - rtprio {}` in /etc/security/limits.conf (then log in again), or run as root; \
+         or leave --sched out to run at SCHED_OTHER. Nothing was written or started",
+        s.policy.kernel_name(),
+        s.priority,
+        s.priority,
+        user(),
+        s.priority
+    )
+}
+
+fn memlock_refusal(s: Sched) -> String {
+    format!(
+        "{s}: the processes' memory cannot be locked: {}; a real-time policy runs with every process's memory locked \
+         (mlockall with MCL_FUTURE, which a finite limit would make fail later). Grant it: `ulimit -l unlimited` in the shell that runs savgs, \
+         or for good a line `{} - memlock unlimited` in /etc/security/limits.conf (then log in again), or run as root. Nothing was written or started",
+        memlock_state(),
+        user()
+    )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn roles_in_the_derived_order() {
+        let r = Roles::of(parse_sched("fifo").unwrap());
+        assert_eq!((r.plant.priority, r.drive.priority, r.supervisor.priority), (DEFAULT_PRIORITY, DEFAULT_PRIORITY - 1, DEFAULT_PRIORITY - 2));
+        assert_eq!(r.logger, Sched::OTHER);
+        assert_eq!(r.of_bin("savgs-drive"), r.drive);
+        let o = Roles::of(Sched::OTHER);
+        assert!([o.plant, o.drive, o.supervisor, o.logger].iter().all(|s| *s == Sched::OTHER));
+        assert!(parse_sched("rr:2").is_err());
+        assert_eq!(parse_sched("rr:3").unwrap().priority, 3);
+    }
+
+    #[test]
+    fn plan_arguments_and_json() {
+        let plan = RtPlan::new(parse_sched("fifo:60").unwrap(), true);
+        let args: Vec<String> = plan.process_args("savgs-supervisor").iter().map(|a| a.to_string_lossy().into_owned()).collect();
+        assert_eq!(args, ["--sched", "fifo:58", "--timer-slack-ns", "1", "--lock-memory"]);
+        let json = serde_json::to_value(&plan).unwrap();
+        assert_eq!(json["priorities"]["plant"], "fifo:60");
+        assert_eq!(json["priorities"]["logger"], "other");
+        assert_eq!(json["timer_slack_ns"], 1);
+    }
+}

@@ -1,0 +1,219 @@
+//! `--sched`: a real-time policy for the processes, refused with exit 2
+//! when the kernel would not grant it, and a whole manoeuvre under SCHED_FIFO
+//! on a loaded machine. No time is asserted: only what was recorded, what
+//! the kernel reports of each process, and that nothing is left behind.
+
+mod common;
+
+use common::*;
+use std::path::Path;
+use std::process::Command;
+use std::time::{Duration, Instant};
+
+const LIMIT: Duration = Duration::from_secs(1800);
+
+fn is_root() -> bool {
+    // SAFETY: geteuid cannot fail.
+    unsafe { libc::geteuid() == 0 }
+}
+
+/// `cmd` without the privilege to take a real-time policy: RLIMIT_RTPRIO
+/// 0 (prlimit) and, for root, CAP_SYS_NICE out of the bounding set
+/// (setpriv), since root's CAP_SYS_NICE overrides the limit.
+fn unprivileged(args: &[&str]) -> Command {
+    let mut c = Command::new("prlimit");
+    c.arg("--rtprio=0");
+    if is_root() {
+        c.args(["setpriv", "--bounding-set=-sys_nice"]);
+    }
+    c.arg(bin("savgs")).args(args).current_dir(workspace());
+    c
+}
+
+/// Processes of this session whose command name is `name`.
+fn processes_named(name: &str) -> Vec<i32> {
+    // SAFETY: getsid is harmless.
+    let own = unsafe { libc::getsid(0) };
+    let mut v = Vec::new();
+    for e in std::fs::read_dir("/proc").unwrap().flatten() {
+        let Ok(pid) = e.file_name().to_string_lossy().parse::<i32>() else { continue };
+        let comm = std::fs::read_to_string(format!("/proc/{pid}/comm")).unwrap_or_default();
+        // SAFETY: as above.
+        if comm.trim() == name && unsafe { libc::getsid(pid) } == own {
+            v.push(pid);
+        }
+    }
+    v
+}
+
+/// A refused `--sched fifo` (no CAP_SYS_NICE, RLIMIT_RTPRIO 0) exits 2
+/// naming the option, the limit and how to grant it, before anything is
+/// written or started, for each command that takes it.
+#[test]
+fn a_refused_policy_exits_2_writes_nothing_and_starts_nothing() {
+    let _g = serial();
+    // The drop of the privilege itself must work, or the test proves nothing.
+    let probe = {
+        let mut c = Command::new("prlimit");
+        c.arg("--rtprio=0");
+        if is_root() {
+            c.args(["setpriv", "--bounding-set=-sys_nice"]);
+        }
+        c.args(["chrt", "-f", "10", "true"]).output().expect("prlimit, setpriv, chrt (util-linux) must be installed")
+    };
+    assert!(!probe.status.success(), "chrt -f 10 still works without CAP_SYS_NICE and with RLIMIT_RTPRIO 0: cannot test the refusal here");
+    let before = iox_entries();
+    let dir = TempDir::new("sched-refused");
+    let out = dir.path().join("run");
+    let o = out.to_str().unwrap();
+    let cases: [&[&str]; 4] = [
+        &["run", "--mode", "realtime", "--sched", "fifo", "--suspension", "savgs-offset", "--quiet", "--out", o],
+        &["run", "--mode", "realtime", "--sched", "rr:20", "--suspension", "passive", "--quiet", "--out", o],
+        &["jitter", "--sched", "fifo", "--load", "cpu", "--seconds", "2", "--out", o],
+        &["fault", "--sched", "fifo:50", "--quiet", "--out", o],
+    ];
+    for args in cases {
+        let r = unprivileged(args).output().unwrap();
+        let err = String::from_utf8_lossy(&r.stderr);
+        assert_eq!(r.status.code(), Some(2), "{args:?}: {err}");
+        for says in ["--sched", "RLIMIT_RTPRIO is 0", "ulimit -r", "/etc/security/limits.conf", "rtprio", "Nothing was written or started"] {
+            assert!(err.contains(says), "{args:?}: no `{says}` in: {err}");
+        }
+        if is_root() {
+            assert!(err.contains("CAP_SYS_NICE"), "{args:?}: {err}");
+        }
+        assert!(!err.contains("panicked"), "{args:?}: {err}");
+        assert!(!out.exists(), "{args:?}: a run directory was made");
+        for name in ["stress-ng", "cyclictest"] {
+            assert!(processes_named(name).is_empty(), "{args:?}: {name} left running");
+        }
+        assert_clean(&before, &format!("{args:?}"));
+    }
+    // A policy outside real time is a bad argument too.
+    let r = savgs(&["run", "--mode", "lockstep", "--sched", "fifo", "--quiet", "--out", o]).output().unwrap();
+    let err = String::from_utf8_lossy(&r.stderr);
+    assert_eq!(r.status.code(), Some(2), "{err}");
+    assert!(err.contains("--sched") && err.contains("--mode realtime"), "{err}");
+    assert!(!out.exists());
+}
+
+/// (policy, rt priority) of a process from /proc/PID/stat (fields 41, 40).
+fn sched_of(pid: i32) -> Option<(u32, u32)> {
+    let stat = std::fs::read_to_string(format!("/proc/{pid}/stat")).ok()?;
+    // The command name may hold spaces: split after its closing parenthesis.
+    let rest = &stat[stat.rfind(')')? + 2..];
+    let f: Vec<&str> = rest.split_whitespace().collect();
+    // rest starts at field 3 (state): field n is f[n - 3].
+    Some((f.get(38)?.parse().ok()?, f.get(37)?.parse().ok()?))
+}
+
+fn locked_kib(pid: i32) -> Option<u64> {
+    let status = std::fs::read_to_string(format!("/proc/{pid}/status")).ok()?;
+    status.lines().find_map(|l| l.strip_prefix("VmLck:")).and_then(|v| v.trim().trim_end_matches("kB").trim().parse().ok())
+}
+
+fn timer_slack_ns(pid: i32) -> Option<u64> {
+    std::fs::read_to_string(format!("/proc/{pid}/timerslack_ns")).ok()?.trim().parse().ok()
+}
+
+/// Manoeuvre 1 with SAVGS-offset in real time under SCHED_FIFO, with a
+/// stress-ng load on every core started (and stopped) here: every sample
+/// is recorded, the energy balance holds (max |E_err| < 3 J, as in
+/// lock-step), no watchdog reset; and each process runs at its role's
+/// policy and priority with its memory locked and a 1 ns timer slack.
+#[test]
+fn fifo_under_load_records_every_sample_of_a_whole_manoeuvre() {
+    let _g = serial();
+    let probe = Command::new("chrt").args(["-f", "10", "true"]).status().expect("chrt (util-linux)");
+    assert!(probe.success(), "this test needs the privilege to take SCHED_FIFO (root, or RLIMIT_RTPRIO >= 80 with `ulimit -r 80`)");
+    let before = iox_entries();
+    let dir = TempDir::new("sched-fifo-load");
+    let cpus = std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1).to_string();
+    let mut load_cmd = Command::new("stress-ng");
+    load_cmd.args(["--cpu", &cpus, "--cpu-load", "60", "--timeout", "900s"]).stdout(std::process::Stdio::null());
+    // Killed with its process group on drop, whatever happens below.
+    let mut load = Guarded::spawn(load_cmd, "stress-ng (scripts/setup installs Debian's stress-ng)");
+    std::thread::sleep(Duration::from_secs(1));
+    assert!(load.child.try_wait().unwrap().is_none(), "stress-ng ended at once");
+
+    let out = dir.path().to_str().unwrap();
+    let mut run = Guarded::spawn(
+        savgs(&["run", "--mode", "realtime", "--sched", "fifo", "--suspension", "savgs-offset", "--quiet", "--out", out]),
+        "savgs run --sched fifo under load",
+    );
+    // While it runs: what the kernel has of each process.
+    let want = [("savgs-plant", 1, (1, 80)), ("savgs-drive", 4, (1, 79)), ("savgs-supervisor", 1, (1, 78)), ("savgs-logger", 1, (0, 0))];
+    let t0 = Instant::now();
+    let mut seen = false;
+    let mut last = String::new();
+    while !seen && t0.elapsed() < Duration::from_secs(120) && run.child.try_wait().unwrap().is_none() {
+        let mut state = Vec::new();
+        let mut ok = true;
+        for (name, count, policy) in want {
+            let pids = processes_named(name);
+            ok &= pids.len() == count;
+            for p in pids {
+                let got = (sched_of(p), locked_kib(p), timer_slack_ns(p));
+                ok &= got.0 == Some(policy) && got.1.is_some_and(|k| k > 0) && got.2 == Some(1);
+                state.push(format!("{name} {p}: (policy, priority) {:?}, VmLck {:?} kB, timer slack {:?} ns", got.0, got.1, got.2));
+            }
+        }
+        seen = ok;
+        last = state.join("; ");
+        std::thread::sleep(Duration::from_millis(50));
+    }
+    assert!(seen, "the run's processes were never all seen at their role's policy with locked memory and a 1 ns slack; last seen: {last}");
+    let status = run.wait(LIMIT);
+    assert!(status.success(), "exit status {status}");
+    assert!(load.child.try_wait().unwrap().is_none(), "the load ended before the run did");
+    drop(load);
+
+    let s = read_json(&Path::new(out).join("savgs-offset/summary.json"));
+    let (expected, recorded) = (s["samples_expected"].as_u64().unwrap(), s["samples_recorded"].as_u64().unwrap());
+    assert!(expected > 0);
+    assert_eq!(recorded, expected, "every sample recorded");
+    let e_err = s["energy_error_max_j"].as_f64().unwrap();
+    assert!(e_err < 3.0, "max |E_err| {e_err} J");
+    assert_eq!(s["processes_reset"], 0, "watchdog resets: {s}");
+    let rt = &s["realtime"];
+    assert_eq!(rt["policy"], "fifo", "{rt}");
+    assert_eq!(rt["priorities"]["plant"], "fifo:80", "{rt}");
+    assert_eq!(rt["priorities"]["logger"], "other", "{rt}");
+    assert_eq!(rt["memory_locked"], true, "{rt}");
+    assert_eq!(rt["timer_slack_ns"], 1, "{rt}");
+    assert_clean(&before, "fifo under load");
+}
+
+/// `savgs jitter --sched fifo --load cpu`: cyclictest at the plant's policy
+/// and priority with locked memory, the load's command line in jitter.json
+/// and jitter.md, the histogram figure, and no load left running.
+#[test]
+fn jitter_records_the_policy_and_the_load() {
+    let _g = serial();
+    let probe = Command::new("chrt").args(["-f", "10", "true"]).status().expect("chrt (util-linux)");
+    assert!(probe.success(), "this test needs the privilege to take SCHED_FIFO (root, or RLIMIT_RTPRIO >= 80 with `ulimit -r 80`)");
+    let before = iox_entries();
+    let dir = TempDir::new("sched-jitter");
+    let mut child =
+        Guarded::spawn(savgs(&["jitter", "--sched", "fifo", "--load", "cpu", "--seconds", "2", "--out", dir.path().to_str().unwrap()]), "jitter");
+    let status = child.wait(LIMIT);
+    assert!(status.success(), "exit status {status}");
+    let j = read_json(&dir.path().join("jitter.json"));
+    assert_eq!(j["realtime"]["sched"], "fifo:80", "{j}");
+    assert_eq!(j["realtime"]["priorities"]["drive"], "fifo:79", "{j}");
+    assert_eq!(j["realtime"]["timer_slack_ns"], 1, "{j}");
+    assert_eq!(j["baseline_sched"], "fifo:80");
+    let base = j["baseline_command"].as_str().unwrap();
+    assert!(base.contains("--policy=fifo") && base.contains("-p80") && base.contains(" -m "), "{base}");
+    assert_eq!(j["load"], "cpu");
+    let load = j["load_command"].as_str().unwrap();
+    assert!(load.starts_with("stress-ng --cpu "), "{load}");
+    assert_eq!(j["drive_longest_held_run"].as_array().unwrap().len(), 4, "{j}");
+    let md = std::fs::read_to_string(dir.path().join("jitter.md")).unwrap();
+    assert!(md.contains(load) && md.contains("SCHED_FIFO (plant 80, drives 79, supervisor 78, logger SCHED_OTHER)"), "{md}");
+    for f in ["fig-jitter-histogram.png", "fig-jitter-histogram.svg", "fig-jitter.png"] {
+        assert!(dir.path().join(f).is_file(), "{f}");
+    }
+    assert!(processes_named("stress-ng").is_empty(), "stress-ng left running");
+    assert_clean(&before, "jitter fifo cpu");
+}
