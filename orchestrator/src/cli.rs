@@ -118,7 +118,7 @@ pub struct RunArgs {
     /// Real-time scheduling policy: other (default, no privilege needed),
     /// fifo[:PRIO] or rr[:PRIO] (PRIO: the plant's priority, default 80;
     /// the drives run at PRIO-1, the supervisor at PRIO-2, the logger at
-    /// SCHED_OTHER). Needs CAP_SYS_NICE or RLIMIT_RTPRIO >= PRIO, and
+    /// PRIO-3). Needs CAP_SYS_NICE or RLIMIT_RTPRIO >= PRIO, and
     /// lockable memory; refused with exit 2 otherwise. Only with --mode
     /// realtime. See docs/realtime-policy.md.
     #[arg(long, value_name = "other|fifo[:PRIO]|rr[:PRIO]", default_value = "other", value_parser = crate::sched::parse_sched)]
@@ -230,7 +230,7 @@ pub enum Study {
 #[derive(Debug, Clone, Args)]
 pub struct JitterArgs {
     /// Seconds of each measurement (the pipeline runs manoeuvre 1 for as
-    /// long, at most its 15 s).
+    /// long; past its 15 s the car stays at rest, its lead-out extended).
     #[arg(long, default_value = "15")]
     pub seconds: f64,
     /// The case the pipeline runs.
@@ -244,7 +244,7 @@ pub struct JitterArgs {
     /// Scheduling policy of the pipeline, and of cyclictest at the plant's
     /// priority: other (default), fifo[:PRIO] or rr[:PRIO] (PRIO: the
     /// plant's, default 80; drives PRIO-1, supervisor PRIO-2, logger
-    /// SCHED_OTHER). Refused with exit 2 without the privilege. See
+    /// PRIO-3). Refused with exit 2 without the privilege. See
     /// docs/realtime-policy.md.
     #[arg(long, value_name = "other|fifo[:PRIO]|rr[:PRIO]", default_value = "other", value_parser = crate::sched::parse_sched)]
     pub sched: savgs_shell::rt::Sched,
@@ -335,7 +335,7 @@ pub struct FaultArgs {
     /// Real-time scheduling policy: other (default, no privilege needed),
     /// fifo[:PRIO] or rr[:PRIO] (PRIO: the plant's priority, default 80;
     /// the drives run at PRIO-1, the supervisor at PRIO-2, the logger at
-    /// SCHED_OTHER). Needs CAP_SYS_NICE or RLIMIT_RTPRIO >= PRIO, and
+    /// PRIO-3). Needs CAP_SYS_NICE or RLIMIT_RTPRIO >= PRIO, and
     /// lockable memory; refused with exit 2 otherwise. Only with --mode
     /// realtime. See docs/realtime-policy.md.
     #[arg(long, value_name = "other|fifo[:PRIO]|rr[:PRIO]", default_value = "other", value_parser = crate::sched::parse_sched)]

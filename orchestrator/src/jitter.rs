@@ -6,7 +6,9 @@
 //!    memory locked, `-m`, when the processes lock theirs; the same 1 ns
 //!    timer slack), for the same time, pinned where the pipeline is: how
 //!    late a bare thread wakes from clock_nanosleep(TIMER_ABSTIME).
-//! 2. The pipeline: a real-time run of manoeuvre 1 through every process;
+//! 2. The pipeline: a real-time run of manoeuvre 1 through every process
+//!    (longer than its 15 s: with the car at rest after it, its lead-out
+//!    extended);
 //!    the plant's wake-up lateness for each period (`wake_late_ns` of the
 //!    plant log, the same quantity), and each drive's answer latency (its
 //!    sample's send time less the plant sample's, same step).
@@ -348,6 +350,16 @@ pub fn run(args: &JitterArgs) -> Result<(), Error> {
     // The Ctrl-C handler, before any child: a stop ends cyclictest too.
     let stop = stop_flag();
     let mut setup = RunSetup::load(&args.common, "m1")?;
+    // Longer than manoeuvre 1: the car stays at rest for the rest (its
+    // lead-out extended; the run's config/ snapshot holds the file that ran).
+    let m1_s = setup.maneuver.duration();
+    if args.seconds > m1_s {
+        let lead_out = setup.maneuver.lead_out_s + (args.seconds - m1_s);
+        let mut common = args.common.clone();
+        let extend = format!("maneuver.lead_out_s={lead_out}");
+        common.set.push(extend.parse().map_err(|e: savgs_config::ConfigError| Error::Argument { arg: "--seconds", message: e.to_string() })?);
+        setup = RunSetup::load(&common, "m1")?;
+    }
     let rate = setup.preset.sim.actuator_rate_hz;
     let period_us = 1e6 / rate;
     let seconds = args.seconds.min(setup.maneuver.duration());

@@ -14,10 +14,14 @@
 //!   `supervisor_delay_steps` periods later, so it has more slack than a
 //!   drive's answer (none at a delay of 0, where it is still one level
 //!   below: the drives wait for it within the step).
-//! - the logger stays SCHED_OTHER: it is throughput, not latency. It drains
-//!   buffers that hold seconds of samples, and its Parquet encoding comes in
-//!   bursts of milliseconds that must never hold up a control process on a
-//!   2-core machine.
+//! - the logger, `PRIO - 3`, lowest of the run but above every SCHED_OTHER
+//!   process: it is throughput, not latency (its buffers hold seconds of
+//!   samples), so it comes after every control process, which preempt its
+//!   Parquet bursts at once. At SCHED_OTHER it shares the cores with the
+//!   machine's load on equal terms: measured under `stress-ng --cpu 2
+//!   --cpu-load 60` on the 2-core VM (with other builds running), it fell
+//!   500 ms behind twice in a manoeuvre, was reset, and half the samples
+//!   were lost.
 //!
 //! Every process of a real-time run, under every policy, sets its timer
 //! slack to 1 ns (the default 50 us is most of a SCHED_OTHER wake-up's
@@ -39,8 +43,10 @@ pub const TIMER_SLACK_NS: u64 = 1;
 /// Parses `--sched`: other, fifo[:PRIO], rr[:PRIO] (PRIO: the plant's).
 pub fn parse_sched(s: &str) -> Result<Sched, String> {
     let sched = Sched::parse(s, DEFAULT_PRIORITY)?;
-    if sched.policy.is_realtime() && sched.priority < 3 {
-        return Err(format!("`{s}`: the plant's priority must be at least 3 (the drives run at PRIO-1, the supervisor at PRIO-2)"));
+    if sched.policy.is_realtime() && sched.priority < 4 {
+        return Err(format!(
+            "`{s}`: the plant's priority must be at least 4 (the drives run at PRIO-1, the supervisor at PRIO-2, the logger at PRIO-3)"
+        ));
     }
     Ok(sched)
 }
@@ -67,7 +73,7 @@ impl Roles {
     pub fn of(requested: Sched) -> Roles {
         let at =
             |d: i32| if requested.policy.is_realtime() { Sched { policy: requested.policy, priority: requested.priority - d } } else { Sched::OTHER };
-        Roles { plant: at(0), drive: at(1), supervisor: at(2), logger: Sched::OTHER }
+        Roles { plant: at(0), drive: at(1), supervisor: at(2), logger: at(3) }
     }
 
     /// The role of a process binary.
@@ -152,18 +158,19 @@ impl RtPlan {
         a
     }
 
-    /// One line for reports: `SCHED_FIFO (plant 80, drives 79, supervisor 78, logger SCHED_OTHER), memory locked, timer slack 1 ns`.
+    /// One line for reports: `SCHED_FIFO (plant 80, drives 79, supervisor 78, logger 77), memory locked, timer slack 1 ns`.
     pub fn describe(&self) -> String {
         let p = &self.priorities;
         let policy = if p.plant.policy == Policy::Other {
             "SCHED_OTHER (every process)".to_string()
         } else {
             format!(
-                "{} (plant {}, drives {}, supervisor {}, logger SCHED_OTHER)",
+                "{} (plant {}, drives {}, supervisor {}, logger {})",
                 p.plant.policy.kernel_name(),
                 p.plant.priority,
                 p.drive.priority,
-                p.supervisor.priority
+                p.supervisor.priority,
+                p.logger.priority
             )
         };
         format!("{policy}, memory {}, timer slack {} ns", if self.memory_locked { "locked" } else { "not locked" }, self.timer_slack_ns)
@@ -246,12 +253,12 @@ mod tests {
     fn roles_in_the_derived_order() {
         let r = Roles::of(parse_sched("fifo").unwrap());
         assert_eq!((r.plant.priority, r.drive.priority, r.supervisor.priority), (DEFAULT_PRIORITY, DEFAULT_PRIORITY - 1, DEFAULT_PRIORITY - 2));
-        assert_eq!(r.logger, Sched::OTHER);
+        assert_eq!(r.logger.priority, DEFAULT_PRIORITY - 3);
         assert_eq!(r.of_bin("savgs-drive"), r.drive);
         let o = Roles::of(Sched::OTHER);
         assert!([o.plant, o.drive, o.supervisor, o.logger].iter().all(|s| *s == Sched::OTHER));
-        assert!(parse_sched("rr:2").is_err());
-        assert_eq!(parse_sched("rr:3").unwrap().priority, 3);
+        assert!(parse_sched("rr:3").is_err());
+        assert_eq!(parse_sched("rr:4").unwrap().priority, 4);
     }
 
     #[test]
@@ -261,7 +268,7 @@ mod tests {
         assert_eq!(args, ["--sched", "fifo:58", "--timer-slack-ns", "1", "--lock-memory"]);
         let json = serde_json::to_value(&plan).unwrap();
         assert_eq!(json["priorities"]["plant"], "fifo:60");
-        assert_eq!(json["priorities"]["logger"], "other");
+        assert_eq!(json["priorities"]["logger"], "fifo:57");
         assert_eq!(json["timer_slack_ns"], 1);
     }
 }

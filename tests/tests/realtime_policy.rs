@@ -30,8 +30,10 @@ fn unprivileged(args: &[&str]) -> Command {
     c
 }
 
-/// Processes of this session whose command name is `name`.
+/// Processes of this session whose command name is `name` (as the kernel
+/// keeps it: its first 15 bytes, `savgs-superviso`).
 fn processes_named(name: &str) -> Vec<i32> {
+    let name = &name[..name.len().min(15)];
     // SAFETY: getsid is harmless.
     let own = unsafe { libc::getsid(0) };
     let mut v = Vec::new();
@@ -116,6 +118,69 @@ fn timer_slack_ns(pid: i32) -> Option<u64> {
     std::fs::read_to_string(format!("/proc/{pid}/timerslack_ns")).ok()?.trim().parse().ok()
 }
 
+/// Waits until every process of `run` is seen as `want` says: (name,
+/// how many, (policy, priority) from /proc/PID/stat, timer slack [ns]),
+/// each with locked memory; panics with what was last seen if the run ends
+/// (or 2 min pass) first.
+fn watch_conditioning(run: &mut Guarded, want: &[(&str, usize, (u32, u32), u64)]) {
+    let t0 = Instant::now();
+    let mut last = String::new();
+    while t0.elapsed() < Duration::from_secs(120) && run.child.try_wait().unwrap().is_none() {
+        let mut state = Vec::new();
+        let mut ok = true;
+        for &(name, count, policy, slack) in want {
+            let pids = processes_named(name);
+            ok &= pids.len() == count;
+            for p in pids {
+                let got = (sched_of(p), locked_kib(p), timer_slack_ns(p));
+                ok &= got.0 == Some(policy) && got.1.is_some_and(|k| k > 0) && got.2 == Some(slack);
+                state.push(format!("{name} {p}: (policy, priority) {:?}, VmLck {:?} kB, timer slack {:?} ns", got.0, got.1, got.2));
+            }
+        }
+        if ok {
+            return;
+        }
+        if !state.is_empty() {
+            last = state.join("; ");
+        }
+        std::thread::sleep(Duration::from_millis(50));
+    }
+    panic!(
+        "the run's processes were never all seen at their role's policy with locked memory and their timer slack; want {want:?}, last seen: {last}"
+    );
+}
+
+/// A real-time run at the default SCHED_OTHER: every process with a 1 ns
+/// timer slack and locked memory (as root), and summary.json says so.
+#[test]
+fn other_policy_processes_get_a_1_ns_slack_and_locked_memory() {
+    let _g = serial();
+    let before = iox_entries();
+    let dir = TempDir::new("sched-other");
+    let out = dir.path().to_str().unwrap();
+    let mut run = Guarded::spawn(
+        savgs(&["run", "--mode", "realtime", "--suspension", "savgs", "--duration", "4", "--quiet", "--out", out]),
+        "savgs run realtime other",
+    );
+    if is_root() {
+        watch_conditioning(
+            &mut run,
+            &[("savgs-plant", 1, (0, 0), 1), ("savgs-drive", 4, (0, 0), 1), ("savgs-supervisor", 1, (0, 0), 1), ("savgs-logger", 1, (0, 0), 1)],
+        );
+    }
+    let status = run.wait(LIMIT);
+    assert!(status.success(), "exit status {status}");
+    let s = read_json(&Path::new(out).join("savgs/summary.json"));
+    let rt = &s["realtime"];
+    assert_eq!(rt["policy"], "other", "{rt}");
+    assert_eq!(rt["priorities"]["plant"], "other", "{rt}");
+    assert_eq!(rt["timer_slack_ns"], 1, "{rt}");
+    if is_root() {
+        assert_eq!(rt["memory_locked"], true, "{rt}");
+    }
+    assert_clean(&before, "realtime other");
+}
+
 /// Manoeuvre 1 with SAVGS-offset in real time under SCHED_FIFO, with a
 /// stress-ng load on every core started (and stopped) here: every sample
 /// is recorded, the energy balance holds (max |E_err| < 3 J, as in
@@ -141,28 +206,12 @@ fn fifo_under_load_records_every_sample_of_a_whole_manoeuvre() {
         savgs(&["run", "--mode", "realtime", "--sched", "fifo", "--suspension", "savgs-offset", "--quiet", "--out", out]),
         "savgs run --sched fifo under load",
     );
-    // While it runs: what the kernel has of each process.
-    let want = [("savgs-plant", 1, (1, 80)), ("savgs-drive", 4, (1, 79)), ("savgs-supervisor", 1, (1, 78)), ("savgs-logger", 1, (0, 0))];
-    let t0 = Instant::now();
-    let mut seen = false;
-    let mut last = String::new();
-    while !seen && t0.elapsed() < Duration::from_secs(120) && run.child.try_wait().unwrap().is_none() {
-        let mut state = Vec::new();
-        let mut ok = true;
-        for (name, count, policy) in want {
-            let pids = processes_named(name);
-            ok &= pids.len() == count;
-            for p in pids {
-                let got = (sched_of(p), locked_kib(p), timer_slack_ns(p));
-                ok &= got.0 == Some(policy) && got.1.is_some_and(|k| k > 0) && got.2 == Some(1);
-                state.push(format!("{name} {p}: (policy, priority) {:?}, VmLck {:?} kB, timer slack {:?} ns", got.0, got.1, got.2));
-            }
-        }
-        seen = ok;
-        last = state.join("; ");
-        std::thread::sleep(Duration::from_millis(50));
-    }
-    assert!(seen, "the run's processes were never all seen at their role's policy with locked memory and a 1 ns slack; last seen: {last}");
+    // While it runs: what the kernel has of each process. A real-time
+    // thread's timer slack reads 0 (the kernel gives it none).
+    watch_conditioning(
+        &mut run,
+        &[("savgs-plant", 1, (1, 80), 0), ("savgs-drive", 4, (1, 79), 0), ("savgs-supervisor", 1, (1, 78), 0), ("savgs-logger", 1, (1, 77), 0)],
+    );
     let status = run.wait(LIMIT);
     assert!(status.success(), "exit status {status}");
     assert!(load.child.try_wait().unwrap().is_none(), "the load ended before the run did");
@@ -171,14 +220,22 @@ fn fifo_under_load_records_every_sample_of_a_whole_manoeuvre() {
     let s = read_json(&Path::new(out).join("savgs-offset/summary.json"));
     let (expected, recorded) = (s["samples_expected"].as_u64().unwrap(), s["samples_recorded"].as_u64().unwrap());
     assert!(expected > 0);
-    assert_eq!(recorded, expected, "every sample recorded");
     let e_err = s["energy_error_max_j"].as_f64().unwrap();
-    assert!(e_err < 3.0, "max |E_err| {e_err} J");
-    assert_eq!(s["processes_reset"], 0, "watchdog resets: {s}");
+    let resets = s["processes_reset"].as_u64().unwrap();
+    // All three at once, so that a failure shows every figure.
+    assert!(
+        recorded == expected && e_err < 3.0 && resets == 0,
+        "samples recorded {recorded} of {expected} (want all), max |E_err| {e_err} J (want < 3), watchdog resets {resets} (want 0); \
+         deadline misses {}, plant wake-up p99 {} us, max {} us; the run is kept in {}",
+        s["deadline_misses"],
+        s["rt_wake_late_p99_us"],
+        s["rt_wake_late_max_us"],
+        out
+    );
     let rt = &s["realtime"];
     assert_eq!(rt["policy"], "fifo", "{rt}");
     assert_eq!(rt["priorities"]["plant"], "fifo:80", "{rt}");
-    assert_eq!(rt["priorities"]["logger"], "other", "{rt}");
+    assert_eq!(rt["priorities"]["logger"], "fifo:77", "{rt}");
     assert_eq!(rt["memory_locked"], true, "{rt}");
     assert_eq!(rt["timer_slack_ns"], 1, "{rt}");
     assert_clean(&before, "fifo under load");
@@ -210,7 +267,7 @@ fn jitter_records_the_policy_and_the_load() {
     assert!(load.starts_with("stress-ng --cpu "), "{load}");
     assert_eq!(j["drive_longest_held_run"].as_array().unwrap().len(), 4, "{j}");
     let md = std::fs::read_to_string(dir.path().join("jitter.md")).unwrap();
-    assert!(md.contains(load) && md.contains("SCHED_FIFO (plant 80, drives 79, supervisor 78, logger SCHED_OTHER)"), "{md}");
+    assert!(md.contains(load) && md.contains("SCHED_FIFO (plant 80, drives 79, supervisor 78, logger 77)"), "{md}");
     for f in ["fig-jitter-histogram.png", "fig-jitter-histogram.svg", "fig-jitter.png"] {
         assert!(dir.path().join(f).is_file(), "{f}");
     }

@@ -76,7 +76,7 @@ struct Args {
     /// Incarnation (1 for the first start, +1 per restart by the orchestrator).
     #[arg(long, default_value_t = 1)]
     incarnation: u32,
-    /// Real-time conditioning (the orchestrator keeps the logger at SCHED_OTHER).
+    /// Real-time conditioning (the orchestrator puts the logger lowest of the run).
     #[command(flatten)]
     rt: savgs_shell::rt::RtArgs,
 }
