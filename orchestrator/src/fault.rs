@@ -272,6 +272,7 @@ fn figure(
     Ok(())
 }
 
+#[allow(clippy::too_many_arguments)]
 fn run_one(
     setup: &RunSetup,
     args: &FaultArgs,
