@@ -91,6 +91,23 @@ fn a_refused_policy_exits_2_writes_nothing_and_starts_nothing() {
         }
         assert_clean(&before, &format!("{args:?}"));
     }
+    // Memory that cannot be locked without a limit (no CAP_IPC_LOCK, a
+    // finite RLIMIT_MEMLOCK) refuses a real-time policy the same way.
+    if is_root() {
+        let mut c = Command::new("prlimit");
+        c.args(["--memlock=8388608", "setpriv", "--bounding-set=-ipc_lock"]).arg(bin("savgs"));
+        c.args(["run", "--mode", "realtime", "--sched", "fifo", "--quiet", "--out", o]).current_dir(workspace());
+        let r = c.output().unwrap();
+        let err = String::from_utf8_lossy(&r.stderr);
+        assert_eq!(r.status.code(), Some(2), "{err}");
+        for says in
+            ["--sched", "RLIMIT_MEMLOCK is 8192 KiB", "CAP_IPC_LOCK", "ulimit -l unlimited", "memlock unlimited", "Nothing was written or started"]
+        {
+            assert!(err.contains(says), "no `{says}` in: {err}");
+        }
+        assert!(!out.exists(), "a run directory was made");
+        assert_clean(&before, "memlock refused");
+    }
     // A policy outside real time is a bad argument too.
     let r = savgs(&["run", "--mode", "lockstep", "--sched", "fifo", "--quiet", "--out", o]).output().unwrap();
     let err = String::from_utf8_lossy(&r.stderr);
