@@ -31,6 +31,10 @@ pub struct CaseSpec<'a> {
     pub fault: Option<Fault>,
     /// In-process mode: a drive's outage to replay (`savgs fault --mode in-process`).
     pub outage: Option<Outage>,
+    /// Real time: the processes' policy, priorities, memory lock and timer
+    /// slack, checked by [`crate::sched::RtPlan::resolve`] (None:
+    /// SCHED_OTHER, [`crate::sched::RtPlan::other`]).
+    pub rt: Option<crate::sched::RtPlan>,
 }
 
 /// A drive's outage replayed in process, as lock-step sees a drive that
@@ -93,6 +97,7 @@ impl<'a> CaseSpec<'a> {
             stop,
             fault: None,
             outage: None,
+            rt: None,
         }
     }
 
