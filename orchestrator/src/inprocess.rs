@@ -44,49 +44,67 @@ const WRITER_QUEUE: usize = 4096;
 /// stops the writer and raises `failed`, which ends the run early; the error
 /// comes back from `finish` with everything recorded before it.
 struct Writer {
-    tx: Option<crossbeam::channel::Sender<Batch>>,
+    tx: Option<crossbeam::channel::Sender<Vec<Batch>>>,
+    /// Periods gathered before they are handed over together: one wake-up
+    /// of the writer per chunk, not per period.
+    chunk: Vec<Batch>,
     failed: Arc<AtomicBool>,
     thread: Option<std::thread::JoinHandle<Result<savgs_logger::Manifest, savgs_logger::WriteError>>>,
 }
 
+/// Periods per hand-over to the writer thread.
+const WRITER_CHUNK: usize = 64;
+
 impl Writer {
     fn spawn(mut log: Log, plant: StreamId, supervisor: Option<StreamId>, drives: Vec<StreamId>) -> Writer {
-        let (tx, rx) = crossbeam::channel::bounded::<Batch>(WRITER_QUEUE);
+        let (tx, rx) = crossbeam::channel::bounded::<Vec<Batch>>(WRITER_QUEUE / WRITER_CHUNK);
         let failed = Arc::new(AtomicBool::new(false));
         let flag = failed.clone();
         let thread = std::thread::spawn(move || {
             let mut result: Result<(), savgs_logger::WriteError> = Ok(());
-            for b in rx.iter() {
-                if result.is_ok() {
-                    result = (|| {
-                        log.append(plant, &b.plant)?;
-                        if let (Some(id), Some(r)) = (supervisor, &b.supervisor) {
-                            log.append(id, r)?;
-                        }
-                        for (id, d) in drives.iter().zip(&b.drives) {
-                            if let Some(d) = d {
-                                log.append(*id, d)?;
+            for chunk in rx.iter() {
+                for b in &chunk {
+                    if result.is_ok() {
+                        result = (|| {
+                            log.append(plant, &b.plant)?;
+                            if let (Some(id), Some(r)) = (supervisor, &b.supervisor) {
+                                log.append(id, r)?;
                             }
+                            for (id, d) in drives.iter().zip(&b.drives) {
+                                if let Some(d) = d {
+                                    log.append(*id, d)?;
+                                }
+                            }
+                            Ok(())
+                        })();
+                        if result.is_err() {
+                            flag.store(true, Ordering::SeqCst);
                         }
-                        Ok(())
-                    })();
-                    if result.is_err() {
-                        flag.store(true, Ordering::SeqCst);
                     }
                 }
             }
             result?;
             log.finish()
         });
-        Writer { tx: Some(tx), failed, thread: Some(thread) }
+        Writer { tx: Some(tx), chunk: Vec::with_capacity(WRITER_CHUNK), failed, thread: Some(thread) }
     }
 
     /// Queues one period; false once the writer has failed.
-    fn send(&self, batch: Batch) -> bool {
-        !self.failed.load(Ordering::SeqCst) && self.tx.as_ref().is_some_and(|tx| tx.send(batch).is_ok())
+    fn send(&mut self, batch: Batch) -> bool {
+        self.chunk.push(batch);
+        if self.chunk.len() == WRITER_CHUNK {
+            return self.flush();
+        }
+        !self.failed.load(Ordering::SeqCst)
+    }
+
+    fn flush(&mut self) -> bool {
+        let chunk = std::mem::replace(&mut self.chunk, Vec::with_capacity(WRITER_CHUNK));
+        !self.failed.load(Ordering::SeqCst) && self.tx.as_ref().is_some_and(|tx| chunk.is_empty() || tx.send(chunk).is_ok())
     }
 
     fn finish(mut self) -> Result<savgs_logger::Manifest, savgs_logger::WriteError> {
+        self.flush();
         drop(self.tx.take());
         match self.thread.take().map(|t| t.join()) {
             Some(Ok(r)) => r,
@@ -132,7 +150,7 @@ pub fn run(spec: &CaseSpec) -> Result<CaseOutcome, Error> {
     let mut line = ReferenceLine::new(spec.preset.sim.supervisor_delay_steps);
     let d = line.delay();
 
-    let writer = Writer::spawn(log, plant_stream, sup_stream, drive_streams);
+    let mut writer = Writer::spawn(log, plant_stream, sup_stream, drive_streams);
     let mut links = initial_links(spec.suspension);
     let mut drive_inc = [0u32; 4];
     let mut sample = plant.initial();

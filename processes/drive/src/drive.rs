@@ -249,8 +249,9 @@ impl Drive {
             // the back-EMF does not drag the current past Sat B1/B2.
             let w_e = self.pmsm.pole_pairs * w_r;
             let gw = self.pmsm.gamma * w_e;
-            let ff_d = -gw * self.pmsm.l_s * self.x.i_qm / v_max;
-            let ff_q = gw * (self.pmsm.l_s * self.x.i_dm + k_e) / v_max;
+            let inv_v = 1.0 / v_max;
+            let ff_d = -gw * self.pmsm.l_s * self.x.i_qm * inv_v;
+            let ff_q = gw * (self.pmsm.l_s * self.x.i_dm + k_e) * inv_v;
             let e_d = i_dm_ref - self.x.i_dm;
             let e_q = i_qm_ref - self.x.i_qm;
             // Current-limit guard: C2's gain is deliberately low (ten times
@@ -276,17 +277,19 @@ impl Drive {
                 flags |= LimitFlags::VOLTAGE;
             }
             let (v_d, v_q) = (v_max * m_d, v_max * m_q);
-            let m = (m_d * m_d + m_q * m_q).sqrt();
+            let m = if sat { 1.0 } else { (m_d * m_d + m_q * m_q).sqrt() };
             m_max = m_max.max(m);
             let x0 = self.x;
             let mut mid = self.pmsm.advance(&mut self.x, v_d, v_q, w_r, k_e, h);
             let mut k_e = k_e;
-            if self.pmsm.stray_loss(mid.i_qm, w_r, k_e) < 0.0 {
+            let mut stray = self.pmsm.stray_loss(mid.i_qm, w_r, k_e);
+            if stray < 0.0 {
                 // The torque changed sign within the substep: regenerating
                 // after all, K_e = K_t (no stray loss); redo the step.
                 self.x = x0;
                 k_e = self.pmsm.k_t();
                 mid = self.pmsm.advance(&mut self.x, v_d, v_q, w_r, k_e, h);
+                stray = self.pmsm.stray_loss(mid.i_qm, w_r, k_e);
             }
             self.i_q_meas = mid.i_q;
 
@@ -301,7 +304,7 @@ impl Drive {
                 bridge: p_dc - p_bridge,
                 copper: self.pmsm.copper_loss(&mid),
                 core: self.pmsm.core_loss(&mid),
-                stray: self.pmsm.stray_loss(mid.i_qm, w_r, k_e),
+                stray,
                 mechanical: self.pmsm.mechanical_loss(w_r),
                 gearbox: self.gbx.loss_at(w_r, t_out, t_lss),
             };

@@ -15,9 +15,10 @@ pub struct Gearbox {
     pub efficiency: f64,
     /// Power threshold P_th of eq. (7) [W].
     pub p_th: f64,
-    /// eta_gbx^M at M = +1 and M = -1, by the same `powf` as any other M.
+    /// eta_gbx^M at M = +1 and M = -1, and ln(eta_gbx) for the M between.
     eta_motoring: f64,
     eta_generating: f64,
+    ln_eta: f64,
 }
 
 /// The mode M of eq. (7) for a power `p` at one shaft: sgn(p) min(1, |p|/P_th).
@@ -31,7 +32,7 @@ impl Gearbox {
     }
 
     pub fn new(ratio: f64, efficiency: f64, p_th: f64) -> Gearbox {
-        Gearbox { ratio, efficiency, p_th, eta_motoring: efficiency.powf(1.0), eta_generating: efficiency.powf(-1.0) }
+        Gearbox { ratio, efficiency, p_th, eta_motoring: efficiency, eta_generating: 1.0 / efficiency, ln_eta: efficiency.ln() }
     }
 
     /// eta_gbx^M.
@@ -41,7 +42,7 @@ impl Gearbox {
         } else if m == -1.0 {
             self.eta_generating
         } else {
-            self.efficiency.powf(m)
+            (m * self.ln_eta).exp()
         }
     }
 
@@ -80,7 +81,7 @@ impl Gearbox {
         // slope 1/x + a stays positive there (|a| x <= |ln eta|).
         let s = if motoring { 1.0 } else { -1.0 };
         let hi = self.p_th / w_hss.abs();
-        let a = s * w_hss.abs() * self.efficiency.ln() / self.p_th;
+        let a = s * w_hss.abs() * self.ln_eta / self.p_th;
         let target = t_lss_max.ln();
         let mut x = (t_lss_max / self.ratio).min(hi);
         for _ in 0..20 {

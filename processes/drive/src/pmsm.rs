@@ -136,9 +136,9 @@ impl Pmsm {
         // (I - h A / 2) delta = h f(x0); I - hA/2 = [[p, -q], [q, p]].
         let p = 1.0 + 0.5 * h * a;
         let q = 0.5 * h * b;
-        let det = p * p + q * q;
-        let dd = h * (p * f_d + q * f_q) / det;
-        let dq = h * (p * f_q - q * f_d) / det;
+        let h_det = h / (p * p + q * q);
+        let dd = h_det * (p * f_d + q * f_q);
+        let dq = h_det * (p * f_q - q * f_d);
         let mid = Currents { i_dm: x.i_dm + 0.5 * dd, i_qm: x.i_qm + 0.5 * dq };
         x.i_dm += dd;
         x.i_qm += dq;

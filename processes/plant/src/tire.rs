@@ -7,6 +7,10 @@ use savgs_config::vehicle::Tire;
 
 /// Magic Formula: D sin(C atan(B x - E (B x - atan(B x)))).
 fn magic(x: f64, b: f64, c: f64, d: f64, e: f64) -> f64 {
+    // No slip, no force (and no transcendentals): the same signed zero.
+    if x == 0.0 {
+        return x;
+    }
     let bx = b * x;
     // E = 0 (a common fit) needs no inner arctangent: the same value.
     let arg = if e == 0.0 { bx } else { bx - e * (bx - bx.atan()) };
