@@ -146,6 +146,10 @@ pub struct CornerAux {
     pub fx: f64,
     pub installation_ratio: f64,
     pub hub_world: [f64; 3],
+    /// Whether the tire touches the road, and the wheel centre's forward
+    /// speed [m/s] (what decides whether the low-speed contact damping acts).
+    pub loaded: bool,
+    pub forward_speed: f64,
 }
 
 /// What one evaluation of the equations of motion leaves behind.
@@ -488,7 +492,8 @@ impl Model {
 
     /// Whether the tire's low-speed contact damping acts on some tire at
     /// state `s` (a loaded tire whose wheel centre moves forward slower than
-    /// the tire's low speed).
+    /// the tire's low speed). [`Model::contact_damping_acts_in`] gives the
+    /// same answer from an evaluation's [`Aux`] at that state.
     pub fn contact_damping_acts(&self, s: &State) -> bool {
         let q = Self::q(s);
         let v = Self::v(s);
@@ -503,6 +508,12 @@ impl Model {
             let v_hub = xd + pose.point_velocity(&r) + pose.r * r1 * v[ith(c)];
             p_hub[2] < cp.tire_radius && heading.dot(&v_hub).abs() < self.tire.low_speed_mps
         })
+    }
+
+    /// [`Model::contact_damping_acts`] from the [`Aux`] an evaluation left
+    /// at the same coordinates and velocities.
+    pub fn contact_damping_acts_in(&self, aux: &Aux) -> bool {
+        aux.corners.iter().any(|c| c.loaded && c.forward_speed.abs() < self.tire.low_speed_mps)
     }
 
     /// What the implicit sub-steps need at state `s`: the mass matrix and
@@ -710,6 +721,8 @@ impl Model {
                 fx: f.fx,
                 installation_ratio: -dl_lw / r1[2],
                 hub_world: [p_hub[0], p_hub[1], p_hub[2]],
+                loaded: defl > 0.0,
+                forward_speed: v_x,
             };
         }
 

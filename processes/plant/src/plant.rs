@@ -42,6 +42,8 @@ pub struct Plant {
     z0: f64,
     clearance_points: [[f64; 3]; 4],
     output: PlantOutput,
+    /// What the evaluation of `output` left behind, at the current state.
+    output_aux: Aux,
 }
 
 const ALL_LOCKED: [LinkDrive; 4] = [LinkDrive::Locked; 4];
@@ -116,8 +118,9 @@ impl Plant {
             z0: z_cg,
             clearance_points,
             output: PlantOutput::default(),
+            output_aux: Aux::default(),
         };
-        plant.output = plant.compute_output();
+        (plant.output, plant.output_aux) = plant.compute_output();
         Ok(plant)
     }
 
@@ -154,8 +157,10 @@ impl Plant {
         let n = if low_speed { self.substeps_low_speed } else { self.substeps };
         let h = self.dt / n as f64;
         let mut aux = Aux::default();
-        for _ in 0..n {
-            let split = self.split(h);
+        for i in 0..n {
+            // The first substep starts at the state of the last output (a link
+            // locked since moved only its own speed, which no tire sees).
+            let split = self.split(h, (i == 0).then_some(&self.output_aux));
             self.stiff_substep(&split, 0.5 * h);
             let s = self.state;
             let k1 = self.model.derivative(&s, &self.inputs, split, &mut aux);
@@ -171,7 +176,7 @@ impl Plant {
             }
         }
         self.step += 1;
-        self.output = self.compute_output();
+        (self.output, self.output_aux) = self.compute_output();
         self.output
     }
 
@@ -295,7 +300,7 @@ impl Plant {
     /// With the preset, the coarse 1 ms step takes both implicitly where
     /// they act (|lambda| h = 14 and 3.3) and the 100 us low-speed step
     /// takes both explicitly (1.4 and 0.33).
-    fn split(&self, h: f64) -> StiffTerms {
+    fn split(&self, h: f64, aux_here: Option<&Aux>) -> StiffTerms {
         let near = self.brakes_near_band(h);
         let band = self.model.brakes.smoothing_rad_s;
         let implicit_brakes = std::array::from_fn(|c| {
@@ -306,7 +311,11 @@ impl Plant {
         let contact_rate = self.model.corners.iter().map(|cp| {
             cp.rolling_radius * cp.rolling_radius * self.model.tire.low_speed_damping_s_per_m * 2.0 * cp.static_tire_load / cp.wheel_inertia
         });
-        let implicit_contact = contact_rate.fold(0.0, f64::max) * h > EXPLICIT_LIMIT && self.model.contact_damping_acts(&self.state);
+        let implicit_contact = contact_rate.fold(0.0, f64::max) * h > EXPLICIT_LIMIT
+            && match aux_here {
+                Some(aux) => self.model.contact_damping_acts_in(aux),
+                None => self.model.contact_damping_acts(&self.state),
+            };
         StiffTerms { implicit_brakes, implicit_contact }
     }
 
@@ -366,7 +375,7 @@ impl Plant {
     /// The sample of the current state. Energy, eq. (26) for the plant:
     /// E_err = (engine + link port) - (every named loss) - (E_sys - E_sys(0)),
     /// E_sys = kinetic + gravitational + spring energy from the state.
-    fn compute_output(&self) -> PlantOutput {
+    fn compute_output(&self) -> (PlantOutput, Aux) {
         let s = &self.state;
         let mut aux = Aux::default();
         let a = self.model.assemble(s, &self.inputs, StiffTerms::INCLUDED, &mut aux);
@@ -407,7 +416,7 @@ impl Plant {
             e(E_AERO) + e(E_SLIP) + e(E_ROLLING) + e(E_DAMPER) + e(E_TIRE_DAMPING) + e(E_DIFF) + e(E_BRAKES) + e(E_LINK_FRICTION) + self.lock_loss;
         let gravitational = aux.potential_gravity - self.pe0;
         let e_sys = aux.kinetic + gravitational + aux.spring;
-        PlantOutput {
+        let output = PlantOutput {
             step: self.step,
             t_s: self.step as f64 * self.dt,
             speed_mps: speed,
@@ -441,7 +450,8 @@ impl Plant {
                 spring_j: aux.spring,
                 error_j: energy_in - energy_out - (e_sys - self.e_sys0),
             },
-        }
+        };
+        (output, aux)
     }
 }
 
