@@ -239,6 +239,35 @@ impl Pose {
     }
 }
 
+/// A state's chassis motion, as the evaluations use it.
+struct Frame {
+    q: VecQ,
+    v: VecQ,
+    pose: Pose,
+    x: Vector3<f64>,
+    xd: Vector3<f64>,
+    /// The chassis heading in the ground plane.
+    heading: Vector3<f64>,
+}
+
+impl Frame {
+    fn of(s: &State) -> Frame {
+        let q = Model::q(s);
+        let v = Model::v(s);
+        let pose = Pose::new([q[IROLL], q[IPITCH], q[IYAW]], [v[IROLL], v[IPITCH], v[IYAW]]);
+        let (syaw, cyaw) = q[IYAW].sin_cos();
+        Frame { pose, x: Vector3::new(q[0], q[1], q[2]), xd: Vector3::new(v[0], v[1], v[2]), heading: Vector3::new(cyaw, syaw, 0.0), q, v }
+    }
+}
+
+/// One wheel centre's kinematics (see `Model::hub_motion`).
+struct HubMotion {
+    r: Vector3<f64>,
+    r1: Vector3<f64>,
+    p_hub: Vector3<f64>,
+    v_hub: Vector3<f64>,
+}
+
 /// The mass matrix in the structure the model gives it. The chassis
 /// coordinates (x, y, z, roll, pitch, yaw) form a dense block; each
 /// wishbone angle and each wheel spin couples to the chassis alone (the
@@ -495,19 +524,19 @@ impl Model {
     /// the tire's low speed). [`Model::contact_damping_acts_in`] gives the
     /// same answer from an evaluation's [`Aux`] at that state.
     pub fn contact_damping_acts(&self, s: &State) -> bool {
-        let q = Self::q(s);
-        let v = Self::v(s);
-        let pose = Pose::new([q[IROLL], q[IPITCH], q[IYAW]], [v[IROLL], v[IPITCH], v[IYAW]]);
-        let x = Vector3::new(q[0], q[1], q[2]);
-        let xd = Vector3::new(v[0], v[1], v[2]);
-        let (syaw, cyaw) = q[IYAW].sin_cos();
-        let heading = Vector3::new(cyaw, syaw, 0.0);
-        self.corners.iter().enumerate().any(|(c, cp)| {
-            let (r, r1, _) = hub_local(cp, q[ith(c)]);
-            let p_hub = x + pose.r * r;
-            let v_hub = xd + pose.point_velocity(&r) + pose.r * r1 * v[ith(c)];
-            p_hub[2] < cp.tire_radius && heading.dot(&v_hub).abs() < self.tire.low_speed_mps
+        let f = Frame::of(s);
+        (0..4).any(|c| {
+            let h = self.hub_motion(&f, c);
+            h.p_hub[2] < self.corners[c].tire_radius && f.heading.dot(&h.v_hub).abs() < self.tire.low_speed_mps
         })
+    }
+
+    /// Corner `c`'s wheel centre in the frame `f`: chassis-frame position
+    /// and its derivative in th_LW, world position and velocity (as
+    /// [`Model::assemble`] computes them).
+    fn hub_motion(&self, f: &Frame, c: usize) -> HubMotion {
+        let (r, r1, _) = hub_local(&self.corners[c], f.q[ith(c)]);
+        HubMotion { r, r1, p_hub: f.x + f.pose.r * r, v_hub: f.xd + f.pose.point_velocity(&r) + f.pose.r * r1 * f.v[ith(c)] }
     }
 
     /// [`Model::contact_damping_acts`] from the [`Aux`] an evaluation left
@@ -520,22 +549,15 @@ impl Model {
     /// the low-speed contact dampers, longitudinal and lateral per tire
     /// (indices 2c and 2c + 1), with the same kinematics as [`Model::assemble`].
     pub fn implicit_terms(&self, s: &State) -> (MassMatrix, [ContactDamper; 8]) {
-        let q = Self::q(s);
-        let v = Self::v(s);
-        let pose = Pose::new([q[IROLL], q[IPITCH], q[IYAW]], [v[IROLL], v[IPITCH], v[IYAW]]);
-        let x = Vector3::new(q[0], q[1], q[2]);
-        let xd = Vector3::new(v[0], v[1], v[2]);
-        let (syaw, cyaw) = q[IYAW].sin_cos();
-        let heading = Vector3::new(cyaw, syaw, 0.0);
-        let lateral = Vector3::new(-syaw, cyaw, 0.0);
-        let mut mass = self.mass_base(&pose);
+        let f = Frame::of(s);
+        let (pose, heading) = (&f.pose, f.heading);
+        let lateral = Vector3::new(-heading[1], heading[0], 0.0);
+        let mut mass = self.mass_base(pose);
         let mut dampers = [ContactDamper { row: VecQ::zeros(), rate: 0.0 }; 8];
         for (c, cp) in self.corners.iter().enumerate() {
-            let (r, r1, _) = hub_local(cp, q[ith(c)]);
-            add_hub_mass(&pose, cp.unsprung_mass, &r, &r1, ith(c), &mut mass);
-            wheel_spin_inertia(cp.wheel_inertia, c, &pose, &VecQ::zeros(), &mut mass, &mut VecQ::zeros());
-            let p_hub = x + pose.r * r;
-            let v_hub = xd + pose.point_velocity(&r) + pose.r * r1 * v[ith(c)];
+            let HubMotion { r, r1, p_hub, v_hub } = self.hub_motion(&f, c);
+            add_hub_mass(pose, cp.unsprung_mass, &r, &r1, ith(c), &mut mass);
+            wheel_spin_inertia(cp.wheel_inertia, c, pose, &VecQ::zeros(), &mut mass, &mut VecQ::zeros());
             let defl = cp.tire_radius - p_hub[2];
             let fz = if defl > 0.0 { (self.tire_k * defl - self.tire_c * v_hub[2]).max(0.0) } else { 0.0 };
             let rate = tire::contact_damping(&self.tire, fz, heading.dot(&v_hub));
@@ -545,7 +567,7 @@ impl Model {
             let p = r + pose.r.transpose() * Vector3::new(0.0, 0.0, -cp.rolling_radius);
             for (k, dir) in [heading, lateral].iter().enumerate() {
                 let mut row = VecQ::zeros();
-                add_point_force(&pose, dir, &p, Some((ith(c), &r1)), &mut row);
+                add_point_force(pose, dir, &p, Some((ith(c), &r1)), &mut row);
                 row[ispin(c)] -= cp.rolling_radius * heading.dot(dir);
                 dampers[2 * c + k] = ContactDamper { row, rate };
             }
