@@ -251,6 +251,91 @@ impl CornerGeometry {
     }
 }
 
+/// The wheel-centre path of [`CornerGeometry::hub_derivatives`] tabulated
+/// over the lower wishbone's travel and interpolated by quintic Hermite
+/// splines through the exact value, first and second derivative at every
+/// node. The interpolant's derivatives are the exact derivatives of the
+/// interpolant, so the equations of motion built on it stay consistent
+/// (the energy books close as with the four-bar itself); with nodes every
+/// 2.5 mrad it is the four-bar's path to rounding (measured: 4e-16 m in
+/// position, 6e-13 m/rad in slope, 2e-9 m/rad^2 in curvature). Outside the
+/// table the four-bar is evaluated directly.
+#[derive(Debug, Clone, PartialEq)]
+pub struct HubTable {
+    th0: f64,
+    step: f64,
+    /// Per node: value, first and second derivative of (lateral, height).
+    nodes: Vec<[[f64; 3]; 2]>,
+    geo: CornerGeometry,
+}
+
+impl HubTable {
+    /// Half the wishbone travel tabulated about th_LW_se [rad].
+    pub const HALF_RANGE_RAD: f64 = 0.6;
+    /// Node spacing [rad].
+    pub const STEP_RAD: f64 = 0.0025;
+
+    pub fn new(geo: &CornerGeometry) -> HubTable {
+        let n = (2.0 * Self::HALF_RANGE_RAD / Self::STEP_RAD).round() as usize;
+        let th0 = geo.th_lw_se - Self::HALF_RANGE_RAD;
+        let nodes = (0..=n)
+            .map(|i| {
+                let (h, d1, d2) = geo.hub_derivatives(th0 + i as f64 * Self::STEP_RAD);
+                [[h[0], d1[0], d2[0]], [h[1], d1[1], d2[1]]]
+            })
+            .collect();
+        HubTable { th0, step: Self::STEP_RAD, nodes, geo: geo.clone() }
+    }
+
+    /// As [`CornerGeometry::hub_derivatives`].
+    pub fn eval(&self, th_lw: f64) -> ([f64; 2], [f64; 2], [f64; 2]) {
+        let x = (th_lw - self.th0) / self.step;
+        let i = x.floor();
+        if !(i >= 0.0 && (i as usize) + 1 < self.nodes.len()) {
+            return self.geo.hub_derivatives(th_lw);
+        }
+        let (i, u) = (i as usize, x - i);
+        let (a, b) = (&self.nodes[i], &self.nodes[i + 1]);
+        let (u2, u3) = (u * u, u * u * u);
+        let (u4, u5) = (u3 * u, u3 * u2);
+        // Quintic Hermite basis on [0, 1] and its first two derivatives.
+        let w = [
+            1.0 - 10.0 * u3 + 15.0 * u4 - 6.0 * u5,
+            u - 6.0 * u3 + 8.0 * u4 - 3.0 * u5,
+            0.5 * (u2 - 3.0 * u3 + 3.0 * u4 - u5),
+            0.5 * (u3 - 2.0 * u4 + u5),
+            -4.0 * u3 + 7.0 * u4 - 3.0 * u5,
+            10.0 * u3 - 15.0 * u4 + 6.0 * u5,
+        ];
+        let w1 = [
+            -30.0 * u2 + 60.0 * u3 - 30.0 * u4,
+            1.0 - 18.0 * u2 + 32.0 * u3 - 15.0 * u4,
+            0.5 * (2.0 * u - 9.0 * u2 + 12.0 * u3 - 5.0 * u4),
+            0.5 * (3.0 * u2 - 8.0 * u3 + 5.0 * u4),
+            -12.0 * u2 + 28.0 * u3 - 15.0 * u4,
+            30.0 * u2 - 60.0 * u3 + 30.0 * u4,
+        ];
+        let w2 = [
+            -60.0 * u + 180.0 * u2 - 120.0 * u3,
+            -36.0 * u + 96.0 * u2 - 60.0 * u3,
+            0.5 * (2.0 - 18.0 * u + 36.0 * u2 - 20.0 * u3),
+            0.5 * (6.0 * u - 24.0 * u2 + 20.0 * u3),
+            -24.0 * u + 84.0 * u2 - 60.0 * u3,
+            60.0 * u - 180.0 * u2 + 120.0 * u3,
+        ];
+        let dt = self.step;
+        let mut out = ([0.0; 2], [0.0; 2], [0.0; 2]);
+        for k in 0..2 {
+            let c = [a[k][0], dt * a[k][1], dt * dt * a[k][2], dt * dt * b[k][2], dt * b[k][1], b[k][0]];
+            let dot = |w: &[f64; 6]| c.iter().zip(w).map(|(c, w)| c * w).sum::<f64>();
+            out.0[k] = dot(&w);
+            out.1[k] = dot(&w1) / dt;
+            out.2[k] = dot(&w2) / (dt * dt);
+        }
+        out
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -338,6 +423,28 @@ mod tests {
                 let d_conv = (conv(th_lw + h) - conv(th_lw - h)) / (2.0 * h);
                 assert!((g.dl_dth_lw(th_lw, g.th_sl_se) - d_conv).abs() < 1e-8, "{name}: derivative");
             }
+        }
+    }
+
+    #[test]
+    fn the_hub_table_is_the_four_bar() {
+        for (name, g) in corners() {
+            let t = HubTable::new(&g);
+            let mut worst = [0.0f64; 3];
+            for i in 0..2000 {
+                let th = g.th_lw_se - 0.55 + 1.1 * (i as f64 + 0.37) / 2000.0;
+                let (e, e1, e2) = g.hub_derivatives(th);
+                let (h, h1, h2) = t.eval(th);
+                for k in 0..2 {
+                    worst[0] = worst[0].max((h[k] - e[k]).abs());
+                    worst[1] = worst[1].max((h1[k] - e1[k]).abs());
+                    worst[2] = worst[2].max((h2[k] - e2[k]).abs());
+                }
+            }
+            println!("{name}: largest differences from the four-bar {worst:?}");
+            assert!(worst[0] < 1e-14 && worst[1] < 1e-11 && worst[2] < 1e-8, "{name}: {worst:?}");
+            // Outside the table: the four-bar itself.
+            assert_eq!(t.eval(g.th_lw_se + 0.7), g.hub_derivatives(g.th_lw_se + 0.7));
         }
     }
 

@@ -19,7 +19,7 @@
 //! conserved in continuous time apart from the named inputs and losses.
 
 use crate::dual::Real;
-use crate::geometry::CornerGeometry;
+use crate::geometry::{CornerGeometry, HubTable};
 use crate::io::LinkDrive;
 use crate::safe_state::SafeCircuit;
 use crate::{aero, powertrain, tire};
@@ -84,6 +84,8 @@ pub struct CornerParams {
     pub z_hub0: f64,
     /// The front-view wheel-centre height of the four-bar at th_LW_se [m].
     pub hub_height_se: f64,
+    /// The four-bar's wheel-centre path, tabulated for the evaluations.
+    pub hub_table: HubTable,
     /// tan of the side-view angle of the wheel-centre path.
     pub tan_side: f64,
     pub unsprung_mass: f64,
@@ -436,7 +438,7 @@ fn add_point_force(pose: &Pose, f: &Vector3<f64>, p: &Vector3<f64>, th: Option<(
 /// Chassis-frame wheel centre of corner `c` and its first and second
 /// derivatives with respect to th_LW.
 pub fn hub_local(cp: &CornerParams, th: f64) -> (Vector3<f64>, Vector3<f64>, Vector3<f64>) {
-    let (h, d1, d2) = cp.geo.hub_derivatives(th);
+    let (h, d1, d2) = cp.hub_table.eval(th);
     let z0 = cp.hub_height_se;
     (
         Vector3::new(cp.x_axle + cp.tan_side * (h[1] - z0), cp.side * h[0], cp.z_hub0 + h[1] - z0),

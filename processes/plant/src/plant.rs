@@ -4,7 +4,7 @@
 
 use crate::driver::{Driver, DriverModel, Pedals};
 use crate::error::PlantError;
-use crate::geometry::CornerGeometry;
+use crate::geometry::{CornerGeometry, HubTable};
 use crate::io::{CornerOutput, LinkDrive, PlantEnergy, PlantInput, PlantOutput};
 use crate::multibody::*;
 use crate::powertrain;
@@ -511,6 +511,7 @@ fn build_model(preset: &Preset) -> Result<(Model, f64, [[f64; 3]; 4]), PlantErro
         let l_se = geo.strut_length(geo.th_lw_se, geo.th_sl_se);
         let k = axle.spring_stiffness_n_per_m;
         let hub_height_se = geo.hub(geo.th_lw_se)[1];
+        let hub_table = HubTable::new(&geo);
         corners.push(CornerParams {
             geo,
             front: c.is_front(),
@@ -518,6 +519,7 @@ fn build_model(preset: &Preset) -> Result<(Model, f64, [[f64; 3]; 4]), PlantErro
             x_axle: x_axle[ax],
             z_hub0: z_hub[ax] - h_s,
             hub_height_se,
+            hub_table,
             tan_side: axle.side_view_angle_rad.tan(),
             unsprung_mass: axle.unsprung_mass_kg,
             tire_radius: axle.tire_radius_m,
