@@ -125,7 +125,19 @@ fn a_cpu_the_machine_does_not_have_is_refused_before_anything_starts() {
     let _g = serial();
     let dir = TempDir::new("pin-bad");
     let out = dir.path().join("run");
-    let before = iox_entries();
+    // The previous test's processes may still be ending and its entries
+    // still going: start from a settled machine.
+    let settled = || {
+        let t0 = std::time::Instant::now();
+        loop {
+            let a = iox_entries();
+            std::thread::sleep(std::time::Duration::from_millis(200));
+            if savgs_processes().is_empty() && iox_entries() == a || t0.elapsed() > std::time::Duration::from_secs(10) {
+                return a;
+            }
+        }
+    };
+    let before = settled();
     for cmd in ["run", "bench", "jitter", "fault"] {
         let o = savgs(&[cmd, "--pin-cpu", "999", "--out", out.to_str().unwrap()]).output().unwrap();
         let err = String::from_utf8_lossy(&o.stderr);
@@ -134,7 +146,8 @@ fn a_cpu_the_machine_does_not_have_is_refused_before_anything_starts() {
         assert!(!err.contains("panicked"), "{err}");
         assert!(!out.exists(), "savgs {cmd} --pin-cpu 999 made a run directory");
     }
-    assert!(savgs_processes().is_empty() && iox_entries() == before, "nothing was started");
+    let after = settled();
+    assert!(savgs_processes().is_empty() && after == before, "nothing was started: processes {:?}, entries before {before:?} after {after:?}", savgs_processes());
 }
 
 /// `savgs bench`: bench.md has the three rows, each of the header's width.
