@@ -147,7 +147,11 @@ fn a_cpu_the_machine_does_not_have_is_refused_before_anything_starts() {
         assert!(!out.exists(), "savgs {cmd} --pin-cpu 999 made a run directory");
     }
     let after = settled();
-    assert!(savgs_processes().is_empty() && after == before, "nothing was started: processes {:?}, entries before {before:?} after {after:?}", savgs_processes());
+    assert!(
+        savgs_processes().is_empty() && after == before,
+        "nothing was started: processes {:?}, entries before {before:?} after {after:?}",
+        savgs_processes()
+    );
 }
 
 /// `savgs bench`: bench.md has the three rows, each of the header's width.
