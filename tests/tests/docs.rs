@@ -177,18 +177,9 @@ fn headings(md: &str) -> Vec<String> {
     v
 }
 
+/// The anchors of Markdown `md`'s headings.
 fn anchors(md: &str) -> Vec<String> {
-    let mut in_code = false;
-    let mut v = Vec::new();
-    for l in md.lines() {
-        if l.trim_start().starts_with("```") {
-            in_code = !in_code;
-        }
-        if !in_code && l.starts_with('#') {
-            v.push(slug(l.trim_start_matches('#')));
-        }
-    }
-    v
+    headings(md).iter().map(|h| slug(h)).collect()
 }
 
 /// `target` of a reference in `from` (a file of the repository at `root`)
