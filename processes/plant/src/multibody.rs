@@ -165,10 +165,16 @@ pub struct Aux {
 
 /// R = Rz(yaw) Ry(pitch) Rx(roll): chassis to world.
 pub fn rotation<T: Real>(roll: T, pitch: T, yaw: T) -> [[T; 3]; 3] {
-    let (sr, cr) = roll.sin_cos();
-    let (sp, cp) = pitch.sin_cos();
-    let (sy, cy) = yaw.sin_cos();
+    rotation_of(roll.sin_cos(), pitch.sin_cos(), yaw.sin_cos())
+}
+
+/// [`rotation`] from the (sin, cos) of roll, pitch and yaw.
+fn rotation_of<T: Real>((sr, cr): (T, T), (sp, cp): (T, T), (sy, cy): (T, T)) -> [[T; 3]; 3] {
     [[cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr], [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr], [-sp, cp * sr, cp * cr]]
+}
+
+fn mat3(m: [[f64; 3]; 3]) -> Matrix3<f64> {
+    Matrix3::new(m[0][0], m[0][1], m[0][2], m[1][0], m[1][1], m[1][2], m[2][0], m[2][1], m[2][2])
 }
 
 /// [w]x, the cross-product matrix: [w]x r = w x r.
@@ -200,17 +206,7 @@ impl Pose {
         let (sr, cr) = a[0].sin_cos();
         let (sp, cp) = a[1].sin_cos();
         let (sy, cy) = a[2].sin_cos();
-        let r = Matrix3::new(
-            cy * cp,
-            cy * sp * sr - sy * cr,
-            cy * sp * cr + sy * sr,
-            sy * cp,
-            sy * sp * sr + cy * cr,
-            sy * sp * cr - cy * sr,
-            -sp,
-            cp * sr,
-            cp * cr,
-        );
+        let r = mat3(rotation_of((sr, cr), (sp, cp), (sy, cy)));
         let e = Matrix3::new(1.0, 0.0, -sp, 0.0, cr, cp * sr, 0.0, -sr, cp * cr);
         let (wr, wp, wy) = (rate[0], rate[1], rate[2]);
         let w = e * Vector3::new(wr, wp, wy);
@@ -823,10 +819,6 @@ pub fn locked(links: &[LinkDrive; 4]) -> [bool; 4] {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    fn mat3(m: [[f64; 3]; 3]) -> Matrix3<f64> {
-        Matrix3::new(m[0][0], m[0][1], m[0][2], m[1][0], m[1][1], m[1][2], m[2][0], m[2][1], m[2][2])
-    }
 
     #[test]
     fn wheel_spin_terms_are_lagranges_equation() {
