@@ -13,7 +13,7 @@
 
 use crate::bridge::{modulation_circle, Bridge};
 use crate::energy::{Ledger, Powers};
-use crate::gearbox::{self, Gearbox};
+use crate::gearbox::Gearbox;
 use crate::io::{DriveInput, DriveOutput, LimitFlags};
 use crate::limits::{self, Limits};
 use crate::pid::{CurrentPi, PositionPid};
@@ -51,8 +51,9 @@ pub struct SubstepSample {
     /// Voltages applied over the substep [V].
     pub v_d_v: f64,
     pub v_q_v: f64,
-    /// Modulation index over the substep (24).
-    pub modulation: f64,
+    /// Square of the modulation index over the substep (24): the loop
+    /// takes a square root only where the index is reported.
+    pub modulation_squared: f64,
     /// V_max of (25) over the substep [V].
     pub v_max_v: f64,
     /// DC bus power at the midpoint [W].
@@ -230,17 +231,17 @@ impl Drive {
 
         self.ledger.begin_period();
         let mut torque_int = 0.0;
-        let mut m_max: f64 = 0.0;
-        let mut last = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0); // v_d, v_q, m, di_dm, di_qm, k_e
+        let mut m2_max: f64 = 0.0;
+        let mut last = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0); // v_d, v_q, m^2, di_dm, di_qm, k_e
         for k in 0..self.substeps {
             let w_link = w0 + acc * (k as f64 + 0.5) * h;
             let w_r = g * w_link;
-            let (v_max, power_limited) = self.bridge.v_max(self.i_q_meas, self.drawing);
-            if power_limited {
+            let vl = self.bridge.v_max(self.i_q_meas, self.drawing);
+            if vl.power_limited {
                 flags |= LimitFlags::POWER;
             }
             // K_e from the electromagnetic power mode at the substep start.
-            let k_e = self.pmsm.back_emf_constant(gearbox::mode(w_r * self.pmsm.em_torque(self.x.i_qm), self.gbx.p_th));
+            let k_e = self.pmsm.back_emf_constant(self.gbx.power_mode(w_r * self.pmsm.em_torque(self.x.i_qm)));
             // C1, C2 on the sampled magnetizing currents -> m_d*, m_q*, plus
             // the speed-voltage decoupling of eq. (2) (a feedforward the
             // paper's Fig. 11 does not draw): with it the PI loops see the
@@ -249,9 +250,8 @@ impl Drive {
             // the back-EMF does not drag the current past Sat B1/B2.
             let w_e = self.pmsm.pole_pairs * w_r;
             let gw = self.pmsm.gamma * w_e;
-            let inv_v = 1.0 / v_max;
-            let ff_d = -gw * self.pmsm.l_s * self.x.i_qm * inv_v;
-            let ff_q = gw * (self.pmsm.l_s * self.x.i_dm + k_e) * inv_v;
+            let ff_d = -gw * self.pmsm.l_s * self.x.i_qm * vl.inv_v_max;
+            let ff_q = gw * (self.pmsm.l_s * self.x.i_dm + k_e) * vl.inv_v_max;
             let e_d = i_dm_ref - self.x.i_dm;
             let e_q = i_qm_ref - self.x.i_qm;
             // Current-limit guard: C2's gain is deliberately low (ten times
@@ -269,16 +269,16 @@ impl Drive {
             let guard = -self.c1.kp * excess;
             let (md_raw, mq_raw) = (self.c1.output(e_d) + ff_d, self.c2.output(e_q) + ff_q + guard);
             // Sat C1/C2: the modulation circle (24); v = V_max m (25).
-            let (m_d, m_q, sat) = modulation_circle(md_raw, mq_raw);
+            let (m_d, m_q, m2, sat) = modulation_circle(md_raw, mq_raw);
             self.c1.integrate(e_d, md_raw, sat, h);
             self.c2.integrate(e_q, mq_raw, sat, h);
             self.c2.integral -= self.c1.ki * excess * h;
             if sat {
                 flags |= LimitFlags::VOLTAGE;
             }
+            let v_max = vl.v_max;
             let (v_d, v_q) = (v_max * m_d, v_max * m_q);
-            let m = if sat { 1.0 } else { (m_d * m_d + m_q * m_q).sqrt() };
-            m_max = m_max.max(m);
+            m2_max = m2_max.max(m2);
             let x0 = self.x;
             let mut mid = self.pmsm.advance(&mut self.x, v_d, v_q, w_r, k_e, h);
             let mut k_e = k_e;
@@ -317,15 +317,15 @@ impl Drive {
                 i_q_a: mid.i_q,
                 v_d_v: v_d,
                 v_q_v: v_q,
-                modulation: m,
+                modulation_squared: m2,
                 v_max_v: v_max,
                 dc_power_w: p_dc,
                 link_torque_nm: t_lss,
             };
-            last = (v_d, v_q, m, mid.di_dm, mid.di_qm, k_e);
+            last = (v_d, v_q, m2, mid.di_dm, mid.di_qm, k_e);
         }
         let mean = self.ledger.end_period(self.pmsm.magnetic_energy(self.x), dt);
-        let (v_d, v_q, m, di_dm, di_qm, k_e) = last;
+        let (v_d, v_q, m2, di_dm, di_qm, k_e) = last;
         let (i_d, i_q) = self.pmsm.terminal_currents(self.x, di_dm, di_qm, w_r1, k_e);
         self.last_link_torque = torque_int / dt;
         DriveOutput {
@@ -337,7 +337,7 @@ impl Drive {
             i_qm_a: self.x.i_qm,
             v_d_v: v_d,
             v_q_v: v_q,
-            modulation: m,
+            modulation: m2.sqrt(),
             dc_power_w: mean.dc,
             bridge_loss_w: mean.bridge,
             copper_loss_w: mean.copper,
@@ -348,7 +348,7 @@ impl Drive {
             rotor_speed_rad_s: w_r1,
             limits: LimitFlags(flags),
             energy: self.ledger.energy(),
-            modulation_max: m_max,
+            modulation_max: m2_max.sqrt(),
             link_power_w: mean.link,
             i_qm_ref_a: i_qm_ref,
             current_limit_a: env.i_max,

@@ -19,11 +19,9 @@ pub struct Gearbox {
     eta_motoring: f64,
     eta_generating: f64,
     ln_eta: f64,
-}
-
-/// The mode M of eq. (7) for a power `p` at one shaft: sgn(p) min(1, |p|/P_th).
-pub fn mode(p: f64, p_th: f64) -> f64 {
-    (p / p_th).clamp(-1.0, 1.0)
+    /// 1 / P_th and 1 / G: the substep multiplies where it would divide.
+    inv_p_th: f64,
+    inv_ratio: f64,
 }
 
 impl Gearbox {
@@ -32,7 +30,16 @@ impl Gearbox {
     }
 
     pub fn new(ratio: f64, efficiency: f64, p_th: f64) -> Gearbox {
-        Gearbox { ratio, efficiency, p_th, eta_motoring: efficiency, eta_generating: 1.0 / efficiency, ln_eta: efficiency.ln() }
+        Gearbox {
+            ratio,
+            efficiency,
+            p_th,
+            eta_motoring: efficiency,
+            eta_generating: 1.0 / efficiency,
+            ln_eta: efficiency.ln(),
+            inv_p_th: 1.0 / p_th,
+            inv_ratio: 1.0 / ratio,
+        }
     }
 
     /// eta_gbx^M.
@@ -41,6 +48,8 @@ impl Gearbox {
             self.eta_motoring
         } else if m == -1.0 {
             self.eta_generating
+        } else if m == 0.0 {
+            1.0
         } else {
             (m * self.ln_eta).exp()
         }
@@ -48,7 +57,12 @@ impl Gearbox {
 
     /// M = sgn(w_hss T_hss) min(1, |w_hss T_hss| / P_th) (eq. 7).
     pub fn mode(&self, w_hss: f64, t_hss: f64) -> f64 {
-        mode(w_hss * t_hss, self.p_th)
+        self.power_mode(w_hss * t_hss)
+    }
+
+    /// The mode M of eq. (7) for a power `p` at one shaft: sgn(p) min(1, |p|/P_th).
+    pub fn power_mode(&self, p: f64) -> f64 {
+        (p * self.inv_p_th).clamp(-1.0, 1.0)
     }
 
     /// T_lss = eta_gbx^M G T_hss (eq. 6) [N m].
@@ -63,7 +77,7 @@ impl Gearbox {
 
     /// [`Gearbox::loss`] with the link torque `t_lss` of (w_hss, t_hss) known.
     pub fn loss_at(&self, w_hss: f64, t_hss: f64, t_lss: f64) -> f64 {
-        w_hss * t_hss - (w_hss / self.ratio) * t_lss
+        w_hss * t_hss - (w_hss * self.inv_ratio) * t_lss
     }
 
     /// The largest |T_hss| in direction `dir` (+1 or -1) whose link torque

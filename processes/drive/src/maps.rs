@@ -10,7 +10,7 @@
 //! (25) and the generating speed limit are control choices and not drawn.
 
 use crate::bridge::Bridge;
-use crate::gearbox::{self, Gearbox};
+use crate::gearbox::Gearbox;
 use crate::limits::current_bounds;
 use crate::pmsm::Pmsm;
 use savgs_config::Preset;
@@ -157,7 +157,7 @@ fn efficiency_at(pmsm: &Pmsm, gbx: &Gearbox, bridge: &Bridge, a: &savgs_config::
     }
     let t_hss = hss_torque_for(gbx, w_r, t_lss);
     let i_qm = (t_hss + pmsm.drag_torque(w_r)) / pmsm.torque_per_amp();
-    let k_e = pmsm.back_emf_constant(gearbox::mode(w_r * pmsm.em_torque(i_qm), gbx.p_th));
+    let k_e = pmsm.back_emf_constant(gbx.power_mode(w_r * pmsm.em_torque(i_qm)));
     let ss = pmsm.steady_state(i_qm, w_r, k_e);
     let v_max = bridge.efficiency * bridge.v_dc / 3f64.sqrt();
     if ss.i_d.hypot(ss.i_q) > a.current_peak_a || ss.v_d.hypot(ss.v_q) > v_max {

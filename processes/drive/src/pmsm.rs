@@ -30,6 +30,12 @@ pub struct Pmsm {
     pub c_w: f64,
     /// Smoothing speed w_th of sgn(w) in eq. (5b) [rad/s].
     pub w_th: f64,
+    /// 1 / R_i, 1 / w_th, 1 / (Gamma L_s) and R_s / (Gamma L_s): the
+    /// substep multiplies where it would divide.
+    inv_r_i: f64,
+    inv_w_th: f64,
+    inv_gl: f64,
+    r_s_over_gl: f64,
 }
 
 /// The magnetizing currents, the electrical states [A].
@@ -77,7 +83,18 @@ impl Pmsm {
             t_f: a.friction_torque_nm,
             c_w: a.windage_nm_s_per_rad,
             w_th: a.friction_smoothing_rad_s,
+            inv_r_i: 0.0,
+            inv_w_th: 0.0,
+            inv_gl: 0.0,
+            r_s_over_gl: 0.0,
         }
+        .with_reciprocals()
+    }
+
+    /// Sets the cached reciprocals from the parameters.
+    fn with_reciprocals(self) -> Pmsm {
+        let gl = self.gamma * self.l_s;
+        Pmsm { inv_r_i: 1.0 / self.r_i, inv_w_th: 1.0 / self.w_th, inv_gl: 1.0 / gl, r_s_over_gl: self.r_s / gl, ..self }
     }
 
     /// Torque constant K_t = lam_af - K_s (eq. 5a) [V s/rad].
@@ -107,7 +124,7 @@ impl Pmsm {
     /// Mechanical loss torque sgn(w_r)(T_f + c_w |w_r|) of eq. (5b), with
     /// sgn smoothed as sgn(w) min(1, |w|/w_th) [N m].
     pub fn drag_torque(&self, w_r: f64) -> f64 {
-        let s = (w_r / self.w_th).clamp(-1.0, 1.0);
+        let s = (w_r * self.inv_w_th).clamp(-1.0, 1.0);
         s * (self.t_f + self.c_w * w_r.abs())
     }
 
@@ -125,24 +142,25 @@ impl Pmsm {
     /// Returns the midpoint quantities, eq. (3) included; `x` becomes x1.
     pub fn advance(&self, x: &mut Currents, v_d: f64, v_q: f64, w_r_mid: f64, k_e: f64, h: f64) -> Midpoint {
         let w_e = self.pole_pairs * w_r_mid;
-        let gl = self.gamma * self.l_s;
-        // f(x) = A x + c with A = [[-a, b], [-b, -a]].
-        let a = self.r_s / gl;
+        // f(x) = A x + c with A = [[-a, b], [-b, -a]], a = R_s / (Gamma L_s).
+        let a = self.r_s_over_gl;
         let b = w_e; // Gamma w_e L_s / (Gamma L_s)
-        let c_d = v_d / gl;
-        let c_q = (v_q - self.gamma * w_e * k_e) / gl;
+        let c_d = v_d * self.inv_gl;
+        let c_q = (v_q - self.gamma * w_e * k_e) * self.inv_gl;
         let f_d = -a * x.i_dm + b * x.i_qm + c_d;
         let f_q = -b * x.i_dm - a * x.i_qm + c_q;
         // (I - h A / 2) delta = h f(x0); I - hA/2 = [[p, -q], [q, p]].
+        // delta / h = (I - h A / 2)^-1 f(x0): the step's mean derivative.
         let p = 1.0 + 0.5 * h * a;
         let q = 0.5 * h * b;
-        let h_det = h / (p * p + q * q);
-        let dd = h_det * (p * f_d + q * f_q);
-        let dq = h_det * (p * f_q - q * f_d);
+        let inv_det = 1.0 / (p * p + q * q);
+        let di_dm = inv_det * (p * f_d + q * f_q);
+        let di_qm = inv_det * (p * f_q - q * f_d);
+        let (dd, dq) = (h * di_dm, h * di_qm);
         let mid = Currents { i_dm: x.i_dm + 0.5 * dd, i_qm: x.i_qm + 0.5 * dq };
         x.i_dm += dd;
         x.i_qm += dq;
-        self.branch(mid, dd / h, dq / h, w_e, k_e)
+        self.branch(mid, di_dm, di_qm, w_e, k_e)
     }
 
     /// Eq. (3): terminal currents from the magnetizing currents, their
@@ -152,7 +170,7 @@ impl Pmsm {
         let lam_qm = self.l_s * m.i_qm;
         let e_d = self.l_s * di_dm - w_e * lam_qm;
         let e_q = w_e * lam_dm + self.l_s * di_qm;
-        Midpoint { i_dm: m.i_dm, i_qm: m.i_qm, di_dm, di_qm, i_d: m.i_dm + e_d / self.r_i, i_q: m.i_qm + e_q / self.r_i, e_d, e_q }
+        Midpoint { i_dm: m.i_dm, i_qm: m.i_qm, di_dm, di_qm, i_d: m.i_dm + e_d * self.inv_r_i, i_q: m.i_qm + e_q * self.inv_r_i, e_d, e_q }
     }
 
     /// Terminal currents at the end of a step, from the end state and the
@@ -187,7 +205,7 @@ impl Pmsm {
 
     /// Core loss 3/2 (e_d^2 + e_q^2) / R_i [W]: the current through R_i of eq. (3).
     pub fn core_loss(&self, m: &Midpoint) -> f64 {
-        1.5 * (m.e_d * m.e_d + m.e_q * m.e_q) / self.r_i
+        1.5 * (m.e_d * m.e_d + m.e_q * m.e_q) * self.inv_r_i
     }
 
     /// Stray loss 3/2 n_pp (K_e - K_t) w_r i_qm [W]: the speed voltage K_e
@@ -224,7 +242,12 @@ mod tests {
             t_f: 0.026,
             c_w: 3.82e-5,
             w_th: 1.0,
+            inv_r_i: 0.0,
+            inv_w_th: 0.0,
+            inv_gl: 0.0,
+            r_s_over_gl: 0.0,
         }
+        .with_reciprocals()
     }
 
     #[test]

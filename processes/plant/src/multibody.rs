@@ -350,6 +350,7 @@ impl MassMatrix {
 }
 
 /// A factored [`MassMatrix`], for solves.
+#[derive(Debug, Clone)]
 pub struct Factored {
     m: MassMatrix,
     chassis: Cholesky<f64, Const<6>>,
@@ -502,6 +503,7 @@ pub struct ContactDamper {
 }
 
 /// The right-hand side of the equations of motion before the solve.
+#[derive(Debug, Clone)]
 pub struct Assembly {
     pub mass: MassMatrix,
     pub rhs: VecQ,
@@ -597,8 +599,69 @@ impl Model {
     }
 
     /// Mass matrix, generalized forces minus velocity-product terms, slip
-    /// and energy rates, and (into `aux`) the quantities of the outputs.
+    /// and energy rates, and (into `aux`) the quantities of the outputs:
+    /// [`Model::assemble_state`], then [`Model::add_inputs`].
     pub fn assemble(&self, s: &State, u: &Inputs, stiff: StiffTerms, aux: &mut Aux) -> Assembly {
+        let mut a = self.assemble_state(s, stiff.implicit_contact, aux);
+        self.add_inputs(s, u, stiff.implicit_brakes, &mut a);
+        a
+    }
+
+    /// The terms of the driver's and the drives' inputs, added to an
+    /// assembly of the state `s`: the engine's torque through the
+    /// differential, each brake not taken implicitly (`implicit_brakes`),
+    /// and each link's drive (a torque, or the safe state's braking when
+    /// unpowered), with their powers. Everything else depends on the state
+    /// alone, so one [`Model::assemble_state`] serves any inputs.
+    pub fn add_inputs(&self, s: &State, u: &Inputs, implicit_brakes: [bool; 4], a: &mut Assembly) {
+        let v = Self::v(s);
+        let rhs = &mut a.rhs;
+        // Drive torque at the differential carrier.
+        let w_c = 0.5 * (v[ispin(2)] + v[ispin(3)]);
+        let t_c = u.throttle * powertrain::carrier_torque_max(&self.powertrain, w_c);
+        let (t_rl, t_rr) = powertrain::rear_wheel_torques(&self.powertrain, t_c, v[ispin(2)], v[ispin(3)]);
+        let p_engine = t_c * w_c;
+        let p_diff = t_rl * v[ispin(2)] + t_rr * v[ispin(3)] - t_c * w_c;
+        rhs[ispin(2)] += t_rl;
+        rhs[ispin(3)] += t_rr;
+        let mut p_brake = 0.0;
+        let mut p_fric = 0.0;
+        let mut p_port = 0.0;
+        for (c, cp) in self.corners.iter().enumerate() {
+            let spin = ispin(c);
+            let w = v[spin];
+            if !implicit_brakes[c] {
+                let t_brake = powertrain::brake_torque(&self.brakes, cp.front, u.brake, w, s[ikappa(c)]);
+                rhs[spin] += t_brake;
+                p_brake += t_brake * w;
+            }
+            let link = ilink(c);
+            match u.links[c] {
+                LinkDrive::Locked => {}
+                LinkDrive::Torque(t) => {
+                    rhs[link] += t;
+                    p_port += t * v[link];
+                }
+                LinkDrive::Unpowered => {
+                    // The safe state's back-emf braking, friction and windage,
+                    // through the back-driven gearbox; all of it heat.
+                    let t = self.safe_state.link_torque(v[link]);
+                    rhs[link] += t;
+                    p_fric += t * v[link];
+                }
+            }
+        }
+        a.other[8 + E_ENGINE] = p_engine;
+        a.other[8 + E_DIFF] = -p_diff;
+        a.other[8 + E_BRAKES] = -p_brake;
+        a.other[8 + E_LINK_FRICTION] = -p_fric;
+        a.other[8 + E_LINK_PORT] = p_port;
+    }
+
+    /// The part of [`Model::assemble`] that depends on the state alone
+    /// (the inputs' terms are zero; `implicit_contact` leaves the tire's
+    /// low-speed contact damping out, see [`StiffTerms`]).
+    pub fn assemble_state(&self, s: &State, implicit_contact: bool, aux: &mut Aux) -> Assembly {
         let q = Self::q(s);
         let v = Self::v(s);
         let g = self.gravity;
@@ -626,27 +689,13 @@ impl Model {
         let (syaw, cyaw) = q[IYAW].sin_cos();
         let heading = Vector3::new(cyaw, syaw, 0.0);
         let lateral = Vector3::new(-syaw, cyaw, 0.0);
-        let mut p_engine = 0.0;
         let mut p_aero = 0.0;
         let mut p_slip = 0.0;
         let mut p_roll = 0.0;
         let mut p_damp = 0.0;
         let mut p_tdamp = 0.0;
-        let mut p_diff = 0.0;
-        let mut p_brake = 0.0;
-        let mut p_fric = 0.0;
-        let mut p_port = 0.0;
         let mut hub_z = [0.0; 4];
         let mut hub_dz = [0.0; 4];
-
-        // Drive torque at the differential carrier.
-        let w_c = 0.5 * (v[ispin(2)] + v[ispin(3)]);
-        let t_c = u.throttle * powertrain::carrier_torque_max(&self.powertrain, w_c);
-        let (t_rl, t_rr) = powertrain::rear_wheel_torques(&self.powertrain, t_c, v[ispin(2)], v[ispin(3)]);
-        p_engine += t_c * w_c;
-        p_diff += t_rl * v[ispin(2)] + t_rr * v[ispin(3)] - t_c * w_c;
-        rhs[ispin(2)] += t_rl;
-        rhs[ispin(3)] += t_rr;
 
         for (c, cp) in self.corners.iter().enumerate() {
             let th = q[ith(c)];
@@ -683,7 +732,7 @@ impl Model {
             let v_x = heading.dot(&v_hub);
             let kap = s[ikappa(c)];
             let sly = s[islip_y(c)];
-            let f = if stiff.implicit_contact {
+            let f = if implicit_contact {
                 tire::forces_undamped(&self.tire, kap, sly, fz, v_x)
             } else {
                 tire::forces(&self.tire, kap, sly, fz, v_sx, v_sy, v_x)
@@ -697,15 +746,10 @@ impl Model {
             other[c] = dk;
             other[4 + c] = dsy;
 
-            // Rolling resistance and brakes on the wheel spin.
+            // Rolling resistance on the wheel spin (the brakes are inputs).
             let t_roll = -self.tire.rolling_resistance * fz * cp.rolling_radius * powertrain::smooth_sign(w, self.brakes.smoothing_rad_s);
             rhs[spin] += t_roll;
             p_roll += t_roll * w;
-            if !stiff.implicit_brakes[c] {
-                let t_brake = powertrain::brake_torque(&self.brakes, cp.front, u.brake, w, kap);
-                rhs[spin] += t_brake;
-                p_brake += t_brake * w;
-            }
             wheel_spin_inertia(cp.wheel_inertia, c, &pose, &v, &mut mass, &mut rhs);
 
             // Strut between E (lower wishbone) and F (link end), eqs. (8), (14), (20).
@@ -720,20 +764,6 @@ impl Model {
             rhs[ith(c)] += (f_spring + f_damp) * dl_lw;
             rhs[link] += (f_spring + f_damp) * dl_sl;
             p_damp += f_damp * ld;
-            match u.links[c] {
-                LinkDrive::Locked => {}
-                LinkDrive::Torque(t) => {
-                    rhs[link] += t;
-                    p_port += t * v[link];
-                }
-                LinkDrive::Unpowered => {
-                    // The safe state's back-emf braking, friction and windage,
-                    // through the back-driven gearbox; all of it heat.
-                    let t = self.safe_state.link_torque(v[link]);
-                    rhs[link] += t;
-                    p_fric += t * v[link];
-                }
-            }
             aux.corners[c] = CornerAux {
                 strut_force: f_spring + f_damp,
                 strut_length: l,
@@ -774,16 +804,11 @@ impl Model {
         aux.kinetic = 0.5 * v.dot(&mass.mul(&v));
         aux.potential_gravity = pe;
         aux.spring = spring;
-        other[8 + E_ENGINE] = p_engine;
         other[8 + E_AERO] = -p_aero;
         other[8 + E_SLIP] = -p_slip;
         other[8 + E_ROLLING] = -p_roll;
         other[8 + E_DAMPER] = -p_damp;
         other[8 + E_TIRE_DAMPING] = -p_tdamp;
-        other[8 + E_DIFF] = -p_diff;
-        other[8 + E_BRAKES] = -p_brake;
-        other[8 + E_LINK_FRICTION] = -p_fric;
-        other[8 + E_LINK_PORT] = p_port;
         Assembly { mass, rhs, other }
     }
 
@@ -798,7 +823,11 @@ impl Model {
     /// ds/dt.
     pub fn derivative(&self, s: &State, u: &Inputs, stiff: StiffTerms, aux: &mut Aux) -> State {
         let a = self.assemble(s, u, stiff, aux);
-        let acc = self.accelerations(&a, &u.links);
+        Self::derivative_of(s, &a, self.accelerations(&a, &u.links))
+    }
+
+    /// ds/dt at `s` from its assembly `a` and the accelerations `acc` it gives.
+    pub fn derivative_of(s: &State, a: &Assembly, acc: VecQ) -> State {
         let mut d = State::zeros();
         for i in 0..NQ {
             d[i] = s[NQ + i];

@@ -44,6 +44,31 @@ pub struct Plant {
     output: PlantOutput,
     /// What the evaluation of `output` left behind, at the current state.
     output_aux: Aux,
+    /// That evaluation's state-only part, for the next step's first stage.
+    output_eval: Option<StateEval>,
+}
+
+/// The part of an evaluation that depends on the state alone
+/// ([`Model::assemble_state`], all terms explicit) and the factored mass
+/// matrix, at `state` with the links `locked`. The first RK4 stage of the
+/// next period starts at that same state (unless a stiff sub-step or a
+/// locking link moved it) with new inputs: it then needs only the inputs'
+/// terms and a solve, one evaluation of five saved.
+#[derive(Debug, Clone)]
+struct StateEval {
+    state: State,
+    locked: [bool; 4],
+    assembly: Assembly,
+    factor: Option<Factored>,
+}
+
+impl StateEval {
+    /// The cached part, if it is of state `s` with the links `locked`.
+    fn at(&self, s: &State, locked: [bool; 4]) -> Option<(&Assembly, &Option<Factored>)> {
+        // Bit for bit: -0.0 and 0.0 count as different, NaN never matches.
+        let same = self.locked == locked && self.state.iter().zip(s.iter()).all(|(a, b)| a.to_bits() == b.to_bits());
+        same.then_some((&self.assembly, &self.factor))
+    }
 }
 
 const ALL_LOCKED: [LinkDrive; 4] = [LinkDrive::Locked; 4];
@@ -119,8 +144,9 @@ impl Plant {
             clearance_points,
             output: PlantOutput::default(),
             output_aux: Aux::default(),
+            output_eval: None,
         };
-        (plant.output, plant.output_aux) = plant.compute_output();
+        (plant.output, plant.output_aux, plant.output_eval) = plant.compute_output();
         Ok(plant)
     }
 
@@ -163,7 +189,16 @@ impl Plant {
             let split = self.split(h, (i == 0).then_some(&self.output_aux));
             self.stiff_substep(&split, 0.5 * h);
             let s = self.state;
-            let k1 = self.model.derivative(&s, &self.inputs, split, &mut aux);
+            let cached = self.output_eval.as_ref().filter(|_| i == 0 && !split.implicit_contact).and_then(|e| e.at(&s, locked(&self.inputs.links)));
+            let k1 = match cached {
+                Some((base, factor)) => {
+                    let mut a = base.clone();
+                    self.model.add_inputs(&s, &self.inputs, split.implicit_brakes, &mut a);
+                    let acc = factor.as_ref().map_or(VecQ::from_element(f64::NAN), |f| f.solve(&a.rhs));
+                    Model::derivative_of(&s, &a, acc)
+                }
+                None => self.model.derivative(&s, &self.inputs, split, &mut aux),
+            };
             let k2 = self.model.derivative(&(s + k1 * (0.5 * h)), &self.inputs, split, &mut aux);
             let k3 = self.model.derivative(&(s + k2 * (0.5 * h)), &self.inputs, split, &mut aux);
             let k4 = self.model.derivative(&(s + k3 * h), &self.inputs, split, &mut aux);
@@ -176,7 +211,7 @@ impl Plant {
             }
         }
         self.step += 1;
-        (self.output, self.output_aux) = self.compute_output();
+        (self.output, self.output_aux, self.output_eval) = self.compute_output();
         self.output
     }
 
@@ -375,11 +410,15 @@ impl Plant {
     /// The sample of the current state. Energy, eq. (26) for the plant:
     /// E_err = (engine + link port) - (every named loss) - (E_sys - E_sys(0)),
     /// E_sys = kinetic + gravitational + spring energy from the state.
-    fn compute_output(&self) -> (PlantOutput, Aux) {
+    fn compute_output(&self) -> (PlantOutput, Aux, Option<StateEval>) {
         let s = &self.state;
         let mut aux = Aux::default();
-        let a = self.model.assemble(s, &self.inputs, StiffTerms::INCLUDED, &mut aux);
-        let acc = self.model.accelerations(&a, &self.inputs.links);
+        let base = self.model.assemble_state(s, StiffTerms::INCLUDED.implicit_contact, &mut aux);
+        let mut a = base.clone();
+        self.model.add_inputs(s, &self.inputs, StiffTerms::INCLUDED.implicit_brakes, &mut a);
+        let locked = locked(&self.inputs.links);
+        let factor = a.mass.factor(locked);
+        let acc = factor.as_ref().map_or(VecQ::from_element(f64::NAN), |f| f.solve(&a.rhs));
         let pose = Pose::new([s[IROLL], s[IPITCH], s[IYAW]], [s[NQ + IROLL], s[NQ + IPITCH], s[NQ + IYAW]]);
         let x = Vector3::new(s[0], s[1], s[2]);
         let xd = Vector3::new(s[NQ], s[NQ + 1], s[NQ + 2]);
@@ -451,7 +490,7 @@ impl Plant {
                 error_j: energy_in - energy_out - (e_sys - self.e_sys0),
             },
         };
-        (output, aux)
+        (output, aux, Some(StateEval { state: *s, locked, assembly: base, factor }))
     }
 }
 

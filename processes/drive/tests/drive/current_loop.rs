@@ -77,7 +77,7 @@ fn step_response(p: &Preset, d_axis: bool, amp: f64, periods: usize) -> StepResp
         drive.step_current(&locked(), d, q);
         for s in drive.substeps() {
             trace.push(if d_axis { s.i_dm_a } else { s.i_qm_a });
-            assert!(s.modulation <= 1.0 + 1e-12);
+            assert!(s.modulation_squared <= 1.0 + 1e-12);
         }
     }
     let peak = trace.iter().cloned().fold(f64::MIN, f64::max);

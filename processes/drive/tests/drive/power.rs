@@ -21,8 +21,8 @@ fn dc_power_stays_within_the_soft_limit_and_m_within_the_circle_at_every_substep
         for _ in 0..periods {
             let out = drive.step(&bench.input(Some(target), -11.0, ActuatorEnvelope::AccelerationBlend));
             for s in drive.substeps() {
-                assert!(s.modulation <= 1.0 + 1e-12, "m = {}", s.modulation);
-                m_max = m_max.max(s.modulation);
+                assert!(s.modulation_squared <= 1.0 + 1e-12, "m^2 = {}", s.modulation_squared);
+                m_max = m_max.max(s.modulation_squared.sqrt());
             }
             assert!(out.modulation_max <= 1.0 + 1e-12);
             p_hi = p_hi.max(out.dc_power_w);
