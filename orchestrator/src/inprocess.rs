@@ -45,6 +45,10 @@ const WRITER_QUEUE: usize = 4096;
 /// comes back from `finish` with everything recorded before it.
 struct Writer {
     tx: Option<crossbeam::channel::Sender<Vec<Batch>>>,
+    /// The writer's emptied chunks, back for reuse: no chunk is allocated
+    /// (and its pages faulted in, and unmapped again on the other core)
+    /// after the first few.
+    spent: crossbeam::channel::Receiver<Vec<Batch>>,
     /// Periods gathered before they are handed over together: one wake-up
     /// of the writer per chunk, not per period.
     chunk: Vec<Batch>,
@@ -58,35 +62,41 @@ const WRITER_CHUNK: usize = 64;
 impl Writer {
     fn spawn(mut log: Log, plant: StreamId, supervisor: Option<StreamId>, drives: Vec<StreamId>) -> Writer {
         let (tx, rx) = crossbeam::channel::bounded::<Vec<Batch>>(WRITER_QUEUE / WRITER_CHUNK);
+        let (spent_tx, spent) = crossbeam::channel::bounded::<Vec<Batch>>(WRITER_QUEUE / WRITER_CHUNK + 2);
         let failed = Arc::new(AtomicBool::new(false));
         let flag = failed.clone();
         let thread = std::thread::spawn(move || {
             let mut result: Result<(), savgs_logger::WriteError> = Ok(());
-            for chunk in rx.iter() {
+            for mut chunk in rx.iter() {
                 for b in &chunk {
                     if result.is_ok() {
+                        // The streams' segments close at the same step: one
+                        // manifest per period records them all.
                         result = (|| {
-                            log.append(plant, &b.plant)?;
+                            log.append_deferred(plant, &b.plant)?;
                             if let (Some(id), Some(r)) = (supervisor, &b.supervisor) {
-                                log.append(id, r)?;
+                                log.append_deferred(id, r)?;
                             }
                             for (id, d) in drives.iter().zip(&b.drives) {
                                 if let Some(d) = d {
-                                    log.append(*id, d)?;
+                                    log.append_deferred(*id, d)?;
                                 }
                             }
-                            Ok(())
+                            log.write_pending_manifest()
                         })();
                         if result.is_err() {
                             flag.store(true, Ordering::SeqCst);
                         }
                     }
                 }
+                chunk.clear();
+                // The simulation may have finished and stopped taking them.
+                let _ = spent_tx.try_send(chunk);
             }
             result?;
             log.finish()
         });
-        Writer { tx: Some(tx), chunk: Vec::with_capacity(WRITER_CHUNK), failed, thread: Some(thread) }
+        Writer { tx: Some(tx), spent, chunk: Vec::with_capacity(WRITER_CHUNK), failed, thread: Some(thread) }
     }
 
     /// Queues one period; false once the writer has failed.
@@ -99,7 +109,8 @@ impl Writer {
     }
 
     fn flush(&mut self) -> bool {
-        let chunk = std::mem::replace(&mut self.chunk, Vec::with_capacity(WRITER_CHUNK));
+        let fresh = self.spent.try_recv().unwrap_or_else(|_| Vec::with_capacity(WRITER_CHUNK));
+        let chunk = std::mem::replace(&mut self.chunk, fresh);
         !self.failed.load(Ordering::SeqCst) && self.tx.as_ref().is_some_and(|tx| chunk.is_empty() || tx.send(chunk).is_ok())
     }
 

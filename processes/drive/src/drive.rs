@@ -15,7 +15,7 @@ use crate::bridge::{modulation_circle, Bridge};
 use crate::energy::{Ledger, Powers};
 use crate::gearbox::Gearbox;
 use crate::io::{DriveInput, DriveOutput, LimitFlags};
-use crate::limits::{self, Limits};
+use crate::limits::{self, CurrentBounds, Envelope, Limits};
 use crate::pid::{CurrentPi, PositionPid};
 use crate::pmsm::{Currents, Pmsm};
 use crate::reference::ReferenceShaper;
@@ -60,6 +60,24 @@ pub struct SubstepSample {
     pub dc_power_w: f64,
     /// Link torque at the midpoint [N m].
     pub link_torque_nm: f64,
+}
+
+/// What one period carries from its start through its substeps to its end.
+#[derive(Debug, Clone, Copy)]
+struct Period {
+    w0: f64,
+    acc: f64,
+    w_r1: f64,
+    env: Envelope,
+    bounds: CurrentBounds,
+    reference_used: f64,
+    i_dm_ref: f64,
+    i_qm_ref: f64,
+    flags: u32,
+    torque_int: f64,
+    m2_max: f64,
+    /// v_d, v_q, m^2, di_dm/dt, di_qm/dt and K_e of the last substep.
+    last: (f64, f64, f64, f64, f64, f64),
 }
 
 #[derive(Debug, Clone, Copy)]
@@ -185,7 +203,17 @@ impl Drive {
     }
 
     fn period(&mut self, input: &DriveInput, cmd: Command) -> DriveOutput {
-        let (dt, h, g) = (self.dt, self.h, self.gbx.ratio);
+        let mut p = self.begin_period(input, cmd);
+        for k in 0..self.substeps {
+            self.substep(&mut p, k);
+        }
+        self.end_period(&p)
+    }
+
+    /// The period's part before the substeps: position loop B, Sat B1/B2,
+    /// the speed-limit feedback (23); the i_qm* the current loops track.
+    fn begin_period(&mut self, input: &DriveInput, cmd: Command) -> Period {
+        let (dt, g) = (self.dt, self.gbx.ratio);
         let w0 = finite_or_zero(input.link_speed_rad_s);
         let acc = finite_or_zero(input.link_accel_rad_s2);
         let (w_r0, w_r1) = (g * w0, g * (w0 + acc * dt));
@@ -230,102 +258,124 @@ impl Drive {
         let i_qm_ref = bounds.clamp(i_qm3 - g_fb);
 
         self.ledger.begin_period();
-        let mut torque_int = 0.0;
-        let mut m2_max: f64 = 0.0;
-        let mut last = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0); // v_d, v_q, m^2, di_dm, di_qm, k_e
-        for k in 0..self.substeps {
-            let w_link = w0 + acc * (k as f64 + 0.5) * h;
-            let w_r = g * w_link;
-            let vl = self.bridge.v_max(self.i_q_meas, self.drawing);
-            if vl.power_limited {
-                flags |= LimitFlags::POWER;
-            }
-            // K_e from the electromagnetic power mode at the substep start.
-            let k_e = self.pmsm.back_emf_constant(self.gbx.power_mode(w_r * self.pmsm.em_torque(self.x.i_qm)));
-            // C1, C2 on the sampled magnetizing currents -> m_d*, m_q*, plus
-            // the speed-voltage decoupling of eq. (2) (a feedforward the
-            // paper's Fig. 11 does not draw): with it the PI loops see the
-            // standstill R-L plant at every speed, so their discrete
-            // stability (tests/drive/current_loop.rs) holds at speed and
-            // the back-EMF does not drag the current past Sat B1/B2.
-            let w_e = self.pmsm.pole_pairs * w_r;
-            let gw = self.pmsm.gamma * w_e;
-            let ff_d = -gw * self.pmsm.l_s * self.x.i_qm * vl.inv_v_max;
-            let ff_q = gw * (self.pmsm.l_s * self.x.i_dm + k_e) * vl.inv_v_max;
-            let e_d = i_dm_ref - self.x.i_dm;
-            let e_q = i_qm_ref - self.x.i_qm;
-            // Current-limit guard: C2's gain is deliberately low (ten times
-            // C1's, paper section IV-C), so after a step of i_qm* its current
-            // can overshoot Sat B1/B2 for about a millisecond. Outside the
-            // bounds, C1's gains (stable at this rate, same plant) act on
-            // the excess and hold the current at the bound.
-            let excess = if self.x.i_qm > bounds.hi {
-                self.x.i_qm - bounds.hi
-            } else if self.x.i_qm < bounds.lo {
-                self.x.i_qm - bounds.lo
-            } else {
-                0.0
-            };
-            let guard = -self.c1.kp * excess;
-            let (md_raw, mq_raw) = (self.c1.output(e_d) + ff_d, self.c2.output(e_q) + ff_q + guard);
-            // Sat C1/C2: the modulation circle (24); v = V_max m (25).
-            let (m_d, m_q, m2, sat) = modulation_circle(md_raw, mq_raw);
-            self.c1.integrate(e_d, md_raw, sat, h);
-            self.c2.integrate(e_q, mq_raw, sat, h);
-            self.c2.integral -= self.c1.ki * excess * h;
-            if sat {
-                flags |= LimitFlags::VOLTAGE;
-            }
-            let v_max = vl.v_max;
-            let (v_d, v_q) = (v_max * m_d, v_max * m_q);
-            m2_max = m2_max.max(m2);
-            let x0 = self.x;
-            let mut mid = self.pmsm.advance(&mut self.x, v_d, v_q, w_r, k_e, h);
-            let mut k_e = k_e;
-            let mut stray = self.pmsm.stray_loss(mid.i_qm, w_r, k_e);
-            if stray < 0.0 {
-                // The torque changed sign within the substep: regenerating
-                // after all, K_e = K_t (no stray loss); redo the step.
-                self.x = x0;
-                k_e = self.pmsm.k_t();
-                mid = self.pmsm.advance(&mut self.x, v_d, v_q, w_r, k_e, h);
-                stray = self.pmsm.stray_loss(mid.i_qm, w_r, k_e);
-            }
-            self.i_q_meas = mid.i_q;
-
-            let t_out = self.pmsm.output_torque(mid.i_qm, w_r);
-            let t_lss = self.gbx.link_torque(w_r, t_out);
-            let p_bridge = Pmsm::bridge_power(v_d, v_q, mid.i_d, mid.i_q);
-            let p_dc = self.bridge.dc_power(p_bridge);
-            self.drawing = p_bridge >= 0.0;
-            let p = Powers {
-                dc: p_dc,
-                link: t_lss * w_link,
-                bridge: p_dc - p_bridge,
-                copper: self.pmsm.copper_loss(&mid),
-                core: self.pmsm.core_loss(&mid),
-                stray,
-                mechanical: self.pmsm.mechanical_loss(w_r),
-                gearbox: self.gbx.loss_at(w_r, t_out, t_lss),
-            };
-            self.ledger.add(&p, h);
-            torque_int += t_lss * h;
-            self.trace[k] = SubstepSample {
-                i_dm_a: self.x.i_dm,
-                i_qm_a: self.x.i_qm,
-                i_d_a: mid.i_d,
-                i_q_a: mid.i_q,
-                v_d_v: v_d,
-                v_q_v: v_q,
-                modulation_squared: m2,
-                v_max_v: v_max,
-                dc_power_w: p_dc,
-                link_torque_nm: t_lss,
-            };
-            last = (v_d, v_q, m2, mid.di_dm, mid.di_qm, k_e);
+        Period {
+            w0,
+            acc,
+            w_r1,
+            env,
+            bounds,
+            reference_used,
+            i_dm_ref,
+            i_qm_ref,
+            flags,
+            torque_int: 0.0,
+            m2_max: 0.0,
+            last: (0.0, 0.0, 0.0, 0.0, 0.0, 0.0),
         }
+    }
+
+    /// One electrical substep k of the period: C1/C2, Sat C1/C2, the
+    /// PMSM (2)-(5) and the gearbox (6)-(7), with its powers booked.
+    fn substep(&mut self, p: &mut Period, k: usize) {
+        let (h, g) = (self.h, self.gbx.ratio);
+        let (w0, acc, bounds, i_dm_ref, i_qm_ref) = (p.w0, p.acc, p.bounds, p.i_dm_ref, p.i_qm_ref);
+        let w_link = w0 + acc * (k as f64 + 0.5) * h;
+        let w_r = g * w_link;
+        let vl = self.bridge.v_max(self.i_q_meas, self.drawing);
+        if vl.power_limited {
+            p.flags |= LimitFlags::POWER;
+        }
+        // K_e from the electromagnetic power mode at the substep start.
+        let k_e = self.pmsm.back_emf_constant(self.gbx.power_mode(w_r * self.pmsm.em_torque(self.x.i_qm)));
+        // C1, C2 on the sampled magnetizing currents -> m_d*, m_q*, plus
+        // the speed-voltage decoupling of eq. (2) (a feedforward the
+        // paper's Fig. 11 does not draw): with it the PI loops see the
+        // standstill R-L plant at every speed, so their discrete
+        // stability (tests/drive/current_loop.rs) holds at speed and
+        // the back-EMF does not drag the current past Sat B1/B2.
+        let w_e = self.pmsm.pole_pairs * w_r;
+        let gw = self.pmsm.gamma * w_e;
+        let ff_d = -gw * self.pmsm.l_s * self.x.i_qm * vl.inv_v_max;
+        let ff_q = gw * (self.pmsm.l_s * self.x.i_dm + k_e) * vl.inv_v_max;
+        let e_d = i_dm_ref - self.x.i_dm;
+        let e_q = i_qm_ref - self.x.i_qm;
+        // Current-limit guard: C2's gain is deliberately low (ten times
+        // C1's, paper section IV-C), so after a step of i_qm* its current
+        // can overshoot Sat B1/B2 for about a millisecond. Outside the
+        // bounds, C1's gains (stable at this rate, same plant) act on
+        // the excess and hold the current at the bound.
+        let excess = if self.x.i_qm > bounds.hi {
+            self.x.i_qm - bounds.hi
+        } else if self.x.i_qm < bounds.lo {
+            self.x.i_qm - bounds.lo
+        } else {
+            0.0
+        };
+        let guard = -self.c1.kp * excess;
+        let (md_raw, mq_raw) = (self.c1.output(e_d) + ff_d, self.c2.output(e_q) + ff_q + guard);
+        // Sat C1/C2: the modulation circle (24); v = V_max m (25).
+        let (m_d, m_q, m2, sat) = modulation_circle(md_raw, mq_raw);
+        self.c1.integrate(e_d, md_raw, sat, h);
+        self.c2.integrate(e_q, mq_raw, sat, h);
+        self.c2.integral -= self.c1.ki * excess * h;
+        if sat {
+            p.flags |= LimitFlags::VOLTAGE;
+        }
+        let v_max = vl.v_max;
+        let (v_d, v_q) = (v_max * m_d, v_max * m_q);
+        p.m2_max = p.m2_max.max(m2);
+        let x0 = self.x;
+        let mut mid = self.pmsm.advance(&mut self.x, v_d, v_q, w_r, k_e, h);
+        let mut k_e = k_e;
+        let mut stray = self.pmsm.stray_loss(mid.i_qm, w_r, k_e);
+        if stray < 0.0 {
+            // The torque changed sign within the substep: regenerating
+            // after all, K_e = K_t (no stray loss); redo the step.
+            self.x = x0;
+            k_e = self.pmsm.k_t();
+            mid = self.pmsm.advance(&mut self.x, v_d, v_q, w_r, k_e, h);
+            stray = self.pmsm.stray_loss(mid.i_qm, w_r, k_e);
+        }
+        self.i_q_meas = mid.i_q;
+
+        let t_out = self.pmsm.output_torque(mid.i_qm, w_r);
+        let t_lss = self.gbx.link_torque(w_r, t_out);
+        let p_bridge = Pmsm::bridge_power(v_d, v_q, mid.i_d, mid.i_q);
+        let p_dc = self.bridge.dc_power(p_bridge);
+        self.drawing = p_bridge >= 0.0;
+        let pw = Powers {
+            dc: p_dc,
+            link: t_lss * w_link,
+            bridge: p_dc - p_bridge,
+            copper: self.pmsm.copper_loss(&mid),
+            core: self.pmsm.core_loss(&mid),
+            stray,
+            mechanical: self.pmsm.mechanical_loss(w_r),
+            gearbox: self.gbx.loss_at(w_r, t_out, t_lss),
+        };
+        self.ledger.add(&pw, h);
+        p.torque_int += t_lss * h;
+        self.trace[k] = SubstepSample {
+            i_dm_a: self.x.i_dm,
+            i_qm_a: self.x.i_qm,
+            i_d_a: mid.i_d,
+            i_q_a: mid.i_q,
+            v_d_v: v_d,
+            v_q_v: v_q,
+            modulation_squared: m2,
+            v_max_v: v_max,
+            dc_power_w: p_dc,
+            link_torque_nm: t_lss,
+        };
+        p.last = (v_d, v_q, m2, mid.di_dm, mid.di_qm, k_e);
+    }
+
+    /// The period's part after the substeps: the books and the outputs.
+    fn end_period(&mut self, p: &Period) -> DriveOutput {
+        let (dt, w_r1, env, flags) = (self.dt, p.w_r1, p.env, p.flags);
+        let (reference_used, i_qm_ref, torque_int, m2_max) = (p.reference_used, p.i_qm_ref, p.torque_int, p.m2_max);
         let mean = self.ledger.end_period(self.pmsm.magnetic_energy(self.x), dt);
-        let (v_d, v_q, m2, di_dm, di_qm, k_e) = last;
+        let (v_d, v_q, m2, di_dm, di_qm, k_e) = p.last;
         let (i_d, i_q) = self.pmsm.terminal_currents(self.x, di_dm, di_qm, w_r1, k_e);
         self.last_link_torque = torque_int / dt;
         DriveOutput {

@@ -383,6 +383,8 @@ pub struct Log {
     config: LogConfig,
     resumed: bool,
     streams: Vec<StreamWriter>,
+    /// A segment closed by [`Log::append_deferred`] that no manifest lists yet.
+    manifest_pending: bool,
     _lock: std::fs::File,
 }
 
@@ -403,7 +405,7 @@ impl Log {
             Err(std::fs::TryLockError::Error(source)) => return Err(WriteError::Io { path: lock_path, source }),
         }
         let resumed = dir.join(FILE_NAME).exists();
-        Ok(Log { dir: dir.to_path_buf(), config, resumed, streams: Vec::new(), _lock: lock })
+        Ok(Log { dir: dir.to_path_buf(), config, resumed, streams: Vec::new(), manifest_pending: false, _lock: lock })
     }
 
     pub fn dir(&self) -> &Path {
@@ -450,6 +452,30 @@ impl Log {
             self.write_manifest()?;
         }
         Ok(r)
+    }
+
+    /// [`Log::append`] without writing the manifest: a closed segment is
+    /// noted, and [`Log::write_pending_manifest`] then writes one manifest
+    /// for every segment closed since. For a caller that appends a row to
+    /// each of several streams per step, whose segments close at the same
+    /// step: one manifest for all of them, not one per stream (the manifest
+    /// lists every column of every stream, ~40 KB for a run).
+    pub fn append_deferred<T: Columns>(&mut self, id: StreamId, sample: &T) -> Result<Appended, WriteError> {
+        let r = self.stream_mut(id)?.append(sample)?;
+        if r == Appended::SegmentClosed {
+            self.manifest_pending = true;
+        }
+        Ok(r)
+    }
+
+    /// Writes the manifest if [`Log::append_deferred`] closed a segment
+    /// since it was last written.
+    pub fn write_pending_manifest(&mut self) -> Result<(), WriteError> {
+        if self.manifest_pending {
+            self.write_manifest()?;
+            self.manifest_pending = false;
+        }
+        Ok(())
     }
 
     /// Appends a row of values (in column order) to stream `id`.
