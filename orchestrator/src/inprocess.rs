@@ -23,9 +23,9 @@ use savgs_logger::{Log, LogConfig, StreamId, STREAM_DRIVES, STREAM_PLANT, STREAM
 use savgs_shell::protocol::{
     finish_drive_sample, finish_plant_sample, finish_reference_sample, initial_links, DriveModel, LinkCmd, PlantModel, ReferenceLine, SupervisorModel,
 };
-use std::sync::atomic::{AtomicBool, Ordering};
-use std::sync::Arc;
-use std::time::Instant;
+use std::sync::atomic::{AtomicBool, AtomicU8, Ordering};
+use std::sync::{Arc, Mutex};
+use std::time::{Duration, Instant};
 
 /// One period's samples, in the order the lock-step exchange makes them.
 struct Batch {
@@ -38,11 +38,68 @@ struct Batch {
 /// to ride out a slow disk write of one segment, small in memory (~2 KB each).
 const WRITER_QUEUE: usize = 4096;
 
+/// Periods per hand-over to the writer thread.
+const WRITER_CHUNK: usize = 64;
+
+/// The corners whose drives the simulation offers to the second thread
+/// each period; it steps the other two itself meanwhile.
+const OFFLOADED: [usize; 2] = [2, 3];
+
+/// How long the second thread keeps looking for work before it blocks
+/// (a period's work offered arrives every ~20 us).
+const SPIN: Duration = Duration::from_micros(200);
+
+/// The drives of the run, each behind its own lock: a drive is stepped by
+/// whichever thread runs its period (uncontended: one at a time).
+type Drives = [Mutex<Option<DriveActor>>; 4];
+
+/// Two drives' period offered to the second thread. Whoever claims it
+/// first runs it: the second thread, or the simulation itself once it has
+/// stepped its own drives. So the simulation never waits for a thread that
+/// is busy recording or not running at all; it waits only for a period the
+/// other thread has already begun (two drive periods, a few microseconds).
+/// Which thread steps a drive changes nothing in its result.
+struct Offer {
+    /// IDLE, POSTED (in `job`, not claimed), CLAIMED, DONE.
+    state: AtomicU8,
+    job: Mutex<Job>,
+}
+
+const IDLE: u8 = 0;
+const POSTED: u8 = 1;
+const CLAIMED: u8 = 2;
+const DONE: u8 = 3;
+
+struct Job {
+    sample: PlantSample,
+    /// Per offloaded corner: its reference, or None if the corner is silent.
+    references: [Option<Option<f64>>; 2],
+    results: [Option<Result<DriveSample, String>>; 2],
+}
+
+/// One period of corner `i`'s drive.
+fn step_drive(drives: &Drives, i: usize, sample: &PlantSample, reference: Option<f64>) -> Result<DriveSample, String> {
+    match drives[i].lock().unwrap_or_else(|p| p.into_inner()).as_mut() {
+        Some(d) => d.step(sample, reference),
+        None => Err("the drive was not created".into()),
+    }
+}
+
+impl Job {
+    fn run(&mut self, drives: &Drives) {
+        for ((&i, reference), result) in OFFLOADED.iter().zip(&self.references).zip(&mut self.results) {
+            *result = reference.map(|reference| step_drive(drives, i, &self.sample, reference));
+        }
+    }
+}
+
 /// The recording, on a thread of its own so that it stays off the
-/// simulation's path (on the other core where there is one). Lossless: the
-/// queue is bounded and the simulation waits when it is full. A write error
-/// stops the writer and raises `failed`, which ends the run early; the error
-/// comes back from `finish` with everything recorded before it.
+/// simulation's path (on the other core where there is one); between
+/// records that thread also takes the drive periods offered to it
+/// ([`Offer`]). Lossless: the queue is bounded and the simulation waits
+/// when it is full. A write error stops the writer and raises `failed`,
+/// which ends the run early; the error comes back from `finish` with
+/// everything recorded before it.
 struct Writer {
     tx: Option<crossbeam::channel::Sender<Vec<Batch>>>,
     /// The writer's emptied chunks, back for reuse: no chunk is allocated
@@ -53,50 +110,168 @@ struct Writer {
     /// of the writer per chunk, not per period.
     chunk: Vec<Batch>,
     failed: Arc<AtomicBool>,
+    /// None where there is no second core to offload to.
+    offer: Option<Arc<Offer>>,
+    drives: Arc<Drives>,
     thread: Option<std::thread::JoinHandle<Result<savgs_logger::Manifest, savgs_logger::WriteError>>>,
 }
 
-/// Periods per hand-over to the writer thread.
-const WRITER_CHUNK: usize = 64;
-
 impl Writer {
-    fn spawn(mut log: Log, plant: StreamId, supervisor: Option<StreamId>, drives: Vec<StreamId>) -> Writer {
+    fn spawn(mut log: Log, plant: StreamId, supervisor: Option<StreamId>, streams: Vec<StreamId>, drives: Arc<Drives>, offload: bool) -> Writer {
         let (tx, rx) = crossbeam::channel::bounded::<Vec<Batch>>(WRITER_QUEUE / WRITER_CHUNK);
         let (spent_tx, spent) = crossbeam::channel::bounded::<Vec<Batch>>(WRITER_QUEUE / WRITER_CHUNK + 2);
         let failed = Arc::new(AtomicBool::new(false));
-        let flag = failed.clone();
+        let offer = offload.then(|| {
+            Arc::new(Offer {
+                state: AtomicU8::new(IDLE),
+                job: Mutex::new(Job { sample: PlantSample::default(), references: [None; 2], results: [None, None] }),
+            })
+        });
+        let (flag, their_offer, their_drives) = (failed.clone(), offer.clone(), drives.clone());
         let thread = std::thread::spawn(move || {
             let mut result: Result<(), savgs_logger::WriteError> = Ok(());
-            for mut chunk in rx.iter() {
-                for b in &chunk {
-                    if result.is_ok() {
-                        // The streams' segments close at the same step: one
-                        // manifest per period records them all.
-                        result = (|| {
-                            log.append_deferred(plant, &b.plant)?;
-                            if let (Some(id), Some(r)) = (supervisor, &b.supervisor) {
-                                log.append_deferred(id, r)?;
-                            }
-                            for (id, d) in drives.iter().zip(&b.drives) {
-                                if let Some(d) = d {
-                                    log.append_deferred(*id, d)?;
-                                }
-                            }
-                            log.write_pending_manifest()
-                        })();
-                        if result.is_err() {
-                            flag.store(true, Ordering::SeqCst);
+            // Takes the offer if there is one; true if it did.
+            let take_offer = || match &their_offer {
+                Some(o)
+                    if o.state.load(Ordering::Acquire) == POSTED
+                        && o.state.compare_exchange(POSTED, CLAIMED, Ordering::AcqRel, Ordering::Acquire).is_ok() =>
+                {
+                    o.job.lock().unwrap_or_else(|p| p.into_inner()).run(&their_drives);
+                    o.state.store(DONE, Ordering::Release);
+                    true
+                }
+                _ => false,
+            };
+            let mut record = |b: &Batch| {
+                if result.is_ok() {
+                    // The streams' segments close at the same step: one
+                    // manifest per period records them all. An offer is
+                    // taken between two rows.
+                    result = (|| {
+                        log.append_deferred(plant, &b.plant)?;
+                        take_offer();
+                        if let (Some(id), Some(r)) = (supervisor, &b.supervisor) {
+                            log.append_deferred(id, r)?;
                         }
+                        for (id, d) in streams.iter().zip(&b.drives) {
+                            take_offer();
+                            if let Some(d) = d {
+                                log.append_deferred(*id, d)?;
+                            }
+                        }
+                        log.write_pending_manifest()
+                    })();
+                    if result.is_err() {
+                        flag.store(true, Ordering::SeqCst);
                     }
                 }
-                chunk.clear();
-                // The simulation may have finished and stopped taking them.
-                let _ = spent_tx.try_send(chunk);
+            };
+            let mut chunk: Vec<Batch> = Vec::new();
+            let mut next = 0;
+            let mut idle_since: Option<Instant> = None;
+            loop {
+                if take_offer() {
+                    idle_since = None;
+                    continue;
+                }
+                // One period's records at a time, so that an offer waits
+                // for at most one of them.
+                if next < chunk.len() {
+                    record(&chunk[next]);
+                    next += 1;
+                    idle_since = None;
+                    continue;
+                }
+                if !chunk.is_empty() {
+                    chunk.clear();
+                    // The simulation may have finished and stopped taking them.
+                    let _ = spent_tx.try_send(std::mem::take(&mut chunk));
+                    next = 0;
+                }
+                let waited = idle_since.get_or_insert_with(Instant::now).elapsed();
+                let got = if their_offer.is_none() || waited >= SPIN {
+                    // Nothing offered for a while (or nothing ever is):
+                    // block until the next chunk, looking for offers again
+                    // every millisecond.
+                    match rx.recv_timeout(Duration::from_millis(1)) {
+                        Ok(c) => Ok(c),
+                        Err(crossbeam::channel::RecvTimeoutError::Timeout) => Err(false),
+                        Err(crossbeam::channel::RecvTimeoutError::Disconnected) => Err(true),
+                    }
+                } else {
+                    match rx.try_recv() {
+                        Ok(c) => Ok(c),
+                        Err(crossbeam::channel::TryRecvError::Empty) => {
+                            std::hint::spin_loop();
+                            Err(false)
+                        }
+                        Err(crossbeam::channel::TryRecvError::Disconnected) => Err(true),
+                    }
+                };
+                match got {
+                    Ok(c) => {
+                        chunk = c;
+                        next = 0;
+                    }
+                    Err(true) => break,
+                    Err(false) => {}
+                }
             }
             result?;
             log.finish()
         });
-        Writer { tx: Some(tx), spent, chunk: Vec::with_capacity(WRITER_CHUNK), failed, thread: Some(thread) }
+        Writer { tx: Some(tx), spent, chunk: Vec::with_capacity(WRITER_CHUNK), failed, offer, drives, thread: Some(thread) }
+    }
+
+    /// Steps the drives of one period: corners `OFFLOADED` are offered to
+    /// the second thread while this one steps the others. `references[i]`
+    /// is corner i's reference, None for a silent corner.
+    fn step_drives(&self, sample: &PlantSample, references: [Option<Option<f64>>; 4]) -> [Option<Result<DriveSample, String>>; 4] {
+        let mut out: [Option<Result<DriveSample, String>>; 4] = [None, None, None, None];
+        let offer = self.offer.as_ref().filter(|_| OFFLOADED.iter().any(|&i| references[i].is_some()));
+        if let Some(o) = offer {
+            let mut job = o.job.lock().unwrap_or_else(|p| p.into_inner());
+            job.sample = *sample;
+            job.references = OFFLOADED.map(|i| references[i]);
+            job.results = [None, None];
+            drop(job);
+            o.state.store(POSTED, Ordering::Release);
+        }
+        for (i, reference) in references.iter().enumerate() {
+            if offer.is_some() && OFFLOADED.contains(&i) {
+                continue;
+            }
+            out[i] = reference.map(|reference| step_drive(&self.drives, i, sample, reference));
+        }
+        if let Some(o) = offer {
+            if o.state.compare_exchange(POSTED, CLAIMED, Ordering::AcqRel, Ordering::Acquire).is_ok() {
+                // Not taken: run it here.
+                o.job.lock().unwrap_or_else(|p| p.into_inner()).run(&self.drives);
+            } else {
+                // Taken: the other thread is stepping them now.
+                let mut spins = 0u32;
+                while o.state.load(Ordering::Acquire) != DONE {
+                    spins += 1;
+                    if spins.is_multiple_of(1024) {
+                        if self.thread.as_ref().is_none_or(|t| t.is_finished()) {
+                            break;
+                        }
+                        // It may share this core: let it run.
+                        std::thread::yield_now();
+                    }
+                    std::hint::spin_loop();
+                }
+            }
+            let mut job = o.job.lock().unwrap_or_else(|p| p.into_inner());
+            for (&i, r) in OFFLOADED.iter().zip(&mut job.results) {
+                out[i] = r.take();
+                if out[i].is_none() && references[i].is_some() {
+                    out[i] = Some(Err("the recording thread stopped while stepping this drive".into()));
+                }
+            }
+            o.state.store(IDLE, Ordering::Release);
+        }
+        out
     }
 
     /// Queues one period; false once the writer has failed.
@@ -157,11 +332,14 @@ pub fn run(spec: &CaseSpec) -> Result<CaseOutcome, Error> {
     let mut plant = PlantActor(plant);
     let dt = 1.0 / spec.preset.sim.actuator_rate_hz;
     let mut supervisor = SupervisorActor(savgs_supervisor::Supervisor::new(&spec.preset.control, spec.suspension.uses_offset(), dt));
-    let mut drives: [Option<DriveActor>; 4] = [None, None, None, None];
+    let drives: Arc<Drives> = Arc::new(std::array::from_fn(|_| Mutex::new(None)));
     let mut line = ReferenceLine::new(spec.preset.sim.supervisor_delay_steps);
     let d = line.delay();
 
-    let mut writer = Writer::spawn(log, plant_stream, sup_stream, drive_streams);
+    // A second core takes half the drives; with one core the offer would
+    // only be run by this thread after a needless hand-over.
+    let offload = active && std::thread::available_parallelism().is_ok_and(|n| n.get() >= 2);
+    let mut writer = Writer::spawn(log, plant_stream, sup_stream, drive_streams, drives.clone(), offload);
     let mut links = initial_links(spec.suspension);
     let mut drive_inc = [0u32; 4];
     let mut sample = plant.initial();
@@ -175,6 +353,7 @@ pub fn run(spec: &CaseSpec) -> Result<CaseOutcome, Error> {
             finish_reference_sample(&mut r, &sample, INCARNATION);
             line.push(r);
             batch.supervisor = Some(r);
+            let mut references = [None; 4];
             for c in Corner::ALL {
                 let i = c as usize;
                 if spec.outage.is_some_and(|o| o.corner == i && k > o.last_answer_step) {
@@ -184,14 +363,19 @@ pub fn run(spec: &CaseSpec) -> Result<CaseOutcome, Error> {
                     drive_inc[i] = 0;
                     continue;
                 }
-                if drives[i].is_none() {
-                    drives[i] = Some(
+                let mut slot = drives[i].lock().unwrap_or_else(|p| p.into_inner());
+                if slot.is_none() {
+                    *slot = Some(
                         DriveActor::new(spec.preset, c, spec.maneuver.actuator_envelope, &sample).map_err(|e| spec.err(format!("drive {c}: {e}")))?,
                     );
                 }
-                let reference = if d == 0 { line.get(k).map(|r| r.reference_rad[i]) } else { line.reference_for(k, i, true) };
-                let drive = drives[i].as_mut().expect("made above");
-                let mut out = drive.step(&sample, reference).map_err(|e| spec.err(format!("drive {c}: {e}")))?;
+                references[i] = Some(if d == 0 { line.get(k).map(|r| r.reference_rad[i]) } else { line.reference_for(k, i, true) });
+            }
+            let outs = writer.step_drives(&sample, references);
+            for (c, out) in Corner::ALL.into_iter().zip(outs) {
+                let i = c as usize;
+                let (Some(out), Some(reference)) = (out, references[i]) else { continue };
+                let mut out = out.map_err(|e| spec.err(format!("drive {c}: {e}")))?;
                 finish_drive_sample(&mut out, &sample, i, INCARNATION, reference);
                 batch.drives[i] = Some(out);
                 links[i] = LinkCmd::Torque(out.link_torque_nm);
