@@ -301,9 +301,10 @@ impl Plant {
     /// sample: faster than 1 % of the tire's low speed (not at rest) and
     /// either slower than twice it or with a braked wheel within reach of
     /// its fade band in one coarse step (see [`Plant::split`]). There the
-    /// period takes `plant_substeps_low_speed` explicit steps: the tires'
-    /// low-speed damping and the brakes' fade band are then resolved as
-    /// they act, which the end of a stop and the launch need (their pitch
+    /// period takes `plant_substeps_low_speed` steps: the tires' low-speed
+    /// damping and the brakes' fade band are then resolved as they act
+    /// (the brakes near their band still implicitly, in sub-steps that
+    /// short), which the end of a stop and the launch need (their pitch
     /// transients depend on it), while the implicit sub-steps of the
     /// coarse step damp them at once. At rest and above the low-speed
     /// regime the coarse step holds.
@@ -333,8 +334,9 @@ impl Plant {
     ///   out for the whole step.
     ///
     /// With the preset, the coarse 1 ms step takes both implicitly where
-    /// they act (|lambda| h = 14 and 3.3) and the 100 us low-speed step
-    /// takes both explicitly (1.4 and 0.33).
+    /// they act (|lambda| h = 14 and 3.3); the 125 us low-speed step takes
+    /// a brake near its band implicitly (1.74) and the contact damping
+    /// explicitly (0.41).
     fn split(&self, h: f64, aux_here: Option<&Aux>) -> StiffTerms {
         let near = self.brakes_near_band(h);
         let band = self.model.brakes.smoothing_rad_s;
