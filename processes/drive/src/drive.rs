@@ -74,7 +74,8 @@ struct Period {
     i_dm_ref: f64,
     i_qm_ref: f64,
     flags: u32,
-    torque_int: f64,
+    /// Sum of the substeps' link torques [N m].
+    torque_sum: f64,
     m2_max: f64,
     /// v_d, v_q, m^2, di_dm/dt, di_qm/dt and K_e of the last substep.
     last: (f64, f64, f64, f64, f64, f64),
@@ -268,7 +269,7 @@ impl Drive {
             i_dm_ref,
             i_qm_ref,
             flags,
-            torque_int: 0.0,
+            torque_sum: 0.0,
             m2_max: 0.0,
             last: (0.0, 0.0, 0.0, 0.0, 0.0, 0.0),
         }
@@ -353,8 +354,8 @@ impl Drive {
             mechanical: self.pmsm.mechanical_loss(w_r),
             gearbox: self.gbx.loss_at(w_r, t_out, t_lss),
         };
-        self.ledger.add(&pw, h);
-        p.torque_int += t_lss * h;
+        self.ledger.add(&pw);
+        p.torque_sum += t_lss;
         self.trace[k] = SubstepSample {
             i_dm_a: self.x.i_dm,
             i_qm_a: self.x.i_qm,
@@ -373,11 +374,11 @@ impl Drive {
     /// The period's part after the substeps: the books and the outputs.
     fn end_period(&mut self, p: &Period) -> DriveOutput {
         let (dt, w_r1, env, flags) = (self.dt, p.w_r1, p.env, p.flags);
-        let (reference_used, i_qm_ref, torque_int, m2_max) = (p.reference_used, p.i_qm_ref, p.torque_int, p.m2_max);
-        let mean = self.ledger.end_period(self.pmsm.magnetic_energy(self.x), dt);
+        let (reference_used, i_qm_ref, m2_max) = (p.reference_used, p.i_qm_ref, p.m2_max);
+        let mean = self.ledger.end_period(self.pmsm.magnetic_energy(self.x), self.h, dt);
         let (v_d, v_q, m2, di_dm, di_qm, k_e) = p.last;
         let (i_d, i_q) = self.pmsm.terminal_currents(self.x, di_dm, di_qm, w_r1, k_e);
-        self.last_link_torque = torque_int / dt;
+        self.last_link_torque = p.torque_sum * self.h / dt;
         DriveOutput {
             link_torque_nm: self.last_link_torque,
             reference_used_rad: reference_used,

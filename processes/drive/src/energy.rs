@@ -22,6 +22,17 @@ pub struct Powers {
 }
 
 impl Powers {
+    fn add(&mut self, p: &Powers) {
+        self.dc += p.dc;
+        self.link += p.link;
+        self.bridge += p.bridge;
+        self.copper += p.copper;
+        self.core += p.core;
+        self.stray += p.stray;
+        self.mechanical += p.mechanical;
+        self.gearbox += p.gearbox;
+    }
+
     fn add_scaled(&mut self, p: &Powers, h: f64) {
         self.dc += p.dc * h;
         self.link += p.link * h;
@@ -34,7 +45,9 @@ impl Powers {
     }
 }
 
-/// Energy since start, and the energy of the period being stepped [J].
+/// Energy since start [J], and the sum of the substeps' powers of the
+/// period being stepped [W] (every substep of a period is as long, so the
+/// period's energy is that sum times the substep).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Ledger {
     total: Powers,
@@ -52,19 +65,21 @@ impl Ledger {
         self.period = Powers::default();
     }
 
-    /// Books the powers `p` held over a substep of length `h`.
-    pub fn add(&mut self, p: &Powers, h: f64) {
-        self.period.add_scaled(p, h);
+    /// Books the powers `p` held over one substep.
+    pub fn add(&mut self, p: &Powers) {
+        self.period.add(p);
     }
 
-    /// Ends the period with the magnetic energy `magnetic_j` at its end;
-    /// returns the period's mean powers.
-    pub fn end_period(&mut self, magnetic_j: f64, dt: f64) -> Powers {
-        let p = self.period;
-        self.total.add_scaled(&p, 1.0);
+    /// Ends the period of substeps of length `h` with the magnetic energy
+    /// `magnetic_j` at its end; returns the period's mean powers over its
+    /// length `dt`.
+    pub fn end_period(&mut self, magnetic_j: f64, h: f64, dt: f64) -> Powers {
+        let mut e = Powers::default();
+        e.add_scaled(&self.period, h);
+        self.total.add(&e);
         self.magnetic = magnetic_j;
         let mut mean = Powers::default();
-        mean.add_scaled(&p, 1.0 / dt);
+        mean.add_scaled(&e, 1.0 / dt);
         mean
     }
 

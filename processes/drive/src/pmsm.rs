@@ -36,6 +36,9 @@ pub struct Pmsm {
     inv_w_th: f64,
     inv_gl: f64,
     r_s_over_gl: f64,
+    /// K_t and 3/2 n_pp K_t of eq. (5a), computed once.
+    k_t: f64,
+    torque_per_amp: f64,
 }
 
 /// The magnetizing currents, the electrical states [A].
@@ -87,24 +90,35 @@ impl Pmsm {
             inv_w_th: 0.0,
             inv_gl: 0.0,
             r_s_over_gl: 0.0,
+            k_t: 0.0,
+            torque_per_amp: 0.0,
         }
         .with_reciprocals()
     }
 
-    /// Sets the cached reciprocals from the parameters.
+    /// Sets the cached reciprocals and constants from the parameters.
     fn with_reciprocals(self) -> Pmsm {
         let gl = self.gamma * self.l_s;
-        Pmsm { inv_r_i: 1.0 / self.r_i, inv_w_th: 1.0 / self.w_th, inv_gl: 1.0 / gl, r_s_over_gl: self.r_s / gl, ..self }
+        let k_t = self.lam_af - self.k_s;
+        Pmsm {
+            inv_r_i: 1.0 / self.r_i,
+            inv_w_th: 1.0 / self.w_th,
+            inv_gl: 1.0 / gl,
+            r_s_over_gl: self.r_s / gl,
+            k_t,
+            torque_per_amp: 1.5 * self.pole_pairs * k_t,
+            ..self
+        }
     }
 
     /// Torque constant K_t = lam_af - K_s (eq. 5a) [V s/rad].
     pub fn k_t(&self) -> f64 {
-        self.lam_af - self.k_s
+        self.k_t
     }
 
     /// dT_em / d i_qm = 3/2 n_pp K_t [N m/A] (eq. 5a).
     pub fn torque_per_amp(&self) -> f64 {
-        1.5 * self.pole_pairs * self.k_t()
+        self.torque_per_amp
     }
 
     /// Back-EMF constant K_e (eq. 5): lam_af motoring, lam_af - K_s
@@ -246,6 +260,8 @@ mod tests {
             inv_w_th: 0.0,
             inv_gl: 0.0,
             r_s_over_gl: 0.0,
+            k_t: 0.0,
+            torque_per_amp: 0.0,
         }
         .with_reciprocals()
     }
