@@ -19,7 +19,7 @@ extern "C" {
 
 /* The protocol version every Header carries. */
 /* Bumped whenever the layout or meaning of any sample changes. */
-#define SAVGS_PROTOCOL_VERSION 6u
+#define SAVGS_PROTOCOL_VERSION 7u
 
 /* Corner indices of every per-corner array ([T; 4] fields), and of
  * SenderId::drive. */
@@ -136,6 +136,9 @@ typedef enum SavgsCommand {
 /* The drives, the supervisor (and the orchestrator) wake the plant. Event
  * service. */
 #define SAVGS_SERVICE_INBOX "savgs/%s/plant/inbox"
+/* The handshake: every process's hello, and the orchestrator's.
+ * Publish-subscribe of HelloSample. */
+#define SAVGS_SERVICE_HELLO "savgs/%s/hello"
 /* The node name of a process of the run. Node name. */
 #define SAVGS_SERVICE_NODE "savgs/%s/%s"
 
@@ -146,6 +149,7 @@ typedef enum SavgsCommand {
 #define SAVGS_TYPE_NAME_REFERENCE_SAMPLE "savgs::ReferenceSample"
 #define SAVGS_TYPE_NAME_STATUS_SAMPLE "savgs::StatusSample"
 #define SAVGS_TYPE_NAME_CONTROL_SAMPLE "savgs::ControlSample"
+#define SAVGS_TYPE_NAME_HELLO_SAMPLE "savgs::Hello"
 
 /* Who sent a sample. Size 40 bytes, alignment 8. */
 typedef struct SavgsHeader {
@@ -393,6 +397,37 @@ typedef struct SavgsControlSample {
     uint32_t _pad; /* offset 52 */
 } SavgsControlSample;
 
+/* The handshake, on the run's hello service: every process publishes one
+ * before it opens any other service of the run, and the orchestrator publishes
+ * its own first. Its layout never changes, whatever PROTOCOL_VERSION says, and
+ * it has no Header: two sides of different versions can always read each
+ * other's and say which values differ (an external process is refused on a
+ * mismatch). Size 40 bytes, alignment 4. */
+typedef struct SavgsHelloSample {
+    /* PROTOCOL_VERSION of the sender. */
+    uint32_t protocol_version; /* offset 0 */
+    /* SenderId as u32. */
+    uint32_t sender; /* offset 4 */
+    /* The sender's incarnation (1 for a process the orchestrator did not
+     * start). */
+    uint32_t incarnation; /* offset 8 */
+    /* The sender's process id: the orchestrator watches a process it did not
+     * start through it. */
+    uint32_t pid; /* offset 12 */
+    /* Size of the sender's Header, in bytes. */
+    uint32_t header_size; /* offset 16 */
+    /* Size of the sender's PlantSample, in bytes. */
+    uint32_t plant_sample_size; /* offset 20 */
+    /* Size of the sender's DriveSample, in bytes. */
+    uint32_t drive_sample_size; /* offset 24 */
+    /* Size of the sender's ReferenceSample, in bytes. */
+    uint32_t reference_sample_size; /* offset 28 */
+    /* Size of the sender's StatusSample, in bytes. */
+    uint32_t status_sample_size; /* offset 32 */
+    /* Size of the sender's ControlSample, in bytes. */
+    uint32_t control_sample_size; /* offset 36 */
+} SavgsHelloSample;
+
 #ifdef __cplusplus
 #define SAVGS_STATIC_ASSERT(c, m) static_assert(c, m)
 #else
@@ -521,6 +556,17 @@ SAVGS_STATIC_ASSERT(offsetof(SavgsControlSample, command) == 40, "SavgsControlSa
 SAVGS_STATIC_ASSERT(offsetof(SavgsControlSample, source) == 44, "SavgsControlSample.source: offset");
 SAVGS_STATIC_ASSERT(offsetof(SavgsControlSample, source_incarnation) == 48, "SavgsControlSample.source_incarnation: offset");
 SAVGS_STATIC_ASSERT(offsetof(SavgsControlSample, _pad) == 52, "SavgsControlSample._pad: offset");
+SAVGS_STATIC_ASSERT(sizeof(SavgsHelloSample) == 40, "SavgsHelloSample: size");
+SAVGS_STATIC_ASSERT(offsetof(SavgsHelloSample, protocol_version) == 0, "SavgsHelloSample.protocol_version: offset");
+SAVGS_STATIC_ASSERT(offsetof(SavgsHelloSample, sender) == 4, "SavgsHelloSample.sender: offset");
+SAVGS_STATIC_ASSERT(offsetof(SavgsHelloSample, incarnation) == 8, "SavgsHelloSample.incarnation: offset");
+SAVGS_STATIC_ASSERT(offsetof(SavgsHelloSample, pid) == 12, "SavgsHelloSample.pid: offset");
+SAVGS_STATIC_ASSERT(offsetof(SavgsHelloSample, header_size) == 16, "SavgsHelloSample.header_size: offset");
+SAVGS_STATIC_ASSERT(offsetof(SavgsHelloSample, plant_sample_size) == 20, "SavgsHelloSample.plant_sample_size: offset");
+SAVGS_STATIC_ASSERT(offsetof(SavgsHelloSample, drive_sample_size) == 24, "SavgsHelloSample.drive_sample_size: offset");
+SAVGS_STATIC_ASSERT(offsetof(SavgsHelloSample, reference_sample_size) == 28, "SavgsHelloSample.reference_sample_size: offset");
+SAVGS_STATIC_ASSERT(offsetof(SavgsHelloSample, status_sample_size) == 32, "SavgsHelloSample.status_sample_size: offset");
+SAVGS_STATIC_ASSERT(offsetof(SavgsHelloSample, control_sample_size) == 36, "SavgsHelloSample.control_sample_size: offset");
 #undef SAVGS_STATIC_ASSERT
 
 #ifdef __cplusplus

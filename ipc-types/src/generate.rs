@@ -7,8 +7,8 @@
 use crate::declare::{unit_of, ConstGroup, EnumDesc, Field, FieldType, Layout};
 use crate::service::{self, Kind};
 use crate::{
-    event_id, limit, Command, ControlSample, Described, DriveSample, ErrorCode, Header, PlantSample, ProcessState, ReferenceSample, SenderId,
-    StatusSample, CORNERS, CORNER_NAMES, LINK_CODES, PROTOCOL,
+    event_id, limit, Command, ControlSample, Described, DriveSample, ErrorCode, Header, HelloSample, PlantSample, ProcessState, ReferenceSample,
+    SenderId, StatusSample, CORNERS, CORNER_NAMES, LINK_CODES, PROTOCOL,
 };
 use std::fmt::Write;
 
@@ -23,8 +23,16 @@ pub struct Generated {
 }
 
 /// Every declared struct, the header first.
-pub fn layouts() -> [&'static Layout; 6] {
-    [&Header::LAYOUT, &PlantSample::LAYOUT, &DriveSample::LAYOUT, &ReferenceSample::LAYOUT, &StatusSample::LAYOUT, &ControlSample::LAYOUT]
+pub fn layouts() -> [&'static Layout; 7] {
+    [
+        &Header::LAYOUT,
+        &PlantSample::LAYOUT,
+        &DriveSample::LAYOUT,
+        &ReferenceSample::LAYOUT,
+        &StatusSample::LAYOUT,
+        &ControlSample::LAYOUT,
+        &HelloSample::LAYOUT,
+    ]
 }
 
 /// Every enum carried in a u32 field.

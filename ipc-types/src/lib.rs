@@ -29,7 +29,7 @@ constants! {
     /// The protocol version every [`Header`] carries.
     pub group PROTOCOL at "savgs_ipc_types" prefix "" {
         /// Bumped whenever the layout or meaning of any sample changes.
-        pub const PROTOCOL_VERSION: u32 = 6;
+        pub const PROTOCOL_VERSION: u32 = 7;
     }
 }
 
@@ -544,6 +544,84 @@ sample! {
     }
 }
 
+sample! {
+    /// The handshake, on the run's hello service: every process publishes one
+    /// before it opens any other service of the run, and the orchestrator
+    /// publishes its own first. Its layout never changes, whatever
+    /// [`PROTOCOL_VERSION`] says, and it has no [`Header`]: two sides of
+    /// different versions can always read each other's and say which values
+    /// differ (an external process is refused on a mismatch).
+    #[derive(Debug, Clone, Copy, PartialEq, Default, ZeroCopySend)]
+    #[type_name("savgs::Hello")]
+    #[layout(size = 40, align = 4)]
+    pub struct HelloSample {
+        /// [`PROTOCOL_VERSION`] of the sender.
+        pub protocol_version: u32,
+        /// [`SenderId`] as u32.
+        pub sender: u32,
+        /// The sender's incarnation (1 for a process the orchestrator did not start).
+        pub incarnation: u32,
+        /// The sender's process id: the orchestrator watches a process it did
+        /// not start through it.
+        pub pid: u32,
+        /// Size of the sender's [`Header`], in bytes.
+        pub header_size: u32,
+        /// Size of the sender's [`PlantSample`], in bytes.
+        pub plant_sample_size: u32,
+        /// Size of the sender's [`DriveSample`], in bytes.
+        pub drive_sample_size: u32,
+        /// Size of the sender's [`ReferenceSample`], in bytes.
+        pub reference_sample_size: u32,
+        /// Size of the sender's [`StatusSample`], in bytes.
+        pub status_sample_size: u32,
+        /// Size of the sender's [`ControlSample`], in bytes.
+        pub control_sample_size: u32,
+    }
+}
+
+impl HelloSample {
+    /// This build's hello for `sender` of `incarnation`, with this process's id.
+    pub fn new(sender: SenderId, incarnation: u32) -> HelloSample {
+        use core::mem::size_of;
+        HelloSample {
+            protocol_version: PROTOCOL_VERSION,
+            sender: sender as u32,
+            incarnation,
+            pid: std::process::id(),
+            header_size: size_of::<Header>() as u32,
+            plant_sample_size: size_of::<PlantSample>() as u32,
+            drive_sample_size: size_of::<DriveSample>() as u32,
+            reference_sample_size: size_of::<ReferenceSample>() as u32,
+            status_sample_size: size_of::<StatusSample>() as u32,
+            control_sample_size: size_of::<ControlSample>() as u32,
+        }
+    }
+
+    /// The values in which `self` differs from `ours`, each naming both:
+    /// `protocol version 7 (this savgs: 6)`, `ReferenceSample 144 bytes (this
+    /// savgs: 136)`. Empty when the two sides speak the same protocol.
+    pub fn mismatches(&self, ours: &HelloSample) -> Vec<String> {
+        let mut v = Vec::new();
+        if self.protocol_version != ours.protocol_version {
+            v.push(format!("protocol version {} (this savgs: {})", self.protocol_version, ours.protocol_version));
+        }
+        let sizes = [
+            ("Header", self.header_size, ours.header_size),
+            ("PlantSample", self.plant_sample_size, ours.plant_sample_size),
+            ("DriveSample", self.drive_sample_size, ours.drive_sample_size),
+            ("ReferenceSample", self.reference_sample_size, ours.reference_sample_size),
+            ("StatusSample", self.status_sample_size, ours.status_sample_size),
+            ("ControlSample", self.control_sample_size, ours.control_sample_size),
+        ];
+        for (name, theirs, mine) in sizes {
+            if theirs != mine {
+                v.push(format!("{name} {theirs} bytes (this savgs: {mine} bytes)"));
+            }
+        }
+        v
+    }
+}
+
 /// Event ids on the wake and inbox event services.
 pub mod event_id {
     constants! {
@@ -573,7 +651,7 @@ pub mod service {
         };
     }
 
-    use crate::{ControlSample, Described, DriveSample, Layout, PlantSample, ReferenceSample, StatusSample};
+    use crate::{ControlSample, Described, DriveSample, HelloSample, Layout, PlantSample, ReferenceSample, StatusSample};
 
     /// What a service carries.
     #[derive(Debug, Clone, Copy)]
@@ -614,6 +692,8 @@ pub mod service {
         WAKE = "savgs/{run_id}/plant/wake", Kind::Event;
         /// The drives, the supervisor (and the orchestrator) wake the plant.
         INBOX = "savgs/{run_id}/plant/inbox", Kind::Event;
+        /// The handshake: every process's hello, and the orchestrator's.
+        HELLO = "savgs/{run_id}/hello", Kind::PubSub(&HelloSample::LAYOUT);
         /// The node name of a process of the run.
         NODE = "savgs/{run_id}/{who}", Kind::Node;
     }

@@ -14,7 +14,7 @@ import enum
 
 # The protocol version every Header carries.
 # Bumped whenever the layout or meaning of any sample changes.
-PROTOCOL_VERSION = 6
+PROTOCOL_VERSION = 7
 
 # Corner indices of every per-corner array ([T; 4] fields), and of
 # SenderId::drive.
@@ -76,6 +76,9 @@ SERVICE_WAKE = "savgs/{run_id}/plant/wake"
 # The drives, the supervisor (and the orchestrator) wake the plant. Event
 # service.
 SERVICE_INBOX = "savgs/{run_id}/plant/inbox"
+# The handshake: every process's hello, and the orchestrator's.
+# Publish-subscribe of HelloSample.
+SERVICE_HELLO = "savgs/{run_id}/hello"
 # The node name of a process of the run. Node name.
 SERVICE_NODE = "savgs/{run_id}/{who}"
 
@@ -437,5 +440,44 @@ class ControlSample(ctypes.Structure):
         return "savgs::ControlSample"
 
 
+class HelloSample(ctypes.Structure):
+    """The handshake, on the run's hello service: every process publishes one
+    before it opens any other service of the run, and the orchestrator
+    publishes its own first. Its layout never changes, whatever
+    PROTOCOL_VERSION says, and it has no Header: two sides of different
+    versions can always read each other's and say which values differ (an
+    external process is refused on a mismatch). Size 40 bytes, alignment 4.
+    """
+
+    _fields_ = [
+        # PROTOCOL_VERSION of the sender.
+        ("protocol_version", ctypes.c_uint32),  # offset 0
+        # SenderId as u32.
+        ("sender", ctypes.c_uint32),  # offset 4
+        # The sender's incarnation (1 for a process the orchestrator did not
+        # start).
+        ("incarnation", ctypes.c_uint32),  # offset 8
+        # The sender's process id: the orchestrator watches a process it did
+        # not start through it.
+        ("pid", ctypes.c_uint32),  # offset 12
+        # Size of the sender's Header, in bytes.
+        ("header_size", ctypes.c_uint32),  # offset 16
+        # Size of the sender's PlantSample, in bytes.
+        ("plant_sample_size", ctypes.c_uint32),  # offset 20
+        # Size of the sender's DriveSample, in bytes.
+        ("drive_sample_size", ctypes.c_uint32),  # offset 24
+        # Size of the sender's ReferenceSample, in bytes.
+        ("reference_sample_size", ctypes.c_uint32),  # offset 28
+        # Size of the sender's StatusSample, in bytes.
+        ("status_sample_size", ctypes.c_uint32),  # offset 32
+        # Size of the sender's ControlSample, in bytes.
+        ("control_sample_size", ctypes.c_uint32),  # offset 36
+    ]
+
+    @staticmethod
+    def type_name() -> str:
+        return "savgs::Hello"
+
+
 # Every structure, the header first.
-STRUCTURES = (Header, PlantSample, DriveSample, ReferenceSample, StatusSample, ControlSample)
+STRUCTURES = (Header, PlantSample, DriveSample, ReferenceSample, StatusSample, ControlSample, HelloSample)
