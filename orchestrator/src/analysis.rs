@@ -82,6 +82,8 @@ pub struct RunMeta {
     /// Real time: how the processes were conditioned (policy, priorities,
     /// memory lock, timer slack).
     pub rt: Option<crate::sched::RtPlan>,
+    /// The roles left to processes the user started (`--external`).
+    pub external: Vec<String>,
 }
 
 /// summary.json: the keys documented in docs/outputs.md.
@@ -165,6 +167,10 @@ pub struct Summary {
     /// Real-time runs: the scheduling policy, each role's priority, whether
     /// memory was locked and the timer slack; null in the other modes.
     pub realtime: Option<crate::sched::RtPlan>,
+    /// The roles played by processes the user started (`savgs run
+    /// --external`): `supervisor`, `drive-FL` ...; empty when savgs started
+    /// every process.
+    pub external: Vec<String>,
 }
 
 /// The window of a phase taken as its steady part: the phase less its first
@@ -388,6 +394,7 @@ pub fn summarize(m: &Maneuver, suspension: &str, d: &RunData, meta: &RunMeta, li
         rt_wake_late_max_us: rt.as_ref().map_or(f64::NAN, |l| l.max_us),
         rt_wake_late_over_one_period: rt.as_ref().map_or(f64::NAN, |l| l.over_one_period),
         realtime: meta.rt.clone(),
+        external: meta.external.clone(),
     }
 }
 

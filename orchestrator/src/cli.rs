@@ -145,6 +145,13 @@ pub struct RunArgs {
     /// realtime. See docs/realtime-policy.md.
     #[arg(long, value_name = "other|fifo[:PRIO]|rr[:PRIO]", default_value = "other", value_parser = crate::sched::parse_sched)]
     pub sched: savgs_shell::rt::Sched,
+    /// Leave a role to a process you start yourself: `supervisor` or a drive
+    /// (`drive:FL` ... `drive:RR`); repeatable or comma separated. Each
+    /// active case prints the line to start it with and waits for it up to
+    /// startup_timeout_ms. Lock-step and real time only. See
+    /// docs/external-ecu.md.
+    #[arg(long, value_name = "ROLE", value_delimiter = ',', value_parser = crate::external::parse_role)]
+    pub external: Vec<savgs_ipc_types::SenderId>,
     /// No progress bars.
     #[arg(long)]
     pub quiet: bool,

@@ -161,10 +161,20 @@ fn run_one(
     case_dir: PathBuf,
     pin_cpu: Option<usize>,
     rt: Option<&crate::sched::RtPlan>,
+    external: &[savgs_ipc_types::SenderId],
     bar: &ProgressBar,
 ) -> Result<CaseResult, Error> {
     let stop = stop_flag();
-    let spec = CaseSpec { maneuver, maneuver_file, pin_cpu, rt: rt.cloned(), ..CaseSpec::of(setup, suspension, mode, steps, case_dir, bar, &stop) };
+    // The passive case has no supervisor or drives to leave to anyone.
+    let external = if suspension.is_active() { external.to_vec() } else { Vec::new() };
+    let spec = CaseSpec {
+        maneuver,
+        maneuver_file,
+        pin_cpu,
+        rt: rt.cloned(),
+        external,
+        ..CaseSpec::of(setup, suspension, mode, steps, case_dir, bar, &stop)
+    };
     let (outcome, result) = run_and_summarize(setup, &spec)?;
     figures::fig13_energy(&result.case_dir, &result.data, suspension)?;
     if outcome.interrupted {
@@ -193,6 +203,12 @@ pub fn run(args: &RunArgs) -> Result<RunResult, Error> {
         return Err(Error::Argument { arg: "--suspension", message: "give at least one of passive, savgs, savgs-offset".into() });
     }
     let steps = steps_for(&setup.preset, &setup.maneuver, args.duration)?;
+    if !args.external.is_empty() && args.mode == Mode::InProcess {
+        return Err(Error::Argument {
+            arg: "--external",
+            message: "a role left to an outside process needs a pipeline mode (--mode lockstep or realtime), not in-process".into(),
+        });
+    }
     // Before anything is written or started: a refused policy is an error.
     let rt = crate::sched::resolve_for(args.mode, args.sched)?;
     let run_dir = paths::create_run_dir(args.common.out.as_deref())?;
@@ -233,6 +249,7 @@ pub fn run(args: &RunArgs) -> Result<RunResult, Error> {
             run_dir.join(case.name()),
             args.pin_cpu,
             rt.as_ref(),
+            &args.external,
             &bar,
         );
         bar.finish();
@@ -417,7 +434,7 @@ pub(crate) fn run_batch(
                     bar.set_style(bar_style());
                     bar.set_prefix(job.label.clone());
                     let c = job.suspension;
-                    let r = run_one(job.setup, &job.maneuver, &job.maneuver_file, c, mode, job.steps, job.dir, None, None, &bar);
+                    let r = run_one(job.setup, &job.maneuver, &job.maneuver_file, c, mode, job.steps, job.dir, None, None, &[], &bar);
                     bar.finish_and_clear();
                     overall.inc(1);
                     if let Err(e) = &r {

@@ -221,6 +221,7 @@ pub fn run(spec: &CaseSpec) -> Result<CaseOutcome, Error> {
             processes_reset: 0,
             unnotified_samples: 0,
             rt: None,
+            external: Vec::new(),
         },
     })
 }

@@ -20,6 +20,7 @@ pub mod bench;
 pub mod cli;
 pub mod commands;
 pub mod error;
+pub mod external;
 pub mod fault;
 pub mod figures;
 pub mod inprocess;

@@ -172,6 +172,7 @@ fn run_inner(spec: &CaseSpec, run: &RunId) -> Result<CaseOutcome, Error> {
     let proc_dir = spec.case_dir.join("processes");
     std::fs::create_dir_all(&proc_dir).map_err(Error::io(&proc_dir))?;
     let mut procs = Procs(Vec::new());
+    let mut externals: Vec<External> = Vec::new();
     for (bin, sender, corner) in roster(spec) {
         let mut args = base.clone();
         if bin == "savgs-logger" {
@@ -200,13 +201,18 @@ fn run_inner(spec: &CaseSpec, run: &RunId) -> Result<CaseOutcome, Error> {
             args.extend(rt.process_args(bin));
         }
         let who = who(bin, corner);
+        if spec.external.contains(&sender) {
+            externals.push(External::announce(spec, run, sender, &launcher, &args, mode)?);
+            continue;
+        }
         let log = proc_dir.join(format!("{}.log", who.replace(' ', "-")));
         let child = Proc::spawn(&launcher, bin, &args, 1, &log).map_err(|e| spec.err(format!("{who}: {e}")))?;
         let p = Proc { who, bin, sender, args, log, incarnation: 1, restarts: 0, child, done: None };
         p.pin_logger(spec)?;
         procs.0.push(p);
     }
-    let expected: Vec<SenderId> = procs.0.iter().map(|p| p.sender).collect();
+    let mut expected: Vec<SenderId> = procs.0.iter().map(|p| p.sender).collect();
+    expected.extend(externals.iter().map(|x| x.sender));
     let startup = Duration::from_secs_f64(spec.preset.sim.startup_timeout_s);
     // In slices, so that a process that exits before it is ready (a bad
     // argument, a log directory it refuses) fails the case now, not at the
@@ -227,8 +233,21 @@ fn run_inner(spec: &CaseSpec, run: &RunId) -> Result<CaseOutcome, Error> {
             Ok(()) => break,
             Err(RunControlError::NotReady { .. }) if exited.is_empty() && t_ready.elapsed() < startup => continue,
             Err(e) => {
+                // An external process still waiting for Start leaves now.
+                let _ = control.stop();
+                let not_joined: Vec<&External> = externals.iter().filter(|x| !control.latest(x.sender).is_some_and(|s| s.state != 0)).collect();
                 let e = match e {
                     RunControlError::NotReady { missing, .. } if !exited.is_empty() => format!("not ready: {missing}"),
+                    RunControlError::NotReady { .. } if exited.is_empty() && !not_joined.is_empty() => {
+                        let x = not_joined[0];
+                        return Err(spec.err(format!(
+                            "the external {} did not join within startup_timeout_ms = {}: start it with `{}` (its join file: {})",
+                            x.who,
+                            savgs_config::num(startup.as_secs_f64() * 1e3),
+                            x.command,
+                            x.join_file.display()
+                        )));
+                    }
                     RunControlError::NotReady { missing, .. } => {
                         format!("not ready after {}: {missing}", savgs_config::num(startup.as_secs_f64()) + " s")
                     }
@@ -353,6 +372,42 @@ fn run_inner(spec: &CaseSpec, run: &RunId) -> Result<CaseOutcome, Error> {
                 }
             }
         }
+        for x in &mut externals {
+            if x.gone || stop_sent || run_over {
+                continue;
+            }
+            let lost_by_plant = plant_status.is_some_and(|ps| match x.sender {
+                SenderId::Supervisor => ps.lost_supervisor_incarnation == 1,
+                s => s.corner_index().is_some_and(|c| ps.lost_drive_incarnation[c] == 1),
+            });
+            let dead = x.pid(&control).is_some_and(|pid| !crate::external::alive(pid));
+            if !(dead || lost_by_plant) {
+                continue;
+            }
+            x.gone = true;
+            given_up += 1;
+            let what = if x.sender == SenderId::Supervisor {
+                "the drives ramp to rotation 0 and hold without references"
+            } else {
+                "its corner stays unpowered"
+            };
+            let how = if dead {
+                // A dead process makes no samples: the plant takes it as lost now.
+                control.source_lost(x.sender, 1).map_err(|e| spec.err(format!("telling the plant that {} died: {e}", x.who)))?;
+                "exited".to_string()
+            } else {
+                format!("was declared lost by the plant while still running (silent for {watchdog})")
+            };
+            let pid = x.pid(&control).map_or("unknown".to_string(), |p| p.to_string());
+            announce(
+                spec,
+                format!(
+                    "case {}: the external {} (pid {pid}) {how}; not restarted or reset (savgs did not start it, so it cannot start it again): {what} for the rest of the run",
+                    spec.suspension.name(),
+                    x.who
+                ),
+            );
+        }
         for p in &mut procs.0 {
             if p.done.is_some() {
                 continue;
@@ -419,7 +474,8 @@ fn run_inner(spec: &CaseSpec, run: &RunId) -> Result<CaseOutcome, Error> {
             );
             announce(spec, event);
         }
-        if procs.all_exited() {
+        let externals_exited = externals.iter().all(|x| x.pid(&control).is_none_or(|pid| !crate::external::alive(pid)));
+        if procs.all_exited() && externals_exited {
             break;
         }
         // Once the run is over (the plant finished, or a stop was sent),
@@ -434,6 +490,19 @@ fn run_inner(spec: &CaseSpec, run: &RunId) -> Result<CaseOutcome, Error> {
                         announce(
                             spec,
                             format!("case {}: {} still running {} s after the run ended: stopped", spec.suspension.name(), p.who, GRACE.as_secs()),
+                        );
+                    }
+                }
+                for x in &externals {
+                    if let Some(pid) = x.pid(&control).filter(|&pid| crate::external::alive(pid)) {
+                        announce(
+                            spec,
+                            format!(
+                                "case {}: the external {} (pid {pid}) still running {} s after the Stop: left alone (savgs does not stop a process it did not start)",
+                                spec.suspension.name(),
+                                x.who,
+                                GRACE.as_secs()
+                            ),
                         );
                     }
                 }
@@ -496,8 +565,49 @@ fn run_inner(spec: &CaseSpec, run: &RunId) -> Result<CaseOutcome, Error> {
             processes_reset: resets,
             unnotified_samples,
             rt,
+            external: externals.iter().map(|x| crate::external::role_file_name(x.sender)).collect(),
         },
     })
+}
+
+/// A role of the case left to a process the user starts (`--external`).
+struct External {
+    /// `supervisor`, `drive FL`.
+    who: String,
+    sender: SenderId,
+    /// What to start it with (printed, and named on a time-out).
+    command: String,
+    join_file: PathBuf,
+    /// Declared lost or dead (announced once; never restarted).
+    gone: bool,
+}
+
+impl External {
+    /// Writes the join file and prints the line to start the process with.
+    fn announce(spec: &CaseSpec, run: &RunId, sender: SenderId, launcher: &Launcher, args: &[OsString], mode: &str) -> Result<External, Error> {
+        let who = sender.name().to_string();
+        let join_file = spec.case_dir.join(format!("external-{}.json", crate::external::role_file_name(sender)));
+        let doc = crate::external::join_document(spec, run, sender, mode);
+        crate::commands::write_json(&join_file, &doc)?;
+        let command = crate::external::command(sender, &join_file, launcher.dir(), args);
+        let line = format!(
+            "{command}  # savgs: case {} waits up to startup_timeout_ms = {} for the external {who}: start it in another terminal",
+            spec.suspension.name(),
+            savgs_config::num(spec.preset.sim.startup_timeout_s * 1e3)
+        );
+        if spec.progress.is_hidden() {
+            eprintln!("{line}");
+        } else {
+            spec.progress.println(line);
+        }
+        note_event(&spec.case_dir, &format!("case {}: the {who} is external (started by the user: `{command}`)", spec.suspension.name()));
+        Ok(External { who, sender, command, join_file, gone: false })
+    }
+
+    /// Its pid, from its hello.
+    fn pid(&self, control: &RunControl) -> Option<u32> {
+        control.hello(self.sender).map(|h| h.pid)
+    }
 }
 
 /// A supervision event: appended to `<case>/events.log` and shown (above

@@ -35,6 +35,9 @@ pub struct CaseSpec<'a> {
     /// slack, checked by [`crate::sched::RtPlan::resolve`] (None:
     /// SCHED_OTHER, [`crate::sched::RtPlan::other`]).
     pub rt: Option<crate::sched::RtPlan>,
+    /// Pipeline modes: the roles left to processes the user starts
+    /// (`--external`; the passive case has no supervisor or drive to leave).
+    pub external: Vec<savgs_ipc_types::SenderId>,
 }
 
 /// A drive's outage replayed in process, as lock-step sees a drive that
@@ -98,6 +101,7 @@ impl<'a> CaseSpec<'a> {
             fault: None,
             outage: None,
             rt: None,
+            external: Vec::new(),
         }
     }
 

@@ -10,7 +10,7 @@ use iceoryx2::port::subscriber::Subscriber;
 use iceoryx2::prelude::*;
 use iceoryx2::service::port_factory::{event, publish_subscribe};
 use savgs_config::Corner;
-use savgs_ipc_types::{ControlSample, DriveSample, Header, PlantSample, ReferenceSample, StatusSample};
+use savgs_ipc_types::{ControlSample, DriveSample, Header, HelloSample, PlantSample, ReferenceSample, StatusSample};
 use std::fmt::Debug;
 use std::time::{Duration, SystemTime, UNIX_EPOCH};
 
@@ -44,6 +44,54 @@ pub const REFERENCE_HISTORY: usize = 128;
 pub use savgs_ipc_types::event_id;
 
 type PubSub<T> = publish_subscribe::PortFactory<ipc::Service, T, ()>;
+
+/// Most nodes on one service (every process of a run, restarts, externals).
+pub const MAX_NODES: usize = 32;
+/// Highest event id on the run's event services.
+pub const EVENT_ID_MAX: usize = 16;
+
+/// The settings of one publish-subscribe service of the run. Every process
+/// opens a service with the same settings, an external one too (the
+/// orchestrator writes them into its join file); the rest is common:
+/// [`MAX_NODES`], a subscriber buffer of up to [`MAX_BUFFER`], 2 borrowed
+/// samples, safe overflow.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct PubSubQos {
+    pub max_publishers: usize,
+    pub max_subscribers: usize,
+    pub history: usize,
+}
+
+/// The settings of one event service of the run ([`MAX_NODES`] and
+/// [`EVENT_ID_MAX`] besides).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct EventQos {
+    pub max_notifiers: usize,
+    pub max_listeners: usize,
+}
+
+/// Each service's settings.
+pub mod qos {
+    use super::{EventQos, PubSubQos, REFERENCE_HISTORY};
+
+    /// Plant samples: one publisher (the plant; two allow a restart to
+    /// overlap the cleanup of the old one), drives, supervisor, logger,
+    /// orchestrator and restarted drives as subscribers.
+    pub const PLANT_STATE: PubSubQos = PubSubQos { max_publishers: 2, max_subscribers: 16, history: 16 };
+    /// One corner's drive samples: restarted incarnations add publishers.
+    pub const DRIVE_STATE: PubSubQos = PubSubQos { max_publishers: 4, max_subscribers: 8, history: 4 };
+    pub const REFERENCE: PubSubQos = PubSubQos { max_publishers: 4, max_subscribers: 16, history: REFERENCE_HISTORY };
+    pub const STATUS: PubSubQos = PubSubQos { max_publishers: 24, max_subscribers: 4, history: 0 };
+    /// Control samples keep a history, so that a drive restarted after Start
+    /// sees it.
+    pub const CONTROL: PubSubQos = PubSubQos { max_publishers: 2, max_subscribers: 24, history: 4 };
+    /// Every process's hello, and the orchestrator's, which a process joining
+    /// later reads from the history.
+    pub const HELLO: PubSubQos = PubSubQos { max_publishers: 24, max_subscribers: 16, history: 1 };
+    pub const WAKE: EventQos = EventQos { max_notifiers: 4, max_listeners: 24 };
+    pub const INBOX: EventQos = EventQos { max_notifiers: 24, max_listeners: 4 };
+    pub const STATUS_EVENT: EventQos = EventQos { max_notifiers: 24, max_listeners: 4 };
+}
 
 /// A process's node on the run's services.
 pub struct Bus {
@@ -81,81 +129,79 @@ impl Bus {
         ServiceName::new(name).map_err(|e| IpcError::new(format!("service name {name}"), e))
     }
 
-    fn pubsub<T: Debug + ZeroCopySend>(
-        &self,
-        name: &str,
-        max_publishers: usize,
-        max_subscribers: usize,
-        history: usize,
-    ) -> Result<PubSub<T>, IpcError> {
+    fn pubsub<T: Debug + ZeroCopySend>(&self, name: &str, qos: PubSubQos) -> Result<PubSub<T>, IpcError> {
         self.node
             .service_builder(&Self::service_name(name)?)
             .publish_subscribe::<T>()
-            .max_publishers(max_publishers)
-            .max_subscribers(max_subscribers)
-            .max_nodes(32)
+            .max_publishers(qos.max_publishers)
+            .max_subscribers(qos.max_subscribers)
+            .max_nodes(MAX_NODES)
             .subscriber_max_buffer_size(MAX_BUFFER)
             .subscriber_max_borrowed_samples(2)
-            .history_size(history)
+            .history_size(qos.history)
             .enable_safe_overflow(true)
             .open_or_create()
             .map_err(|e| IpcError::new(format!("open service {name}"), e))
     }
 
-    fn event(&self, name: &str, max_notifiers: usize, max_listeners: usize) -> Result<event::PortFactory<ipc::Service>, IpcError> {
+    fn event(&self, name: &str, qos: EventQos) -> Result<event::PortFactory<ipc::Service>, IpcError> {
         self.node
             .service_builder(&Self::service_name(name)?)
             .event()
-            .max_notifiers(max_notifiers)
-            .max_listeners(max_listeners)
-            .max_nodes(32)
-            .event_id_max_value(16)
+            .max_notifiers(qos.max_notifiers)
+            .max_listeners(qos.max_listeners)
+            .max_nodes(MAX_NODES)
+            .event_id_max_value(EVENT_ID_MAX)
             .open_or_create()
             .map_err(|e| IpcError::new(format!("open event service {name}"), e))
     }
 
-    /// Plant samples: one publisher (the plant; two allow a restart to
-    /// overlap the cleanup of the old one), drives, supervisor, logger,
-    /// orchestrator and restarted drives as subscribers.
     pub fn plant_state(&self) -> Result<PubSub<PlantSample>, IpcError> {
-        self.pubsub(&self.run.plant_state(), 2, 16, 16)
+        self.pubsub(&self.run.plant_state(), qos::PLANT_STATE)
     }
 
-    /// One corner's drive samples: restarted incarnations add publishers.
     pub fn drive_state(&self, corner: Corner) -> Result<PubSub<DriveSample>, IpcError> {
-        self.pubsub(&self.run.drive_state(corner), 4, 8, 4)
+        self.pubsub(&self.run.drive_state(corner), qos::DRIVE_STATE)
     }
 
     pub fn reference(&self) -> Result<PubSub<ReferenceSample>, IpcError> {
-        self.pubsub(&self.run.reference(), 4, 16, REFERENCE_HISTORY)
+        self.pubsub(&self.run.reference(), qos::REFERENCE)
     }
 
     pub fn status(&self) -> Result<PubSub<StatusSample>, IpcError> {
-        self.pubsub(&self.run.status(), 24, 4, 0)
+        self.pubsub(&self.run.status(), qos::STATUS)
     }
 
-    /// Control samples keep a history, so that a drive restarted after Start
-    /// sees it.
     pub fn control(&self) -> Result<PubSub<ControlSample>, IpcError> {
-        self.pubsub(&self.run.control(), 2, 24, 4)
+        self.pubsub(&self.run.control(), qos::CONTROL)
+    }
+
+    pub fn hello(&self) -> Result<PubSub<HelloSample>, IpcError> {
+        self.pubsub(&self.run.hello(), qos::HELLO)
     }
 
     pub fn wake(&self) -> Result<event::PortFactory<ipc::Service>, IpcError> {
-        self.event(&self.run.wake(), 4, 24)
+        self.event(&self.run.wake(), qos::WAKE)
     }
 
     pub fn inbox(&self) -> Result<event::PortFactory<ipc::Service>, IpcError> {
-        self.event(&self.run.inbox(), 24, 4)
+        self.event(&self.run.inbox(), qos::INBOX)
     }
 
     pub fn status_event(&self) -> Result<event::PortFactory<ipc::Service>, IpcError> {
-        self.event(&self.run.status(), 24, 4)
+        self.event(&self.run.status(), qos::STATUS_EVENT)
     }
 
     /// A typed publisher on `factory`.
     pub fn publisher<T: Debug + ZeroCopySend + Copy + HasHeader>(&self, factory: &PubSub<T>, what: &str) -> Result<Tx<T>, IpcError> {
         let port = factory.publisher_builder().create().map_err(|e| IpcError::new(format!("publisher {what}"), e))?;
         Ok(Tx { port, what: what.to_string() })
+    }
+
+    /// The hello publisher (see [`HelloTx`]).
+    pub fn hello_publisher(&self) -> Result<HelloTx, IpcError> {
+        let port = self.hello()?.publisher_builder().create().map_err(|e| IpcError::new("publisher hello", e))?;
+        Ok(HelloTx { port })
     }
 
     /// A typed subscriber on `factory` buffering `buffer` samples.
@@ -217,6 +263,26 @@ impl<T: Debug + ZeroCopySend + Copy + HasHeader> Tx<T> {
     pub fn update_connections(&self) -> Result<(), IpcError> {
         use iceoryx2::port::update_connections::UpdateConnections;
         self.port.update_connections().map_err(|e| IpcError::new(format!("connect {}", self.what), e))
+    }
+}
+
+/// The publisher of a process's hello: kept open for the life of the
+/// process, since a subscriber cannot read a sample whose publisher is gone.
+pub struct HelloTx {
+    port: Publisher<ipc::Service, HelloSample, ()>,
+}
+
+impl HelloTx {
+    pub fn send(&self, hello: &HelloSample) -> Result<(), IpcError> {
+        let loan = self.port.loan_uninit().map_err(|e| IpcError::new("loan hello", e))?;
+        loan.write_payload(*hello).send().map_err(|e| IpcError::new("send hello", e))?;
+        Ok(())
+    }
+
+    /// Delivers the hello (the history) to subscribers that appeared since.
+    pub fn update_connections(&self) -> Result<(), IpcError> {
+        use iceoryx2::port::update_connections::UpdateConnections;
+        self.port.update_connections().map_err(|e| IpcError::new("connect hello", e))
     }
 }
 

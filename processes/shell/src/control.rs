@@ -1,9 +1,9 @@
 //! Readiness, status and commands: the processes' side (status reporter,
 //! control receiver) and the orchestrator's side ([`RunControl`]).
 
-use crate::bus::{event_id, Bus, IpcError, Rx, Tx, WaitFor, Wake, MAX_BUFFER};
+use crate::bus::{event_id, Bus, HelloTx, IpcError, Rx, Tx, WaitFor, Wake, MAX_BUFFER};
 use crate::run::RunId;
-use savgs_ipc_types::{Command, ControlSample, ErrorCode, Header, ProcessState, SenderId, StatusSample};
+use savgs_ipc_types::{Command, ControlSample, ErrorCode, Header, HelloSample, ProcessState, SenderId, StatusSample};
 use std::collections::BTreeMap;
 use std::time::{Duration, Instant};
 
@@ -14,16 +14,20 @@ pub const FAIL_LINGER: Duration = Duration::from_millis(500);
 pub struct StatusReporter {
     tx: Tx<StatusSample>,
     wake: Wake,
+    /// This process's hello, published once before the status port opens.
+    _hello: HelloTx,
     /// The status being kept; the loops update its counters in place.
     pub status: StatusSample,
 }
 
 impl StatusReporter {
     pub fn open(bus: &Bus, sender: SenderId, incarnation: u32) -> Result<StatusReporter, IpcError> {
+        let hello = bus.hello_publisher()?;
+        hello.send(&HelloSample::new(sender, incarnation))?;
         let tx = bus.publisher(&bus.status()?, "status")?;
         let wake = bus.notifier(&bus.status_event()?, "status")?;
         let status = StatusSample { header: Header::new(sender, incarnation, 0, 0.0), last_step: u64::MAX, ..StatusSample::default() };
-        Ok(StatusReporter { tx, wake, status })
+        Ok(StatusReporter { tx, wake, _hello: hello, status })
     }
 
     /// Publishes the current status and signals the orchestrator.
@@ -124,6 +128,9 @@ pub enum RunControlError {
     /// Not every expected process reported Finished in time.
     #[error("not finished after {timeout:?}: {missing}")]
     NotFinished { timeout: Duration, missing: String },
+    /// A process's hello does not match this build's protocol.
+    #[error("{who} (pid {pid}) refused: it speaks {}", differences.join(", "))]
+    Refused { who: &'static str, pid: u32, differences: Vec<String> },
 }
 
 /// The orchestrator's handle on a run: publishes Start/Stop, collects every
@@ -137,6 +144,10 @@ pub struct RunControl {
     wake: Wake,
     inbox: Wake,
     latest: BTreeMap<u32, StatusSample>,
+    hello_tx: HelloTx,
+    hello_rx: Rx<HelloSample>,
+    /// Every process's latest hello (highest incarnation), by sender.
+    hellos: BTreeMap<u32, HelloSample>,
     auto_stop: bool,
     stop_sent: bool,
 }
@@ -148,12 +159,28 @@ fn sender_name(id: u32) -> &'static str {
 impl RunControl {
     pub fn open(run: &RunId) -> Result<RunControl, IpcError> {
         let bus = Bus::open(run, "orchestrator")?;
+        let hello_tx = bus.hello_publisher()?;
+        hello_tx.send(&HelloSample::new(SenderId::Orchestrator, 1))?;
+        let hello_rx = bus.subscriber(&bus.hello()?, MAX_BUFFER, "hello")?;
         let control = bus.publisher(&bus.control()?, "control")?;
         let status_rx = bus.subscriber(&bus.status()?, MAX_BUFFER, "status")?;
         let status_wait = bus.listener(&bus.status_event()?, "status")?;
         let wake = bus.notifier(&bus.wake()?, "plant/wake")?;
         let inbox = bus.notifier(&bus.inbox()?, "plant/inbox")?;
-        Ok(RunControl { bus, control, status_rx, status_wait, wake, inbox, latest: BTreeMap::new(), auto_stop: true, stop_sent: false })
+        Ok(RunControl {
+            bus,
+            control,
+            status_rx,
+            status_wait,
+            wake,
+            inbox,
+            latest: BTreeMap::new(),
+            hello_tx,
+            hello_rx,
+            hellos: BTreeMap::new(),
+            auto_stop: true,
+            stop_sent: false,
+        })
     }
 
     pub fn bus(&self) -> &Bus {
@@ -223,6 +250,13 @@ impl RunControl {
     /// control history (the last Start) to processes started since.
     pub fn poll(&mut self) -> Result<usize, IpcError> {
         self.control.update_connections()?;
+        self.hello_tx.update_connections()?;
+        let hellos = &mut self.hellos;
+        self.hello_rx.drain(|h| {
+            if hellos.get(&h.sender).is_none_or(|old| h.incarnation >= old.incarnation) {
+                hellos.insert(h.sender, h);
+            }
+        })?;
         let latest = &mut self.latest;
         let n = self.status_rx.drain(|s| {
             let keep = latest.get(&s.header.sender).is_none_or(|old| s.header.incarnation >= old.header.incarnation);
@@ -256,6 +290,22 @@ impl RunControl {
         self.latest.values()
     }
 
+    /// The latest hello of `who` (highest incarnation).
+    pub fn hello(&self, who: SenderId) -> Option<&HelloSample> {
+        self.hellos.get(&(who as u32))
+    }
+
+    /// The first of `expected` whose hello differs from this build's
+    /// protocol (version or a sample's size), naming both values.
+    pub fn refused(&self, expected: &[SenderId]) -> Option<RunControlError> {
+        let ours = HelloSample::new(SenderId::Orchestrator, 1);
+        expected.iter().find_map(|w| {
+            let h = self.hello(*w)?;
+            let differences = h.mismatches(&ours);
+            (!differences.is_empty()).then(|| RunControlError::Refused { who: w.name(), pid: h.pid, differences })
+        })
+    }
+
     fn failed(&self, expected: &[SenderId]) -> Option<RunControlError> {
         expected.iter().find_map(|w| {
             self.latest(*w).filter(|s| s.state == ProcessState::Failed as u32).map(|s| RunControlError::Failed {
@@ -275,7 +325,7 @@ impl RunControl {
         let t0 = Instant::now();
         loop {
             self.poll()?;
-            if let Some(e) = self.failed(expected) {
+            if let Some(e) = self.refused(expected).or_else(|| self.failed(expected)) {
                 return Err(e);
             }
             let missing: Vec<&str> = expected.iter().filter(|w| !self.latest(**w).is_some_and(&done)).map(|w| w.name()).collect();

@@ -155,6 +155,11 @@ impl RunId {
         service::fill(service::INBOX, &self.0, "")
     }
 
+    /// Pub-sub of [`savgs_ipc_types::HelloSample`], the handshake: `savgs/<run-id>/hello`.
+    pub fn hello(&self) -> String {
+        service::fill(service::HELLO, &self.0, "")
+    }
+
     /// Node name of a process of the run: `savgs/<run-id>/<who>`.
     pub fn node(&self, who: &str) -> String {
         service::fill(service::NODE, &self.0, who)
