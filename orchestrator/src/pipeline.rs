@@ -149,7 +149,14 @@ fn remove_stale_domains_once() {
 pub fn run(spec: &CaseSpec) -> Result<CaseOutcome, Error> {
     remove_stale_domains_once();
     let run = RunId::new(&paths::new_run_id(spec.suspension.name())).map_err(|e| spec.err(e))?;
-    let result = run_inner(spec, &run);
+    let mut external_pids = Vec::new();
+    let result = run_inner(spec, &run, &mut external_pids);
+    // An external process that joined closes its ports first: its node
+    // would otherwise re-create what the cleanup removes.
+    let t0 = Instant::now();
+    while external_pids.iter().any(|&pid| crate::external::alive(pid)) && t0.elapsed() < GRACE {
+        std::thread::sleep(Duration::from_millis(20));
+    }
     // Whatever happened, nothing of the run may outlive it.
     let cleanup = cleanup_run(&run);
     let outcome = result?;
@@ -157,7 +164,9 @@ pub fn run(spec: &CaseSpec) -> Result<CaseOutcome, Error> {
     Ok(outcome)
 }
 
-fn run_inner(spec: &CaseSpec, run: &RunId) -> Result<CaseOutcome, Error> {
+/// `external_pids`: the processes of external roles that said hello, for
+/// [`run`] to wait for before the cleanup.
+fn run_inner(spec: &CaseSpec, run: &RunId, external_pids: &mut Vec<u32>) -> Result<CaseOutcome, Error> {
     let t0 = Instant::now();
     let log_dir = spec.log_dir();
     let launcher = Launcher::new().map_err(|e| spec.err(e))?;
@@ -221,6 +230,7 @@ fn run_inner(spec: &CaseSpec, run: &RunId) -> Result<CaseOutcome, Error> {
     loop {
         let slice = startup.saturating_sub(t_ready.elapsed()).min(Duration::from_millis(100));
         let r = control.wait_ready(&expected, slice);
+        note_external_pids(&externals, &control, external_pids);
         let exited: Vec<String> = procs
             .0
             .iter_mut()
@@ -568,6 +578,15 @@ fn run_inner(spec: &CaseSpec, run: &RunId) -> Result<CaseOutcome, Error> {
             external: externals.iter().map(|x| crate::external::role_file_name(x.sender)).collect(),
         },
     })
+}
+
+/// Adds the pids of the external processes that said hello to `pids`.
+fn note_external_pids(externals: &[External], control: &RunControl, pids: &mut Vec<u32>) {
+    for pid in externals.iter().filter_map(|x| x.pid(control)) {
+        if !pids.contains(&pid) {
+            pids.push(pid);
+        }
+    }
 }
 
 /// A role of the case left to a process the user starts (`--external`).
