@@ -245,7 +245,7 @@ fn run_inner(spec: &CaseSpec, run: &RunId, external_pids: &mut Vec<u32>) -> Resu
             Err(e) => {
                 // An external process still waiting for Start leaves now.
                 let _ = control.stop();
-                let not_joined: Vec<&External> = externals.iter().filter(|x| !control.latest(x.sender).is_some_and(|s| s.state != 0)).collect();
+                let not_joined: Vec<&External> = externals.iter().filter(|x| control.latest(x.sender).is_none_or(|s| s.state == 0)).collect();
                 let e = match e {
                     RunControlError::NotReady { missing, .. } if !exited.is_empty() => format!("not ready: {missing}"),
                     RunControlError::NotReady { .. } if exited.is_empty() && !not_joined.is_empty() => {

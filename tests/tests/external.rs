@@ -257,7 +257,7 @@ fn a_python_supervisor_of_another_protocol_version_is_refused() {
         edited_samples(d, |t| t.replace(&format!("PROTOCOL_VERSION = {ours}\n"), &format!("PROTOCOL_VERSION = {}\n", ours + 90)))
     });
     assert!(
-        t1.contains(&format!("supervisor (pid ")) && t1.contains(&format!("refused: it speaks protocol version {} (this savgs: {ours})", ours + 90)),
+        t1.contains("supervisor (pid ") && t1.contains(&format!("refused: it speaks protocol version {} (this savgs: {ours})", ours + 90)),
         "{t1}"
     );
     assert!(t2.contains(&format!("protocol version {} here, {ours} in savgs", ours + 90)), "{t2}");
