@@ -84,6 +84,10 @@ pub struct RunMeta {
     pub rt: Option<crate::sched::RtPlan>,
     /// The roles left to processes the user started (`--external`).
     pub external: Vec<String>,
+    /// Pipeline modes: the supervisor's answer latency over the run, each
+    /// reference sample's send time less its plant sample's, p50, p99 and
+    /// max [us]; None without a supervisor (in-process, passive).
+    pub supervisor_answer_us: Option<[f64; 3]>,
 }
 
 /// summary.json: the keys documented in docs/outputs.md.
@@ -171,6 +175,13 @@ pub struct Summary {
     /// --external`): `supervisor`, `drive-FL` ...; empty when savgs started
     /// every process.
     pub external: Vec<String>,
+    /// Pipeline modes: how long the supervisor took to answer, each
+    /// reference sample's send time less that of the plant sample it
+    /// answers, p50, p99 and max over the run [us]; null in-process and for
+    /// the passive car. Wall-clock figures: they differ between runs.
+    pub supervisor_answer_p50_us: f64,
+    pub supervisor_answer_p99_us: f64,
+    pub supervisor_answer_max_us: f64,
 }
 
 /// The window of a phase taken as its steady part: the phase less its first
@@ -395,6 +406,9 @@ pub fn summarize(m: &Maneuver, suspension: &str, d: &RunData, meta: &RunMeta, li
         rt_wake_late_over_one_period: rt.as_ref().map_or(f64::NAN, |l| l.over_one_period),
         realtime: meta.rt.clone(),
         external: meta.external.clone(),
+        supervisor_answer_p50_us: meta.supervisor_answer_us.map_or(f64::NAN, |a| a[0]),
+        supervisor_answer_p99_us: meta.supervisor_answer_us.map_or(f64::NAN, |a| a[1]),
+        supervisor_answer_max_us: meta.supervisor_answer_us.map_or(f64::NAN, |a| a[2]),
     }
 }
 

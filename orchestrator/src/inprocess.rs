@@ -222,6 +222,7 @@ pub fn run(spec: &CaseSpec) -> Result<CaseOutcome, Error> {
             unnotified_samples: 0,
             rt: None,
             external: Vec::new(),
+            supervisor_answer_us: None,
         },
     })
 }

@@ -281,7 +281,7 @@ pub struct JitterFile {
 }
 
 /// The steps of a stream and its u64 columns `cols`, from one read of the stream.
-fn read_u64<const N: usize>(log: &Path, stream: &str, cols: [&str; N]) -> Result<(Vec<u64>, [Vec<u64>; N]), Error> {
+pub(crate) fn read_u64<const N: usize>(log: &Path, stream: &str, cols: [&str; N]) -> Result<(Vec<u64>, [Vec<u64>; N]), Error> {
     let err = |message: String| Error::Log { path: log.to_path_buf(), message };
     let t = savgs_logger::read_stream(log, stream).map_err(|e| err(format!("{stream}: {e}")))?;
     let mut out: [Vec<u64>; N] = std::array::from_fn(|_| Vec::new());

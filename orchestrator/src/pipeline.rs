@@ -559,6 +559,7 @@ fn run_inner(spec: &CaseSpec, run: &RunId, external_pids: &mut Vec<u32>) -> Resu
         return Err(spec.err(format!("the logger did not finish its log in {}", log_dir.display())));
     }
     spec.progress.set_position(spec.steps);
+    let supervisor_answer_us = if spec.suspension.is_active() { supervisor_answer_us(&log_dir)? } else { None };
     Ok(CaseOutcome {
         fault_sent_after_step,
         log_dir,
@@ -576,8 +577,25 @@ fn run_inner(spec: &CaseSpec, run: &RunId, external_pids: &mut Vec<u32>) -> Resu
             unnotified_samples,
             rt,
             external: externals.iter().map(|x| crate::external::role_file_name(x.sender)).collect(),
+            supervisor_answer_us,
         },
     })
+}
+
+/// The supervisor's answer latency from the log: each reference sample's
+/// send time less that of the plant sample of its step, p50, p99 and max
+/// [us]; None when the supervisor answered no step.
+fn supervisor_answer_us(log_dir: &Path) -> Result<Option<[f64; 3]>, Error> {
+    let (plant_steps, [plant_sent]) = crate::jitter::read_u64(log_dir, "plant", ["send_time_ns"])?;
+    let sent: std::collections::HashMap<u64, u64> = plant_steps.into_iter().zip(plant_sent).collect();
+    let (steps, [answered]) = crate::jitter::read_u64(log_dir, "supervisor", ["send_time_ns"])?;
+    let mut us: Vec<f64> = steps.iter().zip(&answered).filter_map(|(k, &t)| sent.get(k).map(|&p| t.saturating_sub(p) as f64 * 1e-3)).collect();
+    if us.is_empty() {
+        return Ok(None);
+    }
+    us.sort_by(f64::total_cmp);
+    let at = |q: f64| us[((us.len() - 1) as f64 * q).round() as usize];
+    Ok(Some([at(0.5), at(0.99), us[us.len() - 1]]))
 }
 
 /// Adds the pids of the external processes that said hello to `pids`.
