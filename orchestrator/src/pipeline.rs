@@ -150,7 +150,13 @@ pub fn run(spec: &CaseSpec) -> Result<CaseOutcome, Error> {
     remove_stale_domains_once();
     let run = RunId::new(&paths::new_run_id(spec.suspension.name())).map_err(|e| spec.err(e))?;
     let mut external_pids = Vec::new();
-    let result = run_inner(spec, &run, &mut external_pids);
+    let mut control = RunControl::open(&run).map_err(|e| spec.err(format!("orchestrator: {e}")))?;
+    let result = run_inner(spec, &run, &mut control, &mut external_pids);
+    if result.is_err() && !external_pids.is_empty() {
+        // A case that failed tells an external process to stop too.
+        let _ = control.stop();
+    }
+    drop(control);
     // An external process that joined closes its ports first: its node
     // would otherwise re-create what the cleanup removes.
     let t0 = Instant::now();
@@ -166,11 +172,10 @@ pub fn run(spec: &CaseSpec) -> Result<CaseOutcome, Error> {
 
 /// `external_pids`: the processes of external roles that said hello, for
 /// [`run`] to wait for before the cleanup.
-fn run_inner(spec: &CaseSpec, run: &RunId, external_pids: &mut Vec<u32>) -> Result<CaseOutcome, Error> {
+fn run_inner(spec: &CaseSpec, run: &RunId, control: &mut RunControl, external_pids: &mut Vec<u32>) -> Result<CaseOutcome, Error> {
     let t0 = Instant::now();
     let log_dir = spec.log_dir();
     let launcher = Launcher::new().map_err(|e| spec.err(e))?;
-    let mut control = RunControl::open(run).map_err(|e| spec.err(format!("orchestrator: {e}")))?;
     let mode = if spec.mode == Mode::Realtime { "realtime" } else { "lockstep" };
     // Real time: every process conditioned for it (policy, memory, slack).
     let rt = (spec.mode == Mode::Realtime).then(|| spec.rt.clone().unwrap_or_else(crate::sched::RtPlan::other));
