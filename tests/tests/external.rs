@@ -273,3 +273,52 @@ fn a_python_supervisor_with_another_reference_layout_is_refused() {
     assert!(t1.contains(&format!("ReferenceSample {} bytes (this savgs: {size} bytes)", size + 8)), "{t1}");
     assert!(t2.contains(&format!("ReferenceSample {} bytes here, {size} bytes in savgs", size + 8)), "{t2}");
 }
+
+/// `--external drive:FL` with the line savgs prints (this build's own drive
+/// binary, started from outside): the same mechanism, the same bits.
+#[test]
+fn an_external_drive_started_from_the_printed_line_gives_the_same_log() {
+    let _g = serial();
+    let before = iox_entries();
+    let a = TempDir::new("ext-drive-ours");
+    let b = TempDir::new("ext-drive");
+    let out_a = a.path().to_str().unwrap();
+    let out = b.path().join("run");
+    let mut ours = Guarded::spawn(savgs(&["run", "--suspension", "savgs", "--duration", "2", "--quiet", "--out", out_a]), "savgs run (own drives)");
+    assert!(ours.wait(LIMIT).success(), "the run with savgs's own drives failed");
+    let (e1, e2) = (b.path().join("savgs.err"), b.path().join("drive.err"));
+    let args = ["run", "--suspension", "savgs", "--duration", "2", "--external", "drive:FL", "--quiet", "--out", out.to_str().unwrap()];
+    let mut s = start_savgs(&args, &e1, "savgs run --external drive:FL");
+    let command = printed_command(&mut s, &e1);
+    assert!(command.contains("savgs-drive") && command.contains("--corner FL") && command.contains("--incarnation 1"), "{command}");
+    let mut c = Command::new("sh");
+    c.args(["-c", &format!("exec {command}")]).current_dir(workspace()).stdout(Stdio::null()).stderr(std::fs::File::create(&e2).unwrap());
+    let mut d = Guarded::spawn(c, "the external drive FL");
+    let (ds, ss) = (d.wait(LIMIT), s.wait(LIMIT));
+    assert!(ss.success() && ds.success(), "savgs {ss}, drive {ds}:\n{}\n{}", read(&e1), read(&e2));
+    if let Err(diff) = savgs_logger::compare_logs(&a.path().join("savgs/log"), &out.join("savgs/log")) {
+        panic!("the run with an external drive FL differs: {diff}");
+    }
+    assert_eq!(read_json(&out.join("savgs/summary.json"))["external"], serde_json::json!(["drive-FL"]));
+    assert_clean(&before, "an external drive");
+}
+
+/// Bad `--external` arguments are exit-2 errors naming the argument.
+#[test]
+fn bad_external_arguments_are_refused_with_exit_2() {
+    let dir = TempDir::new("ext-args");
+    for (args, expect) in [
+        (vec!["run", "--external", "plant"], "unknown role `plant`"),
+        (vec!["run", "--external", "drive:XY"], "unknown role `drive:XY`"),
+        (vec!["run", "--external", "supervisor", "--mode", "in-process"], "--external: a role left to an outside process needs a pipeline mode"),
+    ] {
+        let out = dir.path().join("out");
+        let mut a = args.clone();
+        a.extend(["--quiet", "--out", out.to_str().unwrap()]);
+        let o = savgs(&a).output().unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {err}");
+        assert!(err.contains(expect), "{args:?}: {err}");
+        assert!(!out.exists(), "{args:?}: a run directory was made");
+    }
+}
