@@ -235,7 +235,7 @@ fn run_inner(spec: &CaseSpec, run: &RunId, control: &mut RunControl, external_pi
     loop {
         let slice = startup.saturating_sub(t_ready.elapsed()).min(Duration::from_millis(100));
         let r = control.wait_ready(&expected, slice);
-        note_external_pids(&externals, &control, external_pids);
+        note_external_pids(&externals, control, external_pids);
         let exited: Vec<String> = procs
             .0
             .iter_mut()
@@ -395,7 +395,7 @@ fn run_inner(spec: &CaseSpec, run: &RunId, control: &mut RunControl, external_pi
                 SenderId::Supervisor => ps.lost_supervisor_incarnation == 1,
                 s => s.corner_index().is_some_and(|c| ps.lost_drive_incarnation[c] == 1),
             });
-            let dead = x.pid(&control).is_some_and(|pid| !crate::external::alive(pid));
+            let dead = x.pid(control).is_some_and(|pid| !crate::external::alive(pid));
             if !(dead || lost_by_plant) {
                 continue;
             }
@@ -413,7 +413,7 @@ fn run_inner(spec: &CaseSpec, run: &RunId, control: &mut RunControl, external_pi
             } else {
                 format!("was declared lost by the plant while still running (silent for {watchdog})")
             };
-            let pid = x.pid(&control).map_or("unknown".to_string(), |p| p.to_string());
+            let pid = x.pid(control).map_or("unknown".to_string(), |p| p.to_string());
             announce(
                 spec,
                 format!(
@@ -489,7 +489,7 @@ fn run_inner(spec: &CaseSpec, run: &RunId, control: &mut RunControl, external_pi
             );
             announce(spec, event);
         }
-        let externals_exited = externals.iter().all(|x| x.pid(&control).is_none_or(|pid| !crate::external::alive(pid)));
+        let externals_exited = externals.iter().all(|x| x.pid(control).is_none_or(|pid| !crate::external::alive(pid)));
         if procs.all_exited() && externals_exited {
             break;
         }
@@ -509,7 +509,7 @@ fn run_inner(spec: &CaseSpec, run: &RunId, control: &mut RunControl, external_pi
                     }
                 }
                 for x in &externals {
-                    if let Some(pid) = x.pid(&control).filter(|&pid| crate::external::alive(pid)) {
+                    if let Some(pid) = x.pid(control).filter(|&pid| crate::external::alive(pid)) {
                         announce(
                             spec,
                             format!(
