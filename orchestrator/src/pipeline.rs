@@ -163,10 +163,30 @@ pub fn run(spec: &CaseSpec) -> Result<CaseOutcome, Error> {
     while external_pids.iter().any(|&pid| crate::external::alive(pid)) && t0.elapsed() < GRACE {
         std::thread::sleep(Duration::from_millis(20));
     }
-    // Whatever happened, nothing of the run may outlive it.
+    // Whatever happened, nothing of the run may outlive it; but the domain
+    // of an external process that still runs (hung, or ignoring the Stop)
+    // is its own to hold: it goes with the next savgs run once that
+    // process has ended (see `remove_stale_domains_once`).
     let cleanup = cleanup_run(&run);
     let outcome = result?;
-    cleanup.map_err(|e| spec.err(format!("cleanup of run {}: {e}", run.as_str())))?;
+    match cleanup {
+        Err(savgs_shell::launch::CleanupError::StillRunning { .. }) if external_pids.iter().any(|&pid| crate::external::alive(pid)) => {
+            let pids: Vec<String> = external_pids.iter().filter(|&&pid| crate::external::alive(pid)).map(|p| p.to_string()).collect();
+            announce(
+                spec,
+                format!(
+                    "case {}: the run's iceoryx2 domain (/dev/shm/{}*, {}) stays while the external process (pid {}) holds it; the next savgs run removes it once that process has ended",
+                    spec.suspension.name(),
+                    run.shm_prefix(),
+                    run.iox_root().display(),
+                    pids.join(", ")
+                ),
+            );
+        }
+        r => {
+            r.map_err(|e| spec.err(format!("cleanup of run {}: {e}", run.as_str())))?;
+        }
+    }
     Ok(outcome)
 }
 
@@ -633,8 +653,9 @@ impl External {
         crate::commands::write_json(&join_file, &doc)?;
         let command = crate::external::command(sender, &join_file, launcher.dir(), args);
         let line = format!(
-            "{command}  # savgs: case {} waits up to startup_timeout_ms = {} for the external {who}: start it in another terminal",
+            "{command}  # savgs: case {} (run id {}) waits up to startup_timeout_ms = {} for the external {who}: start it in another terminal",
             spec.suspension.name(),
+            run.as_str(),
             savgs_config::num(spec.preset.sim.startup_timeout_s * 1e3)
         );
         if spec.progress.is_hidden() {

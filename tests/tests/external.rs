@@ -322,3 +322,56 @@ fn bad_external_arguments_are_refused_with_exit_2() {
         assert!(!out.exists(), "{args:?}: a run directory was made");
     }
 }
+
+/// A hung Python supervisor (SIGSTOP) in lock-step: the plant declares it
+/// lost at its deadline, the drives ramp to rotation 0, the run completes;
+/// savgs neither resets nor restarts a process it did not start.
+#[test]
+fn a_hung_python_supervisor_is_declared_lost_and_left_alone() {
+    python();
+    let _g = serial();
+    let before = iox_entries();
+    let dir = TempDir::new("ext-hung");
+    let out = dir.path().join("run");
+    let (e1, e2) = (dir.path().join("savgs.err"), dir.path().join("python.err"));
+    let args = ["run", "--suspension", "savgs-offset", "--external", "supervisor", "--quiet", "--out", out.to_str().unwrap()];
+    let mut s = start_savgs(&args, &e1, "savgs run --external supervisor");
+    let command = printed_command(&mut s, &e1);
+    let p = start_external(&command, &e2, None);
+    wait_until_stepping(&mut s, &out.join("savgs-offset/log"));
+    p.signal(libc::SIGSTOP);
+    let status = s.wait(LIMIT);
+    // Whether the process is still stopped now ("T" in /proc/PID/stat).
+    let stat = std::fs::read_to_string(format!("/proc/{}/stat", p.pid())).unwrap_or_default();
+    let still_stopped = stat.rsplit(") ").next().is_some_and(|r| r.starts_with('T'));
+    assert!(status.success(), "the run failed after the external supervisor hung: {status}\n{}", read(&e1));
+    let events = read(&out.join("savgs-offset/events.log"));
+    assert!(
+        events.contains(&format!(
+            "the external supervisor (pid {}) was declared lost by the plant while still running (silent for lockstep_deadline_ms = 500); not restarted or reset",
+            p.pid()
+        )),
+        "{events}"
+    );
+    assert!(events.contains("still running 5 s after the Stop: left alone"), "{events}");
+    let sm = read_json(&out.join("savgs-offset/summary.json"));
+    assert_eq!((sm["processes_given_up"].as_u64(), sm["processes_reset"].as_u64()), (Some(1), Some(0)), "{sm}");
+    let plant = savgs_logger::read_stream(&out.join("savgs-offset/log"), "plant").unwrap();
+    let end = plant.f64("link_angle_fl_rad").unwrap().last().unwrap().to_degrees();
+    assert!(end.abs() < 1.0, "FL's link at {end:.3} deg at the end");
+    // The stopped process still holds the run's domain: savgs leaves it
+    // to the next run, once the process has ended; here the test ends it.
+    if still_stopped {
+        assert!(events.contains("the run's iceoryx2 domain") && events.contains("stays while the external process"), "{events}");
+    } else {
+        eprintln!("the stopped supervisor was continued before savgs ended (by whom is not this test's concern): {stat}");
+    }
+    drop(p);
+    let run_id = read(&e1).split("(run id ").nth(1).and_then(|r| r.split(')').next()).expect("the run id in the printed line").to_string();
+    let t0 = Instant::now();
+    while let Err(e) = savgs_shell::cleanup_run(&savgs_shell::RunId::new(&run_id).unwrap()) {
+        assert!(t0.elapsed() < Duration::from_secs(10), "cannot clean up run {run_id}: {e}");
+        std::thread::sleep(Duration::from_millis(100));
+    }
+    assert_clean(&before, "a hung external supervisor");
+}
