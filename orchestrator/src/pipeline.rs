@@ -256,7 +256,7 @@ fn run_inner(spec: &CaseSpec, run: &RunId, control: &mut RunControl, external_pi
         let slice = startup.saturating_sub(t_ready.elapsed()).min(Duration::from_millis(100));
         let r = control.wait_ready(&expected, slice);
         note_external_pids(&externals, control, external_pids);
-        let exited: Vec<String> = procs
+        let mut exited: Vec<String> = procs
             .0
             .iter_mut()
             .filter_map(|p| match p.child.try_wait() {
@@ -264,6 +264,14 @@ fn run_inner(spec: &CaseSpec, run: &RunId, control: &mut RunControl, external_pi
                 _ => None,
             })
             .collect();
+        // An external process that said hello and ended before it was ready.
+        for x in &externals {
+            if let Some(pid) = x.pid(control).filter(|&pid| !crate::external::alive(pid)) {
+                if control.latest(x.sender).is_none_or(|s| s.state == 0) {
+                    exited.push(format!("the external {} (pid {pid}) ended before it was ready (see its own output)", x.who));
+                }
+            }
+        }
         match r {
             Ok(()) => break,
             Err(RunControlError::NotReady { .. }) if exited.is_empty() && t_ready.elapsed() < startup => continue,
