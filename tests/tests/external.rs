@@ -323,9 +323,12 @@ fn bad_external_arguments_are_refused_with_exit_2() {
     }
 }
 
-/// A hung Python supervisor (SIGSTOP) in lock-step: the plant declares it
-/// lost at its deadline, the drives ramp to rotation 0, the run completes;
-/// savgs neither resets nor restarts a process it did not start.
+/// A hung Python supervisor in lock-step: from plant step 2000 on it
+/// stops answering (a `savgs` package ahead on PYTHONPATH makes its
+/// reference send block for good; the process lives on). The plant
+/// declares it lost at its deadline, the drives ramp to rotation 0, the run
+/// completes; savgs neither resets nor restarts a process it did not start,
+/// and leaves the run's domain to it while it holds it.
 #[test]
 fn a_hung_python_supervisor_is_declared_lost_and_left_alone() {
     python();
@@ -334,16 +337,17 @@ fn a_hung_python_supervisor_is_declared_lost_and_left_alone() {
     let dir = TempDir::new("ext-hung");
     let out = dir.path().join("run");
     let (e1, e2) = (dir.path().join("savgs.err"), dir.path().join("python.err"));
+    let hang = "\nimport time as _time\nimport iceoryx2 as _iox\n_send = _iox.Publisher.send_copy\n\n\ndef _send_copy(self, t):\n    if type(t).__name__ == \"ReferenceSample\" and t.header.step >= 2000:\n        while True:\n            _time.sleep(3600)\n    return _send(self, t)\n\n\n_iox.Publisher.send_copy = _send_copy\n";
+    let pkg = dir.path().join("py/savgs");
+    std::fs::create_dir_all(&pkg).unwrap();
+    let src = workspace().join("python/savgs");
+    std::fs::write(pkg.join("__init__.py"), std::fs::read_to_string(src.join("__init__.py")).unwrap() + hang).unwrap();
+    std::fs::copy(src.join("samples.py"), pkg.join("samples.py")).unwrap();
     let args = ["run", "--suspension", "savgs-offset", "--external", "supervisor", "--quiet", "--out", out.to_str().unwrap()];
     let mut s = start_savgs(&args, &e1, "savgs run --external supervisor");
     let command = printed_command(&mut s, &e1);
-    let p = start_external(&command, &e2, None);
-    wait_until_stepping(&mut s, &out.join("savgs-offset/log"));
-    p.signal(libc::SIGSTOP);
+    let p = start_external(&command, &e2, Some(&dir.path().join("py")));
     let status = s.wait(LIMIT);
-    // Whether the process is still stopped now ("T" in /proc/PID/stat).
-    let stat = std::fs::read_to_string(format!("/proc/{}/stat", p.pid())).unwrap_or_default();
-    let still_stopped = stat.rsplit(") ").next().is_some_and(|r| r.starts_with('T'));
     assert!(status.success(), "the run failed after the external supervisor hung: {status}\n{}", read(&e1));
     let events = read(&out.join("savgs-offset/events.log"));
     assert!(
@@ -354,18 +358,17 @@ fn a_hung_python_supervisor_is_declared_lost_and_left_alone() {
         "{events}"
     );
     assert!(events.contains("still running 5 s after the Stop: left alone"), "{events}");
+    assert!(events.contains("the run's iceoryx2 domain") && events.contains("stays while the external process"), "{events}");
     let sm = read_json(&out.join("savgs-offset/summary.json"));
     assert_eq!((sm["processes_given_up"].as_u64(), sm["processes_reset"].as_u64()), (Some(1), Some(0)), "{sm}");
     let plant = savgs_logger::read_stream(&out.join("savgs-offset/log"), "plant").unwrap();
+    let valid = plant.bool("reference_valid").unwrap();
+    let lost = valid.iter().position(|&v| !v).expect("the references were lost");
+    assert!(lost > 2000 && valid[lost..].iter().all(|&v| !v), "references lost from step {lost}, and never back");
     let end = plant.f64("link_angle_fl_rad").unwrap().last().unwrap().to_degrees();
     assert!(end.abs() < 1.0, "FL's link at {end:.3} deg at the end");
-    // The stopped process still holds the run's domain: savgs leaves it
-    // to the next run, once the process has ended; here the test ends it.
-    if still_stopped {
-        assert!(events.contains("the run's iceoryx2 domain") && events.contains("stays while the external process"), "{events}");
-    } else {
-        eprintln!("the stopped supervisor was continued before savgs ended (by whom is not this test's concern): {stat}");
-    }
+    // The hung process still holds the run's domain: savgs leaves it to the
+    // next run, once the process has ended; here the test ends it.
     drop(p);
     let run_id = read(&e1).split("(run id ").nth(1).and_then(|r| r.split(')').next()).expect("the run id in the printed line").to_string();
     let t0 = Instant::now();
