@@ -3,7 +3,8 @@
 //! Every type is `#[repr(C)]`, `Copy`, fixed size, without pointers,
 //! `ZeroCopySend`, with a stable `#[type_name("savgs::...")]` so that every
 //! crate that links this one connects to the same services. Every sample
-//! starts with a [`Header`].
+//! starts with a [`Header`], but for the handshake's [`HelloSample`], whose
+//! layout never changes.
 //!
 //! Every sample also implements [`Columns`]: a flat, named list of its
 //! values, which the logger writes as Parquet columns and the tests compare
