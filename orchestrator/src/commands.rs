@@ -325,6 +325,11 @@ fn write_run_outputs(run_dir: &Path, setup: &RunSetup, results: &[CaseResult], f
         setup.describe_preset(),
         table
     );
+    let external: Vec<String> =
+        summaries.iter().filter(|s| !s.external.is_empty()).map(|s| format!("{} in case {}", s.external.join(", "), s.suspension)).collect();
+    if !external.is_empty() {
+        md += &format!("\nPlayed by processes the user started (`--external`, docs/external-ecu.md): {}.\n", external.join("; "));
+    }
     if setup.maneuver.name == "m1" {
         md += &format!("\n## Against the paper (section V, manoeuvre 1)\n\n{}\n", report::table(&report::m1_rows(&summaries)));
         let ctx = report::NoteContext {

@@ -111,6 +111,11 @@ fn lockstep_with_the_python_supervisor_is_bit_identical_to_the_rust_one() {
     }
     assert_eq!(sb["samples_recorded"], sb["samples_expected"], "{sb}");
     assert!(e2.contains("finished: ") && e2.contains("plant samples answered"), "{e2}");
+    let report = read(&out.join("report.md"));
+    assert!(
+        report.contains("Played by processes the user started (`--external`, docs/external-ecu.md): supervisor in case savgs-offset."),
+        "{report}"
+    );
     let events = read(&out.join("savgs-offset/events.log"));
     assert!(events.contains("the supervisor is external (started by the user:"), "{events}");
     assert_clean(&before, "lock-step with the Python supervisor");
