@@ -82,6 +82,12 @@ pub struct RunMeta {
     /// Real time: how the processes were conditioned (policy, priorities,
     /// memory lock, timer slack).
     pub rt: Option<crate::sched::RtPlan>,
+    /// The roles left to processes the user started (`--external`).
+    pub external: Vec<String>,
+    /// Pipeline modes: the supervisor's answer latency over the run, each
+    /// reference sample's send time less its plant sample's, p50, p99 and
+    /// max [us]; None without a supervisor (in-process, passive).
+    pub supervisor_answer_us: Option<[f64; 3]>,
 }
 
 /// summary.json: the keys documented in docs/outputs.md.
@@ -165,6 +171,17 @@ pub struct Summary {
     /// Real-time runs: the scheduling policy, each role's priority, whether
     /// memory was locked and the timer slack; null in the other modes.
     pub realtime: Option<crate::sched::RtPlan>,
+    /// The roles played by processes the user started (`savgs run
+    /// --external`): `supervisor`, `drive-FL` ...; empty when savgs started
+    /// every process.
+    pub external: Vec<String>,
+    /// Pipeline modes: how long the supervisor took to answer, each
+    /// reference sample's send time less that of the plant sample it
+    /// answers, p50, p99 and max over the run [us]; null in-process and for
+    /// the passive car. Wall-clock figures: they differ between runs.
+    pub supervisor_answer_p50_us: f64,
+    pub supervisor_answer_p99_us: f64,
+    pub supervisor_answer_max_us: f64,
 }
 
 /// The window of a phase taken as its steady part: the phase less its first
@@ -388,6 +405,10 @@ pub fn summarize(m: &Maneuver, suspension: &str, d: &RunData, meta: &RunMeta, li
         rt_wake_late_max_us: rt.as_ref().map_or(f64::NAN, |l| l.max_us),
         rt_wake_late_over_one_period: rt.as_ref().map_or(f64::NAN, |l| l.over_one_period),
         realtime: meta.rt.clone(),
+        external: meta.external.clone(),
+        supervisor_answer_p50_us: meta.supervisor_answer_us.map_or(f64::NAN, |a| a[0]),
+        supervisor_answer_p99_us: meta.supervisor_answer_us.map_or(f64::NAN, |a| a[1]),
+        supervisor_answer_max_us: meta.supervisor_answer_us.map_or(f64::NAN, |a| a[2]),
     }
 }
 

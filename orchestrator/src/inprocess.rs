@@ -416,6 +416,8 @@ pub fn run(spec: &CaseSpec) -> Result<CaseOutcome, Error> {
             processes_reset: 0,
             unnotified_samples: 0,
             rt: None,
+            external: Vec::new(),
+            supervisor_answer_us: None,
         },
     })
 }

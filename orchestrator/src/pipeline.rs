@@ -149,19 +149,53 @@ fn remove_stale_domains_once() {
 pub fn run(spec: &CaseSpec) -> Result<CaseOutcome, Error> {
     remove_stale_domains_once();
     let run = RunId::new(&paths::new_run_id(spec.suspension.name())).map_err(|e| spec.err(e))?;
-    let result = run_inner(spec, &run);
-    // Whatever happened, nothing of the run may outlive it.
+    let mut external_pids = Vec::new();
+    let mut control = RunControl::open(&run).map_err(|e| spec.err(format!("orchestrator: {e}")))?;
+    let result = run_inner(spec, &run, &mut control, &mut external_pids);
+    if result.is_err() && !external_pids.is_empty() {
+        // A case that failed tells an external process to stop too.
+        let _ = control.stop();
+    }
+    drop(control);
+    // An external process that joined closes its ports first: its node
+    // would otherwise re-create what the cleanup removes.
+    let t0 = Instant::now();
+    while external_pids.iter().any(|&pid| crate::external::alive(pid)) && t0.elapsed() < GRACE {
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    // Whatever happened, nothing of the run may outlive it; but the domain
+    // of an external process that still runs (hung, or ignoring the Stop)
+    // is its own to hold: it goes with the next savgs run once that
+    // process has ended (see `remove_stale_domains_once`).
     let cleanup = cleanup_run(&run);
     let outcome = result?;
-    cleanup.map_err(|e| spec.err(format!("cleanup of run {}: {e}", run.as_str())))?;
+    match cleanup {
+        Err(savgs_shell::launch::CleanupError::StillRunning { .. }) if external_pids.iter().any(|&pid| crate::external::alive(pid)) => {
+            let pids: Vec<String> = external_pids.iter().filter(|&&pid| crate::external::alive(pid)).map(|p| p.to_string()).collect();
+            announce(
+                spec,
+                format!(
+                    "case {}: the run's iceoryx2 domain (/dev/shm/{}*, {}) stays while the external process (pid {}) holds it; the next savgs run removes it once that process has ended",
+                    spec.suspension.name(),
+                    run.shm_prefix(),
+                    run.iox_root().display(),
+                    pids.join(", ")
+                ),
+            );
+        }
+        r => {
+            r.map_err(|e| spec.err(format!("cleanup of run {}: {e}", run.as_str())))?;
+        }
+    }
     Ok(outcome)
 }
 
-fn run_inner(spec: &CaseSpec, run: &RunId) -> Result<CaseOutcome, Error> {
+/// `external_pids`: the processes of external roles that said hello, for
+/// [`run`] to wait for before the cleanup.
+fn run_inner(spec: &CaseSpec, run: &RunId, control: &mut RunControl, external_pids: &mut Vec<u32>) -> Result<CaseOutcome, Error> {
     let t0 = Instant::now();
     let log_dir = spec.log_dir();
     let launcher = Launcher::new().map_err(|e| spec.err(e))?;
-    let mut control = RunControl::open(run).map_err(|e| spec.err(format!("orchestrator: {e}")))?;
     let mode = if spec.mode == Mode::Realtime { "realtime" } else { "lockstep" };
     // Real time: every process conditioned for it (policy, memory, slack).
     let rt = (spec.mode == Mode::Realtime).then(|| spec.rt.clone().unwrap_or_else(crate::sched::RtPlan::other));
@@ -172,6 +206,7 @@ fn run_inner(spec: &CaseSpec, run: &RunId) -> Result<CaseOutcome, Error> {
     let proc_dir = spec.case_dir.join("processes");
     std::fs::create_dir_all(&proc_dir).map_err(Error::io(&proc_dir))?;
     let mut procs = Procs(Vec::new());
+    let mut externals: Vec<External> = Vec::new();
     for (bin, sender, corner) in roster(spec) {
         let mut args = base.clone();
         if bin == "savgs-logger" {
@@ -200,13 +235,18 @@ fn run_inner(spec: &CaseSpec, run: &RunId) -> Result<CaseOutcome, Error> {
             args.extend(rt.process_args(bin));
         }
         let who = who(bin, corner);
+        if spec.external.contains(&sender) {
+            externals.push(External::announce(spec, run, sender, &launcher, &args, mode)?);
+            continue;
+        }
         let log = proc_dir.join(format!("{}.log", who.replace(' ', "-")));
         let child = Proc::spawn(&launcher, bin, &args, 1, &log).map_err(|e| spec.err(format!("{who}: {e}")))?;
         let p = Proc { who, bin, sender, args, log, incarnation: 1, restarts: 0, child, done: None };
         p.pin_logger(spec)?;
         procs.0.push(p);
     }
-    let expected: Vec<SenderId> = procs.0.iter().map(|p| p.sender).collect();
+    let mut expected: Vec<SenderId> = procs.0.iter().map(|p| p.sender).collect();
+    expected.extend(externals.iter().map(|x| x.sender));
     let startup = Duration::from_secs_f64(spec.preset.sim.startup_timeout_s);
     // In slices, so that a process that exits before it is ready (a bad
     // argument, a log directory it refuses) fails the case now, not at the
@@ -215,7 +255,8 @@ fn run_inner(spec: &CaseSpec, run: &RunId) -> Result<CaseOutcome, Error> {
     loop {
         let slice = startup.saturating_sub(t_ready.elapsed()).min(Duration::from_millis(100));
         let r = control.wait_ready(&expected, slice);
-        let exited: Vec<String> = procs
+        note_external_pids(&externals, control, external_pids);
+        let mut exited: Vec<String> = procs
             .0
             .iter_mut()
             .filter_map(|p| match p.child.try_wait() {
@@ -223,12 +264,33 @@ fn run_inner(spec: &CaseSpec, run: &RunId) -> Result<CaseOutcome, Error> {
                 _ => None,
             })
             .collect();
+        // An external process that said hello and ended before it was ready.
+        for x in &externals {
+            if let Some(pid) = x.pid(control).filter(|&pid| !crate::external::alive(pid)) {
+                if control.latest(x.sender).is_none_or(|s| s.state == 0) {
+                    exited.push(format!("the external {} (pid {pid}) ended before it was ready (see its own output)", x.who));
+                }
+            }
+        }
         match r {
             Ok(()) => break,
             Err(RunControlError::NotReady { .. }) if exited.is_empty() && t_ready.elapsed() < startup => continue,
             Err(e) => {
+                // An external process still waiting for Start leaves now.
+                let _ = control.stop();
+                let not_joined: Vec<&External> = externals.iter().filter(|x| control.latest(x.sender).is_none_or(|s| s.state == 0)).collect();
                 let e = match e {
                     RunControlError::NotReady { missing, .. } if !exited.is_empty() => format!("not ready: {missing}"),
+                    RunControlError::NotReady { .. } if exited.is_empty() && !not_joined.is_empty() => {
+                        let x = not_joined[0];
+                        return Err(spec.err(format!(
+                            "the external {} did not join within startup_timeout_ms = {}: start it with `{}` (its join file: {})",
+                            x.who,
+                            savgs_config::num(startup.as_secs_f64() * 1e3),
+                            x.command,
+                            x.join_file.display()
+                        )));
+                    }
                     RunControlError::NotReady { missing, .. } => {
                         format!("not ready after {}: {missing}", savgs_config::num(startup.as_secs_f64()) + " s")
                     }
@@ -353,6 +415,42 @@ fn run_inner(spec: &CaseSpec, run: &RunId) -> Result<CaseOutcome, Error> {
                 }
             }
         }
+        for x in &mut externals {
+            if x.gone || stop_sent || run_over {
+                continue;
+            }
+            let lost_by_plant = plant_status.is_some_and(|ps| match x.sender {
+                SenderId::Supervisor => ps.lost_supervisor_incarnation == 1,
+                s => s.corner_index().is_some_and(|c| ps.lost_drive_incarnation[c] == 1),
+            });
+            let dead = x.pid(control).is_some_and(|pid| !crate::external::alive(pid));
+            if !(dead || lost_by_plant) {
+                continue;
+            }
+            x.gone = true;
+            given_up += 1;
+            let what = if x.sender == SenderId::Supervisor {
+                "the drives ramp to rotation 0 and hold without references"
+            } else {
+                "its corner stays unpowered"
+            };
+            let how = if dead {
+                // A dead process makes no samples: the plant takes it as lost now.
+                control.source_lost(x.sender, 1).map_err(|e| spec.err(format!("telling the plant that {} died: {e}", x.who)))?;
+                "exited".to_string()
+            } else {
+                format!("was declared lost by the plant while still running (silent for {watchdog})")
+            };
+            let pid = x.pid(control).map_or("unknown".to_string(), |p| p.to_string());
+            announce(
+                spec,
+                format!(
+                    "case {}: the external {} (pid {pid}) {how}; not restarted or reset (savgs did not start it, so it cannot start it again): {what} for the rest of the run",
+                    spec.suspension.name(),
+                    x.who
+                ),
+            );
+        }
         for p in &mut procs.0 {
             if p.done.is_some() {
                 continue;
@@ -419,7 +517,8 @@ fn run_inner(spec: &CaseSpec, run: &RunId) -> Result<CaseOutcome, Error> {
             );
             announce(spec, event);
         }
-        if procs.all_exited() {
+        let externals_exited = externals.iter().all(|x| x.pid(control).is_none_or(|pid| !crate::external::alive(pid)));
+        if procs.all_exited() && externals_exited {
             break;
         }
         // Once the run is over (the plant finished, or a stop was sent),
@@ -434,6 +533,19 @@ fn run_inner(spec: &CaseSpec, run: &RunId) -> Result<CaseOutcome, Error> {
                         announce(
                             spec,
                             format!("case {}: {} still running {} s after the run ended: stopped", spec.suspension.name(), p.who, GRACE.as_secs()),
+                        );
+                    }
+                }
+                for x in &externals {
+                    if let Some(pid) = x.pid(control).filter(|&pid| crate::external::alive(pid)) {
+                        announce(
+                            spec,
+                            format!(
+                                "case {}: the external {} (pid {pid}) still running {} s after the Stop: left alone (savgs does not stop a process it did not start)",
+                                spec.suspension.name(),
+                                x.who,
+                                GRACE.as_secs()
+                            ),
                         );
                     }
                 }
@@ -480,6 +592,7 @@ fn run_inner(spec: &CaseSpec, run: &RunId) -> Result<CaseOutcome, Error> {
         return Err(spec.err(format!("the logger did not finish its log in {}", log_dir.display())));
     }
     spec.progress.set_position(spec.steps);
+    let supervisor_answer_us = if spec.suspension.is_active() { supervisor_answer_us(&log_dir)? } else { None };
     Ok(CaseOutcome {
         fault_sent_after_step,
         log_dir,
@@ -496,8 +609,76 @@ fn run_inner(spec: &CaseSpec, run: &RunId) -> Result<CaseOutcome, Error> {
             processes_reset: resets,
             unnotified_samples,
             rt,
+            external: externals.iter().map(|x| crate::external::role_file_name(x.sender)).collect(),
+            supervisor_answer_us,
         },
     })
+}
+
+/// The supervisor's answer latency from the log: each reference sample's
+/// send time less that of the plant sample of its step, p50, p99 and max
+/// [us]; None when the supervisor answered no step.
+fn supervisor_answer_us(log_dir: &Path) -> Result<Option<[f64; 3]>, Error> {
+    let (plant_steps, [plant_sent]) = crate::jitter::read_u64(log_dir, "plant", ["send_time_ns"])?;
+    let sent: std::collections::HashMap<u64, u64> = plant_steps.into_iter().zip(plant_sent).collect();
+    let (steps, [answered]) = crate::jitter::read_u64(log_dir, "supervisor", ["send_time_ns"])?;
+    let mut us: Vec<f64> = steps.iter().zip(&answered).filter_map(|(k, &t)| sent.get(k).map(|&p| t.saturating_sub(p) as f64 * 1e-3)).collect();
+    if us.is_empty() {
+        return Ok(None);
+    }
+    us.sort_by(f64::total_cmp);
+    let at = |q: f64| us[((us.len() - 1) as f64 * q).round() as usize];
+    Ok(Some([at(0.5), at(0.99), us[us.len() - 1]]))
+}
+
+/// Adds the pids of the external processes that said hello to `pids`.
+fn note_external_pids(externals: &[External], control: &RunControl, pids: &mut Vec<u32>) {
+    for pid in externals.iter().filter_map(|x| x.pid(control)) {
+        if !pids.contains(&pid) {
+            pids.push(pid);
+        }
+    }
+}
+
+/// A role of the case left to a process the user starts (`--external`).
+struct External {
+    /// `supervisor`, `drive FL`.
+    who: String,
+    sender: SenderId,
+    /// What to start it with (printed, and named on a time-out).
+    command: String,
+    join_file: PathBuf,
+    /// Declared lost or dead (announced once; never restarted).
+    gone: bool,
+}
+
+impl External {
+    /// Writes the join file and prints the line to start the process with.
+    fn announce(spec: &CaseSpec, run: &RunId, sender: SenderId, launcher: &Launcher, args: &[OsString], mode: &str) -> Result<External, Error> {
+        let who = sender.name().to_string();
+        let join_file = spec.case_dir.join(format!("external-{}.json", crate::external::role_file_name(sender)));
+        let doc = crate::external::join_document(spec, run, sender, mode);
+        crate::commands::write_json(&join_file, &doc)?;
+        let command = crate::external::command(sender, &join_file, launcher.dir(), args);
+        let line = format!(
+            "{command}  # savgs: case {} (run id {}) waits up to startup_timeout_ms = {} for the external {who}: start it in another terminal",
+            spec.suspension.name(),
+            run.as_str(),
+            savgs_config::num(spec.preset.sim.startup_timeout_s * 1e3)
+        );
+        if spec.progress.is_hidden() {
+            eprintln!("{line}");
+        } else {
+            spec.progress.println(line);
+        }
+        note_event(&spec.case_dir, &format!("case {}: the {who} is external (started by the user: `{command}`)", spec.suspension.name()));
+        Ok(External { who, sender, command, join_file, gone: false })
+    }
+
+    /// Its pid, from its hello.
+    fn pid(&self, control: &RunControl) -> Option<u32> {
+        control.hello(self.sender).map(|h| h.pid)
+    }
 }
 
 /// A supervision event: appended to `<case>/events.log` and shown (above
