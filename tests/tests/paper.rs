@@ -51,6 +51,31 @@ fn f(v: &Value, key: &str) -> f64 {
     v[key].as_f64().unwrap_or_else(|| panic!("no number `{key}` in {v}"))
 }
 
+/// The figures of manoeuvre 1 that the physics-core rework (a structured
+/// mass matrix, implicit stiff terms, the 1 ms step) had to keep: those of
+/// the dense 18 x 18 core at 10 RK4 substeps (2026-12-16). The lock-step
+/// run must stay within 2 % of each (3 % for the power means).
+#[test]
+fn m1_figures_stay_within_2_percent_of_the_dense_core() {
+    let reference = [
+        ("passive", "pitch_brake_mean_deg", -1.5705, 0.02),
+        ("passive", "pitch_brake_peak_deg", -1.8116, 0.02),
+        ("passive", "pitch_accel_mean_deg", 0.6965, 0.02),
+        ("savgs", "pitch_brake_mean_deg", -0.5592, 0.02),
+        ("savgs", "pitch_brake_peak_deg", -1.2176, 0.02),
+        ("savgs-offset", "pitch_brake_mean_deg", -0.5592, 0.02),
+        ("savgs-offset", "pitch_brake_peak_deg", -0.6370, 0.02),
+        ("savgs", "power_mean_w", 90.22, 0.03),
+        ("savgs-offset", "power_mean_w", 151.06, 0.03),
+    ];
+    for (case, key, old, tol) in reference {
+        let now = f(&summary(case), key);
+        let rel = (now - old).abs() / old.abs();
+        println!("{case} {key}: {now:.4} against {old} ({:.3} %)", 100.0 * rel);
+        assert!(rel <= tol, "{case} {key}: {now:.4} is {:.2} % from the dense core's {old} (allowed {:.0} %)", 100.0 * rel, 100.0 * tol);
+    }
+}
+
 #[test]
 fn m1_savgs_holds_zero_steady_acceleration_pitch() {
     for case in ["savgs", "savgs-offset"] {
