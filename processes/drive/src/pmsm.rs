@@ -30,13 +30,18 @@ pub struct Pmsm {
     pub c_w: f64,
     /// Smoothing speed w_th of sgn(w) in eq. (5b) [rad/s].
     pub w_th: f64,
-    /// 1 / R_i, 1 / w_th, 1 / (Gamma L_s) and R_s / (Gamma L_s): the
-    /// substep multiplies where it would divide.
+    /// What follows from the parameters, computed once.
+    derived: Derived,
+}
+
+/// 1 / R_i, 1 / w_th, 1 / (Gamma L_s) and R_s / (Gamma L_s) (the substep
+/// multiplies where it would divide), K_t and 3/2 n_pp K_t of eq. (5a).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+struct Derived {
     inv_r_i: f64,
     inv_w_th: f64,
     inv_gl: f64,
     r_s_over_gl: f64,
-    /// K_t and 3/2 n_pp K_t of eq. (5a), computed once.
     k_t: f64,
     torque_per_amp: f64,
 }
@@ -86,12 +91,7 @@ impl Pmsm {
             t_f: a.friction_torque_nm,
             c_w: a.windage_nm_s_per_rad,
             w_th: a.friction_smoothing_rad_s,
-            inv_r_i: 0.0,
-            inv_w_th: 0.0,
-            inv_gl: 0.0,
-            r_s_over_gl: 0.0,
-            k_t: 0.0,
-            torque_per_amp: 0.0,
+            derived: Derived::default(),
         }
         .with_reciprocals()
     }
@@ -100,25 +100,25 @@ impl Pmsm {
     fn with_reciprocals(self) -> Pmsm {
         let gl = self.gamma * self.l_s;
         let k_t = self.lam_af - self.k_s;
-        Pmsm {
+        let derived = Derived {
             inv_r_i: 1.0 / self.r_i,
             inv_w_th: 1.0 / self.w_th,
             inv_gl: 1.0 / gl,
             r_s_over_gl: self.r_s / gl,
             k_t,
             torque_per_amp: 1.5 * self.pole_pairs * k_t,
-            ..self
-        }
+        };
+        Pmsm { derived, ..self }
     }
 
     /// Torque constant K_t = lam_af - K_s (eq. 5a) [V s/rad].
     pub fn k_t(&self) -> f64 {
-        self.k_t
+        self.derived.k_t
     }
 
     /// dT_em / d i_qm = 3/2 n_pp K_t [N m/A] (eq. 5a).
     pub fn torque_per_amp(&self) -> f64 {
-        self.torque_per_amp
+        self.derived.torque_per_amp
     }
 
     /// Back-EMF constant K_e (eq. 5): lam_af motoring, lam_af - K_s
@@ -138,7 +138,7 @@ impl Pmsm {
     /// Mechanical loss torque sgn(w_r)(T_f + c_w |w_r|) of eq. (5b), with
     /// sgn smoothed as sgn(w) min(1, |w|/w_th) [N m].
     pub fn drag_torque(&self, w_r: f64) -> f64 {
-        let s = (w_r * self.inv_w_th).clamp(-1.0, 1.0);
+        let s = (w_r * self.derived.inv_w_th).clamp(-1.0, 1.0);
         s * (self.t_f + self.c_w * w_r.abs())
     }
 
@@ -157,10 +157,10 @@ impl Pmsm {
     pub fn advance(&self, x: &mut Currents, v_d: f64, v_q: f64, w_r_mid: f64, k_e: f64, h: f64) -> Midpoint {
         let w_e = self.pole_pairs * w_r_mid;
         // f(x) = A x + c with A = [[-a, b], [-b, -a]], a = R_s / (Gamma L_s).
-        let a = self.r_s_over_gl;
+        let a = self.derived.r_s_over_gl;
         let b = w_e; // Gamma w_e L_s / (Gamma L_s)
-        let c_d = v_d * self.inv_gl;
-        let c_q = (v_q - self.gamma * w_e * k_e) * self.inv_gl;
+        let c_d = v_d * self.derived.inv_gl;
+        let c_q = (v_q - self.gamma * w_e * k_e) * self.derived.inv_gl;
         let f_d = -a * x.i_dm + b * x.i_qm + c_d;
         let f_q = -b * x.i_dm - a * x.i_qm + c_q;
         // (I - h A / 2) delta = h f(x0); I - hA/2 = [[p, -q], [q, p]].
@@ -184,7 +184,16 @@ impl Pmsm {
         let lam_qm = self.l_s * m.i_qm;
         let e_d = self.l_s * di_dm - w_e * lam_qm;
         let e_q = w_e * lam_dm + self.l_s * di_qm;
-        Midpoint { i_dm: m.i_dm, i_qm: m.i_qm, di_dm, di_qm, i_d: m.i_dm + e_d * self.inv_r_i, i_q: m.i_qm + e_q * self.inv_r_i, e_d, e_q }
+        Midpoint {
+            i_dm: m.i_dm,
+            i_qm: m.i_qm,
+            di_dm,
+            di_qm,
+            i_d: m.i_dm + e_d * self.derived.inv_r_i,
+            i_q: m.i_qm + e_q * self.derived.inv_r_i,
+            e_d,
+            e_q,
+        }
     }
 
     /// Terminal currents at the end of a step, from the end state and the
@@ -219,7 +228,7 @@ impl Pmsm {
 
     /// Core loss 3/2 (e_d^2 + e_q^2) / R_i [W]: the current through R_i of eq. (3).
     pub fn core_loss(&self, m: &Midpoint) -> f64 {
-        1.5 * (m.e_d * m.e_d + m.e_q * m.e_q) * self.inv_r_i
+        1.5 * (m.e_d * m.e_d + m.e_q * m.e_q) * self.derived.inv_r_i
     }
 
     /// Stray loss 3/2 n_pp (K_e - K_t) w_r i_qm [W]: the speed voltage K_e
@@ -256,12 +265,7 @@ mod tests {
             t_f: 0.026,
             c_w: 3.82e-5,
             w_th: 1.0,
-            inv_r_i: 0.0,
-            inv_w_th: 0.0,
-            inv_gl: 0.0,
-            r_s_over_gl: 0.0,
-            k_t: 0.0,
-            torque_per_amp: 0.0,
+            derived: Derived::default(),
         }
         .with_reciprocals()
     }
