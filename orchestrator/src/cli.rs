@@ -344,10 +344,21 @@ pub struct FaultArgs {
     pub target: savgs_ipc_types::SenderId,
     #[arg(long, value_enum, default_value = "kill")]
     pub signal: FaultSignal,
-    /// Simulated time of the fault [s]: the signal goes out at the first
-    /// plant status report at or after it (every 100 periods).
+    /// Simulated time of the fault [s]. Lock-step: the target's last answer
+    /// is the step of this time exactly (the plant holds the exchange
+    /// there until the target is gone). Real time: the signal goes out at
+    /// the first plant status report at or after it (every 100 periods).
     #[arg(long, default_value = "3", value_name = "S")]
     pub at: f64,
+    /// Lock-step: the outage in simulated seconds (default 0.1 s): the
+    /// corner runs unpowered (or the drives without references) for
+    /// exactly round(S * actuator_rate_hz) periods after the last answer,
+    /// then the plant waits, costing no simulated time, until the next
+    /// incarnation is ready, and it serves from there. With
+    /// sim.max_restarts=0 the target stays lost. Not with --mode realtime,
+    /// where the restart takes what it takes in wall-clock time.
+    #[arg(long, value_name = "S")]
+    pub restart_after: Option<f64>,
     /// A shipped manoeuvre (m1, m2) or a path to a manoeuvre file.
     #[arg(long, default_value = "m1", value_name = "m1|m2|PATH")]
     pub maneuver: String,
@@ -358,9 +369,10 @@ pub struct FaultArgs {
     #[arg(long, value_parser = parse_suspension, default_value = "savgs-offset")]
     pub suspension: Suspension,
     /// lockstep or realtime (a fault needs the processes); in-process
-    /// replays a drive's outage without restart (with --set
-    /// sim.max_restarts=0): the drive answers up to the step of --at, its
-    /// corner is unpowered from the next step on.
+    /// replays a drive's outage as lock-step runs it in simulated time:
+    /// the drive answers up to the step of --at, its corner is unpowered
+    /// from the next step on for --restart-after, and its next incarnation
+    /// serves from there (no restart with --set sim.max_restarts=0).
     #[arg(long, value_enum, default_value = "realtime")]
     pub mode: Mode,
     #[command(flatten)]

@@ -20,6 +20,12 @@ use serde::Serialize;
 use std::path::Path;
 use std::sync::atomic::Ordering;
 
+/// `--restart-after` by default [s]: about what a drive process's restart
+/// took in wall-clock time on an idle machine (74 periods at 1 kHz, see
+/// docs/safe-state.md), rounded up, so that the outage in simulated time is
+/// a realistic one.
+pub const DEFAULT_RESTART_AFTER_S: f64 = 0.1;
+
 /// What the fault did, from the logs (fault.json).
 #[derive(Debug, Clone, Serialize, PartialEq)]
 pub struct FaultReport {
@@ -31,6 +37,10 @@ pub struct FaultReport {
     pub actuator_rate_hz: f64,
     /// `--at` [s].
     pub requested_at_s: f64,
+    /// Lock-step and in-process: the outage in simulated time
+    /// (`--restart-after`, in whole periods) [s]; None in real time, where
+    /// the restart takes what it takes in wall-clock time.
+    pub restart_after_s: Option<f64>,
     /// The plant's last reported step when the signal went out.
     pub signal_sent_after_step: u64,
     /// The last step the target's first incarnation answered.
@@ -70,9 +80,13 @@ pub struct FaultReport {
     /// restart with each safe state.
     pub safe_state_comparison: Option<Vec<SafeStateRun>>,
     /// Largest |pitch(fault) - pitch(fault-free reference)| from the loss
-    /// to the end, and when [deg, s].
+    /// to the end, and when [deg, s]. In real time this holds what the
+    /// run's deadline misses cost as well (the reference misses none).
     pub pitch_deviation_max_deg: f64,
     pub pitch_deviation_max_at_s: f64,
+    /// The same from the loss until 0.5 s after the target serves again
+    /// (to the end if it never does): what the outage itself cost [deg].
+    pub pitch_deviation_outage_deg: f64,
     /// From the case's supervision.
     pub process_restarts: u64,
     pub processes_reset: u64,
@@ -144,9 +158,23 @@ fn last_answer(log: &Path, stream: &str) -> Result<u64, Error> {
         .ok_or_else(|| log_err(log, format!("{stream}: its first incarnation sent nothing")))
 }
 
+/// How long after the target is served again the pitch deviation still
+/// counts as the outage's own ([`FaultReport::pitch_deviation_outage_deg`]) [s]:
+/// a few of the body's pitch periods (about 1.5 Hz).
+const OUTAGE_TAIL_S: f64 = 0.5;
+
+/// What the fault cost in pitch against the fault-free reference.
+struct PitchCost {
+    /// Largest deviation from the loss to the end, and when [deg, s].
+    max_deg: f64,
+    max_at_s: f64,
+    /// Largest deviation from the loss to OUTAGE_TAIL_S after the return [deg].
+    outage_deg: f64,
+}
+
 /// The fault's figures from the fault run's and the reference run's plant
 /// logs. `last` is the target's last answer as its first incarnation.
-fn measure(plant: &Plant, reference: &Plant, target: SenderId, last: u64) -> (Option<usize>, Option<usize>, f64, f64) {
+fn measure(plant: &Plant, reference: &Plant, target: SenderId, last: u64, rate: f64) -> (Option<usize>, Option<usize>, PitchCost) {
     let first_row_after = |k: u64| plant.steps.iter().position(|&s| s > k);
     let start = first_row_after(last).unwrap_or(plant.steps.len());
     let (lost, back) = match target.corner_index() {
@@ -164,7 +192,8 @@ fn measure(plant: &Plant, reference: &Plant, target: SenderId, last: u64) -> (Op
     };
     // Pitch cost: against the reference run's step of the same index.
     let from = lost.unwrap_or(start);
-    let mut worst = (0.0f64, f64::NAN);
+    let tail_end = back.map_or(u64::MAX, |b| plant.steps[b] + (OUTAGE_TAIL_S * rate).round() as u64);
+    let mut cost = PitchCost { max_deg: 0.0, max_at_s: f64::NAN, outage_deg: 0.0 };
     for r in from..plant.steps.len() {
         // The in-process reference logs every step: row k is step k.
         let q = plant.steps[r] as usize;
@@ -172,11 +201,14 @@ fn measure(plant: &Plant, reference: &Plant, target: SenderId, last: u64) -> (Op
             continue;
         }
         let d = (plant.pitch[r] - reference.pitch[q]).abs().to_degrees();
-        if d > worst.0 {
-            worst = (d, plant.t[r]);
+        if d > cost.max_deg {
+            (cost.max_deg, cost.max_at_s) = (d, plant.t[r]);
+        }
+        if plant.steps[r] <= tail_end {
+            cost.outage_deg = cost.outage_deg.max(d);
         }
     }
-    (lost, back, worst.0, worst.1)
+    (lost, back, cost)
 }
 
 /// How an unpowered link reverted: its most negative rotation, when it
@@ -280,8 +312,8 @@ fn report_md(r: &FaultReport) -> String {
         s += "\n";
     }
     s += &format!(
-        "Largest pitch deviation from the fault-free run: {:.3} deg at t = {:.3} s.\nProcess restarts: {}; of them resets of a lost process that still ran: {}.\n\nFigure: fig-fault.png / fig-fault.svg. The case's log and events.log are in {}/.\n",
-        r.pitch_deviation_max_deg, r.pitch_deviation_max_at_s, r.process_restarts, r.processes_reset, r.suspension
+        "Largest pitch deviation from the fault-free run: {:.3} deg at t = {:.3} s; over the outage (from the loss until 0.5 s after the return): {:.3} deg.\nProcess restarts: {}; of them resets of a lost process that still ran: {}.\n\nFigure: fig-fault.png / fig-fault.svg. The case's log and events.log are in {}/.\n",
+        r.pitch_deviation_max_deg, r.pitch_deviation_max_at_s, r.pitch_deviation_outage_deg, r.process_restarts, r.processes_reset, r.suspension
     );
     s
 }
@@ -398,7 +430,7 @@ fn compare_safe_states(
         let case_dir = dir.join("safe-states").join(name.split(' ').next().unwrap_or("safe-state"));
         let spec = CaseSpec {
             preset: &preset,
-            outage: Some(Outage { corner, last_answer_step: at_step }),
+            outage: Some(Outage { corner, last_answer_step: at_step, rejoin_step: None }),
             ..CaseSpec::of(setup, args.suspension, Mode::InProcess, steps, case_dir, &hidden, &stop)
         };
         let (outcome, result) = run_and_summarize(setup, &spec)?;
@@ -407,7 +439,8 @@ fn compare_safe_states(
         }
         let plant = read_plant(&outcome.log_dir)?;
         let target = args.target;
-        let (lost, _, dev, _) = measure(&plant, reference, target, at_step);
+        let (lost, _, cost) = measure(&plant, reference, target, at_step, rate);
+        let dev = cost.max_deg;
         let lost = lost.ok_or_else(|| Error::Case { case: name.clone(), message: "the replayed outage left the corner powered".into() })?;
         let r = reversion(&preset, &setup.maneuver, &plant, corner, lost, None)?;
         runs.push(SafeStateRun {
@@ -472,6 +505,14 @@ fn run_one(
 /// `savgs fault`.
 pub fn run(args: &FaultArgs) -> Result<(), Error> {
     let in_process = args.mode == Mode::InProcess;
+    if args.mode == Mode::Realtime && args.restart_after.is_some() {
+        return Err(Error::Argument {
+            arg: "--restart-after",
+            message:
+                "a real-time fault restarts in wall-clock time (as long as the restart takes); use --mode lockstep for an outage in simulated time"
+                    .into(),
+        });
+    }
     if in_process && args.target.corner_index().is_none() {
         return Err(Error::Argument {
             arg: "--mode",
@@ -485,13 +526,16 @@ pub fn run(args: &FaultArgs) -> Result<(), Error> {
         });
     }
     let mut setup = RunSetup::load(&args.common, &args.maneuver)?;
-    if in_process && setup.preset.sim.max_restarts != 0 {
+    let rate = setup.preset.sim.actuator_rate_hz;
+    let restart_after = args.restart_after.unwrap_or(DEFAULT_RESTART_AFTER_S);
+    let restart_periods = (restart_after * rate).round();
+    if !(restart_after.is_finite() && restart_periods >= 1.0) {
         return Err(Error::Argument {
-            arg: "--mode",
-            message: "in-process replays a drive's outage without a restart: add --set sim.max_restarts=0".into(),
+            arg: "--restart-after",
+            message: format!("{restart_after}: must be a number of seconds of at least one period (1/{} s)", savgs_config::num(rate)),
         });
     }
-    let rate = setup.preset.sim.actuator_rate_hz;
+    let restart_periods = restart_periods as u64;
     let total = setup.maneuver.duration();
     let duration = args.duration.unwrap_or(args.at + 3.0).min(total);
     if !(args.at.is_finite() && args.at > 0.0) {
@@ -532,11 +576,17 @@ pub fn run(args: &FaultArgs) -> Result<(), Error> {
     let hidden = ProgressBar::hidden();
     let reference = run_one(&setup, args, Mode::InProcess, steps, dir.join("reference"), None, None, &hidden)?;
     bar.set_message(format!("{} to {}", args.signal.name(), args.target.name()));
-    let fault = Fault { target: args.target, signal: args.signal, at_step: (args.at * rate).round() as u64 };
+    let fault = Fault {
+        target: args.target,
+        signal: args.signal,
+        at_step: (args.at * rate).round() as u64,
+        restart_after_periods: (args.mode != Mode::Realtime).then_some(restart_periods),
+    };
     let case_dir = dir.join(args.suspension.name());
     let outcome = match args.target.corner_index() {
         Some(corner) if in_process => {
-            let outage = Outage { corner, last_answer_step: fault.at_step };
+            let rejoin_step = fault.sim_fault(setup.preset.sim.max_restarts).and_then(|f| f.rejoin_step);
+            let outage = Outage { corner, last_answer_step: fault.at_step, rejoin_step };
             let stop = stop_flag();
             let spec =
                 CaseSpec { outage: Some(outage), ..CaseSpec::of(&setup, args.suspension, Mode::InProcess, steps, case_dir.clone(), &bar, &stop) };
@@ -564,7 +614,7 @@ pub fn run(args: &FaultArgs) -> Result<(), Error> {
         None => "supervisor".to_string(),
     };
     let last = last_answer(&outcome.log_dir, &stream)?;
-    let (lost, back, dev, dev_at) = measure(&plant, &refp, args.target, last);
+    let (lost, back, cost) = measure(&plant, &refp, args.target, last, rate);
     let step = |r: Option<usize>| r.map(|r| plant.steps[r]);
     let corner = args.target.corner_index();
     let last_row = plant.steps.iter().position(|&s| s >= last).unwrap_or(0);
@@ -579,6 +629,7 @@ pub fn run(args: &FaultArgs) -> Result<(), Error> {
         suspension: args.suspension.name().into(),
         actuator_rate_hz: rate,
         requested_at_s: args.at,
+        restart_after_s: fault.restart_after_periods.map(|n| n as f64 / rate),
         signal_sent_after_step: sent,
         last_answer_step: last,
         lost_from_step: step(lost),
@@ -593,8 +644,9 @@ pub fn run(args: &FaultArgs) -> Result<(), Error> {
         settle_predicted_s: reversion.and_then(|r| r.predicted_s),
         safe_state: safe_state_name(&setup.preset.actuator),
         safe_state_comparison: None,
-        pitch_deviation_max_deg: dev,
-        pitch_deviation_max_at_s: dev_at,
+        pitch_deviation_max_deg: cost.max_deg,
+        pitch_deviation_max_at_s: cost.max_at_s,
+        pitch_deviation_outage_deg: cost.outage_deg,
         process_restarts: outcome.meta.process_restarts,
         processes_reset: outcome.meta.processes_reset,
     };

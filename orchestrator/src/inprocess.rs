@@ -342,6 +342,8 @@ pub fn run(spec: &CaseSpec) -> Result<CaseOutcome, Error> {
     let mut writer = Writer::spawn(log, plant_stream, sup_stream, drive_streams, drives.clone(), offload);
     let mut links = initial_links(spec.suspension);
     let mut drive_inc = [0u32; 4];
+    // Each drive's incarnation: the next one from an outage's rejoin step.
+    let mut incarnation = [INCARNATION; 4];
     let mut sample = plant.initial();
     let mut interrupted = false;
     for k in 0..=spec.steps {
@@ -356,7 +358,8 @@ pub fn run(spec: &CaseSpec) -> Result<CaseOutcome, Error> {
             let mut references = [None; 4];
             for c in Corner::ALL {
                 let i = c as usize;
-                if spec.outage.is_some_and(|o| o.corner == i && k > o.last_answer_step) {
+                let outage = spec.outage.filter(|o| o.corner == i);
+                if outage.is_some_and(|o| k > o.last_answer_step && o.rejoin_step.is_none_or(|j| k < j)) {
                     // The drive is silent: the plant finds no answer and
                     // runs the corner unpowered (its safe state).
                     links[i] = LinkCmd::Unpowered;
@@ -364,6 +367,13 @@ pub fn run(spec: &CaseSpec) -> Result<CaseOutcome, Error> {
                     continue;
                 }
                 let mut slot = drives[i].lock().unwrap_or_else(|p| p.into_inner());
+                if outage.is_some_and(|o| o.rejoin_step == Some(k)) {
+                    // The next incarnation, from this step's sample, as a
+                    // restarted drive process starts from the first sample
+                    // it answers (bumpless: from the measured link angle).
+                    *slot = None;
+                    incarnation[i] += 1;
+                }
                 if slot.is_none() {
                     *slot = Some(
                         DriveActor::new(spec.preset, c, spec.maneuver.actuator_envelope, &sample).map_err(|e| spec.err(format!("drive {c}: {e}")))?,
@@ -376,7 +386,7 @@ pub fn run(spec: &CaseSpec) -> Result<CaseOutcome, Error> {
                 let i = c as usize;
                 let (Some(out), Some(reference)) = (out, references[i]) else { continue };
                 let mut out = out.map_err(|e| spec.err(format!("drive {c}: {e}")))?;
-                finish_drive_sample(&mut out, &sample, i, INCARNATION, reference);
+                finish_drive_sample(&mut out, &sample, i, incarnation[i], reference);
                 batch.drives[i] = Some(out);
                 links[i] = LinkCmd::Torque(out.link_torque_nm);
                 drive_inc[i] = out.header.incarnation;

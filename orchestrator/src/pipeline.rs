@@ -207,6 +207,8 @@ fn run_inner(spec: &CaseSpec, run: &RunId, control: &mut RunControl, external_pi
     std::fs::create_dir_all(&proc_dir).map_err(Error::io(&proc_dir))?;
     let mut procs = Procs(Vec::new());
     let mut externals: Vec<External> = Vec::new();
+    // Lock-step: a fault in simulated time, run by the plant.
+    let sim_fault = spec.fault.filter(|_| spec.mode == Mode::Lockstep).and_then(|f| f.sim_fault(spec.preset.sim.max_restarts));
     for (bin, sender, corner) in roster(spec) {
         let mut args = base.clone();
         if bin == "savgs-logger" {
@@ -229,6 +231,9 @@ fn run_inner(spec: &CaseSpec, run: &RunId, control: &mut RunControl, external_pi
             }
             if let Some(c) = corner {
                 args.extend(["--corner".into(), c.name().into()]);
+            }
+            if let Some(f) = sim_fault {
+                args.extend(["--sim-fault".into(), f.to_arg().into()]);
             }
         }
         if let Some(rt) = &rt {
@@ -346,6 +351,13 @@ fn run_inner(spec: &CaseSpec, run: &RunId, control: &mut RunControl, external_pi
                 if let Some(p) = procs.0.iter_mut().find(|p| p.sender == f.target && p.done.is_none()) {
                     p.child.signal(f.signal.signo()).map_err(|e| spec.err(format!("fault: cannot signal {}: {e}", p.who)))?;
                     fault_sent_after_step = Some(ps.last_step);
+                    if sim_fault.is_some() && f.signal == crate::cli::FaultSignal::Stop {
+                        // The plant holds until the target is gone: a hung
+                        // one is reported once it is seen stopped (a killed
+                        // one when its exit is seen, below).
+                        wait_stopped(p).map_err(|e| spec.err(format!("fault: {}: {e}", p.who)))?;
+                        control.source_lost(p.sender, p.incarnation).map_err(|e| spec.err(format!("telling the plant that {} hangs: {e}", p.who)))?;
+                    }
                     announce(
                         spec,
                         format!(
@@ -708,6 +720,24 @@ impl Proc {
             pin(pid as libc::pid_t, cpu).map_err(|e| spec.err(format!("logger: cannot pin to CPU {cpu}: {e}")))?;
         }
         Ok(())
+    }
+}
+
+/// Waits (up to [`GRACE`]) until `p` is seen stopped by its SIGSTOP.
+fn wait_stopped(p: &mut Proc) -> Result<(), String> {
+    let pid = p.child.pid().ok_or("no pid")?;
+    let t0 = Instant::now();
+    loop {
+        // /proc/<pid>/stat: "pid (comm) S ...", S the state (T: stopped).
+        let stat = std::fs::read_to_string(format!("/proc/{pid}/stat")).map_err(|e| format!("/proc/{pid}/stat: {e}"))?;
+        let state = stat.rsplit_once(')').and_then(|(_, rest)| rest.split_whitespace().next());
+        if matches!(state, Some("T" | "t")) {
+            return Ok(());
+        }
+        if t0.elapsed() > GRACE {
+            return Err(format!("not stopped {} s after SIGSTOP (state {})", GRACE.as_secs(), state.unwrap_or("unknown")));
+        }
+        std::thread::sleep(Duration::from_millis(1));
     }
 }
 

@@ -48,6 +48,11 @@ pub struct CaseSpec<'a> {
 pub struct Outage {
     pub corner: usize,
     pub last_answer_step: u64,
+    /// The step from which the drive's next incarnation serves, built from
+    /// that step's plant sample as a restarted drive process is (None: no
+    /// restart): the in-process replay of a lock-step fault in simulated
+    /// time ([`savgs_shell::protocol::SimFault`]).
+    pub rejoin_step: Option<u64>,
 }
 
 /// A signal sent by the orchestrator to one process of the case once the
@@ -58,6 +63,24 @@ pub struct Fault {
     pub target: savgs_ipc_types::SenderId,
     pub signal: crate::cli::FaultSignal,
     pub at_step: u64,
+    /// Lock-step: the fault in simulated time (`--restart-after`): the
+    /// target's last answer is step `at_step`, and it stays silent for this
+    /// many periods before its next incarnation serves (if a restart is
+    /// allowed by max_restarts). None: in wall-clock time (real time).
+    pub restart_after_periods: Option<u64>,
+}
+
+impl Fault {
+    /// The schedule the lock-step processes run (see
+    /// [`savgs_shell::protocol::SimFault`]); None for a wall-clock fault.
+    pub fn sim_fault(&self, max_restarts: u32) -> Option<savgs_shell::protocol::SimFault> {
+        let n = self.restart_after_periods?;
+        Some(savgs_shell::protocol::SimFault {
+            target: self.target,
+            last_answer_step: self.at_step,
+            rejoin_step: (max_restarts > 0).then_some(self.at_step + n + 1),
+        })
+    }
 }
 
 /// How a case ended.

@@ -29,7 +29,7 @@ use crate::bus::{event_id, Bus, IpcError, Rx, Tx, WaitFor, Wake, ACTOR_BUFFER, M
 use crate::control::{ControlRx, StatusReporter};
 use crate::process::{stop_requested, Mode, ProcessError, Setup, StopReason};
 use crate::protocol::{
-    finish_drive_sample, finish_plant_sample, finish_reference_sample, initial_links, DriveModel, LinkCmd, PlantModel, ReferenceLine,
+    finish_drive_sample, finish_plant_sample, finish_reference_sample, initial_links, DriveModel, LinkCmd, PlantModel, ReferenceLine, SimFault,
     SupervisorModel, REFERENCE_RING,
 };
 use crate::rt::{sleep_until, MonoNs};
@@ -236,6 +236,10 @@ pub struct PlantLoop {
     /// back-pressure.
     logger_rx: Rx<StatusSample>,
     logger: LoggerProgress,
+    /// The highest incarnation of each drive (0..4) and of the supervisor
+    /// (4) seen ready or running on the status service: a fault in
+    /// simulated time waits for it at the rejoin step.
+    ready: [u32; 5],
 }
 
 /// Lock-step: the plant publishes step k only while the logger has taken
@@ -280,7 +284,7 @@ impl PlantLoop {
         let logger_rx = bus.subscriber(&bus.status().map_err(&ipc)?, MAX_BUFFER, "status").map_err(&ipc)?;
         status.set_state(ProcessState::Ready).map_err(&ipc)?;
         drop(ipc);
-        Ok(PlantLoop { setup, bus, tx, wake, inbox, drives, refs, status, control, logger_rx, logger: LoggerProgress::default() })
+        Ok(PlantLoop { setup, bus, tx, wake, inbox, drives, refs, status, control, logger_rx, logger: LoggerProgress::default(), ready: [0; 5] })
     }
 
     /// Waits for Start, runs every step, reports Finished (or Failed).
@@ -322,7 +326,23 @@ impl PlantLoop {
         let mut sup_misses = 0u64;
         let mut t_next = MonoNs::now();
         let mut wake_late_ns = 0u64;
+        let faults = self.setup.sim_faults.clone();
         for k in 0..=self.setup.steps {
+            // Faults in simulated time: held here, before step k is
+            // published, in wall-clock time only.
+            let mut patient = 0u8;
+            for f in &faults {
+                let held = if k == f.last_answer_step + 1 {
+                    self.hold_for_loss(f, &mut drive_src, &mut sup_src)?
+                } else if f.rejoin_step == Some(k) {
+                    self.hold_for_rejoin(f, &mut drive_src, &mut sup_src, &mut patient)?
+                } else {
+                    None
+                };
+                if let Some(o) = held {
+                    return Ok(o);
+                }
+            }
             let valid = d == 0 || k < d || ref_ok[((k - d) % REFERENCE_RING as u64) as usize];
             finish_plant_sample(&mut sample, self.setup.incarnation, &links, &drive_inc, valid);
             sample.wake_late_ns = wake_late_ns;
@@ -361,7 +381,8 @@ impl PlantLoop {
                     self.status.publish().map_err(self.setup.ipc())?;
                 }
             } else {
-                let stop = self.wait_answers(k, t_pub, deadline_sup, deadline_drive, &mut drive_src, &mut sup_src, &mut got, &mut got_ref)?;
+                let deadlines = Deadlines { sup: deadline_sup, drive: deadline_drive, patient, first_answer: self.setup.startup_timeout() };
+                let stop = self.wait_answers(k, t_pub, deadlines, &mut drive_src, &mut sup_src, &mut got, &mut got_ref)?;
                 if let Some(o) = stop {
                     return Ok(o);
                 }
@@ -416,18 +437,7 @@ impl PlantLoop {
         let t0 = Instant::now();
         let deadline = self.setup.deadline();
         loop {
-            let lp = &mut self.logger;
-            self.logger_rx
-                .drain(|s| {
-                    if s.header.sender == SenderId::Logger as u32 && s.header.incarnation >= lp.incarnation {
-                        lp.seen = true;
-                        lp.incarnation = s.header.incarnation;
-                        if s.last_step != u64::MAX {
-                            lp.last_step = Some(lp.last_step.map_or(s.last_step, |l| l.max(s.last_step)));
-                        }
-                    }
-                })
-                .map_err(self.setup.ipc())?;
+            self.drain_status()?;
             if !self.logger.seen {
                 return Ok(None);
             }
@@ -453,6 +463,108 @@ impl PlantLoop {
             if let Some(o) = check_stop(self.setup.who, &mut self.control, &self.setup.ipc())? {
                 return Ok(Some(o));
             }
+        }
+    }
+
+    /// Takes the status samples in: the logger's progress, and which
+    /// incarnations of the drives and the supervisor are ready.
+    fn drain_status(&mut self) -> Result<(), ProcessError> {
+        let lp = &mut self.logger;
+        let ready = &mut self.ready;
+        self.logger_rx
+            .drain(|s| {
+                if s.header.sender == SenderId::Logger as u32 && s.header.incarnation >= lp.incarnation {
+                    lp.seen = true;
+                    lp.incarnation = s.header.incarnation;
+                    if s.last_step != u64::MAX {
+                        lp.last_step = Some(lp.last_step.map_or(s.last_step, |l| l.max(s.last_step)));
+                    }
+                }
+                let slot = match SenderId::from_u32(s.header.sender) {
+                    Some(SenderId::Supervisor) => Some(4),
+                    Some(id) => id.corner_index(),
+                    None => None,
+                };
+                let up = s.state == ProcessState::Ready as u32 || s.state == ProcessState::Running as u32;
+                if let (Some(i), true) = (slot, up) {
+                    ready[i] = ready[i].max(s.header.incarnation);
+                }
+            })
+            .map_err(self.setup.ipc())?;
+        Ok(())
+    }
+
+    /// A fault in simulated time, before the first step after the target's
+    /// last answer: holds until the orchestrator reports the target dead
+    /// (or hung), so that it answers nothing past its last step. The
+    /// plant's status (last step done: the last answer's) is the
+    /// orchestrator's cue to send the signal.
+    fn hold_for_loss(&mut self, f: &SimFault, drive_src: &mut [Source; 4], sup_src: &mut Source) -> Result<Option<Outcome>, ProcessError> {
+        let t0 = Instant::now();
+        self.status.publish().map_err(self.setup.ipc())?;
+        loop {
+            if let Some(o) = check_stop(self.setup.who, &mut self.control, &self.setup.ipc())? {
+                return Ok(Some(o));
+            }
+            if apply_losses(&self.control, drive_src, sup_src, &mut self.status.status) {
+                self.status.publish().map_err(self.setup.ipc())?;
+            }
+            let src = match f.target.corner_index() {
+                Some(c) => drive_src[c],
+                None => *sup_src,
+            };
+            if !matches!(src, Source::Active(_)) {
+                return Ok(None);
+            }
+            if t0.elapsed() > self.setup.startup_timeout() {
+                return Err(ProcessError::Args {
+                    who: self.setup.who,
+                    message: format!(
+                        "--sim-fault {}: {} was not reported gone within startup_timeout_ms after its last answer (step {})",
+                        f.to_arg(),
+                        f.target.name(),
+                        f.last_answer_step
+                    ),
+                });
+            }
+            self.inbox.wait(SLICE).map_err(self.setup.ipc())?;
+        }
+    }
+
+    /// A fault in simulated time, at the rejoin step: holds until the
+    /// target's next incarnation is ready (its ports open, so that it takes
+    /// this step's sample), then waits for its answer to this step up to
+    /// startup_timeout_ms instead of the deadline. A next incarnation that
+    /// is not ready within startup_timeout_ms leaves the target lost.
+    fn hold_for_rejoin(
+        &mut self,
+        f: &SimFault,
+        drive_src: &mut [Source; 4],
+        sup_src: &mut Source,
+        patient: &mut u8,
+    ) -> Result<Option<Outcome>, ProcessError> {
+        let (slot, bit) = match f.target.corner_index() {
+            Some(c) => (c, 1u8 << c),
+            None => (4, 1u8 << 4),
+        };
+        let src = if slot == 4 { sup_src } else { &mut drive_src[slot] };
+        let Source::Lost(lost) = *src else { return Ok(None) };
+        let t0 = Instant::now();
+        loop {
+            self.drain_status()?;
+            if self.ready[slot] > lost {
+                *src = Source::Active(self.ready[slot]);
+                *patient |= bit;
+                return Ok(None);
+            }
+            if check_stop(self.setup.who, &mut self.control, &self.setup.ipc())?.is_some() {
+                return Ok(Some(Outcome::Stopped));
+            }
+            if t0.elapsed() > self.setup.startup_timeout() {
+                return Ok(None);
+            }
+            // Statuses do not wake the plant: look again soon.
+            self.inbox.wait(Duration::from_millis(2)).map_err(self.setup.ipc())?;
         }
     }
 
@@ -501,8 +613,7 @@ impl PlantLoop {
         &mut self,
         k: u64,
         t_pub: Instant,
-        deadline_sup: Duration,
-        deadline_drive: Duration,
+        deadlines: Deadlines,
         drive_src: &mut [Source; 4],
         sup_src: &mut Source,
         got: &mut [Option<DriveSample>; 4],
@@ -536,7 +647,7 @@ impl PlantLoop {
                 stalled += gap - asked;
             }
             last = now;
-            let dl = |bit: u8| t_pub + stalled + if bit == 4 { deadline_sup } else { deadline_drive };
+            let dl = |bit: u8| t_pub + stalled + deadlines.of(bit);
             let earliest = (0..5u8).filter(|b| m & (1 << b) != 0).map(dl).min().unwrap_or(now);
             if now >= earliest {
                 // Re-check once: a stall of the whole VM may have delayed
@@ -575,6 +686,29 @@ impl PlantLoop {
     }
 }
 
+/// The lock-step deadlines of one step's answers.
+#[derive(Debug, Clone, Copy)]
+struct Deadlines {
+    sup: Duration,
+    drive: Duration,
+    /// Sources (bit c: drive c, bit 4: the supervisor) whose next
+    /// incarnation answers its first step now: they get `first_answer`.
+    patient: u8,
+    first_answer: Duration,
+}
+
+impl Deadlines {
+    fn of(&self, bit: u8) -> Duration {
+        if self.patient & (1 << bit) != 0 {
+            self.first_answer
+        } else if bit == 4 {
+            self.sup
+        } else {
+            self.drive
+        }
+    }
+}
+
 /// Ports shared by the drive and supervisor loops: they wait on the plant.
 struct Follower {
     wake_wait: WaitFor,
@@ -589,6 +723,9 @@ struct Follower {
     control: ControlRx,
     last_step: Option<u64>,
     last_plant: Instant,
+    /// A restarted target of a fault in simulated time: the first step it
+    /// answers (earlier samples are not its own to answer).
+    first_step: Option<u64>,
 }
 
 impl Follower {
@@ -612,6 +749,7 @@ impl Follower {
             control,
             last_step: None,
             last_plant: Instant::now(),
+            first_step: setup.first_step(),
         };
         Ok((f, bus))
     }
@@ -622,10 +760,13 @@ impl Follower {
         let ipc = setup.ipc();
         let mut newest: Option<PlantSample> = None;
         let last = self.last_step;
+        let first = self.first_step;
+        let mut early = false;
         let mut skipped = 0u64;
         self.plant_rx
             .drain(|s| {
-                let fresh = last.is_none_or(|l| s.header.step > l);
+                early |= first.is_some_and(|f| s.header.step < f);
+                let fresh = last.is_none_or(|l| s.header.step > l) && first.is_none_or(|f| s.header.step >= f);
                 if fresh {
                     if newest.is_some() {
                         skipped += 1;
@@ -635,6 +776,10 @@ impl Follower {
             })
             .map_err(&ipc)?;
         self.status.status.stale_samples += skipped;
+        if early {
+            // The plant runs on before the rejoin step: it is alive.
+            self.last_plant = Instant::now();
+        }
         if newest.is_some() && self.timed_out {
             self.status.status.unnotified_samples += 1;
         }

@@ -97,6 +97,12 @@ pub struct CommonArgs {
     /// are copied to outputs). For measuring the IPC floor only.
     #[arg(long)]
     pub null_model: bool,
+    /// Lock-step only: a fault scheduled in simulated time,
+    /// TARGET:LAST_ANSWER_STEP:REJOIN_STEP|none (`savgs fault
+    /// --restart-after`; repeatable). The plant runs the schedule; a
+    /// restarted target answers from the rejoin step on.
+    #[arg(long = "sim-fault", value_name = "TARGET:LAST:REJOIN", value_parser = crate::protocol::SimFault::parse)]
+    pub sim_faults: Vec<crate::protocol::SimFault>,
     /// Real-time conditioning: policy, memory lock, timer slack.
     #[command(flatten)]
     pub rt: crate::rt::RtArgs,
@@ -186,6 +192,9 @@ impl CommonArgs {
         if self.null_model {
             a.push("--null-model".into());
         }
+        for f in &self.sim_faults {
+            a.extend(["--sim-fault".into(), f.to_arg()]);
+        }
         a.extend(self.rt.to_args());
         a
     }
@@ -263,6 +272,8 @@ pub struct Setup {
     /// The last step: samples 0..=steps are exchanged, `steps` periods stepped.
     pub steps: u64,
     pub null_model: bool,
+    /// Lock-step faults scheduled in simulated time (`--sim-fault`).
+    pub sim_faults: Vec<crate::protocol::SimFault>,
     /// One actuator period [s].
     pub dt_s: f64,
 }
@@ -286,6 +297,9 @@ impl Setup {
         if steps == 0 {
             return Err(ProcessError::Args { who, message: "the run has 0 steps".into() });
         }
+        if !args.sim_faults.is_empty() && args.mode != Mode::Lockstep {
+            return Err(ProcessError::Args { who, message: "--sim-fault: faults in simulated time need --mode lockstep".into() });
+        }
         if let Some(cpu) = args.cpu {
             crate::rt::pin_to_cpu(cpu).map_err(|message| ProcessError::Pin { who, cpu, message })?;
         }
@@ -299,6 +313,7 @@ impl Setup {
             incarnation: args.incarnation,
             steps,
             null_model: args.null_model,
+            sim_faults: args.sim_faults.clone(),
             dt_s: 1.0 / rate,
             preset,
             maneuver,
@@ -314,7 +329,24 @@ impl Setup {
     /// before it declares the plant lost: the plant may itself wait up to two
     /// deadlines (supervisor, then drives) within one step.
     pub fn plant_deadline(&self) -> Duration {
-        self.deadline() * 4 + Duration::from_secs(1)
+        let d = self.deadline() * 4 + Duration::from_secs(1);
+        // With faults in simulated time the plant may also hold the
+        // exchange while the target dies and while its next incarnation
+        // starts (each up to startup_timeout_ms).
+        if self.sim_faults.is_empty() {
+            d
+        } else {
+            d + self.startup_timeout() * 2
+        }
+    }
+
+    /// A restarted target of a fault in simulated time answers nothing
+    /// before its rejoin step (the plant waits for it there).
+    pub fn first_step(&self) -> Option<u64> {
+        if self.incarnation < 2 {
+            return None;
+        }
+        self.sim_faults.iter().filter(|f| f.target == self.sender).filter_map(|f| f.rejoin_step).max()
     }
 
     pub fn startup_timeout(&self) -> Duration {

@@ -5,7 +5,7 @@
 //! models).
 
 use savgs_config::Suspension;
-use savgs_ipc_types::{DriveSample, PlantSample, ReferenceSample, LINK_LOCKED, LINK_TORQUE, LINK_UNPOWERED};
+use savgs_ipc_types::{DriveSample, PlantSample, ReferenceSample, SenderId, LINK_LOCKED, LINK_TORQUE, LINK_UNPOWERED};
 
 /// How one corner's link is driven over a period, in sample terms (the
 /// shell cannot name `savgs_plant::LinkDrive`; `convert/plant.rs` maps the two).
@@ -37,6 +37,66 @@ impl LinkCmd {
             LINK_UNPOWERED => Some(LinkCmd::Unpowered),
             _ => None,
         }
+    }
+}
+
+/// A fault scheduled in simulated time (lock-step `savgs fault
+/// --restart-after`, and its in-process replay): `target` answers up to
+/// `last_answer_step`; it is silent (a drive's corner unpowered, or no
+/// valid reference) from the next step on, and its next incarnation serves
+/// from `rejoin_step` (None: never again). The plant holds the exchange in
+/// wall-clock time, costing no simulated time, until the target is gone
+/// after its last answer and until the next incarnation is ready at the
+/// rejoin step, so that the schedule never depends on how long the kill or
+/// the restart took.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct SimFault {
+    /// A drive or the supervisor.
+    pub target: SenderId,
+    pub last_answer_step: u64,
+    /// > last_answer_step + 1 (at least one silent step).
+    pub rejoin_step: Option<u64>,
+}
+
+impl SimFault {
+    /// True at the steps the target does not serve.
+    pub fn silent(&self, k: u64) -> bool {
+        k > self.last_answer_step && self.rejoin_step.is_none_or(|j| k < j)
+    }
+
+    /// The command-line form: `TARGET:LAST:REJOIN`, TARGET one of fl fr rl
+    /// rr supervisor, REJOIN a step or `none`.
+    pub fn to_arg(&self) -> String {
+        let target = match self.target.corner_index() {
+            Some(c) => savgs_config::Corner::ALL[c].name().to_ascii_lowercase(),
+            None => "supervisor".into(),
+        };
+        let rejoin = self.rejoin_step.map_or("none".to_string(), |j| j.to_string());
+        format!("{target}:{}:{rejoin}", self.last_answer_step)
+    }
+
+    /// The inverse of [`SimFault::to_arg`].
+    pub fn parse(s: &str) -> Result<SimFault, String> {
+        let parts: Vec<&str> = s.split(':').collect();
+        let [target, last, rejoin] = parts[..] else {
+            return Err(format!("`{s}`: expected TARGET:LAST_ANSWER_STEP:REJOIN_STEP (e.g. fl:10500:10601 or rl:3000:none)"));
+        };
+        let target = if target.eq_ignore_ascii_case("supervisor") {
+            SenderId::Supervisor
+        } else {
+            savgs_config::Corner::parse(target)
+                .and_then(|c| SenderId::drive(c as usize))
+                .ok_or_else(|| format!("`{s}`: target `{target}` is not fl, fr, rl, rr or supervisor"))?
+        };
+        let last: u64 = last.parse().map_err(|_| format!("`{s}`: `{last}` is not a step"))?;
+        let rejoin_step = match rejoin {
+            "none" => None,
+            j => Some(j.parse::<u64>().map_err(|_| format!("`{s}`: `{j}` is not a step or `none`"))?),
+        };
+        if rejoin_step.is_some_and(|j| j < last + 2) {
+            return Err(format!("`{s}`: the rejoin step must come at least two steps after the last answer (one silent step)"));
+        }
+        Ok(SimFault { target, last_answer_step: last, rejoin_step })
     }
 }
 
@@ -260,6 +320,21 @@ mod tests {
         assert_eq!(line.get(1), None, "an overwritten slot is not step 1");
         let line0 = ReferenceLine::new(0);
         assert_eq!(line0.source_step(0), Some(0));
+    }
+
+    #[test]
+    fn sim_fault_round_trips_and_knows_its_silent_steps() {
+        for f in [
+            SimFault { target: SenderId::DriveRL, last_answer_step: 10500, rejoin_step: Some(10601) },
+            SimFault { target: SenderId::Supervisor, last_answer_step: 7, rejoin_step: None },
+        ] {
+            assert_eq!(SimFault::parse(&f.to_arg()), Ok(f));
+        }
+        let f = SimFault::parse("fl:10:13").expect("valid");
+        assert_eq!((10..=14).map(|k| f.silent(k)).collect::<Vec<_>>(), [false, true, true, false, false]);
+        assert!(SimFault::parse("fl:10:11").is_err(), "no silent step");
+        assert!(SimFault::parse("plant:10:none").is_err());
+        assert!(SimFault::parse("fl:10").is_err());
     }
 
     #[test]
