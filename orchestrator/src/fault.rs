@@ -20,10 +20,10 @@ use serde::Serialize;
 use std::path::Path;
 use std::sync::atomic::Ordering;
 
-/// `--restart-after` by default [s]: about what a drive process's restart
-/// took in wall-clock time on an idle machine (74 periods at 1 kHz, see
-/// docs/safe-state.md), rounded up, so that the outage in simulated time is
-/// a realistic one.
+/// `--restart-after` by default [s]: a little longer than a drive
+/// process's restart takes in wall-clock time (43 to 82 periods at 1 kHz
+/// in real-time kills, docs/faults.md), so that the outage in simulated
+/// time is a realistic one.
 pub const DEFAULT_RESTART_AFTER_S: f64 = 0.1;
 
 /// What the fault did, from the logs (fault.json).
@@ -269,6 +269,13 @@ fn report_md(r: &FaultReport) -> String {
         "# Fault injection: {} to {}\n\nCase {} in {} mode; the signal was sent after plant step {} (requested at {} s); a fault-free in-process run of the same case is the reference.\n\n",
         r.signal, r.target, r.suspension, r.mode, r.signal_sent_after_step, r.requested_at_s
     );
+    if let Some(after) = r.restart_after_s {
+        s += &format!(
+            "The fault ran in simulated time (`--restart-after {}`: {} periods): the target's last answer was the step of --at, and the plant waited in wall-clock time, at no simulated time, for the kill and for the next incarnation.\n\n",
+            savgs_config::num(after),
+            (after * r.actuator_rate_hz).round()
+        );
+    }
     let mut t = Table::new(&["", "step", "simulated time after the last answer"]);
     t.row(["last answer of incarnation 1".to_string(), r.last_answer_step.to_string(), "0 ms".into()]);
     t.row([format!("{what_lost} from"), opt(r.lost_from_step), format!("{} ms ({} periods)", ms(r.periods_to_loss), opt(r.periods_to_loss))]);
