@@ -252,6 +252,46 @@ pub fn wait_until_stepping(child: &mut Guarded, log_dir: &Path) {
     }
 }
 
+/// The children of `parent` whose command line contains every one of `words`.
+pub fn children_matching(parent: i32, words: &[&str]) -> Vec<i32> {
+    let mut v = Vec::new();
+    for e in std::fs::read_dir("/proc").unwrap().flatten() {
+        let Ok(pid) = e.file_name().to_string_lossy().parse::<i32>() else { continue };
+        let Ok(stat) = std::fs::read_to_string(format!("/proc/{pid}/stat")) else { continue };
+        // Fields after the parenthesised command: state, ppid, ...
+        let Some(rest) = stat.rsplit(')').next() else { continue };
+        let ppid: i32 = rest.split_whitespace().nth(1).and_then(|s| s.parse().ok()).unwrap_or(0);
+        if ppid != parent {
+            continue;
+        }
+        let cmd = std::fs::read(format!("/proc/{pid}/cmdline")).unwrap_or_default();
+        let cmd = String::from_utf8_lossy(&cmd).replace('\0', " ");
+        if words.iter().all(|w| cmd.contains(w)) {
+            v.push(pid);
+        }
+    }
+    v
+}
+
+/// Starts `savgs run` with `args` and `--quiet --out dir`, waits until
+/// `case` is stepping, and sends `sig` to the one child of the run whose
+/// command line holds every one of `words` (a drive, the supervisor).
+/// Guarded's drop kills the run's whole process group, so a stopped child
+/// never outlives a failed test.
+pub fn run_and_signal(dir: &TempDir, args: &[&str], case: &str, words: &[&str], sig: i32) -> Guarded {
+    let mut a = args.to_vec();
+    a.extend(["--quiet", "--out", dir.path().to_str().unwrap()]);
+    let mut child = Guarded::spawn(savgs(&a), "savgs run");
+    wait_until_stepping(&mut child, &dir.path().join(case).join("log"));
+    let found = children_matching(child.pid(), words);
+    assert_eq!(found.len(), 1, "{words:?} in this run: {found:?}");
+    // SAFETY: kill(2) on a child of our child.
+    unsafe {
+        libc::kill(found[0], sig);
+    }
+    child
+}
+
 /// One Markdown table: its header cells and its rows' cells, as written
 /// (escaped pipes kept as `\|`).
 #[derive(Debug, Clone, PartialEq)]
