@@ -339,9 +339,10 @@ fn parse_target(s: &str) -> Result<savgs_ipc_types::SenderId, String> {
 #[derive(Debug, Clone, Args)]
 pub struct FaultArgs {
     /// The process to hit: a drive by its corner (FL, FR, RL, RR) or
-    /// `supervisor`.
-    #[arg(long, default_value = "RL", value_parser = parse_target, value_name = "FL|FR|RL|RR|supervisor")]
-    pub target: savgs_ipc_types::SenderId,
+    /// `supervisor`; several at once comma separated (`FL,RR`), all hit
+    /// at the same step.
+    #[arg(long, default_value = "RL", value_delimiter = ',', value_parser = parse_target, value_name = "FL|FR|RL|RR|supervisor[,...]")]
+    pub target: Vec<savgs_ipc_types::SenderId>,
     #[arg(long, value_enum, default_value = "kill")]
     pub signal: FaultSignal,
     /// Simulated time of the fault [s]. Lock-step: the target's last answer

@@ -90,6 +90,24 @@ pub struct FaultReport {
     /// From the case's supervision.
     pub process_restarts: u64,
     pub processes_reset: u64,
+    /// `--target` with several: the figures of the others (the ones above
+    /// are the first target's; the pitch is the car's).
+    pub also_targets: Vec<TargetFigures>,
+}
+
+/// One more target's figures (see the fields of [`FaultReport`] of the
+/// same names).
+#[derive(Debug, Clone, Serialize, PartialEq)]
+pub struct TargetFigures {
+    pub target: String,
+    pub last_answer_step: u64,
+    pub lost_from_step: Option<u64>,
+    pub periods_to_loss: Option<u64>,
+    pub back_from_step: Option<u64>,
+    pub lost_periods: Option<u64>,
+    pub link_angle_at_loss_deg: Option<f64>,
+    pub link_angle_at_return_deg: Option<f64>,
+    pub link_min_after_loss_deg: Option<f64>,
 }
 
 /// One safe state's reversion in `--compare-safe-states`.
@@ -282,6 +300,14 @@ fn report_md(r: &FaultReport) -> String {
     let back_after = r.back_from_step.map(|b| b - r.last_answer_step);
     t.row(["incarnation 2 takes over from".to_string(), opt(r.back_from_step), format!("{} ms", ms(back_after))]);
     s += &t.markdown();
+    if !r.also_targets.is_empty() {
+        s += "\nHit at the same step:\n\n";
+        let mut t = Table::new(&["target", "last answer", "lost from", "served again from", "lost periods"]);
+        for x in &r.also_targets {
+            t.row([x.target.clone(), x.last_answer_step.to_string(), opt(x.lost_from_step), opt(x.back_from_step), opt(x.lost_periods)]);
+        }
+        s += &t.markdown();
+    }
     s += &format!(
         "\nLost for {} periods ({} ms of simulated time, {} ms of wall-clock time).\n",
         opt(r.lost_periods),
@@ -437,7 +463,7 @@ fn compare_safe_states(
         let case_dir = dir.join("safe-states").join(name.split(' ').next().unwrap_or("safe-state"));
         let spec = CaseSpec {
             preset: &preset,
-            outage: Some(Outage { corner, last_answer_step: at_step, rejoin_step: None }),
+            outages: vec![Outage { corner, last_answer_step: at_step, rejoin_step: None }],
             ..CaseSpec::of(setup, args.suspension, Mode::InProcess, steps, case_dir, &hidden, &stop)
         };
         let (outcome, result) = run_and_summarize(setup, &spec)?;
@@ -445,7 +471,7 @@ fn compare_safe_states(
             return Err(Error::Interrupted { run_dir: result.case_dir });
         }
         let plant = read_plant(&outcome.log_dir)?;
-        let target = args.target;
+        let target = args.target[0];
         let (lost, _, cost) = measure(&plant, reference, target, at_step, rate);
         let dev = cost.max_deg;
         let lost = lost.ok_or_else(|| Error::Case { case: name.clone(), message: "the replayed outage left the corner powered".into() })?;
@@ -469,7 +495,7 @@ fn compare_safe_states(
     pitch_lines.push(Line::new("fault-free", ref_pitch, 4, Style::Dashed));
     let panels = [
         Panel {
-            title: format!("{}: link angle, unpowered from {} s without restart, by safe state", args.target.name(), savgs_config::num(args.at)),
+            title: format!("{}: link angle, unpowered from {} s without restart, by safe state", args.target[0].name(), savgs_config::num(args.at)),
             x_label: "Time (s)".into(),
             y_label: "Link rotation (deg)".into(),
             lines: link_lines,
@@ -496,12 +522,12 @@ fn run_one(
     mode: Mode,
     steps: u64,
     case_dir: std::path::PathBuf,
-    fault: Option<Fault>,
+    faults: Vec<Fault>,
     rt: Option<&crate::sched::RtPlan>,
     bar: &ProgressBar,
 ) -> Result<CaseOutcome, Error> {
     let stop = stop_flag();
-    let spec = CaseSpec { pin_cpu: args.pin_cpu, fault, rt: rt.cloned(), ..CaseSpec::of(setup, args.suspension, mode, steps, case_dir, bar, &stop) };
+    let spec = CaseSpec { pin_cpu: args.pin_cpu, faults, rt: rt.cloned(), ..CaseSpec::of(setup, args.suspension, mode, steps, case_dir, bar, &stop) };
     let (outcome, result) = run_and_summarize(setup, &spec)?;
     if outcome.interrupted || stop.load(Ordering::SeqCst) {
         return Err(Error::Interrupted { run_dir: result.case_dir });
@@ -520,12 +546,22 @@ pub fn run(args: &FaultArgs) -> Result<(), Error> {
                     .into(),
         });
     }
-    if in_process && args.target.corner_index().is_none() {
+    if in_process && args.target.iter().any(|t| t.corner_index().is_none()) {
         return Err(Error::Argument {
             arg: "--mode",
             message: "in-process replays a drive's outage only; a supervisor fault needs lockstep or realtime".into(),
         });
     }
+    for (i, t) in args.target.iter().enumerate() {
+        if args.target[..i].contains(t) {
+            return Err(Error::Argument { arg: "--target", message: format!("{} named twice", t.name()) });
+        }
+    }
+    if args.compare_safe_states && args.target.len() > 1 {
+        return Err(Error::Argument { arg: "--compare-safe-states", message: "replays one drive's outage: give one --target".into() });
+    }
+    let names: Vec<&str> = args.target.iter().map(|t| t.name()).collect();
+    let names = names.join(" and ");
     if !args.suspension.is_active() {
         return Err(Error::Argument {
             arg: "--suspension",
@@ -573,7 +609,7 @@ pub fn run(args: &FaultArgs) -> Result<(), Error> {
     eprintln!(
         "savgs fault: {} to {} at {} s in {} mode ({}, {steps} steps), beside a fault-free run; run directory {}",
         args.signal.name(),
-        args.target.name(),
+        names,
         args.at,
         args.mode.name(),
         args.suspension.name(),
@@ -581,62 +617,93 @@ pub fn run(args: &FaultArgs) -> Result<(), Error> {
     );
     bar.set_message("fault-free reference");
     let hidden = ProgressBar::hidden();
-    let reference = run_one(&setup, args, Mode::InProcess, steps, dir.join("reference"), None, None, &hidden)?;
-    bar.set_message(format!("{} to {}", args.signal.name(), args.target.name()));
-    let fault = Fault {
-        target: args.target,
-        signal: args.signal,
-        at_step: (args.at * rate).round() as u64,
-        restart_after_periods: (args.mode != Mode::Realtime).then_some(restart_periods),
-    };
+    let reference = run_one(&setup, args, Mode::InProcess, steps, dir.join("reference"), Vec::new(), None, &hidden)?;
+    bar.set_message(format!("{} to {names}", args.signal.name()));
+    let at_step = (args.at * rate).round() as u64;
+    let faults: Vec<Fault> = args
+        .target
+        .iter()
+        .map(|&target| Fault {
+            target,
+            signal: args.signal,
+            at_step,
+            restart_after_periods: (args.mode != Mode::Realtime).then_some(restart_periods),
+        })
+        .collect();
     let case_dir = dir.join(args.suspension.name());
-    let outcome = match args.target.corner_index() {
-        Some(corner) if in_process => {
-            let rejoin_step = fault.sim_fault(setup.preset.sim.max_restarts).and_then(|f| f.rejoin_step);
-            let outage = Outage { corner, last_answer_step: fault.at_step, rejoin_step };
-            let stop = stop_flag();
-            let spec =
-                CaseSpec { outage: Some(outage), ..CaseSpec::of(&setup, args.suspension, Mode::InProcess, steps, case_dir.clone(), &bar, &stop) };
-            let (outcome, result) = run_and_summarize(&setup, &spec)?;
-            if outcome.interrupted || stop.load(Ordering::SeqCst) {
-                return Err(Error::Interrupted { run_dir: result.case_dir });
-            }
-            CaseOutcome { fault_sent_after_step: Some(fault.at_step), ..outcome }
+    let outcome = if in_process {
+        let outages = faults
+            .iter()
+            .filter_map(|f| {
+                let rejoin_step = f.sim_fault(setup.preset.sim.max_restarts).and_then(|s| s.rejoin_step);
+                f.target.corner_index().map(|corner| Outage { corner, last_answer_step: f.at_step, rejoin_step })
+            })
+            .collect();
+        let stop = stop_flag();
+        let spec = CaseSpec { outages, ..CaseSpec::of(&setup, args.suspension, Mode::InProcess, steps, case_dir.clone(), &bar, &stop) };
+        let (outcome, result) = run_and_summarize(&setup, &spec)?;
+        if outcome.interrupted || stop.load(Ordering::SeqCst) {
+            return Err(Error::Interrupted { run_dir: result.case_dir });
         }
-        _ => run_one(&setup, args, args.mode, steps, case_dir.clone(), Some(fault), rt.as_ref(), &bar)?,
+        CaseOutcome { fault_sent_after_step: Some(at_step), ..outcome }
+    } else {
+        run_one(&setup, args, args.mode, steps, case_dir.clone(), faults.clone(), rt.as_ref(), &bar)?
     };
     bar.finish_and_clear();
     let sent = outcome.fault_sent_after_step.ok_or_else(|| Error::Case {
         case: args.suspension.name().into(),
         message: format!(
-            "the run ended before the fault's step {} was reported; nothing was injected (the log is in {})",
-            fault.at_step,
+            "the run ended before the fault's step {at_step} was reported; nothing was injected (the log is in {})",
             outcome.log_dir.display()
         ),
     })?;
     let plant = read_plant(&outcome.log_dir)?;
     let refp = read_plant(&reference.log_dir)?;
-    let stream = match args.target.corner_index() {
-        Some(c) => format!("drive-{}", savgs_config::Corner::ALL[c].name()),
-        None => "supervisor".to_string(),
-    };
-    let last = last_answer(&outcome.log_dir, &stream)?;
-    let (lost, back, cost) = measure(&plant, &refp, args.target, last, rate);
+    // Each target's figures; the first's fill the report's own fields.
+    let mut figures = Vec::new();
+    for &target in &args.target {
+        let stream = match target.corner_index() {
+            Some(c) => format!("drive-{}", savgs_config::Corner::ALL[c].name()),
+            None => "supervisor".to_string(),
+        };
+        let last = last_answer(&outcome.log_dir, &stream)?;
+        let (lost, back, cost) = measure(&plant, &refp, target, last, rate);
+        let corner = target.corner_index();
+        let reversion = match (corner, lost) {
+            (Some(c), Some(l)) => Some(reversion(&setup.preset, &setup.maneuver, &plant, c, l, back)?),
+            _ => None,
+        };
+        figures.push((target, last, lost, back, cost, reversion));
+    }
     let step = |r: Option<usize>| r.map(|r| plant.steps[r]);
-    let corner = args.target.corner_index();
+    let also_targets = figures[1..]
+        .iter()
+        .map(|(target, last, lost, back, _, reversion)| {
+            let corner = target.corner_index();
+            TargetFigures {
+                target: target.name().into(),
+                last_answer_step: *last,
+                lost_from_step: step(*lost),
+                periods_to_loss: step(*lost).map(|l| l - last),
+                back_from_step: step(*back),
+                lost_periods: step(*lost).zip(step(*back)).map(|(l, b)| b - l),
+                link_angle_at_loss_deg: corner.zip(*lost).map(|(c, l)| plant.link_angle[c][l].to_degrees()),
+                link_angle_at_return_deg: corner.zip(*back).map(|(c, b)| plant.link_angle[c][b].to_degrees()),
+                link_min_after_loss_deg: reversion.map(|r| r.min_deg),
+            }
+        })
+        .collect();
+    let (target, last, lost, back, cost, reversion) = figures.swap_remove(0);
+    let corner = target.corner_index();
     let last_row = plant.steps.iter().position(|&s| s >= last).unwrap_or(0);
-    let reversion = match (corner, lost) {
-        (Some(c), Some(l)) => Some(reversion(&setup.preset, &setup.maneuver, &plant, c, l, back)?),
-        _ => None,
-    };
     let report = FaultReport {
-        target: args.target.name().into(),
+        target: target.name().into(),
         signal: args.signal.name().into(),
         mode: args.mode.name().into(),
         suspension: args.suspension.name().into(),
         actuator_rate_hz: rate,
         requested_at_s: args.at,
-        restart_after_s: fault.restart_after_periods.map(|n| n as f64 / rate),
+        restart_after_s: faults[0].restart_after_periods.map(|n| n as f64 / rate),
         signal_sent_after_step: sent,
         last_answer_step: last,
         lost_from_step: step(lost),
@@ -656,16 +723,17 @@ pub fn run(args: &FaultArgs) -> Result<(), Error> {
         pitch_deviation_outage_deg: cost.outage_deg,
         process_restarts: outcome.meta.process_restarts,
         processes_reset: outcome.meta.processes_reset,
+        also_targets,
     };
     let mut report = report;
     if let (true, Some(c)) = (args.compare_safe_states, corner) {
-        let runs = compare_safe_states(&setup, args, steps, &dir, c, fault.at_step, &refp)?;
+        let runs = compare_safe_states(&setup, args, steps, &dir, c, at_step, &refp)?;
         report.safe_state_comparison = Some(runs);
     }
     write_json(&dir.join("fault.json"), &report)?;
     let md = report_md(&report);
     std::fs::write(dir.join("fault.md"), &md).map_err(Error::io(dir.join("fault.md")))?;
-    figure(&dir, &plant, &refp, args.target, (last_row, lost, back), rate)?;
+    figure(&dir, &plant, &refp, target, (last_row, lost, back), rate)?;
     println!("{md}");
     println!("run directory: {}", dir.display());
     Ok(())

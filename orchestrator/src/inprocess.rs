@@ -358,7 +358,7 @@ pub fn run(spec: &CaseSpec) -> Result<CaseOutcome, Error> {
             let mut references = [None; 4];
             for c in Corner::ALL {
                 let i = c as usize;
-                let outage = spec.outage.filter(|o| o.corner == i);
+                let outage = spec.outages.iter().find(|o| o.corner == i);
                 if outage.is_some_and(|o| k > o.last_answer_step && o.rejoin_step.is_none_or(|j| k < j)) {
                     // The drive is silent: the plant finds no answer and
                     // runs the corner unpowered (its safe state).

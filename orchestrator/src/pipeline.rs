@@ -17,7 +17,7 @@ use crate::analysis::RunMeta;
 use crate::cli::Mode;
 use crate::error::Error;
 use crate::paths;
-use crate::runner::{sample_counts, CaseOutcome, CaseSpec};
+use crate::runner::{sample_counts, CaseOutcome, CaseSpec, Fault};
 use savgs_config::Corner;
 use savgs_ipc_types::{ProcessState, SenderId};
 use savgs_logger::Manifest;
@@ -208,7 +208,10 @@ fn run_inner(spec: &CaseSpec, run: &RunId, control: &mut RunControl, external_pi
     let mut procs = Procs(Vec::new());
     let mut externals: Vec<External> = Vec::new();
     // Lock-step: a fault in simulated time, run by the plant.
-    let sim_fault = spec.fault.filter(|_| spec.mode == Mode::Lockstep).and_then(|f| f.sim_fault(spec.preset.sim.max_restarts));
+    let sim_faults: Vec<savgs_shell::protocol::SimFault> = match spec.mode {
+        Mode::Lockstep => spec.faults.iter().filter_map(|f| f.sim_fault(spec.preset.sim.max_restarts)).collect(),
+        _ => Vec::new(),
+    };
     for (bin, sender, corner) in roster(spec) {
         let mut args = base.clone();
         if bin == "savgs-logger" {
@@ -232,7 +235,7 @@ fn run_inner(spec: &CaseSpec, run: &RunId, control: &mut RunControl, external_pi
             if let Some(c) = corner {
                 args.extend(["--corner".into(), c.name().into()]);
             }
-            if let Some(f) = sim_fault {
+            for f in &sim_faults {
                 args.extend(["--sim-fault".into(), f.to_arg().into()]);
             }
         }
@@ -313,7 +316,7 @@ fn run_inner(spec: &CaseSpec, run: &RunId, control: &mut RunControl, external_pi
     let mut restarts = 0u64;
     let mut given_up = 0u64;
     let mut resets = 0u64;
-    let mut fault = spec.fault;
+    let mut faults: Vec<Fault> = spec.faults.clone();
     let mut fault_sent_after_step = None;
     let mut over_since: Option<Instant> = None;
     // Real time: the logger's last reported step and when it last moved.
@@ -345,13 +348,18 @@ fn run_inner(spec: &CaseSpec, run: &RunId, control: &mut RunControl, external_pi
             stop_sent = true;
         }
         // `savgs fault`: the signal, once the plant reports the fault's step.
-        if let (Some(f), Some(ps)) = (fault, plant_status) {
-            if !stop_sent && !run_over && ps.last_step != u64::MAX && ps.last_step >= f.at_step {
-                fault = None;
+        let due: Vec<Fault> = match plant_status {
+            Some(ps) if !stop_sent && !run_over && ps.last_step != u64::MAX => faults.iter().copied().filter(|f| ps.last_step >= f.at_step).collect(),
+            _ => Vec::new(),
+        };
+        faults.retain(|f| !due.contains(f));
+        for f in due {
+            let Some(ps) = plant_status else { break };
+            {
                 if let Some(p) = procs.0.iter_mut().find(|p| p.sender == f.target && p.done.is_none()) {
                     p.child.signal(f.signal.signo()).map_err(|e| spec.err(format!("fault: cannot signal {}: {e}", p.who)))?;
-                    fault_sent_after_step = Some(ps.last_step);
-                    if sim_fault.is_some() && f.signal == crate::cli::FaultSignal::Stop {
+                    fault_sent_after_step = fault_sent_after_step.or(Some(ps.last_step));
+                    if !sim_faults.is_empty() && f.signal == crate::cli::FaultSignal::Stop {
                         // The plant holds until the target is gone: a hung
                         // one is reported once it is seen stopped (a killed
                         // one when its exit is seen, below).

@@ -27,10 +27,11 @@ pub struct CaseSpec<'a> {
     pub null_model: bool,
     pub progress: &'a ProgressBar,
     pub stop: &'a AtomicBool,
-    /// Pipeline modes: a fault to inject (`savgs fault`).
-    pub fault: Option<Fault>,
-    /// In-process mode: a drive's outage to replay (`savgs fault --mode in-process`).
-    pub outage: Option<Outage>,
+    /// Pipeline modes: the faults to inject (`savgs fault`), one per target.
+    pub faults: Vec<Fault>,
+    /// In-process mode: the drives' outages to replay (`savgs fault --mode
+    /// in-process`), one per corner.
+    pub outages: Vec<Outage>,
     /// Real time: the processes' policy, priorities, memory lock and timer
     /// slack, checked by [`crate::sched::RtPlan::resolve`] (None:
     /// SCHED_OTHER, [`crate::sched::RtPlan::other`]).
@@ -121,8 +122,8 @@ impl<'a> CaseSpec<'a> {
             null_model: false,
             progress,
             stop,
-            fault: None,
-            outage: None,
+            faults: Vec::new(),
+            outages: Vec::new(),
             rt: None,
             external: Vec::new(),
         }
@@ -148,9 +149,9 @@ pub fn run_case(spec: &CaseSpec) -> Result<CaseOutcome, Error> {
     }
     match spec.mode {
         Mode::InProcess if spec.null_model => Err(spec.err("--null-model needs a pipeline mode")),
-        Mode::InProcess if spec.fault.is_some() => Err(spec.err("fault injection needs a pipeline mode (lockstep or realtime)")),
+        Mode::InProcess if !spec.faults.is_empty() => Err(spec.err("fault injection needs a pipeline mode (lockstep or realtime)")),
         Mode::InProcess => crate::inprocess::run(spec),
-        Mode::Lockstep | Mode::Realtime if spec.outage.is_some() => Err(spec.err("an outage replay needs the in-process mode")),
+        Mode::Lockstep | Mode::Realtime if !spec.outages.is_empty() => Err(spec.err("an outage replay needs the in-process mode")),
         Mode::Lockstep | Mode::Realtime => crate::pipeline::run(spec),
     }
 }

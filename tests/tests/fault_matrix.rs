@@ -190,3 +190,40 @@ fn a_killed_supervisor_in_simulated_time_is_reproducible_and_in_real_time_comes_
     );
     assert_clean(&before, "killed supervisor");
 }
+
+/// Two drives killed at once (`--target FL,RR`): in lock-step both are
+/// lost and served again on the schedule, and the in-process replay of the
+/// two outages is bit-identical; in real time both come back.
+#[test]
+fn two_drives_killed_at_once_follow_the_schedule_and_come_back_in_real_time() {
+    let _g = serial();
+    let before = iox_entries();
+    let dir = TempDir::new("two-drives");
+    let args = ["--target", "FL,RR", "--at", "2", "--duration", "3", "--suspension", "savgs"];
+    let (a, log_a) = fault(&dir, "lockstep", &[&args[..], &["--mode", "lockstep"]].concat());
+    let (r, replay) = fault(&dir, "replay", &[&args[..], &["--mode", "in-process"]].concat());
+    if let Err(d) = savgs_logger::compare_logs(&log_a, &replay) {
+        panic!("two drives killed in lock-step and their in-process replay differ: {d}");
+    }
+    let u = |j: &serde_json::Value, k: &str| j[k].as_u64().unwrap_or_else(|| panic!("{k} in {j}"));
+    let rr = &a["also_targets"][0];
+    assert_eq!((a["target"].as_str(), rr["target"].as_str()), (Some("drive FL"), Some("drive RR")), "{a}");
+    for t in [&a, rr] {
+        assert_eq!((u(t, "last_answer_step"), u(t, "periods_to_loss"), u(t, "lost_periods")), (2000, 2, 100), "{t}");
+    }
+    assert_eq!(u(&a, "process_restarts"), 2, "{a}");
+    assert_eq!(a["also_targets"], r["also_targets"], "lock-step {a}, replay {r}");
+    let (rt, _) = fault(&dir, "rt", &[&args[..], &["--mode", "realtime"]].concat());
+    let rt_rr = &rt["also_targets"][0];
+    for t in [&rt, rt_rr] {
+        assert!(u(t, "back_from_step") > u(t, "lost_from_step"), "{t}");
+    }
+    println!(
+        "FL and RR killed at once: lock-step pitch {:.4} deg from the fault-free run; real time lost {} and {} periods (pitch {:.4} deg over the outage)",
+        a["pitch_deviation_max_deg"].as_f64().unwrap(),
+        u(&rt, "lost_periods"),
+        u(rt_rr, "lost_periods"),
+        rt["pitch_deviation_outage_deg"].as_f64().unwrap()
+    );
+    assert_clean(&before, "two drives at once");
+}
