@@ -154,9 +154,9 @@ fn a_killed_logger_leaves_an_exact_gap_and_control_unaffected() {
 }
 
 /// The supervisor killed, in simulated time (lock-step, twice: the same
-/// figures and the same log) and in real time: the drives run without
-/// valid references for the outage, incarnation 2's references are valid
-/// from its rejoin to the end.
+/// figures and the same log) and in real time, and hung in real time: the
+/// drives run without valid references for the outage, and the next
+/// incarnation's references are valid again.
 #[test]
 fn a_killed_supervisor_in_simulated_time_is_reproducible_and_in_real_time_comes_back() {
     let _g = serial();
@@ -180,6 +180,11 @@ fn a_killed_supervisor_in_simulated_time_is_reproducible_and_in_real_time_comes_
     assert_eq!(first2, 2101, "incarnation 2 answers from the rejoin step: {a}");
     let (rt, _) = fault(&dir, "rt", &[&args[..], &["--mode", "realtime"]].concat());
     assert!(u(&rt, "back_from_step") > u(&rt, "lost_from_step"), "{rt}");
+    // Hung in real time: lost at the 20-period watchdog, reset, back.
+    let (hung, _) = fault(&dir, "rt-hung", &[&args[..], &["--mode", "realtime", "--signal", "stop"]].concat());
+    assert!(u(&hung, "back_from_step") > u(&hung, "lost_from_step"), "{hung}");
+    assert!(u(&hung, "processes_reset") >= 1, "the hung supervisor was reset: {hung}");
+    println!("hung supervisor, real time: lost {} periods after its last answer, for {} periods", u(&hung, "periods_to_loss"), u(&hung, "lost_periods"));
     println!(
         "killed supervisor: lock-step lost {} periods (pitch {:.4} deg from the fault-free run); real time lost {} periods, {} after the last answer (pitch {:.4} deg over the outage)",
         u(&a, "lost_periods"),
