@@ -360,6 +360,17 @@ pub struct FaultArgs {
     /// where the restart takes what it takes in wall-clock time.
     #[arg(long, value_name = "S")]
     pub restart_after: Option<f64>,
+    /// A soak: N faults (the --signal) in one run, at seeded random times
+    /// and targets (the four drives and the supervisor), each restarted;
+    /// fault.json reports each one and the percentiles of detection latency
+    /// and rejoin time. --target and --at do not apply; --duration defaults
+    /// to the manoeuvre's. Needs sim.max_restarts at least the hits of any
+    /// target.
+    #[arg(long, value_name = "N")]
+    pub soak: Option<u32>,
+    /// The soak's seed: the same seed, the same schedule.
+    #[arg(long, default_value_t = 1, value_name = "S")]
+    pub seed: u64,
     /// A shipped manoeuvre (m1, m2) or a path to a manoeuvre file.
     #[arg(long, default_value = "m1", value_name = "m1|m2|PATH")]
     pub maneuver: String,

@@ -122,24 +122,24 @@ pub struct SafeStateRun {
 
 /// Rows of a stream by step: the plant logs every step, so row k is step k
 /// in lock-step; in real time a row is looked up by its step all the same.
-struct Plant {
-    steps: Vec<u64>,
-    t: Vec<f64>,
-    send_ns: Vec<u64>,
-    pitch: Vec<f64>,
-    link_angle: [Vec<f64>; 4],
-    strut_force: [Vec<f64>; 4],
-    wishbone_angle: [Vec<f64>; 4],
-    link_drive: [Vec<u32>; 4],
-    drive_incarnation: [Vec<u32>; 4],
-    reference_valid: Vec<bool>,
+pub(crate) struct Plant {
+    pub(crate) steps: Vec<u64>,
+    pub(crate) t: Vec<f64>,
+    pub(crate) send_ns: Vec<u64>,
+    pub(crate) pitch: Vec<f64>,
+    pub(crate) link_angle: [Vec<f64>; 4],
+    pub(crate) strut_force: [Vec<f64>; 4],
+    pub(crate) wishbone_angle: [Vec<f64>; 4],
+    pub(crate) link_drive: [Vec<u32>; 4],
+    pub(crate) drive_incarnation: [Vec<u32>; 4],
+    pub(crate) reference_valid: Vec<bool>,
 }
 
 fn log_err(path: &Path, message: String) -> Error {
     Error::Log { path: path.to_path_buf(), message }
 }
 
-fn read_plant(log: &Path) -> Result<Plant, Error> {
+pub(crate) fn read_plant(log: &Path) -> Result<Plant, Error> {
     let t = savgs_logger::read_stream(log, "plant").map_err(|e| log_err(log, format!("plant: {e}")))?;
     let col = |name: &str| log_err(log, format!("plant: no column {name}"));
     let f = |name: &str| t.f64(name).map(<[f64]>::to_vec).ok_or_else(|| col(name));
@@ -265,7 +265,7 @@ fn reversion(
 }
 
 /// `braking-resistor 12 ohm`, `short-circuit`, `open-phases`.
-fn safe_state_name(a: &savgs_config::actuator::Actuator) -> String {
+pub(crate) fn safe_state_name(a: &savgs_config::actuator::Actuator) -> String {
     use savgs_config::actuator::SafeState;
     match a.safe_state {
         SafeState::OpenPhases => "open-phases".into(),
@@ -516,7 +516,7 @@ fn compare_safe_states(
 }
 
 #[allow(clippy::too_many_arguments)]
-fn run_one(
+pub(crate) fn run_one(
     setup: &RunSetup,
     args: &FaultArgs,
     mode: Mode,
@@ -537,6 +537,9 @@ fn run_one(
 
 /// `savgs fault`.
 pub fn run(args: &FaultArgs) -> Result<(), Error> {
+    if let Some(n) = args.soak {
+        return crate::soak::run(args, n);
+    }
     let in_process = args.mode == Mode::InProcess;
     if args.mode == Mode::Realtime && args.restart_after.is_some() {
         return Err(Error::Argument {

@@ -34,5 +34,6 @@ pub mod report;
 pub mod runlog;
 pub mod runner;
 pub mod sched;
+pub mod soak;
 pub mod table;
 pub mod vary;

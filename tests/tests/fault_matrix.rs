@@ -7,7 +7,6 @@
 mod common;
 
 use common::*;
-use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
 use std::time::Duration;
 
@@ -74,18 +73,6 @@ fn a_dead_plant_fails_the_run_by_name_and_leaves_a_readable_log() {
         println!("dead plant, {mode}: the log holds plant steps {}..={}", steps[0], steps[steps.len() - 1]);
     }
     assert_clean(&before, "dead plant");
-}
-
-/// The steps 0..=last that `stream` of `log` does not hold, and those its
-/// manifest lists in gaps: the two must be the same set.
-fn assert_gaps_exact(log: &Path, stream: &str, last: u64, what: &str) -> u64 {
-    let t = savgs_logger::read_stream(log, stream).unwrap();
-    let held: BTreeSet<u64> = t.steps().iter().copied().collect();
-    let missing: BTreeSet<u64> = (0..=last).filter(|k| !held.contains(k)).collect();
-    let m = savgs_logger::Manifest::read(log).unwrap();
-    let listed: BTreeSet<u64> = m.stream(stream).unwrap().gaps.iter().flat_map(|g| g.start..=g.end).collect();
-    assert_eq!(missing, listed, "{what}: stream {stream}: the steps missing and the manifest's gaps differ");
-    missing.len() as u64
 }
 
 /// The deterministic values of every row of `stream` in `a` equal those of
@@ -184,7 +171,11 @@ fn a_killed_supervisor_in_simulated_time_is_reproducible_and_in_real_time_comes_
     let (hung, _) = fault(&dir, "rt-hung", &[&args[..], &["--mode", "realtime", "--signal", "stop"]].concat());
     assert!(u(&hung, "back_from_step") > u(&hung, "lost_from_step"), "{hung}");
     assert!(u(&hung, "processes_reset") >= 1, "the hung supervisor was reset: {hung}");
-    println!("hung supervisor, real time: lost {} periods after its last answer, for {} periods", u(&hung, "periods_to_loss"), u(&hung, "lost_periods"));
+    println!(
+        "hung supervisor, real time: lost {} periods after its last answer, for {} periods",
+        u(&hung, "periods_to_loss"),
+        u(&hung, "lost_periods")
+    );
     println!(
         "killed supervisor: lock-step lost {} periods (pitch {:.4} deg from the fault-free run); real time lost {} periods, {} after the last answer (pitch {:.4} deg over the outage)",
         u(&a, "lost_periods"),

@@ -341,12 +341,13 @@ impl Setup {
     }
 
     /// A restarted target of a fault in simulated time answers nothing
-    /// before its rejoin step (the plant waits for it there).
+    /// before its rejoin step (the plant waits for it there): incarnation
+    /// n + 1 is the one that rejoins after the n-th fault of this target.
     pub fn first_step(&self) -> Option<u64> {
-        if self.incarnation < 2 {
-            return None;
-        }
-        self.sim_faults.iter().filter(|f| f.target == self.sender).filter_map(|f| f.rejoin_step).max()
+        let mut mine: Vec<&crate::protocol::SimFault> = self.sim_faults.iter().filter(|f| f.target == self.sender).collect();
+        mine.sort_by_key(|f| f.last_answer_step);
+        let n = (self.incarnation as usize).checked_sub(2)?;
+        mine.get(n).and_then(|f| f.rejoin_step)
     }
 
     pub fn startup_timeout(&self) -> Duration {

@@ -292,6 +292,18 @@ pub fn run_and_signal(dir: &TempDir, args: &[&str], case: &str, words: &[&str], 
     child
 }
 
+/// The steps 0..=last that `stream` of `log` does not hold, and those its
+/// manifest lists in gaps: the two must be the same set.
+pub fn assert_gaps_exact(log: &Path, stream: &str, last: u64, what: &str) -> u64 {
+    let t = savgs_logger::read_stream(log, stream).unwrap();
+    let held: std::collections::BTreeSet<u64> = t.steps().iter().copied().collect();
+    let missing: std::collections::BTreeSet<u64> = (0..=last).filter(|k| !held.contains(k)).collect();
+    let m = savgs_logger::Manifest::read(log).unwrap();
+    let listed: std::collections::BTreeSet<u64> = m.stream(stream).unwrap().gaps.iter().flat_map(|g| g.start..=g.end).collect();
+    assert_eq!(missing, listed, "{what}: stream {stream}: the steps missing and the manifest's gaps differ");
+    missing.len() as u64
+}
+
 /// One Markdown table: its header cells and its rows' cells, as written
 /// (escaped pipes kept as `\|`).
 #[derive(Debug, Clone, PartialEq)]

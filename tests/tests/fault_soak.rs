@@ -1,0 +1,107 @@
+//! `savgs fault --soak N --seed S`: N kills at seeded random times and
+//! targets in one run, each restarted. In lock-step (faults in simulated
+//! time) the soak is reproducible bit for bit; in real time, with the
+//! machine loaded, every kill is still detected and every restart rejoins.
+//! Either way the log is complete except for the gaps its manifest lists,
+//! and nothing of the run is left behind.
+
+mod common;
+
+use common::*;
+use std::path::PathBuf;
+use std::time::Duration;
+
+const LIMIT: Duration = Duration::from_secs(1800);
+
+const STREAMS: [&str; 6] = ["plant", "drive-FL", "drive-FR", "drive-RL", "drive-RR", "supervisor"];
+
+/// `savgs fault --soak 10 ARGS` into `dir/name`: fault.json and the log.
+fn soak(dir: &TempDir, name: &str, args: &[&str]) -> (serde_json::Value, PathBuf) {
+    let out = dir.path().join(name);
+    let mut a = vec!["fault", "--quiet", "--out", out.to_str().unwrap(), "--soak", "10", "--suspension", "savgs"];
+    a.extend_from_slice(args);
+    let what = format!("savgs fault {a:?}");
+    let mut child = Guarded::spawn(savgs(&a), &what);
+    let status = child.wait(LIMIT);
+    assert!(status.success(), "{what}: exit status {status}");
+    (read_json(&out.join("fault.json")), out.join("savgs/log"))
+}
+
+/// Every fault detected and rejoined; the log complete but for its gaps.
+fn assert_soak(j: &serde_json::Value, log: &std::path::Path, what: &str) {
+    let faults = j["faults"].as_array().unwrap();
+    assert_eq!(faults.len(), 10, "{what}: {j}");
+    assert_eq!((j["detected"].as_u64(), j["rejoined"].as_u64()), (Some(10), Some(10)), "{what}: {j}");
+    let last = savgs_logger::Manifest::read(log).unwrap().expected_steps.expect("the run's steps") - 1;
+    let missing: u64 = STREAMS.iter().map(|s| assert_gaps_exact(log, s, last, what)).sum();
+    let (expected, recorded) = (j["samples_expected"].as_u64().unwrap(), j["samples_recorded"].as_u64().unwrap());
+    assert_eq!(expected - recorded, missing, "{what}: the samples not recorded are the gaps' steps: {j}");
+    let p = |k: &str| format!("p50 {} / p90 {} / max {}", j[k]["p50"], j[k]["p90"], j[k]["max"]);
+    println!(
+        "soak, {what}: detection latency [ms] {}, rejoin time [ms of simulated time] {}, [ms of wall-clock time] {}; {} samples in gaps of {expected}; restarts {}, resets {}",
+        p("detection_ms"),
+        p("rejoin_ms"),
+        p("rejoin_wall_ms"),
+        missing,
+        j["process_restarts"],
+        j["processes_reset"]
+    );
+}
+
+#[test]
+fn a_lockstep_soak_is_reproducible_and_every_kill_rejoins_on_schedule() {
+    let _g = serial();
+    let before = iox_entries();
+    let dir = TempDir::new("soak-lockstep");
+    // Seed 2 hits the supervisor 3 times and the drives 7 (at most 3 each:
+    // within the preset's max_restarts).
+    let args = ["--mode", "lockstep", "--seed", "2"];
+    let (a, log_a) = soak(&dir, "a", &args);
+    assert_soak(&a, &log_a, "lock-step");
+    let targets: Vec<&str> = a["faults"].as_array().unwrap().iter().map(|f| f["target"].as_str().unwrap()).collect();
+    assert!(targets.contains(&"supervisor") && targets.iter().filter(|t| t.starts_with("drive")).count() >= 5, "{targets:?}");
+    for f in a["faults"].as_array().unwrap() {
+        assert_eq!(f["last_answer_step"], f["at_step"], "{f}");
+        assert_eq!((f["rejoin_periods"].as_u64()), Some(100), "{f}");
+        if f["target"] != "supervisor" {
+            assert_eq!(f["detection_periods"].as_u64(), Some(2), "{f}");
+        }
+    }
+    let (b, log_b) = soak(&dir, "b", &args);
+    // The wall-clock span is the one figure that differs.
+    let simulated = |j: &serde_json::Value| {
+        let mut v = j["faults"].clone();
+        v.as_array_mut().unwrap().iter_mut().for_each(|f| f["rejoin_wall_ms"] = serde_json::Value::Null);
+        v
+    };
+    assert_eq!(simulated(&a), simulated(&b), "two identical lock-step soaks");
+    if let Err(d) = savgs_logger::compare_logs(&log_a, &log_b) {
+        panic!("two identical lock-step soaks differ: {d}");
+    }
+    assert_clean(&before, "lock-step soak");
+}
+
+/// Real time with both cores loaded by stress-ng (installed by
+/// scripts/setup) at the lowest priority (nice 19): the load takes every
+/// idle cycle of both cores. At the same priority as the run, with
+/// SCHED_OTHER, a 2-core machine starves the logger and the restarts for
+/// seconds (measured: half the samples lost, restarts of up to 8 s); that
+/// is what `--sched fifo` is for (docs/realtime-policy.md), which needs a
+/// privilege the test cannot assume.
+#[test]
+fn a_realtime_soak_under_load_detects_every_kill_and_rejoins_every_restart() {
+    let _g = serial();
+    let before = iox_entries();
+    let dir = TempDir::new("soak-realtime");
+    let mut load = std::process::Command::new("nice");
+    load.args(["-n", "19", "stress-ng", "--cpu", "2", "--timeout", "300s", "--quiet"])
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::null());
+    let _load = Guarded::spawn(load, "nice -n 19 stress-ng --cpu 2");
+    // A live process starved past the watchdog is reset too (and restarted),
+    // so the restarts allowed cover more than the soak's own.
+    let (j, log) = soak(&dir, "rt", &["--mode", "realtime", "--seed", "2", "--set", "sim.max_restarts=30"]);
+    assert_soak(&j, &log, "real time under load");
+    drop(_load);
+    assert_clean(&before, "real-time soak");
+}
