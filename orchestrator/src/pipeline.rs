@@ -354,8 +354,7 @@ fn run_inner(spec: &CaseSpec, run: &RunId, control: &mut RunControl, external_pi
         };
         faults.retain(|f| !due.contains(f));
         for f in due {
-            let Some(ps) = plant_status else { break };
-            {
+            if let Some(ps) = plant_status {
                 if let Some(p) = procs.0.iter_mut().find(|p| p.sender == f.target && p.done.is_none()) {
                     p.child.signal(f.signal.signo()).map_err(|e| spec.err(format!("fault: cannot signal {}: {e}", p.who)))?;
                     fault_sent_after_step = fault_sent_after_step.or(Some(ps.last_step));

@@ -17,6 +17,13 @@
 //!    until one of a higher incarnation arrives;
 //! 5. the plant steps to k+1 with the drives' torques.
 //!
+//! A fault in simulated time (`--sim-fault`, `savgs fault --restart-after`)
+//! adds two holds, in wall-clock time only: before publishing the step after
+//! the target's last answer, until the orchestrator reports the target gone;
+//! and before publishing its rejoin step, until the next incarnation is
+//! ready (its first answer then gets `startup_timeout_ms`). In between the
+//! target is lost, as after a deadline.
+//!
 //! Real-time (mode 2): the plant publishes at t0 + k * period
 //! (clock_nanosleep, TIMER_ABSTIME) and takes at t0 + (k+1) * period the
 //! samples of step k that are in; a missing drive sample holds the previous
