@@ -98,8 +98,9 @@ fn assert_rows_match(a: &Path, b: &Path, stream: &str, what: &str) -> usize {
 }
 
 /// The logger killed mid-run, in lock-step and in real time: it is
-/// restarted, the manifest's gaps are exactly the steps no stream holds,
-/// and the run completes. In lock-step every row recorded is bit-identical
+/// restarted, the manifest's gaps are exactly the steps a stream does not
+/// hold (in real time, where a drive or the supervisor may skip a sample it
+/// fell behind on, the gaps are all missing), and the run completes. In lock-step every row recorded is bit-identical
 /// to the fault-free in-process run's: the logger is not in the control
 /// loop, so control is unaffected.
 #[test]
@@ -127,7 +128,7 @@ fn a_killed_logger_leaves_an_exact_gap_and_control_unaffected() {
         let last = s["steps"].as_u64().unwrap();
         let mut gaps = Vec::new();
         for stream in ["plant", "drive-FL", "drive-FR", "drive-RL", "drive-RR", "supervisor"] {
-            gaps.push((stream, assert_gaps_exact(&log, stream, last, mode)));
+            gaps.push((stream, assert_gaps_exact(&log, stream, last, mode == "lockstep" || stream == "plant", mode)));
         }
         assert!(gaps[0].1 > 0, "{mode}: the plant stream has no gap: the kill cost nothing?");
         if mode == "lockstep" {
@@ -135,7 +136,7 @@ fn a_killed_logger_leaves_an_exact_gap_and_control_unaffected() {
                 assert_rows_match(&log, &reference.join("savgs/log"), stream, mode);
             }
         }
-        println!("killed logger, {mode}: steps missing per stream (all listed in the manifest's gaps): {gaps:?}");
+        println!("killed logger, {mode}: steps missing per stream: {gaps:?}");
     }
     assert_clean(&before, "killed logger");
 }

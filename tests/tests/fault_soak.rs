@@ -33,9 +33,10 @@ fn assert_soak(j: &serde_json::Value, log: &std::path::Path, what: &str) {
     assert_eq!(faults.len(), 10, "{what}: {j}");
     assert_eq!((j["detected"].as_u64(), j["rejoined"].as_u64()), (Some(10), Some(10)), "{what}: {j}");
     let last = savgs_logger::Manifest::read(log).unwrap().expected_steps.expect("the run's steps") - 1;
-    let missing: u64 = STREAMS.iter().map(|s| assert_gaps_exact(log, s, last, what)).sum();
+    let exact = |s: &str| j["mode"] == "lockstep" || s == "plant";
+    let missing: u64 = STREAMS.iter().map(|s| assert_gaps_exact(log, s, last, exact(s), what)).sum();
     let (expected, recorded) = (j["samples_expected"].as_u64().unwrap(), j["samples_recorded"].as_u64().unwrap());
-    assert_eq!(expected - recorded, missing, "{what}: the samples not recorded are the gaps' steps: {j}");
+    assert_eq!(expected - recorded, missing, "{what}: the samples not recorded are the ones missing: {j}");
     let p = |k: &str| format!("p50 {} / p90 {} / max {}", j[k]["p50"], j[k]["p90"], j[k]["max"]);
     println!(
         "soak, {what}: detection latency [ms] {}, rejoin time [ms of simulated time] {}, [ms of wall-clock time] {}; {} samples in gaps of {expected}; restarts {}, resets {}",

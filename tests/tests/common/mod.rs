@@ -293,14 +293,27 @@ pub fn run_and_signal(dir: &TempDir, args: &[&str], case: &str, words: &[&str], 
 }
 
 /// The steps 0..=last that `stream` of `log` does not hold, and those its
-/// manifest lists in gaps: the two must be the same set.
-pub fn assert_gaps_exact(log: &Path, stream: &str, last: u64, what: &str) -> u64 {
+/// manifest lists in gaps. `exact`: the two must be the same set. Else
+/// (a real-time drive or supervisor stream, whose process may skip a plant
+/// sample it fell behind on: a sample never made, not one lost) every
+/// listed step must be missing, and the stream may miss more. Returns the
+/// steps missing.
+pub fn assert_gaps_exact(log: &Path, stream: &str, last: u64, exact: bool, what: &str) -> u64 {
     let t = savgs_logger::read_stream(log, stream).unwrap();
     let held: std::collections::BTreeSet<u64> = t.steps().iter().copied().collect();
     let missing: std::collections::BTreeSet<u64> = (0..=last).filter(|k| !held.contains(k)).collect();
     let m = savgs_logger::Manifest::read(log).unwrap();
     let listed: std::collections::BTreeSet<u64> = m.stream(stream).unwrap().gaps.iter().flat_map(|g| g.start..=g.end).collect();
-    assert_eq!(missing, listed, "{what}: stream {stream}: the steps missing and the manifest's gaps differ");
+    if exact {
+        assert_eq!(missing, listed, "{what}: stream {stream}: the steps missing and the manifest's gaps differ");
+    } else {
+        let listed_held: Vec<&u64> = listed.difference(&missing).collect();
+        assert!(listed_held.is_empty(), "{what}: stream {stream}: steps listed in gaps but recorded: {listed_held:?}");
+        let unlisted = missing.difference(&listed).count();
+        if unlisted > 0 {
+            println!("{what}: stream {stream}: {unlisted} steps missing outside the gaps (samples its process never made)");
+        }
+    }
     missing.len() as u64
 }
 
