@@ -20,6 +20,12 @@ use serde::Serialize;
 use std::path::Path;
 use std::sync::atomic::Ordering;
 
+/// `--restart-after` by default [s]: a little longer than a drive
+/// process's restart takes in wall-clock time (43 to 82 periods at 1 kHz
+/// in real-time kills, docs/faults.md), so that the outage in simulated
+/// time is a realistic one.
+pub const DEFAULT_RESTART_AFTER_S: f64 = 0.1;
+
 /// What the fault did, from the logs (fault.json).
 #[derive(Debug, Clone, Serialize, PartialEq)]
 pub struct FaultReport {
@@ -31,6 +37,10 @@ pub struct FaultReport {
     pub actuator_rate_hz: f64,
     /// `--at` [s].
     pub requested_at_s: f64,
+    /// Lock-step and in-process: the outage in simulated time
+    /// (`--restart-after`, in whole periods) [s]; None in real time, where
+    /// the restart takes what it takes in wall-clock time.
+    pub restart_after_s: Option<f64>,
     /// The plant's last reported step when the signal went out.
     pub signal_sent_after_step: u64,
     /// The last step the target's first incarnation answered.
@@ -70,12 +80,34 @@ pub struct FaultReport {
     /// restart with each safe state.
     pub safe_state_comparison: Option<Vec<SafeStateRun>>,
     /// Largest |pitch(fault) - pitch(fault-free reference)| from the loss
-    /// to the end, and when [deg, s].
+    /// to the end, and when [deg, s]. In real time this holds what the
+    /// run's deadline misses cost as well (the reference misses none).
     pub pitch_deviation_max_deg: f64,
     pub pitch_deviation_max_at_s: f64,
+    /// The same from the loss until 0.5 s after the target serves again
+    /// (to the end if it never does): what the outage itself cost [deg].
+    pub pitch_deviation_outage_deg: f64,
     /// From the case's supervision.
     pub process_restarts: u64,
     pub processes_reset: u64,
+    /// `--target` with several: the figures of the others (the ones above
+    /// are the first target's; the pitch is the car's).
+    pub also_targets: Vec<TargetFigures>,
+}
+
+/// One more target's figures (see the fields of [`FaultReport`] of the
+/// same names).
+#[derive(Debug, Clone, Serialize, PartialEq)]
+pub struct TargetFigures {
+    pub target: String,
+    pub last_answer_step: u64,
+    pub lost_from_step: Option<u64>,
+    pub periods_to_loss: Option<u64>,
+    pub back_from_step: Option<u64>,
+    pub lost_periods: Option<u64>,
+    pub link_angle_at_loss_deg: Option<f64>,
+    pub link_angle_at_return_deg: Option<f64>,
+    pub link_min_after_loss_deg: Option<f64>,
 }
 
 /// One safe state's reversion in `--compare-safe-states`.
@@ -90,24 +122,24 @@ pub struct SafeStateRun {
 
 /// Rows of a stream by step: the plant logs every step, so row k is step k
 /// in lock-step; in real time a row is looked up by its step all the same.
-struct Plant {
-    steps: Vec<u64>,
-    t: Vec<f64>,
-    send_ns: Vec<u64>,
-    pitch: Vec<f64>,
-    link_angle: [Vec<f64>; 4],
-    strut_force: [Vec<f64>; 4],
-    wishbone_angle: [Vec<f64>; 4],
-    link_drive: [Vec<u32>; 4],
-    drive_incarnation: [Vec<u32>; 4],
-    reference_valid: Vec<bool>,
+pub(crate) struct Plant {
+    pub(crate) steps: Vec<u64>,
+    pub(crate) t: Vec<f64>,
+    pub(crate) send_ns: Vec<u64>,
+    pub(crate) pitch: Vec<f64>,
+    pub(crate) link_angle: [Vec<f64>; 4],
+    pub(crate) strut_force: [Vec<f64>; 4],
+    pub(crate) wishbone_angle: [Vec<f64>; 4],
+    pub(crate) link_drive: [Vec<u32>; 4],
+    pub(crate) drive_incarnation: [Vec<u32>; 4],
+    pub(crate) reference_valid: Vec<bool>,
 }
 
 fn log_err(path: &Path, message: String) -> Error {
     Error::Log { path: path.to_path_buf(), message }
 }
 
-fn read_plant(log: &Path) -> Result<Plant, Error> {
+pub(crate) fn read_plant(log: &Path) -> Result<Plant, Error> {
     let t = savgs_logger::read_stream(log, "plant").map_err(|e| log_err(log, format!("plant: {e}")))?;
     let col = |name: &str| log_err(log, format!("plant: no column {name}"));
     let f = |name: &str| t.f64(name).map(<[f64]>::to_vec).ok_or_else(|| col(name));
@@ -144,9 +176,23 @@ fn last_answer(log: &Path, stream: &str) -> Result<u64, Error> {
         .ok_or_else(|| log_err(log, format!("{stream}: its first incarnation sent nothing")))
 }
 
+/// How long after the target is served again the pitch deviation still
+/// counts as the outage's own ([`FaultReport::pitch_deviation_outage_deg`]) [s]:
+/// a few of the body's pitch periods (about 1.5 Hz).
+const OUTAGE_TAIL_S: f64 = 0.5;
+
+/// What the fault cost in pitch against the fault-free reference.
+struct PitchCost {
+    /// Largest deviation from the loss to the end, and when [deg, s].
+    max_deg: f64,
+    max_at_s: f64,
+    /// Largest deviation from the loss to OUTAGE_TAIL_S after the return [deg].
+    outage_deg: f64,
+}
+
 /// The fault's figures from the fault run's and the reference run's plant
 /// logs. `last` is the target's last answer as its first incarnation.
-fn measure(plant: &Plant, reference: &Plant, target: SenderId, last: u64) -> (Option<usize>, Option<usize>, f64, f64) {
+fn measure(plant: &Plant, reference: &Plant, target: SenderId, last: u64, rate: f64) -> (Option<usize>, Option<usize>, PitchCost) {
     let first_row_after = |k: u64| plant.steps.iter().position(|&s| s > k);
     let start = first_row_after(last).unwrap_or(plant.steps.len());
     let (lost, back) = match target.corner_index() {
@@ -164,7 +210,8 @@ fn measure(plant: &Plant, reference: &Plant, target: SenderId, last: u64) -> (Op
     };
     // Pitch cost: against the reference run's step of the same index.
     let from = lost.unwrap_or(start);
-    let mut worst = (0.0f64, f64::NAN);
+    let tail_end = back.map_or(u64::MAX, |b| plant.steps[b] + (OUTAGE_TAIL_S * rate).round() as u64);
+    let mut cost = PitchCost { max_deg: 0.0, max_at_s: f64::NAN, outage_deg: 0.0 };
     for r in from..plant.steps.len() {
         // The in-process reference logs every step: row k is step k.
         let q = plant.steps[r] as usize;
@@ -172,11 +219,14 @@ fn measure(plant: &Plant, reference: &Plant, target: SenderId, last: u64) -> (Op
             continue;
         }
         let d = (plant.pitch[r] - reference.pitch[q]).abs().to_degrees();
-        if d > worst.0 {
-            worst = (d, plant.t[r]);
+        if d > cost.max_deg {
+            (cost.max_deg, cost.max_at_s) = (d, plant.t[r]);
+        }
+        if plant.steps[r] <= tail_end {
+            cost.outage_deg = cost.outage_deg.max(d);
         }
     }
-    (lost, back, worst.0, worst.1)
+    (lost, back, cost)
 }
 
 /// How an unpowered link reverted: its most negative rotation, when it
@@ -215,7 +265,7 @@ fn reversion(
 }
 
 /// `braking-resistor 12 ohm`, `short-circuit`, `open-phases`.
-fn safe_state_name(a: &savgs_config::actuator::Actuator) -> String {
+pub(crate) fn safe_state_name(a: &savgs_config::actuator::Actuator) -> String {
     use savgs_config::actuator::SafeState;
     match a.safe_state {
         SafeState::OpenPhases => "open-phases".into(),
@@ -237,12 +287,27 @@ fn report_md(r: &FaultReport) -> String {
         "# Fault injection: {} to {}\n\nCase {} in {} mode; the signal was sent after plant step {} (requested at {} s); a fault-free in-process run of the same case is the reference.\n\n",
         r.signal, r.target, r.suspension, r.mode, r.signal_sent_after_step, r.requested_at_s
     );
+    if let Some(after) = r.restart_after_s {
+        s += &format!(
+            "The fault ran in simulated time (`--restart-after {}`: {} periods): the target's last answer was the step of --at, and the plant waited in wall-clock time, at no simulated time, for the kill and for the next incarnation.\n\n",
+            savgs_config::num(after),
+            (after * r.actuator_rate_hz).round()
+        );
+    }
     let mut t = Table::new(&["", "step", "simulated time after the last answer"]);
     t.row(["last answer of incarnation 1".to_string(), r.last_answer_step.to_string(), "0 ms".into()]);
     t.row([format!("{what_lost} from"), opt(r.lost_from_step), format!("{} ms ({} periods)", ms(r.periods_to_loss), opt(r.periods_to_loss))]);
     let back_after = r.back_from_step.map(|b| b - r.last_answer_step);
     t.row(["incarnation 2 takes over from".to_string(), opt(r.back_from_step), format!("{} ms", ms(back_after))]);
     s += &t.markdown();
+    if !r.also_targets.is_empty() {
+        s += "\nHit at the same step:\n\n";
+        let mut t = Table::new(&["target", "last answer", "lost from", "served again from", "lost periods"]);
+        for x in &r.also_targets {
+            t.row([x.target.clone(), x.last_answer_step.to_string(), opt(x.lost_from_step), opt(x.back_from_step), opt(x.lost_periods)]);
+        }
+        s += &t.markdown();
+    }
     s += &format!(
         "\nLost for {} periods ({} ms of simulated time, {} ms of wall-clock time).\n",
         opt(r.lost_periods),
@@ -280,8 +345,8 @@ fn report_md(r: &FaultReport) -> String {
         s += "\n";
     }
     s += &format!(
-        "Largest pitch deviation from the fault-free run: {:.3} deg at t = {:.3} s.\nProcess restarts: {}; of them resets of a lost process that still ran: {}.\n\nFigure: fig-fault.png / fig-fault.svg. The case's log and events.log are in {}/.\n",
-        r.pitch_deviation_max_deg, r.pitch_deviation_max_at_s, r.process_restarts, r.processes_reset, r.suspension
+        "Largest pitch deviation from the fault-free run: {:.3} deg at t = {:.3} s; over the outage (from the loss until 0.5 s after the return): {:.3} deg.\nProcess restarts: {}; of them resets of a lost process that still ran: {}.\n\nFigure: fig-fault.png / fig-fault.svg. The case's log and events.log are in {}/.\n",
+        r.pitch_deviation_max_deg, r.pitch_deviation_max_at_s, r.pitch_deviation_outage_deg, r.process_restarts, r.processes_reset, r.suspension
     );
     s
 }
@@ -398,7 +463,7 @@ fn compare_safe_states(
         let case_dir = dir.join("safe-states").join(name.split(' ').next().unwrap_or("safe-state"));
         let spec = CaseSpec {
             preset: &preset,
-            outage: Some(Outage { corner, last_answer_step: at_step }),
+            outages: vec![Outage { corner, last_answer_step: at_step, rejoin_step: None }],
             ..CaseSpec::of(setup, args.suspension, Mode::InProcess, steps, case_dir, &hidden, &stop)
         };
         let (outcome, result) = run_and_summarize(setup, &spec)?;
@@ -406,8 +471,9 @@ fn compare_safe_states(
             return Err(Error::Interrupted { run_dir: result.case_dir });
         }
         let plant = read_plant(&outcome.log_dir)?;
-        let target = args.target;
-        let (lost, _, dev, _) = measure(&plant, reference, target, at_step);
+        let target = args.target[0];
+        let (lost, _, cost) = measure(&plant, reference, target, at_step, rate);
+        let dev = cost.max_deg;
         let lost = lost.ok_or_else(|| Error::Case { case: name.clone(), message: "the replayed outage left the corner powered".into() })?;
         let r = reversion(&preset, &setup.maneuver, &plant, corner, lost, None)?;
         runs.push(SafeStateRun {
@@ -429,7 +495,7 @@ fn compare_safe_states(
     pitch_lines.push(Line::new("fault-free", ref_pitch, 4, Style::Dashed));
     let panels = [
         Panel {
-            title: format!("{}: link angle, unpowered from {} s without restart, by safe state", args.target.name(), savgs_config::num(args.at)),
+            title: format!("{}: link angle, unpowered from {} s without restart, by safe state", args.target[0].name(), savgs_config::num(args.at)),
             x_label: "Time (s)".into(),
             y_label: "Link rotation (deg)".into(),
             lines: link_lines,
@@ -450,18 +516,18 @@ fn compare_safe_states(
 }
 
 #[allow(clippy::too_many_arguments)]
-fn run_one(
+pub(crate) fn run_one(
     setup: &RunSetup,
     args: &FaultArgs,
     mode: Mode,
     steps: u64,
     case_dir: std::path::PathBuf,
-    fault: Option<Fault>,
+    faults: Vec<Fault>,
     rt: Option<&crate::sched::RtPlan>,
     bar: &ProgressBar,
 ) -> Result<CaseOutcome, Error> {
     let stop = stop_flag();
-    let spec = CaseSpec { pin_cpu: args.pin_cpu, fault, rt: rt.cloned(), ..CaseSpec::of(setup, args.suspension, mode, steps, case_dir, bar, &stop) };
+    let spec = CaseSpec { pin_cpu: args.pin_cpu, faults, rt: rt.cloned(), ..CaseSpec::of(setup, args.suspension, mode, steps, case_dir, bar, &stop) };
     let (outcome, result) = run_and_summarize(setup, &spec)?;
     if outcome.interrupted || stop.load(Ordering::SeqCst) {
         return Err(Error::Interrupted { run_dir: result.case_dir });
@@ -471,13 +537,34 @@ fn run_one(
 
 /// `savgs fault`.
 pub fn run(args: &FaultArgs) -> Result<(), Error> {
+    if let Some(n) = args.soak {
+        return crate::soak::run(args, n);
+    }
     let in_process = args.mode == Mode::InProcess;
-    if in_process && args.target.corner_index().is_none() {
+    if args.mode == Mode::Realtime && args.restart_after.is_some() {
+        return Err(Error::Argument {
+            arg: "--restart-after",
+            message:
+                "a real-time fault restarts in wall-clock time (as long as the restart takes); use --mode lockstep for an outage in simulated time"
+                    .into(),
+        });
+    }
+    if in_process && args.target.iter().any(|t| t.corner_index().is_none()) {
         return Err(Error::Argument {
             arg: "--mode",
             message: "in-process replays a drive's outage only; a supervisor fault needs lockstep or realtime".into(),
         });
     }
+    for (i, t) in args.target.iter().enumerate() {
+        if args.target[..i].contains(t) {
+            return Err(Error::Argument { arg: "--target", message: format!("{} named twice", t.name()) });
+        }
+    }
+    if args.compare_safe_states && args.target.len() > 1 {
+        return Err(Error::Argument { arg: "--compare-safe-states", message: "replays one drive's outage: give one --target".into() });
+    }
+    let names: Vec<&str> = args.target.iter().map(|t| t.name()).collect();
+    let names = names.join(" and ");
     if !args.suspension.is_active() {
         return Err(Error::Argument {
             arg: "--suspension",
@@ -485,13 +572,16 @@ pub fn run(args: &FaultArgs) -> Result<(), Error> {
         });
     }
     let mut setup = RunSetup::load(&args.common, &args.maneuver)?;
-    if in_process && setup.preset.sim.max_restarts != 0 {
+    let rate = setup.preset.sim.actuator_rate_hz;
+    let restart_after = args.restart_after.unwrap_or(DEFAULT_RESTART_AFTER_S);
+    let restart_periods = (restart_after * rate).round();
+    if !(restart_after.is_finite() && restart_periods >= 1.0) {
         return Err(Error::Argument {
-            arg: "--mode",
-            message: "in-process replays a drive's outage without a restart: add --set sim.max_restarts=0".into(),
+            arg: "--restart-after",
+            message: format!("{restart_after}: must be a number of seconds of at least one period (1/{} s)", savgs_config::num(rate)),
         });
     }
-    let rate = setup.preset.sim.actuator_rate_hz;
+    let restart_periods = restart_periods as u64;
     let total = setup.maneuver.duration();
     let duration = args.duration.unwrap_or(args.at + 3.0).min(total);
     if !(args.at.is_finite() && args.at > 0.0) {
@@ -522,7 +612,7 @@ pub fn run(args: &FaultArgs) -> Result<(), Error> {
     eprintln!(
         "savgs fault: {} to {} at {} s in {} mode ({}, {steps} steps), beside a fault-free run; run directory {}",
         args.signal.name(),
-        args.target.name(),
+        names,
         args.at,
         args.mode.name(),
         args.suspension.name(),
@@ -530,55 +620,93 @@ pub fn run(args: &FaultArgs) -> Result<(), Error> {
     );
     bar.set_message("fault-free reference");
     let hidden = ProgressBar::hidden();
-    let reference = run_one(&setup, args, Mode::InProcess, steps, dir.join("reference"), None, None, &hidden)?;
-    bar.set_message(format!("{} to {}", args.signal.name(), args.target.name()));
-    let fault = Fault { target: args.target, signal: args.signal, at_step: (args.at * rate).round() as u64 };
+    let reference = run_one(&setup, args, Mode::InProcess, steps, dir.join("reference"), Vec::new(), None, &hidden)?;
+    bar.set_message(format!("{} to {names}", args.signal.name()));
+    let at_step = (args.at * rate).round() as u64;
+    let faults: Vec<Fault> = args
+        .target
+        .iter()
+        .map(|&target| Fault {
+            target,
+            signal: args.signal,
+            at_step,
+            restart_after_periods: (args.mode != Mode::Realtime).then_some(restart_periods),
+        })
+        .collect();
     let case_dir = dir.join(args.suspension.name());
-    let outcome = match args.target.corner_index() {
-        Some(corner) if in_process => {
-            let outage = Outage { corner, last_answer_step: fault.at_step };
-            let stop = stop_flag();
-            let spec =
-                CaseSpec { outage: Some(outage), ..CaseSpec::of(&setup, args.suspension, Mode::InProcess, steps, case_dir.clone(), &bar, &stop) };
-            let (outcome, result) = run_and_summarize(&setup, &spec)?;
-            if outcome.interrupted || stop.load(Ordering::SeqCst) {
-                return Err(Error::Interrupted { run_dir: result.case_dir });
-            }
-            CaseOutcome { fault_sent_after_step: Some(fault.at_step), ..outcome }
+    let outcome = if in_process {
+        let outages = faults
+            .iter()
+            .filter_map(|f| {
+                let rejoin_step = f.sim_fault(setup.preset.sim.max_restarts).and_then(|s| s.rejoin_step);
+                f.target.corner_index().map(|corner| Outage { corner, last_answer_step: f.at_step, rejoin_step })
+            })
+            .collect();
+        let stop = stop_flag();
+        let spec = CaseSpec { outages, ..CaseSpec::of(&setup, args.suspension, Mode::InProcess, steps, case_dir.clone(), &bar, &stop) };
+        let (outcome, result) = run_and_summarize(&setup, &spec)?;
+        if outcome.interrupted || stop.load(Ordering::SeqCst) {
+            return Err(Error::Interrupted { run_dir: result.case_dir });
         }
-        _ => run_one(&setup, args, args.mode, steps, case_dir.clone(), Some(fault), rt.as_ref(), &bar)?,
+        CaseOutcome { fault_sent_after_step: Some(at_step), ..outcome }
+    } else {
+        run_one(&setup, args, args.mode, steps, case_dir.clone(), faults.clone(), rt.as_ref(), &bar)?
     };
     bar.finish_and_clear();
     let sent = outcome.fault_sent_after_step.ok_or_else(|| Error::Case {
         case: args.suspension.name().into(),
         message: format!(
-            "the run ended before the fault's step {} was reported; nothing was injected (the log is in {})",
-            fault.at_step,
+            "the run ended before the fault's step {at_step} was reported; nothing was injected (the log is in {})",
             outcome.log_dir.display()
         ),
     })?;
     let plant = read_plant(&outcome.log_dir)?;
     let refp = read_plant(&reference.log_dir)?;
-    let stream = match args.target.corner_index() {
-        Some(c) => format!("drive-{}", savgs_config::Corner::ALL[c].name()),
-        None => "supervisor".to_string(),
-    };
-    let last = last_answer(&outcome.log_dir, &stream)?;
-    let (lost, back, dev, dev_at) = measure(&plant, &refp, args.target, last);
+    // Each target's figures; the first's fill the report's own fields.
+    let mut figures = Vec::new();
+    for &target in &args.target {
+        let stream = match target.corner_index() {
+            Some(c) => format!("drive-{}", savgs_config::Corner::ALL[c].name()),
+            None => "supervisor".to_string(),
+        };
+        let last = last_answer(&outcome.log_dir, &stream)?;
+        let (lost, back, cost) = measure(&plant, &refp, target, last, rate);
+        let corner = target.corner_index();
+        let reversion = match (corner, lost) {
+            (Some(c), Some(l)) => Some(reversion(&setup.preset, &setup.maneuver, &plant, c, l, back)?),
+            _ => None,
+        };
+        figures.push((target, last, lost, back, cost, reversion));
+    }
     let step = |r: Option<usize>| r.map(|r| plant.steps[r]);
-    let corner = args.target.corner_index();
+    let also_targets = figures[1..]
+        .iter()
+        .map(|(target, last, lost, back, _, reversion)| {
+            let corner = target.corner_index();
+            TargetFigures {
+                target: target.name().into(),
+                last_answer_step: *last,
+                lost_from_step: step(*lost),
+                periods_to_loss: step(*lost).map(|l| l - last),
+                back_from_step: step(*back),
+                lost_periods: step(*lost).zip(step(*back)).map(|(l, b)| b - l),
+                link_angle_at_loss_deg: corner.zip(*lost).map(|(c, l)| plant.link_angle[c][l].to_degrees()),
+                link_angle_at_return_deg: corner.zip(*back).map(|(c, b)| plant.link_angle[c][b].to_degrees()),
+                link_min_after_loss_deg: reversion.map(|r| r.min_deg),
+            }
+        })
+        .collect();
+    let (target, last, lost, back, cost, reversion) = figures.swap_remove(0);
+    let corner = target.corner_index();
     let last_row = plant.steps.iter().position(|&s| s >= last).unwrap_or(0);
-    let reversion = match (corner, lost) {
-        (Some(c), Some(l)) => Some(reversion(&setup.preset, &setup.maneuver, &plant, c, l, back)?),
-        _ => None,
-    };
     let report = FaultReport {
-        target: args.target.name().into(),
+        target: target.name().into(),
         signal: args.signal.name().into(),
         mode: args.mode.name().into(),
         suspension: args.suspension.name().into(),
         actuator_rate_hz: rate,
         requested_at_s: args.at,
+        restart_after_s: faults[0].restart_after_periods.map(|n| n as f64 / rate),
         signal_sent_after_step: sent,
         last_answer_step: last,
         lost_from_step: step(lost),
@@ -593,20 +721,22 @@ pub fn run(args: &FaultArgs) -> Result<(), Error> {
         settle_predicted_s: reversion.and_then(|r| r.predicted_s),
         safe_state: safe_state_name(&setup.preset.actuator),
         safe_state_comparison: None,
-        pitch_deviation_max_deg: dev,
-        pitch_deviation_max_at_s: dev_at,
+        pitch_deviation_max_deg: cost.max_deg,
+        pitch_deviation_max_at_s: cost.max_at_s,
+        pitch_deviation_outage_deg: cost.outage_deg,
         process_restarts: outcome.meta.process_restarts,
         processes_reset: outcome.meta.processes_reset,
+        also_targets,
     };
     let mut report = report;
     if let (true, Some(c)) = (args.compare_safe_states, corner) {
-        let runs = compare_safe_states(&setup, args, steps, &dir, c, fault.at_step, &refp)?;
+        let runs = compare_safe_states(&setup, args, steps, &dir, c, at_step, &refp)?;
         report.safe_state_comparison = Some(runs);
     }
     write_json(&dir.join("fault.json"), &report)?;
     let md = report_md(&report);
     std::fs::write(dir.join("fault.md"), &md).map_err(Error::io(dir.join("fault.md")))?;
-    figure(&dir, &plant, &refp, args.target, (last_row, lost, back), rate)?;
+    figure(&dir, &plant, &refp, target, (last_row, lost, back), rate)?;
     println!("{md}");
     println!("run directory: {}", dir.display());
     Ok(())

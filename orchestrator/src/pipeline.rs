@@ -17,7 +17,7 @@ use crate::analysis::RunMeta;
 use crate::cli::Mode;
 use crate::error::Error;
 use crate::paths;
-use crate::runner::{sample_counts, CaseOutcome, CaseSpec};
+use crate::runner::{sample_counts, CaseOutcome, CaseSpec, Fault};
 use savgs_config::Corner;
 use savgs_ipc_types::{ProcessState, SenderId};
 use savgs_logger::Manifest;
@@ -207,6 +207,11 @@ fn run_inner(spec: &CaseSpec, run: &RunId, control: &mut RunControl, external_pi
     std::fs::create_dir_all(&proc_dir).map_err(Error::io(&proc_dir))?;
     let mut procs = Procs(Vec::new());
     let mut externals: Vec<External> = Vec::new();
+    // Lock-step: a fault in simulated time, run by the plant.
+    let sim_faults: Vec<savgs_shell::protocol::SimFault> = match spec.mode {
+        Mode::Lockstep => spec.faults.iter().filter_map(|f| f.sim_fault(spec.preset.sim.max_restarts)).collect(),
+        _ => Vec::new(),
+    };
     for (bin, sender, corner) in roster(spec) {
         let mut args = base.clone();
         if bin == "savgs-logger" {
@@ -229,6 +234,9 @@ fn run_inner(spec: &CaseSpec, run: &RunId, control: &mut RunControl, external_pi
             }
             if let Some(c) = corner {
                 args.extend(["--corner".into(), c.name().into()]);
+            }
+            for f in &sim_faults {
+                args.extend(["--sim-fault".into(), f.to_arg().into()]);
             }
         }
         if let Some(rt) = &rt {
@@ -308,7 +316,7 @@ fn run_inner(spec: &CaseSpec, run: &RunId, control: &mut RunControl, external_pi
     let mut restarts = 0u64;
     let mut given_up = 0u64;
     let mut resets = 0u64;
-    let mut fault = spec.fault;
+    let mut faults: Vec<Fault> = spec.faults.clone();
     let mut fault_sent_after_step = None;
     let mut over_since: Option<Instant> = None;
     // Real time: the logger's last reported step and when it last moved.
@@ -340,12 +348,23 @@ fn run_inner(spec: &CaseSpec, run: &RunId, control: &mut RunControl, external_pi
             stop_sent = true;
         }
         // `savgs fault`: the signal, once the plant reports the fault's step.
-        if let (Some(f), Some(ps)) = (fault, plant_status) {
-            if !stop_sent && !run_over && ps.last_step != u64::MAX && ps.last_step >= f.at_step {
-                fault = None;
+        let due: Vec<Fault> = match plant_status {
+            Some(ps) if !stop_sent && !run_over && ps.last_step != u64::MAX => faults.iter().copied().filter(|f| ps.last_step >= f.at_step).collect(),
+            _ => Vec::new(),
+        };
+        faults.retain(|f| !due.contains(f));
+        for f in due {
+            if let Some(ps) = plant_status {
                 if let Some(p) = procs.0.iter_mut().find(|p| p.sender == f.target && p.done.is_none()) {
                     p.child.signal(f.signal.signo()).map_err(|e| spec.err(format!("fault: cannot signal {}: {e}", p.who)))?;
-                    fault_sent_after_step = Some(ps.last_step);
+                    fault_sent_after_step = fault_sent_after_step.or(Some(ps.last_step));
+                    if !sim_faults.is_empty() && f.signal == crate::cli::FaultSignal::Stop {
+                        // The plant holds until the target is gone: a hung
+                        // one is reported once it is seen stopped (a killed
+                        // one when its exit is seen, below).
+                        wait_stopped(p).map_err(|e| spec.err(format!("fault: {}: {e}", p.who)))?;
+                        control.source_lost(p.sender, p.incarnation).map_err(|e| spec.err(format!("telling the plant that {} hangs: {e}", p.who)))?;
+                    }
                     announce(
                         spec,
                         format!(
@@ -708,6 +727,24 @@ impl Proc {
             pin(pid as libc::pid_t, cpu).map_err(|e| spec.err(format!("logger: cannot pin to CPU {cpu}: {e}")))?;
         }
         Ok(())
+    }
+}
+
+/// Waits (up to [`GRACE`]) until `p` is seen stopped by its SIGSTOP.
+fn wait_stopped(p: &mut Proc) -> Result<(), String> {
+    let pid = p.child.pid().ok_or("no pid")?;
+    let t0 = Instant::now();
+    loop {
+        // /proc/<pid>/stat: "pid (comm) S ...", S the state (T: stopped).
+        let stat = std::fs::read_to_string(format!("/proc/{pid}/stat")).map_err(|e| format!("/proc/{pid}/stat: {e}"))?;
+        let state = stat.rsplit_once(')').and_then(|(_, rest)| rest.split_whitespace().next());
+        if matches!(state, Some("T" | "t")) {
+            return Ok(());
+        }
+        if t0.elapsed() > GRACE {
+            return Err(format!("not stopped {} s after SIGSTOP (state {})", GRACE.as_secs(), state.unwrap_or("unknown")));
+        }
+        std::thread::sleep(Duration::from_millis(1));
     }
 }
 

@@ -27,10 +27,11 @@ pub struct CaseSpec<'a> {
     pub null_model: bool,
     pub progress: &'a ProgressBar,
     pub stop: &'a AtomicBool,
-    /// Pipeline modes: a fault to inject (`savgs fault`).
-    pub fault: Option<Fault>,
-    /// In-process mode: a drive's outage to replay (`savgs fault --mode in-process`).
-    pub outage: Option<Outage>,
+    /// Pipeline modes: the faults to inject (`savgs fault`), one per target.
+    pub faults: Vec<Fault>,
+    /// In-process mode: the drives' outages to replay (`savgs fault --mode
+    /// in-process`), one per corner.
+    pub outages: Vec<Outage>,
     /// Real time: the processes' policy, priorities, memory lock and timer
     /// slack, checked by [`crate::sched::RtPlan::resolve`] (None:
     /// SCHED_OTHER, [`crate::sched::RtPlan::other`]).
@@ -48,6 +49,11 @@ pub struct CaseSpec<'a> {
 pub struct Outage {
     pub corner: usize,
     pub last_answer_step: u64,
+    /// The step from which the drive's next incarnation serves, built from
+    /// that step's plant sample as a restarted drive process is (None: no
+    /// restart): the in-process replay of a lock-step fault in simulated
+    /// time ([`savgs_shell::protocol::SimFault`]).
+    pub rejoin_step: Option<u64>,
 }
 
 /// A signal sent by the orchestrator to one process of the case once the
@@ -58,6 +64,24 @@ pub struct Fault {
     pub target: savgs_ipc_types::SenderId,
     pub signal: crate::cli::FaultSignal,
     pub at_step: u64,
+    /// Lock-step: the fault in simulated time (`--restart-after`): the
+    /// target's last answer is step `at_step`, and it stays silent for this
+    /// many periods before its next incarnation serves (if a restart is
+    /// allowed by max_restarts). None: in wall-clock time (real time).
+    pub restart_after_periods: Option<u64>,
+}
+
+impl Fault {
+    /// The schedule the lock-step processes run (see
+    /// [`savgs_shell::protocol::SimFault`]); None for a wall-clock fault.
+    pub fn sim_fault(&self, max_restarts: u32) -> Option<savgs_shell::protocol::SimFault> {
+        let n = self.restart_after_periods?;
+        Some(savgs_shell::protocol::SimFault {
+            target: self.target,
+            last_answer_step: self.at_step,
+            rejoin_step: (max_restarts > 0).then_some(self.at_step + n + 1),
+        })
+    }
 }
 
 /// How a case ended.
@@ -98,8 +122,8 @@ impl<'a> CaseSpec<'a> {
             null_model: false,
             progress,
             stop,
-            fault: None,
-            outage: None,
+            faults: Vec::new(),
+            outages: Vec::new(),
             rt: None,
             external: Vec::new(),
         }
@@ -125,9 +149,9 @@ pub fn run_case(spec: &CaseSpec) -> Result<CaseOutcome, Error> {
     }
     match spec.mode {
         Mode::InProcess if spec.null_model => Err(spec.err("--null-model needs a pipeline mode")),
-        Mode::InProcess if spec.fault.is_some() => Err(spec.err("fault injection needs a pipeline mode (lockstep or realtime)")),
+        Mode::InProcess if !spec.faults.is_empty() => Err(spec.err("fault injection needs a pipeline mode (lockstep or realtime)")),
         Mode::InProcess => crate::inprocess::run(spec),
-        Mode::Lockstep | Mode::Realtime if spec.outage.is_some() => Err(spec.err("an outage replay needs the in-process mode")),
+        Mode::Lockstep | Mode::Realtime if !spec.outages.is_empty() => Err(spec.err("an outage replay needs the in-process mode")),
         Mode::Lockstep | Mode::Realtime => crate::pipeline::run(spec),
     }
 }

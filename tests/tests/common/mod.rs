@@ -252,6 +252,71 @@ pub fn wait_until_stepping(child: &mut Guarded, log_dir: &Path) {
     }
 }
 
+/// The children of `parent` whose command line contains every one of `words`.
+pub fn children_matching(parent: i32, words: &[&str]) -> Vec<i32> {
+    let mut v = Vec::new();
+    for e in std::fs::read_dir("/proc").unwrap().flatten() {
+        let Ok(pid) = e.file_name().to_string_lossy().parse::<i32>() else { continue };
+        let Ok(stat) = std::fs::read_to_string(format!("/proc/{pid}/stat")) else { continue };
+        // Fields after the parenthesised command: state, ppid, ...
+        let Some(rest) = stat.rsplit(')').next() else { continue };
+        let ppid: i32 = rest.split_whitespace().nth(1).and_then(|s| s.parse().ok()).unwrap_or(0);
+        if ppid != parent {
+            continue;
+        }
+        let cmd = std::fs::read(format!("/proc/{pid}/cmdline")).unwrap_or_default();
+        let cmd = String::from_utf8_lossy(&cmd).replace('\0', " ");
+        if words.iter().all(|w| cmd.contains(w)) {
+            v.push(pid);
+        }
+    }
+    v
+}
+
+/// Starts `savgs run` with `args` and `--quiet --out dir`, waits until
+/// `case` is stepping, and sends `sig` to the one child of the run whose
+/// command line holds every one of `words` (a drive, the supervisor).
+/// Guarded's drop kills the run's whole process group, so a stopped child
+/// never outlives a failed test.
+pub fn run_and_signal(dir: &TempDir, args: &[&str], case: &str, words: &[&str], sig: i32) -> Guarded {
+    let mut a = args.to_vec();
+    a.extend(["--quiet", "--out", dir.path().to_str().unwrap()]);
+    let mut child = Guarded::spawn(savgs(&a), "savgs run");
+    wait_until_stepping(&mut child, &dir.path().join(case).join("log"));
+    let found = children_matching(child.pid(), words);
+    assert_eq!(found.len(), 1, "{words:?} in this run: {found:?}");
+    // SAFETY: kill(2) on a child of our child.
+    unsafe {
+        libc::kill(found[0], sig);
+    }
+    child
+}
+
+/// The steps 0..=last that `stream` of `log` does not hold, and those its
+/// manifest lists in gaps. `exact`: the two must be the same set. Else
+/// (a real-time drive or supervisor stream, whose process may skip a plant
+/// sample it fell behind on: a sample never made, not one lost) every
+/// listed step must be missing, and the stream may miss more. Returns the
+/// steps missing.
+pub fn assert_gaps_exact(log: &Path, stream: &str, last: u64, exact: bool, what: &str) -> u64 {
+    let t = savgs_logger::read_stream(log, stream).unwrap();
+    let held: std::collections::BTreeSet<u64> = t.steps().iter().copied().collect();
+    let missing: std::collections::BTreeSet<u64> = (0..=last).filter(|k| !held.contains(k)).collect();
+    let m = savgs_logger::Manifest::read(log).unwrap();
+    let listed: std::collections::BTreeSet<u64> = m.stream(stream).unwrap().gaps.iter().flat_map(|g| g.start..=g.end).collect();
+    if exact {
+        assert_eq!(missing, listed, "{what}: stream {stream}: the steps missing and the manifest's gaps differ");
+    } else {
+        let listed_held: Vec<&u64> = listed.difference(&missing).collect();
+        assert!(listed_held.is_empty(), "{what}: stream {stream}: steps listed in gaps but recorded: {listed_held:?}");
+        let unlisted = missing.difference(&listed).count();
+        if unlisted > 0 {
+            println!("{what}: stream {stream}: {unlisted} steps missing outside the gaps (samples its process never made)");
+        }
+    }
+    missing.len() as u64
+}
+
 /// One Markdown table: its header cells and its rows' cells, as written
 /// (escaped pipes kept as `\|`).
 #[derive(Debug, Clone, PartialEq)]
