@@ -289,25 +289,33 @@ pub fn cleanup_stale_domains(min_age: Duration) -> Result<Vec<StaleDomain>, Clea
         if recent {
             continue;
         }
-        if root.exists() {
-            let config = crate::run::domain_config(&tag)?;
-            let mut alive = false;
-            Node::<ipc::Service>::list(&config, |s| {
-                if matches!(s, NodeState::Alive(_)) {
-                    alive = true;
-                    return CallbackProgression::Stop;
-                }
-                CallbackProgression::Continue
-            })
-            .map_err(|e| IpcError::new(format!("list nodes of {}", root.display()), e))?;
-            if alive {
-                continue;
-            }
+        if domain_in_use(&tag)? {
+            continue;
         }
         let root_removed = remove_domain(&tag, &shm)?;
         removed.push(StaleDomain { root, root_removed, shm_prefix: crate::run::domain_shm_prefix(&tag), shm_files: shm.len() });
     }
     Ok(removed)
+}
+
+/// Whether a node of run domain `tag` is alive (a run of this or another
+/// orchestrator uses it). False when the domain has no root directory.
+pub fn domain_in_use(tag: &str) -> Result<bool, CleanupError> {
+    let root = crate::run::domain_root(tag);
+    if !root.exists() {
+        return Ok(false);
+    }
+    let config = crate::run::domain_config(tag)?;
+    let mut alive = false;
+    Node::<ipc::Service>::list(&config, |s| {
+        if matches!(s, NodeState::Alive(_)) {
+            alive = true;
+            return CallbackProgression::Stop;
+        }
+        CallbackProgression::Continue
+    })
+    .map_err(|e| IpcError::new(format!("list nodes of {}", root.display()), e))?;
+    Ok(alive)
 }
 
 /// One run domain [`cleanup_stale_domains`] removed.

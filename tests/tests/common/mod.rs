@@ -207,15 +207,36 @@ pub fn savgs_processes() -> Vec<(i32, String)> {
     v
 }
 
+/// Whether iceoryx2 entry `path` (of [`iox_entries`]) is of a run domain
+/// that a live node uses.
+fn in_live_domain(path: &str) -> bool {
+    let p = Path::new(path);
+    let tag = if p.starts_with("/dev/shm") {
+        p.file_name().and_then(|n| n.to_str()).and_then(savgs_shell::run::shm_domain_tag).map(str::to_string)
+    } else {
+        p.strip_prefix("/tmp")
+            .ok()
+            .and_then(|r| r.components().next())
+            .and_then(|c| c.as_os_str().to_str())
+            .and_then(savgs_shell::run::root_domain_tag)
+            .map(str::to_string)
+    };
+    tag.is_some_and(|t| savgs_shell::launch::domain_in_use(&t).unwrap_or(false))
+}
+
 /// Asserts that nothing of a run outlived it: no savgs process and no new
-/// iceoryx2 entry relative to `before`.
+/// iceoryx2 entry relative to `before`, other than those of a run domain
+/// still in use (by another savgs on this machine).
 pub fn assert_clean(before: &BTreeSet<String>, what: &str) {
     // Children exit right after the orchestrator; give them a moment.
     let t0 = Instant::now();
     loop {
         let procs = savgs_processes();
         let after = iox_entries();
-        let new: Vec<&String> = after.difference(before).collect();
+        // A domain with a live node belongs to a run still going: another
+        // savgs on this machine (not one of this test's processes, which
+        // are all gone once `procs` is empty).
+        let new: Vec<&String> = after.difference(before).filter(|e| !in_live_domain(e)).collect();
         if procs.is_empty() && new.is_empty() {
             return;
         }
