@@ -88,6 +88,13 @@ pub struct RunMeta {
     /// reference sample's send time less its plant sample's, p50, p99 and
     /// max [us]; None without a supervisor (in-process, passive).
     pub supervisor_answer_us: Option<[f64; 3]>,
+    /// Pipeline modes: each drive's answer latency, its sample's send time
+    /// less that of the plant sample it answers, p50, p99 and max [us], by
+    /// corner (`FL` ...); empty without drives.
+    pub drive_answer_us: std::collections::BTreeMap<String, [f64; 3]>,
+    /// The drives run on another host through the Zenoh link tunnel
+    /// (`--remote`): `drive-FL`.
+    pub remote: Vec<String>,
 }
 
 /// summary.json: the keys documented in docs/outputs.md.
@@ -182,6 +189,14 @@ pub struct Summary {
     pub supervisor_answer_p50_us: f64,
     pub supervisor_answer_p99_us: f64,
     pub supervisor_answer_max_us: f64,
+    /// Pipeline modes: each drive's answer latency, its sample's send time
+    /// less that of the plant sample it answers, [p50, p99, max] over the
+    /// run [us], by corner; empty in-process and for the passive car.
+    /// Wall-clock figures.
+    pub drive_answer_us: std::collections::BTreeMap<String, [f64; 3]>,
+    /// The drives run on another host, reached through the Zenoh link
+    /// tunnel (`savgs run --remote`): `drive-FL`; empty otherwise.
+    pub remote: Vec<String>,
 }
 
 /// The window of a phase taken as its steady part: the phase less its first
@@ -409,6 +424,8 @@ pub fn summarize(m: &Maneuver, suspension: &str, d: &RunData, meta: &RunMeta, li
         supervisor_answer_p50_us: meta.supervisor_answer_us.map_or(f64::NAN, |a| a[0]),
         supervisor_answer_p99_us: meta.supervisor_answer_us.map_or(f64::NAN, |a| a[1]),
         supervisor_answer_max_us: meta.supervisor_answer_us.map_or(f64::NAN, |a| a[2]),
+        drive_answer_us: meta.drive_answer_us.clone(),
+        remote: meta.remote.clone(),
     }
 }
 

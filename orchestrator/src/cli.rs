@@ -152,6 +152,12 @@ pub struct RunArgs {
     /// docs/external-ecu.md.
     #[arg(long, value_name = "ROLE", value_delimiter = ',', value_parser = crate::external::parse_role)]
     pub external: Vec<savgs_ipc_types::SenderId>,
+    /// Run one drive (`drive:FL` ... `drive:RR`) on another "host": in an
+    /// iceoryx2 domain of its own, reached through two Zenoh link tunnels on
+    /// loopback that savgs starts and stops (installed by scripts/setup).
+    /// Lock-step and real time only. See docs/remote.md.
+    #[arg(long, value_name = "ROLE", value_parser = crate::remote::parse_remote)]
+    pub remote: Option<savgs_config::Corner>,
     /// No progress bars.
     #[arg(long)]
     pub quiet: bool,

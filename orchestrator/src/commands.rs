@@ -162,6 +162,7 @@ fn run_one(
     pin_cpu: Option<usize>,
     rt: Option<&crate::sched::RtPlan>,
     external: &[savgs_ipc_types::SenderId],
+    remote: Option<savgs_config::Corner>,
     bar: &ProgressBar,
 ) -> Result<CaseResult, Error> {
     let stop = stop_flag();
@@ -173,6 +174,7 @@ fn run_one(
         pin_cpu,
         rt: rt.cloned(),
         external,
+        remote: remote.filter(|_| suspension.is_active()),
         ..CaseSpec::of(setup, suspension, mode, steps, case_dir, bar, &stop)
     };
     let (outcome, result) = run_and_summarize(setup, &spec)?;
@@ -208,6 +210,21 @@ pub fn run(args: &RunArgs) -> Result<RunResult, Error> {
             arg: "--external",
             message: "a role left to an outside process needs a pipeline mode (--mode lockstep or realtime), not in-process".into(),
         });
+    }
+    if let Some(c) = args.remote {
+        if args.mode == Mode::InProcess {
+            return Err(Error::Argument {
+                arg: "--remote",
+                message: "a drive on another host needs a pipeline mode (--mode lockstep or realtime), not in-process".into(),
+            });
+        }
+        if args.external.iter().any(|s| s.corner_index() == Some(c as usize)) {
+            return Err(Error::Argument {
+                arg: "--remote",
+                message: format!("drive {c} is also given to --external: a role is either external or remote"),
+            });
+        }
+        crate::remote::tunnel_binary().map_err(|message| Error::Tool { tool: crate::remote::TUNNEL_BIN, message })?;
     }
     // Before anything is written or started: a refused policy is an error.
     let rt = crate::sched::resolve_for(args.mode, args.sched)?;
@@ -250,6 +267,7 @@ pub fn run(args: &RunArgs) -> Result<RunResult, Error> {
             args.pin_cpu,
             rt.as_ref(),
             &args.external,
+            args.remote,
             &bar,
         );
         bar.finish();
@@ -439,7 +457,7 @@ pub(crate) fn run_batch(
                     bar.set_style(bar_style());
                     bar.set_prefix(job.label.clone());
                     let c = job.suspension;
-                    let r = run_one(job.setup, &job.maneuver, &job.maneuver_file, c, mode, job.steps, job.dir, None, None, &[], &bar);
+                    let r = run_one(job.setup, &job.maneuver, &job.maneuver_file, c, mode, job.steps, job.dir, None, None, &[], None, &bar);
                     bar.finish_and_clear();
                     overall.inc(1);
                     if let Err(e) = &r {

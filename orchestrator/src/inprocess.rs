@@ -418,6 +418,8 @@ pub fn run(spec: &CaseSpec) -> Result<CaseOutcome, Error> {
             rt: None,
             external: Vec::new(),
             supervisor_answer_us: None,
+            drive_answer_us: Default::default(),
+            remote: Vec::new(),
         },
     })
 }

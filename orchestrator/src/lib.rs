@@ -30,6 +30,7 @@ pub mod maps;
 pub mod paths;
 pub mod pipeline;
 pub mod plot;
+pub mod remote;
 pub mod report;
 pub mod runlog;
 pub mod runner;

@@ -151,12 +151,24 @@ pub fn run(spec: &CaseSpec) -> Result<CaseOutcome, Error> {
     let run = RunId::new(&paths::new_run_id(spec.suspension.name())).map_err(|e| spec.err(e))?;
     let mut external_pids = Vec::new();
     let mut control = RunControl::open(&run).map_err(|e| spec.err(format!("orchestrator: {e}")))?;
-    let result = run_inner(spec, &run, &mut control, &mut external_pids);
+    // A drive on another host: its domain and the tunnels (docs/remote.md).
+    let mut remote = None;
+    let remote_run = spec.remote.and_then(|c| run.on_host(crate::remote::host_of(c)).ok());
+    let result = match spec.remote.map(|c| crate::remote::Remote::start(spec, &run, c)).transpose() {
+        Ok(r) => {
+            remote = r;
+            run_inner(spec, &run, &mut control, &mut external_pids, remote.as_mut())
+        }
+        Err(e) => Err(e),
+    };
     if result.is_err() && !external_pids.is_empty() {
         // A case that failed tells an external process to stop too.
         let _ = control.stop();
     }
     drop(control);
+    // The tunnels stop and the held services close before both domains go.
+    drop(remote);
+    let remote_cleanup = remote_run.as_ref().map(cleanup_run);
     // An external process that joined closes its ports first: its node
     // would otherwise re-create what the cleanup removes.
     let t0 = Instant::now();
@@ -169,6 +181,9 @@ pub fn run(spec: &CaseSpec) -> Result<CaseOutcome, Error> {
     // process has ended (see `remove_stale_domains_once`).
     let cleanup = cleanup_run(&run);
     let outcome = result?;
+    if let (Some(r), Some(c)) = (&remote_run, remote_cleanup) {
+        c.map_err(|e| spec.err(format!("cleanup of run {} on host {}: {e}", r.as_str(), r.host().unwrap_or("?"))))?;
+    }
     match cleanup {
         Err(savgs_shell::launch::CleanupError::StillRunning { .. }) if external_pids.iter().any(|&pid| crate::external::alive(pid)) => {
             let pids: Vec<String> = external_pids.iter().filter(|&&pid| crate::external::alive(pid)).map(|p| p.to_string()).collect();
@@ -192,7 +207,13 @@ pub fn run(spec: &CaseSpec) -> Result<CaseOutcome, Error> {
 
 /// `external_pids`: the processes of external roles that said hello, for
 /// [`run`] to wait for before the cleanup.
-fn run_inner(spec: &CaseSpec, run: &RunId, control: &mut RunControl, external_pids: &mut Vec<u32>) -> Result<CaseOutcome, Error> {
+fn run_inner(
+    spec: &CaseSpec,
+    run: &RunId,
+    control: &mut RunControl,
+    external_pids: &mut Vec<u32>,
+    mut remote: Option<&mut crate::remote::Remote>,
+) -> Result<CaseOutcome, Error> {
     let t0 = Instant::now();
     let log_dir = spec.log_dir();
     let launcher = Launcher::new().map_err(|e| spec.err(e))?;
@@ -229,6 +250,9 @@ fn run_inner(spec: &CaseSpec, run: &RunId, control: &mut RunControl, external_pi
             }
             if let Some(c) = corner {
                 args.extend(["--corner".into(), c.name().into()]);
+                if let Some(r) = remote.as_ref().filter(|r| r.corner == c) {
+                    args.extend(["--host".into(), r.host().into()]);
+                }
             }
         }
         if let Some(rt) = &rt {
@@ -415,6 +439,12 @@ fn run_inner(spec: &CaseSpec, run: &RunId, control: &mut RunControl, external_pi
                 }
             }
         }
+        if let Some(r) = remote.as_deref_mut() {
+            if let Some(event) = tunnel_lost(spec, r, control, &mut procs.0, stop_sent || run_over)? {
+                given_up += 1;
+                announce(spec, event);
+            }
+        }
         for x in &mut externals {
             if x.gone || stop_sent || run_over {
                 continue;
@@ -592,7 +622,15 @@ fn run_inner(spec: &CaseSpec, run: &RunId, control: &mut RunControl, external_pi
         return Err(spec.err(format!("the logger did not finish its log in {}", log_dir.display())));
     }
     spec.progress.set_position(spec.steps);
-    let supervisor_answer_us = if spec.suspension.is_active() { supervisor_answer_us(&log_dir)? } else { None };
+    let supervisor_answer_us = if spec.suspension.is_active() { answer_us(&log_dir, "supervisor")? } else { None };
+    let mut drive_answer_us = std::collections::BTreeMap::new();
+    if spec.suspension.is_active() {
+        for c in Corner::ALL {
+            if let Some(a) = answer_us(&log_dir, &format!("drive-{}", c.name()))? {
+                drive_answer_us.insert(c.name().to_string(), a);
+            }
+        }
+    }
     Ok(CaseOutcome {
         fault_sent_after_step,
         log_dir,
@@ -611,17 +649,19 @@ fn run_inner(spec: &CaseSpec, run: &RunId, control: &mut RunControl, external_pi
             rt,
             external: externals.iter().map(|x| crate::external::role_file_name(x.sender)).collect(),
             supervisor_answer_us,
+            drive_answer_us,
+            remote: spec.remote.map(|c| format!("drive-{}", c.name())).into_iter().collect(),
         },
     })
 }
 
-/// The supervisor's answer latency from the log: each reference sample's
-/// send time less that of the plant sample of its step, p50, p99 and max
-/// [us]; None when the supervisor answered no step.
-fn supervisor_answer_us(log_dir: &Path) -> Result<Option<[f64; 3]>, Error> {
+/// The answer latency of the supervisor or a drive (`stream`) from the log:
+/// each of its samples' send time less that of the plant sample of its
+/// step, p50, p99 and max [us]; None when it answered no step.
+fn answer_us(log_dir: &Path, stream: &str) -> Result<Option<[f64; 3]>, Error> {
     let (plant_steps, [plant_sent]) = crate::jitter::read_u64(log_dir, "plant", ["send_time_ns"])?;
     let sent: std::collections::HashMap<u64, u64> = plant_steps.into_iter().zip(plant_sent).collect();
-    let (steps, [answered]) = crate::jitter::read_u64(log_dir, "supervisor", ["send_time_ns"])?;
+    let (steps, [answered]) = crate::jitter::read_u64(log_dir, stream, ["send_time_ns"])?;
     let mut us: Vec<f64> = steps.iter().zip(&answered).filter_map(|(k, &t)| sent.get(k).map(|&p| t.saturating_sub(p) as f64 * 1e-3)).collect();
     if us.is_empty() {
         return Ok(None);
@@ -629,6 +669,39 @@ fn supervisor_answer_us(log_dir: &Path) -> Result<Option<[f64; 3]>, Error> {
     us.sort_by(f64::total_cmp);
     let at = |q: f64| us[((us.len() - 1) as f64 * q).round() as usize];
     Ok(Some([at(0.5), at(0.99), us[us.len() - 1]]))
+}
+
+/// A tunnel to the remote drive's host that exited mid-run: the drive is
+/// unreachable, a lost source like a dead drive. The plant is told at once
+/// (its corner goes unpowered), and the drive, whose plant samples no longer
+/// come, is stopped and not restarted (a restart would be as cut off). The
+/// event to announce; None while the tunnels run or once the run is `over`.
+fn tunnel_lost(
+    spec: &CaseSpec,
+    remote: &mut crate::remote::Remote,
+    control: &RunControl,
+    procs: &mut [Proc],
+    over: bool,
+) -> Result<Option<String>, Error> {
+    let Some(what) = remote.exited_tunnel() else { return Ok(None) };
+    if over {
+        note_event(&spec.case_dir, &format!("case {}: after the run: {what}", spec.suspension.name()));
+        return Ok(None);
+    }
+    let sender = SenderId::drive(remote.corner as usize).expect("corner");
+    let Some(p) = procs.iter_mut().find(|p| p.sender == sender && p.done.is_none()) else {
+        return Ok(Some(format!("case {}: {what}", spec.suspension.name())));
+    };
+    control.source_lost(sender, p.incarnation).map_err(|e| spec.err(format!("telling the plant that {} is cut off: {e}", p.who)))?;
+    let status = p.child.kill().map_err(|e| spec.err(format!("{}: stop: {e}", p.who)))?;
+    p.done = status;
+    Ok(Some(format!(
+        "case {}: {what}: {} on host {} (incarnation {}) is cut off from the plant, declared lost and stopped; not restarted: its corner stays unpowered for the rest of the run",
+        spec.suspension.name(),
+        p.who,
+        remote.host(),
+        p.incarnation
+    )))
 }
 
 /// Adds the pids of the external processes that said hello to `pids`.

@@ -38,6 +38,9 @@ pub struct CaseSpec<'a> {
     /// Pipeline modes: the roles left to processes the user starts
     /// (`--external`; the passive case has no supervisor or drive to leave).
     pub external: Vec<savgs_ipc_types::SenderId>,
+    /// The drive that runs on another host, reached through the Zenoh link
+    /// tunnel (`--remote`; docs/remote.md).
+    pub remote: Option<savgs_config::Corner>,
 }
 
 /// A drive's outage replayed in process, as lock-step sees a drive that
@@ -102,6 +105,7 @@ impl<'a> CaseSpec<'a> {
             outage: None,
             rt: None,
             external: Vec::new(),
+            remote: None,
         }
     }
 

@@ -77,7 +77,8 @@ pub mod qos {
     /// Plant samples: one publisher (the plant; two allow a restart to
     /// overlap the cleanup of the old one), drives, supervisor, logger,
     /// orchestrator and restarted drives as subscribers.
-    pub const PLANT_STATE: PubSubQos = PubSubQos { max_publishers: 2, max_subscribers: 16, history: 16 };
+    /// A Zenoh link tunnel's bridge adds one more publisher.
+    pub const PLANT_STATE: PubSubQos = PubSubQos { max_publishers: 3, max_subscribers: 16, history: 16 };
     /// One corner's drive samples: restarted incarnations add publishers.
     pub const DRIVE_STATE: PubSubQos = PubSubQos { max_publishers: 4, max_subscribers: 8, history: 4 };
     pub const REFERENCE: PubSubQos = PubSubQos { max_publishers: 4, max_subscribers: 16, history: REFERENCE_HISTORY };
@@ -88,7 +89,11 @@ pub mod qos {
     /// Every process's hello, and the orchestrator's, which a process joining
     /// later reads from the history.
     pub const HELLO: PubSubQos = PubSubQos { max_publishers: 24, max_subscribers: 16, history: 1 };
-    pub const WAKE: EventQos = EventQos { max_notifiers: 4, max_listeners: 24 };
+    /// The plant, the orchestrator, the supervisor, a Zenoh link tunnel's
+    /// bridge (docs/remote.md), and room for a restart to overlap.
+    pub const WAKE: EventQos = EventQos { max_notifiers: 6, max_listeners: 24 };
+    /// Listeners: the plant (the orchestrator for the status), and a Zenoh
+    /// link tunnel's bridge and its wake-up listener.
     pub const INBOX: EventQos = EventQos { max_notifiers: 24, max_listeners: 4 };
     pub const STATUS_EVENT: EventQos = EventQos { max_notifiers: 24, max_listeners: 4 };
 }

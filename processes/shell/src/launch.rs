@@ -101,6 +101,32 @@ impl Launcher {
     }
 }
 
+/// Starts a program that is not one of the run's binaries (the Zenoh link
+/// tunnel) at `path`, in directory `cwd`, its stdout and stderr appended to
+/// `log`. It gets SIGTERM when the thread that started it ends
+/// (PR_SET_PDEATHSIG, armed before exec: the program knows nothing of
+/// `SAVGS_PARENT_PID`), and is killed when the handle drops.
+pub fn spawn_program<S: AsRef<OsStr>>(name: &str, path: &Path, args: &[S], cwd: &Path, log: &Path) -> Result<ChildProcess, LaunchError> {
+    use std::os::unix::process::CommandExt;
+    let open = || std::fs::OpenOptions::new().create(true).append(true).open(log);
+    let spawn_err = |source| LaunchError::Spawn { name: name.to_string(), path: log.to_path_buf(), source };
+    let out = open().map_err(spawn_err)?;
+    let err = open().map_err(spawn_err)?;
+    let mut cmd = Command::new(path);
+    cmd.args(args).current_dir(cwd).stdin(Stdio::null()).stdout(out).stderr(err);
+    // SAFETY: prctl is async-signal-safe and touches no memory of the parent.
+    unsafe {
+        cmd.pre_exec(|| {
+            if libc::prctl(libc::PR_SET_PDEATHSIG, libc::SIGTERM) != 0 {
+                return Err(std::io::Error::last_os_error());
+            }
+            Ok(())
+        });
+    }
+    let child = cmd.spawn().map_err(|source| LaunchError::Spawn { name: name.to_string(), path: path.to_path_buf(), source })?;
+    Ok(ChildProcess { child: Some(child), name: name.to_string() })
+}
+
 /// A started process; killed (SIGKILL) and reaped when dropped unless it
 /// has been waited for.
 #[derive(Debug)]

@@ -74,6 +74,10 @@ pub struct CommonArgs {
     /// Run id: ASCII letters, digits, '-', '_' (names every service of the run).
     #[arg(long)]
     pub run_id: String,
+    /// Join the run from another host's iceoryx2 domain (a drive reached
+    /// through the Zenoh link tunnel; docs/remote.md). Letters, digits, '-', '_'.
+    #[arg(long)]
+    pub host: Option<String>,
     /// Preset directory (vehicle.toml, actuator.toml, control.toml, sim.toml).
     #[arg(long, default_value = savgs_config::DEFAULT_PRESET_DIR)]
     pub preset: PathBuf,
@@ -177,6 +181,9 @@ impl CommonArgs {
             "--incarnation".into(),
             self.incarnation.to_string(),
         ];
+        if let Some(host) = &self.host {
+            a.extend(["--host".into(), host.clone()]);
+        }
         if let Some(cpu) = self.cpu {
             a.extend(["--cpu".into(), cpu.to_string()]);
         }
@@ -272,7 +279,7 @@ impl Setup {
     /// process if `--cpu` is given, and conditions it for real time
     /// (`--timer-slack-ns`, `--lock-memory`, `--sched`).
     pub fn load(who: &'static str, sender: SenderId, args: &CommonArgs) -> Result<Setup, ProcessError> {
-        let run = RunId::new(&args.run_id).map_err(|source| ProcessError::RunId { who, source })?;
+        let run = run_of(args).map_err(|source| ProcessError::RunId { who, source })?;
         let preset = Preset::load(&args.preset).map_err(|source| ProcessError::Config { who, source })?;
         let maneuver = Maneuver::load(&args.maneuver).map_err(|source| ProcessError::Config { who, source })?;
         if args.incarnation == 0 {
@@ -396,8 +403,8 @@ pub fn exit_with(result: Result<(), ProcessError>) -> i32 {
 /// (bad preset, model construction): publishes Failed with the error's code
 /// on the run's status service, so that the orchestrator's readiness wait
 /// fails at once instead of timing out. Nothing happens for a bad run id.
-pub fn report_failure(run_id: &str, sender: SenderId, incarnation: u32, e: &ProcessError) {
-    let Ok(run) = RunId::new(run_id) else { return };
+pub fn report_failure(args: &CommonArgs, sender: SenderId, incarnation: u32, e: &ProcessError) {
+    let Ok(run) = run_of(args) else { return };
     let who = format!("{}-failed", sender.name().replace(' ', "-"));
     if let Ok(bus) = crate::bus::Bus::open(&run, &who) {
         if let Ok(mut status) = crate::control::StatusReporter::open(&bus, sender, incarnation) {
@@ -406,12 +413,21 @@ pub fn report_failure(run_id: &str, sender: SenderId, incarnation: u32, e: &Proc
     }
 }
 
+/// The run, in the domain of `--host` if given.
+fn run_of(args: &CommonArgs) -> Result<RunId, RunIdError> {
+    let run = RunId::new(&args.run_id)?;
+    match &args.host {
+        Some(h) => run.on_host(h),
+        None => Ok(run),
+    }
+}
+
 /// [`exit_with`], after [`report_failure`] on an error (not for a parent
 /// that died: nobody is listening).
 pub fn exit_reporting(result: Result<(), ProcessError>, args: &CommonArgs, sender: SenderId) -> i32 {
     if let Err(e) = &result {
         if !matches!(e, ProcessError::ParentDied { .. }) {
-            report_failure(&args.run_id, sender, args.incarnation, e);
+            report_failure(args, sender, args.incarnation, e);
         }
     }
     exit_with(result)

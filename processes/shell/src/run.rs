@@ -46,8 +46,12 @@ pub const RUN_ID_MAX_LEN: usize = 64;
 
 /// Every service and node name of the run starts with `savgs/<run-id>/`, so
 /// that runs in parallel never meet and a run's resources can be found.
+///
+/// A run may span several iceoryx2 domains, one per host: the processes on
+/// another host name it with [`RunId::on_host`], and the Zenoh link tunnel
+/// bridges the domains (docs/remote.md).
 #[derive(Debug, Clone, PartialEq, Eq, PartialOrd, Ord, Hash)]
-pub struct RunId(String);
+pub struct RunId(String, Option<String>);
 
 /// Why a string is not a run id.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
@@ -74,7 +78,19 @@ impl RunId {
         if let Some(ch) = id.chars().find(|c| !(c.is_ascii_alphanumeric() || *c == '-' || *c == '_')) {
             return Err(RunIdError::BadChar { id: id.to_string(), ch });
         }
-        Ok(RunId(id.to_string()))
+        Ok(RunId(id.to_string(), None))
+    }
+
+    /// The same run in the iceoryx2 domain of host `host` (the services keep
+    /// their names; only the domain differs). `host` is validated like a run id.
+    pub fn on_host(&self, host: &str) -> Result<RunId, RunIdError> {
+        RunId::new(host)?;
+        Ok(RunId(self.0.clone(), Some(host.to_string())))
+    }
+
+    /// The host whose domain this is; None for the run's own (the plant's).
+    pub fn host(&self) -> Option<&str> {
+        self.1.as_deref()
     }
 
     pub fn as_str(&self) -> &str {
@@ -97,8 +113,13 @@ impl RunId {
     /// iceoryx2's event sockets live under the root directory and a Unix
     /// socket path may not exceed 107 bytes (the whole run id in both the
     /// root and the prefix made them too long).
+    /// The domain of another host hashes `<run-id>@<host>`.
     pub fn domain_tag(&self) -> String {
-        let h = self.0.bytes().fold(0xcbf2_9ce4_8422_2325u64, |h, b| (h ^ u64::from(b)).wrapping_mul(0x0000_0100_0000_01b3));
+        let key = match &self.1 {
+            None => self.0.clone(),
+            Some(host) => format!("{}@{host}", self.0),
+        };
+        let h = key.bytes().fold(0xcbf2_9ce4_8422_2325u64, |h, b| (h ^ u64::from(b)).wrapping_mul(0x0000_0100_0000_01b3));
         format!("{:012x}", h >> 16)
     }
 
@@ -205,5 +226,17 @@ mod tests {
         assert_eq!(r.wake(), "savgs/r1/plant/wake");
         assert_eq!(r.inbox(), "savgs/r1/plant/inbox");
         assert!(r.node("drive-FL").starts_with(&r.prefix()));
+    }
+
+    #[test]
+    fn another_host_has_its_own_domain_and_the_same_names() {
+        let r = RunId::new("r1").unwrap();
+        let fl = r.on_host("FL").unwrap();
+        assert_ne!(r.domain_tag(), fl.domain_tag());
+        assert_ne!(fl.domain_tag(), r.on_host("FR").unwrap().domain_tag());
+        assert!(is_domain_tag(&fl.domain_tag()));
+        assert_eq!(fl.plant_state(), r.plant_state());
+        assert_eq!(fl.host(), Some("FL"));
+        assert!(r.on_host("a/b").is_err());
     }
 }

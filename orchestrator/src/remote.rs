@@ -1,0 +1,394 @@
+//! A drive on another host (`savgs run --remote drive:FL`): the drive runs
+//! in an iceoryx2 domain of its own (`--host`, [`RunId::on_host`]), and two
+//! Zenoh link tunnels (the `iox2-link-tunnel-zenoh` binary of
+//! iceoryx2-integrations-zenoh-link-tunnel-cli, one per domain, loopback
+//! only) carry the run's samples and events between the domains.
+//!
+//! The tunnel bridges a service that exists on both sides ("exported" from
+//! each, iceoryx2-link-tunnel 0.10 src/resolver.rs:71-79) with the settings
+//! the service has there; one it knows only from the other side it creates
+//! with iceoryx2's default settings (src/resolver.rs:87-92), which the run's
+//! processes would then fail to open with theirs. So before a tunnel starts,
+//! this process opens every bridged service in both domains with the run's
+//! settings and holds them for the run. Publish-subscribe samples and event
+//! notifications are both carried (src/relay/publish_subscribe.rs,
+//! src/relay/event.rs; iceoryx2-link 0.10 src/bridge/mod.rs:200-201
+//! propagates the samples before the events, so a woken process finds its
+//! sample). See docs/remote.md.
+
+use crate::error::Error;
+use crate::runner::CaseSpec;
+use iceoryx2::port::publisher::Publisher;
+use iceoryx2::port::subscriber::Subscriber;
+use iceoryx2::prelude::*;
+use savgs_config::Corner;
+use savgs_shell::{Bus, ChildProcess, RunId};
+use std::path::{Path, PathBuf};
+use std::time::{Duration, Instant};
+
+/// The tunnel's binary, from `cargo install iceoryx2-integrations-zenoh-link-tunnel-cli`.
+pub const TUNNEL_BIN: &str = "iox2-link-tunnel-zenoh";
+/// The version scripts/setup installs (the one matching iceoryx2 0.10).
+pub const TUNNEL_VERSION: &str = "0.10.0";
+/// Overrides where the tunnel's binary is looked for.
+pub const TUNNEL_BIN_ENV: &str = "SAVGS_TUNNEL_BIN";
+/// How often a tunnel looks for work when no event woke it [ms]: a sample
+/// without a notification (the hello) still crosses within this.
+const TUNNEL_POLL_MS: u64 = 10;
+
+/// Where the tunnel's binary is: `SAVGS_TUNNEL_BIN`, else the PATH, else
+/// cargo's bin directory (`$CARGO_HOME/bin`, `~/.cargo/bin`).
+pub fn tunnel_binary() -> Result<PathBuf, String> {
+    if let Some(p) = std::env::var_os(TUNNEL_BIN_ENV) {
+        let p = PathBuf::from(p);
+        return if p.is_file() { Ok(p) } else { Err(format!("{TUNNEL_BIN_ENV} = {}: no such file", p.display())) };
+    }
+    let mut dirs: Vec<PathBuf> = std::env::var_os("PATH").map(|p| std::env::split_paths(&p).collect()).unwrap_or_default();
+    if let Some(c) = std::env::var_os("CARGO_HOME") {
+        dirs.push(PathBuf::from(c).join("bin"));
+    }
+    if let Some(h) = std::env::var_os("HOME") {
+        dirs.push(PathBuf::from(h).join(".cargo/bin"));
+    }
+    dirs.iter().map(|d| d.join(TUNNEL_BIN)).find(|p| p.is_file()).ok_or_else(|| {
+        format!(
+            "the Zenoh link tunnel `{TUNNEL_BIN}` is not installed (not on the PATH nor in ~/.cargo/bin): run scripts/setup, or `cargo install --locked --version {TUNNEL_VERSION} iceoryx2-integrations-zenoh-link-tunnel-cli`, or set {TUNNEL_BIN_ENV}"
+        )
+    })
+}
+
+/// `--remote ROLE`: a drive, `drive:FL` ... `drive:RR`.
+pub fn parse_remote(s: &str) -> Result<Corner, String> {
+    match crate::external::parse_role(s) {
+        Ok(sender) => sender
+            .corner_index()
+            .map(|c| Corner::ALL[c])
+            .ok_or_else(|| format!("`{s}`: only a drive can run on another host (drive:FL, drive:FR, drive:RL or drive:RR)")),
+        Err(e) => Err(e),
+    }
+}
+
+/// The host name of the domain a remote drive runs in: its corner (`FL`).
+pub fn host_of(corner: Corner) -> &'static str {
+    corner.name()
+}
+
+/// The run's services the tunnels carry for a drive at `corner` on another
+/// host (the drive's plant samples, wake-ups, references, control, status and
+/// hello one way; its samples, inbox notifications, status and hello the
+/// other), and the probe that tells that both tunnels are up.
+fn bridged_services(run: &RunId, corner: Corner) -> Vec<String> {
+    vec![
+        run.plant_state(),
+        run.drive_state(corner),
+        run.reference(),
+        run.status(),
+        run.control(),
+        run.hello(),
+        run.wake(),
+        run.inbox(),
+        probe_service(run),
+    ]
+}
+
+/// A pub-sub of u64 only the orchestrator uses: see [`Remote::probe`].
+fn probe_service(run: &RunId) -> String {
+    format!("{}tunnel/probe", run.prefix())
+}
+
+/// The bridged services, opened with the run's settings and held, in one
+/// domain; and the probe's ports there.
+struct Held {
+    probe_tx: Publisher<ipc::Service, u64, ()>,
+    probe_rx: Subscriber<ipc::Service, u64, ()>,
+    _factories: Vec<Box<dyn std::any::Any>>,
+    // Last: the node outlives its ports.
+    _bus: Bus,
+}
+
+impl Held {
+    fn open(run: &RunId, corner: Corner) -> Result<Held, String> {
+        let bus = Bus::open(run, "orchestrator-tunnel").map_err(|e| e.to_string())?;
+        let s = |e: savgs_shell::IpcError| e.to_string();
+        let factories: Vec<Box<dyn std::any::Any>> = vec![
+            Box::new(bus.plant_state().map_err(s)?),
+            Box::new(bus.drive_state(corner).map_err(s)?),
+            Box::new(bus.reference().map_err(s)?),
+            Box::new(bus.status().map_err(s)?),
+            Box::new(bus.control().map_err(s)?),
+            Box::new(bus.hello().map_err(s)?),
+            Box::new(bus.wake().map_err(s)?),
+            Box::new(bus.inbox().map_err(s)?),
+            Box::new(bus.status_event().map_err(s)?),
+        ];
+        let name = probe_service(run);
+        let service_name = ServiceName::new(&name).map_err(|e| format!("service name {name}: {e:?}"))?;
+        let probe = bus
+            .node()
+            .service_builder(&service_name)
+            .publish_subscribe::<u64>()
+            .max_publishers(2)
+            .max_subscribers(2)
+            .subscriber_max_buffer_size(16)
+            .history_size(0)
+            .enable_safe_overflow(true)
+            .open_or_create()
+            .map_err(|e| format!("open service {name}: {e:?}"))?;
+        let probe_tx = probe.publisher_builder().create().map_err(|e| format!("publisher {name}: {e:?}"))?;
+        let probe_rx = probe.subscriber_builder().buffer_size(16).create().map_err(|e| format!("subscriber {name}: {e:?}"))?;
+        let mut factories = factories;
+        factories.push(Box::new(probe));
+        Ok(Held { probe_tx, probe_rx, _factories: factories, _bus: bus })
+    }
+
+    fn send(&self, v: u64) -> Result<(), String> {
+        self.probe_tx.send_copy(v).map(|_| ()).map_err(|e| format!("probe send: {e:?}"))
+    }
+
+    /// Whether a sample with value `want` arrived (others are skipped).
+    fn received(&self, want: u64) -> Result<bool, String> {
+        let mut got = false;
+        while let Some(s) = self.probe_rx.receive().map_err(|e| format!("probe receive: {e:?}"))? {
+            got |= *s.payload() == want;
+        }
+        Ok(got)
+    }
+}
+
+/// One tunnel process: the plant's side or the remote host's.
+struct Tunnel {
+    /// `plant`, `FL`: the host whose domain it bridges.
+    host: String,
+    child: ChildProcess,
+    log: PathBuf,
+    /// The zenoh endpoint it listens on or connects to.
+    endpoint: String,
+    /// Set once its exit was reported.
+    exited: bool,
+}
+
+impl Tunnel {
+    fn describe(&self) -> String {
+        format!("the Zenoh link tunnel of host {} (pid {}, {})", self.host, self.child.pid().map_or("?".into(), |p| p.to_string()), self.endpoint)
+    }
+
+    fn tail(&self) -> String {
+        let text = std::fs::read_to_string(&self.log).unwrap_or_default();
+        let lines: Vec<&str> = text.lines().rev().take(3).collect();
+        lines.into_iter().rev().collect::<Vec<_>>().join(" / ")
+    }
+}
+
+/// The tunnels and held services of a run with a drive on another host.
+/// Dropping it stops the tunnels (SIGTERM, then SIGKILL) and closes the held
+/// services; the caller then removes both domains ([`Remote::remote_run`]).
+pub struct Remote {
+    pub corner: Corner,
+    remote_run: RunId,
+    tunnels: Vec<Tunnel>,
+    held: Vec<Held>,
+}
+
+/// The zenoh configuration of a tunnel: a peer on loopback only, no
+/// multicast or gossip scouting; `listen` or `connect` one endpoint.
+fn zenoh_config(listen: Option<&str>, connect: Option<&str>) -> String {
+    let list = |e: Option<&str>| e.map_or("[]".to_string(), |e| format!("[\"{e}\"]"));
+    format!(
+        "{{\n  mode: \"peer\",\n  listen: {{ endpoints: {} }},\n  connect: {{ endpoints: {} }},\n  scouting: {{ multicast: {{ enabled: false }}, gossip: {{ enabled: false }} }},\n}}\n",
+        list(listen),
+        list(connect)
+    )
+}
+
+/// A free TCP port on 127.0.0.1 (bound, read, released: the listening
+/// tunnel takes it a moment later).
+fn free_loopback_port() -> std::io::Result<u16> {
+    Ok(std::net::TcpListener::bind("127.0.0.1:0")?.local_addr()?.port())
+}
+
+/// Writes `<dir>/config/iceoryx2.toml`: the tunnel reads its iceoryx2
+/// configuration from there (iceoryx2 0.10 src/config.rs:638-643, the
+/// project-local config file relative to its working directory), and so
+/// joins the domain of `run`.
+fn write_iceoryx_config(spec: &CaseSpec, dir: &Path, run: &RunId) -> Result<(), Error> {
+    let mut config = run.iox_config().map_err(|e| spec.err(format!("tunnel: {e}")))?;
+    mirror_defaults(&mut config);
+    let text = toml::to_string(&config).map_err(|e| spec.err(format!("tunnel: the iceoryx2 config of {}: {e}", dir.display())))?;
+    let cfg = dir.join("config");
+    std::fs::create_dir_all(&cfg).map_err(Error::io(&cfg))?;
+    let file = cfg.join("iceoryx2.toml");
+    std::fs::write(&file, text).map_err(Error::io(&file))
+}
+
+/// The defaults a tunnel creates a service it knows only from its peer
+/// with (iceoryx2-link-tunnel 0.10 src/resolver.rs:87-92): at least what any
+/// of the run's processes asks when it opens that service, so that a process
+/// started after its tunnel can open what the tunnel created.
+fn mirror_defaults(config: &mut iceoryx2::config::Config) {
+    use savgs_shell::bus::{qos, EVENT_ID_MAX, MAX_BUFFER, MAX_NODES};
+    let ps = [qos::PLANT_STATE, qos::DRIVE_STATE, qos::REFERENCE, qos::STATUS, qos::CONTROL, qos::HELLO];
+    let p = &mut config.defaults.publish_subscribe;
+    p.max_publishers = ps.iter().map(|q| q.max_publishers).max().unwrap_or(1);
+    p.max_subscribers = ps.iter().map(|q| q.max_subscribers).max().unwrap_or(1);
+    p.publisher_history_size = ps.iter().map(|q| q.history).max().unwrap_or(0);
+    p.max_nodes = MAX_NODES;
+    p.subscriber_max_buffer_size = MAX_BUFFER;
+    p.subscriber_max_borrowed_samples = 2;
+    p.enable_safe_overflow = true;
+    let ev = [qos::WAKE, qos::INBOX, qos::STATUS_EVENT];
+    let e = &mut config.defaults.event;
+    e.max_notifiers = ev.iter().map(|q| q.max_notifiers).max().unwrap_or(1);
+    e.max_listeners = ev.iter().map(|q| q.max_listeners).max().unwrap_or(1);
+    e.max_nodes = MAX_NODES;
+    e.event_id_max_value = EVENT_ID_MAX;
+}
+
+impl Remote {
+    /// Opens the bridged services in both domains, starts the two tunnels
+    /// (the plant's side listens on a loopback port, the remote side
+    /// connects to it) and waits until a probe sample has gone through both
+    /// ways, up to `startup_timeout_ms`.
+    pub fn start(spec: &CaseSpec, run: &RunId, corner: Corner) -> Result<Remote, Error> {
+        let remote_run = run.on_host(host_of(corner)).map_err(|e| spec.err(e))?;
+        let bin = tunnel_binary().map_err(|e| spec.err(e))?;
+        let dir = spec.case_dir.join("tunnel");
+        let proc_dir = spec.case_dir.join("processes");
+        std::fs::create_dir_all(&proc_dir).map_err(Error::io(&proc_dir))?;
+        let mut remote = Remote { corner, remote_run: remote_run.clone(), tunnels: Vec::new(), held: Vec::new() };
+        for r in [run, &remote_run] {
+            remote.held.push(Held::open(r, corner).map_err(|e| spec.err(format!("tunnel: domain of host {}: {e}", r.host().unwrap_or("plant"))))?);
+        }
+        let port = free_loopback_port().map_err(|e| spec.err(format!("tunnel: no free loopback port: {e}")))?;
+        let endpoint = format!("tcp/127.0.0.1:{port}");
+        let services = bridged_services(run, corner);
+        for (r, host, listen) in [(run, "plant", true), (&remote_run, host_of(corner), false)] {
+            let hdir = dir.join(host);
+            write_iceoryx_config(spec, &hdir, r)?;
+            let zfile = hdir.join("zenoh.json5");
+            let z = if listen { zenoh_config(Some(&endpoint), None) } else { zenoh_config(None, Some(&endpoint)) };
+            std::fs::write(&zfile, z).map_err(Error::io(&zfile))?;
+            let mut args: Vec<String> = vec!["--zenoh-config".into(), zfile.display().to_string()];
+            for s in &services {
+                args.extend(["--allow".into(), s.clone()]);
+            }
+            // Woken by the peer's data, by the run's notifications, and
+            // every TUNNEL_POLL_MS for samples that come without one.
+            args.extend(["--reactive".into(), "--poll".into(), TUNNEL_POLL_MS.to_string()]);
+            for l in [r.wake(), r.inbox(), r.status()] {
+                args.extend(["--listener".into(), l]);
+            }
+            let log = proc_dir.join(format!("tunnel-{host}.log"));
+            let child = savgs_shell::launch::spawn_program(TUNNEL_BIN, &bin, &args, &hdir, &log)
+                .map_err(|e| spec.err(format!("tunnel of host {host}: {e}")))?;
+            remote.tunnels.push(Tunnel { host: host.to_string(), child, log, endpoint: endpoint.clone(), exited: false });
+        }
+        remote.probe(spec)?;
+        Ok(remote)
+    }
+
+    /// Round trips of the probe: the plant's side sends 2n, the remote side
+    /// answers 2n + 1 once it has it; done when the answer is back.
+    fn probe(&mut self, spec: &CaseSpec) -> Result<(), Error> {
+        let t0 = Instant::now();
+        let timeout = Duration::from_secs_f64(spec.preset.sim.startup_timeout_s);
+        let mut n = 0u64;
+        let mut last_send = None::<Instant>;
+        loop {
+            if let Some(t) = self.tunnels.iter_mut().find_map(|t| (!matches!(t.child.try_wait(), Ok(None))).then_some(&*t)) {
+                return Err(spec.err(format!("{} exited while starting: {} (its log: {})", t.describe(), t.tail(), t.log.display())));
+            }
+            if t0.elapsed() > timeout {
+                let logs: Vec<String> = self.tunnels.iter().map(|t| format!("{}: {}", t.describe(), t.tail())).collect();
+                return Err(spec.err(format!(
+                    "the Zenoh link tunnels did not carry a probe sample both ways within startup_timeout_ms = {} ({})",
+                    savgs_config::num(timeout.as_secs_f64() * 1e3),
+                    logs.join("; ")
+                )));
+            }
+            let (plant, far) = (&self.held[0], &self.held[1]);
+            let err = |e: String| spec.err(format!("tunnel probe: {e}"));
+            if last_send.is_none_or(|t| t.elapsed() > Duration::from_millis(100)) {
+                n += 1;
+                plant.send(2 * n).map_err(err)?;
+                last_send = Some(Instant::now());
+            }
+            if far.received(2 * n).map_err(err)? {
+                far.send(2 * n + 1).map_err(err)?;
+            }
+            if plant.received(2 * n + 1).map_err(err)? {
+                return Ok(());
+            }
+            std::thread::sleep(Duration::from_millis(5));
+        }
+    }
+
+    /// The run as seen from the remote host's domain.
+    pub fn remote_run(&self) -> &RunId {
+        &self.remote_run
+    }
+
+    /// The host name the remote drive is started with (`--host`).
+    pub fn host(&self) -> &'static str {
+        host_of(self.corner)
+    }
+
+    /// A tunnel that exited since the last call: what to say of it.
+    pub fn exited_tunnel(&mut self) -> Option<String> {
+        for t in &mut self.tunnels {
+            if t.exited {
+                continue;
+            }
+            if let Ok(Some(status)) = t.child.try_wait() {
+                t.exited = true;
+                return Some(format!("{} exited with {status} (its log: {})", t.describe(), t.log.display()));
+            }
+        }
+        None
+    }
+
+    /// Stops the tunnels: SIGTERM, then SIGKILL after `grace`.
+    pub fn stop(&mut self, grace: Duration) {
+        for t in &mut self.tunnels {
+            if matches!(t.child.try_wait(), Ok(None)) {
+                let _ = t.child.terminate();
+            }
+        }
+        let t0 = Instant::now();
+        for t in &mut self.tunnels {
+            if !matches!(t.child.wait_timeout(grace.saturating_sub(t0.elapsed())), Ok(Some(_))) {
+                let _ = t.child.kill();
+            }
+        }
+    }
+}
+
+impl Drop for Remote {
+    fn drop(&mut self) {
+        self.stop(Duration::from_secs(5));
+        self.held.clear();
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn zenoh_config_is_loopback_only() {
+        let l = zenoh_config(Some("tcp/127.0.0.1:7447"), None);
+        assert!(l.contains("listen: { endpoints: [\"tcp/127.0.0.1:7447\"] }"));
+        assert!(l.contains("connect: { endpoints: [] }"));
+        assert!(l.contains("multicast: { enabled: false }"));
+        let c = zenoh_config(None, Some("tcp/127.0.0.1:7447"));
+        assert!(c.contains("connect: { endpoints: [\"tcp/127.0.0.1:7447\"] }"));
+    }
+
+    #[test]
+    fn bridged_services_are_the_runs_and_the_corners() {
+        let run = RunId::new("r1").unwrap();
+        let s = bridged_services(&run, Corner::FrontLeft);
+        assert!(s.contains(&"savgs/r1/drive/FL/state".to_string()));
+        assert!(!s.iter().any(|n| n.contains("/drive/FR/")));
+        assert!(s.iter().all(|n| n.starts_with("savgs/r1/")));
+    }
+}
