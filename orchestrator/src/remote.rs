@@ -271,10 +271,15 @@ impl Remote {
             for s in &services {
                 args.extend(["--allow".into(), s.clone()]);
             }
-            // Woken by the peer's data, by the run's notifications, and
-            // every TUNNEL_POLL_MS for samples that come without one.
+            // Woken by the peer's data, by the notifications of what goes
+            // to the peer (the plant's side: plant samples, references and
+            // control on plant/wake; the drive's side: its samples on
+            // plant/inbox and its status), and every TUNNEL_POLL_MS for
+            // samples that come without one (hello). Each wake-up costs the
+            // tunnel a discovery pass over the domain's services, so no more.
             args.extend(["--reactive".into(), "--poll".into(), TUNNEL_POLL_MS.to_string()]);
-            for l in [r.wake(), r.inbox(), r.status()] {
+            let listeners = if listen { vec![r.wake()] } else { vec![r.inbox(), r.status()] };
+            for l in listeners {
                 args.extend(["--listener".into(), l]);
             }
             let log = proc_dir.join(format!("tunnel-{host}.log"));

@@ -39,6 +39,25 @@ use std::time::{Duration, Instant};
 
 /// Longest single wait: bounds how late a stop request is seen.
 const SLICE: Duration = Duration::from_millis(50);
+/// A wake-up that found nothing new is followed by short waits for this
+/// long: the sample may come just after its notification. Within one
+/// domain it never does (a sample is published before it is notified),
+/// but the Zenoh link tunnel forwards a domain's samples and events in
+/// separate passes, so across it a notification can overtake its sample
+/// (docs/remote.md).
+const RECHECK_WINDOW: Duration = Duration::from_millis(20);
+/// One short wait of [`RECHECK_WINDOW`].
+const RECHECK_SLICE: Duration = Duration::from_millis(1);
+
+/// The wait to ask for at most `slice`, shortened to [`RECHECK_SLICE`]
+/// within the re-check window that started `since`.
+fn recheck_slice(slice: Duration, since: Option<Instant>) -> Duration {
+    match since {
+        Some(t) if t.elapsed() < RECHECK_WINDOW => slice.min(RECHECK_SLICE),
+        _ => slice,
+    }
+}
+
 /// A wait that returns this much later than asked means the process itself
 /// did not run (a VM stall): the excess extends the deadlines.
 const STALL_SLACK: Duration = Duration::from_millis(10);
@@ -524,12 +543,23 @@ impl PlantLoop {
         let mut stalled = Duration::ZERO;
         let mut asked = Duration::ZERO;
         let mut last = t_pub;
+        // The last wait was ended by a notification, and since when a
+        // notification has brought nothing new (see RECHECK_WINDOW).
+        let mut woken = false;
+        let mut empty_since: Option<Instant> = None;
+        let mut before = u8::MAX;
         loop {
             self.collect(k, drive_src, sup_src, got, got_ref)?;
             let m = pending(drive_src, sup_src, got, *got_ref);
             if m == 0 {
                 return Ok(None);
             }
+            if m != before {
+                empty_since = None;
+            } else if woken && empty_since.is_none() {
+                empty_since = Some(Instant::now());
+            }
+            before = m;
             let now = Instant::now();
             let gap = now - last;
             if gap > asked + STALL_SLACK {
@@ -563,8 +593,8 @@ impl PlantLoop {
                 last = Instant::now();
                 continue;
             }
-            asked = (earliest - now).min(SLICE);
-            self.inbox.wait(asked).map_err(self.setup.ipc())?;
+            asked = recheck_slice((earliest - now).min(SLICE), empty_since);
+            woken = self.inbox.wait(asked).map_err(self.setup.ipc())?;
             if let Some(o) = check_stop(self.setup.who, &mut self.control, &self.setup.ipc())? {
                 return Ok(Some(o));
             }
@@ -582,6 +612,9 @@ struct Follower {
     slice: Duration,
     /// The last wait ended by its timeout, not by a notification.
     timed_out: bool,
+    /// Since when notifications have brought no plant sample (see
+    /// RECHECK_WINDOW).
+    empty_since: Option<Instant>,
     inbox: Wake,
     plant_rx: Rx<PlantSample>,
     ref_rx: Rx<ReferenceSample>,
@@ -605,6 +638,7 @@ impl Follower {
             wake_wait,
             slice: follower_slice(setup.mode, setup.period()),
             timed_out: false,
+            empty_since: None,
             inbox,
             plant_rx,
             ref_rx,
@@ -638,6 +672,11 @@ impl Follower {
         if newest.is_some() && self.timed_out {
             self.status.status.unnotified_samples += 1;
         }
+        if newest.is_some() {
+            self.empty_since = None;
+        } else if !self.timed_out && self.empty_since.is_none() {
+            self.empty_since = Some(Instant::now());
+        }
         self.timed_out = false;
         if let Some(line) = line {
             self.ref_rx.drain(|r| line.push(r)).map_err(&ipc)?;
@@ -653,7 +692,7 @@ impl Follower {
         if waited > limit {
             return Err(ProcessError::PlantLost { who: setup.who, waited, last_step: self.last_step });
         }
-        let woken = self.wake_wait.wait(self.slice.min(limit - waited)).map_err(setup.ipc())?;
+        let woken = self.wake_wait.wait(recheck_slice(self.slice, self.empty_since).min(limit - waited)).map_err(setup.ipc())?;
         self.timed_out = !woken;
         check_stop(setup.who, &mut self.control, &setup.ipc())
     }
@@ -775,7 +814,9 @@ impl DriveLoop {
                 self.f.status.status.lost_reference_samples += 1;
                 return Ok(None);
             }
-            self.f.wake_wait.wait((deadline - waited).min(self.f.slice)).map_err(&ipc)?;
+            // Short waits first: across the tunnel the reference's
+            // notification may have come before it (RECHECK_WINDOW).
+            self.f.wake_wait.wait((deadline - waited).min(recheck_slice(self.f.slice, Some(t0)))).map_err(&ipc)?;
         }
     }
 }
