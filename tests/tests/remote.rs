@@ -54,6 +54,24 @@ fn assert_all_clean(before: &std::collections::BTreeSet<String>, what: &str) {
     }
 }
 
+/// Nothing of the run in `log` is left in either of its domains (the
+/// plant's and host FL's), whatever other runs on the machine do.
+fn assert_domains_removed(log: &Path) {
+    let m = savgs_logger::Manifest::read(log).unwrap();
+    let run = savgs_shell::RunId::new(&m.run_id).unwrap();
+    for r in [run.clone(), run.on_host("FL").unwrap()] {
+        assert!(!r.iox_root().exists(), "{} is left", r.iox_root().display());
+        let prefix = r.shm_prefix();
+        let left: Vec<String> = std::fs::read_dir("/dev/shm")
+            .unwrap()
+            .flatten()
+            .map(|e| e.file_name().to_string_lossy().into_owned())
+            .filter(|n| n.starts_with(&prefix))
+            .collect();
+        assert!(left.is_empty(), "domain of host {:?} left in /dev/shm: {left:?}", r.host());
+    }
+}
+
 fn read(p: &Path) -> String {
     std::fs::read_to_string(p).unwrap_or_default()
 }
@@ -106,6 +124,7 @@ fn lockstep_with_the_fl_drive_across_the_tunnel_is_bit_identical_to_one_domain()
         assert!(z.contains("tcp/127.0.0.1:") && z.contains("multicast: { enabled: false }"), "{host}: {z}");
         assert!(b.join(format!("savgs-offset/processes/tunnel-{host}.log")).is_file(), "{host}: no tunnel log");
     }
+    assert_domains_removed(&b.join("savgs-offset/log"));
     assert_all_clean(&before, "lock-step across the tunnel");
 }
 
@@ -140,6 +159,7 @@ fn realtime_with_the_fl_drive_across_the_tunnel_completes() {
     // newest plant sample it has, so not every period: see BENCHMARKS.md).
     let fl = savgs_logger::read_stream(&out.join("savgs-offset/log"), "drive-FL").unwrap();
     assert!(!fl.steps().is_empty(), "the remote FL drive never answered");
+    assert_domains_removed(&out.join("savgs-offset/log"));
     assert_all_clean(&before, "real time across the tunnel");
 }
 
@@ -199,6 +219,7 @@ fn a_killed_tunnel_unpowers_the_remote_corner_and_the_run_completes() {
     let angle = plant.f64("link_angle_fl_rad").unwrap();
     let end = angle.last().unwrap().to_degrees();
     assert!(end.abs() < 1.0, "the unpowered FL link is at {end:.3} deg at the end, not back at 0");
+    assert_domains_removed(&out.join("savgs-offset/log"));
     assert_all_clean(&before, "a killed tunnel");
 }
 
