@@ -440,8 +440,8 @@ fn run_inner(
             }
         }
         if let Some(r) = remote.as_deref_mut() {
-            if let Some(event) = tunnel_lost(spec, r, control, &mut procs.0, stop_sent || run_over)? {
-                given_up += 1;
+            if let Some((event, cut_off)) = tunnel_lost(spec, r, control, &mut procs.0, stop_sent || run_over)? {
+                given_up += u64::from(cut_off);
                 announce(spec, event);
             }
         }
@@ -675,14 +675,15 @@ fn answer_us(log_dir: &Path, stream: &str) -> Result<Option<[f64; 3]>, Error> {
 /// unreachable, a lost source like a dead drive. The plant is told at once
 /// (its corner goes unpowered), and the drive, whose plant samples no longer
 /// come, is stopped and not restarted (a restart would be as cut off). The
-/// event to announce; None while the tunnels run or once the run is `over`.
+/// event to announce and whether a running drive was cut off; None while
+/// the tunnels run or once the run is `over`.
 fn tunnel_lost(
     spec: &CaseSpec,
     remote: &mut crate::remote::Remote,
     control: &RunControl,
     procs: &mut [Proc],
     over: bool,
-) -> Result<Option<String>, Error> {
+) -> Result<Option<(String, bool)>, Error> {
     let Some(what) = remote.exited_tunnel() else { return Ok(None) };
     if over {
         note_event(&spec.case_dir, &format!("case {}: after the run: {what}", spec.suspension.name()));
@@ -690,18 +691,19 @@ fn tunnel_lost(
     }
     let sender = SenderId::drive(remote.corner as usize).expect("corner");
     let Some(p) = procs.iter_mut().find(|p| p.sender == sender && p.done.is_none()) else {
-        return Ok(Some(format!("case {}: {what}", spec.suspension.name())));
+        return Ok(Some((format!("case {}: {what}", spec.suspension.name()), false)));
     };
     control.source_lost(sender, p.incarnation).map_err(|e| spec.err(format!("telling the plant that {} is cut off: {e}", p.who)))?;
     let status = p.child.kill().map_err(|e| spec.err(format!("{}: stop: {e}", p.who)))?;
     p.done = status;
-    Ok(Some(format!(
+    let event = format!(
         "case {}: {what}: {} on host {} (incarnation {}) is cut off from the plant, declared lost and stopped; not restarted: its corner stays unpowered for the rest of the run",
         spec.suspension.name(),
         p.who,
         remote.host(),
         p.incarnation
-    )))
+    );
+    Ok(Some((event, true)))
 }
 
 /// Adds the pids of the external processes that said hello to `pids`.
