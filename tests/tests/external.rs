@@ -58,10 +58,6 @@ fn start_external(command: &str, err: &Path, pythonpath: Option<&Path>) -> Guard
     Guarded::spawn(c, "the Python supervisor")
 }
 
-fn read(p: &Path) -> String {
-    std::fs::read_to_string(p).unwrap_or_default()
-}
-
 /// A run with the Python supervisor: savgs's exit, Python's exit, their stderr.
 fn run_with_python(args: &[&str], dir: &Path) -> (std::process::ExitStatus, std::process::ExitStatus, String, String) {
     let (e1, e2) = (dir.join("savgs.err"), dir.join("python.err"));
@@ -72,13 +68,6 @@ fn run_with_python(args: &[&str], dir: &Path) -> (std::process::ExitStatus, std:
     let ps = p.wait(LIMIT);
     let ss = s.wait(LIMIT);
     (ss, ps, read(&e1), read(&e2))
-}
-
-/// The plant's stream of the log holds every step 0..=steps.
-fn assert_every_plant_sample(log: &Path, steps: u64) {
-    let m = savgs_logger::Manifest::read(log).unwrap();
-    let plant = m.streams.iter().find(|s| s.name == "plant").expect("a plant stream");
-    assert_eq!((plant.recorded, plant.expected, plant.missing), (steps + 1, steps + 1, 0), "plant samples recorded, expected, missing");
 }
 
 /// Lock-step: the run with the Python supervisor is bit-identical, over

@@ -7,24 +7,7 @@
 mod common;
 
 use common::*;
-use std::path::{Path, PathBuf};
-use std::time::Duration;
-
-const LIMIT: Duration = Duration::from_secs(1800);
-
-/// `savgs fault ARGS` into `dir/name`: fault.json and the case's log.
-fn fault(dir: &TempDir, name: &str, args: &[&str]) -> (serde_json::Value, PathBuf) {
-    let out = dir.path().join(name);
-    let mut a = vec!["fault", "--quiet", "--out", out.to_str().unwrap()];
-    a.extend_from_slice(args);
-    let what = format!("savgs fault {a:?}");
-    let mut child = Guarded::spawn(savgs(&a), &what);
-    let status = child.wait(LIMIT);
-    assert!(status.success(), "{what}: exit status {status}");
-    let j = read_json(&out.join("fault.json"));
-    let case = j["suspension"].as_str().unwrap().to_string();
-    (j, out.join(case).join("log"))
-}
+use std::path::Path;
 
 /// fault.json's simulated figures (less the wall-clock span).
 fn simulated(j: &serde_json::Value) -> serde_json::Value {
@@ -55,7 +38,7 @@ fn a_dead_plant_fails_the_run_by_name_and_leaves_a_readable_log() {
         unsafe {
             libc::kill(found[0], libc::SIGKILL);
         }
-        let status = child.wait(LIMIT);
+        let status = child.wait(FAULT_LIMIT);
         let err = std::fs::read_to_string(&stderr).unwrap();
         assert_eq!(status.code(), Some(1), "{mode}: exit status {status}: {err}");
         assert!(
@@ -113,12 +96,12 @@ fn a_killed_logger_leaves_an_exact_gap_and_control_unaffected() {
         savgs(&["run", "--suspension", "savgs", "--mode", "in-process", "--duration", "6", "--quiet", "--out", reference.to_str().unwrap()]),
         "reference",
     );
-    assert!(r.wait(LIMIT).success(), "the in-process reference failed");
+    assert!(r.wait(FAULT_LIMIT).success(), "the in-process reference failed");
     for mode in ["lockstep", "realtime"] {
         let d = TempDir::new(&format!("killed-logger-{mode}"));
         let args = ["run", "--suspension", "savgs", "--mode", mode, "--duration", "6"];
         let mut child = run_and_signal(&d, &args, "savgs", &["savgs-logger"], libc::SIGKILL);
-        let status = child.wait(LIMIT);
+        let status = child.wait(FAULT_LIMIT);
         assert!(status.success(), "{mode}: the run failed after the logger was killed: {status}");
         let s = read_json(&d.path().join("savgs/summary.json"));
         assert!(s["process_restarts"].as_u64() >= Some(1), "{mode}: {s}");
@@ -153,8 +136,8 @@ fn a_killed_supervisor_in_simulated_time_is_reproducible_and_in_real_time_comes_
     let args = ["--target", "supervisor", "--at", "2", "--duration", "3", "--suspension", "savgs"];
     let mut lockstep = args.to_vec();
     lockstep.extend(["--mode", "lockstep"]);
-    let (a, log_a) = fault(&dir, "a", &lockstep);
-    let (b, log_b) = fault(&dir, "b", &lockstep);
+    let (a, log_a) = savgs_fault(&dir, "a", &lockstep);
+    let (b, log_b) = savgs_fault(&dir, "b", &lockstep);
     assert_eq!(simulated(&a), simulated(&b), "two identical lock-step supervisor faults");
     if let Err(d) = savgs_logger::compare_logs(&log_a, &log_b) {
         panic!("two identical lock-step supervisor faults differ: {d}");
@@ -166,10 +149,10 @@ fn a_killed_supervisor_in_simulated_time_is_reproducible_and_in_real_time_comes_
     let inc = sup.u32("incarnation").unwrap();
     let first2 = sup.steps()[inc.iter().position(|&i| i == 2).expect("incarnation 2 answered")];
     assert_eq!(first2, 2101, "incarnation 2 answers from the rejoin step: {a}");
-    let (rt, _) = fault(&dir, "rt", &[&args[..], &["--mode", "realtime"]].concat());
+    let (rt, _) = savgs_fault(&dir, "rt", &[&args[..], &["--mode", "realtime"]].concat());
     assert!(u(&rt, "back_from_step") > u(&rt, "lost_from_step"), "{rt}");
     // Hung in real time: lost at the 20-period watchdog, reset, back.
-    let (hung, _) = fault(&dir, "rt-hung", &[&args[..], &["--mode", "realtime", "--signal", "stop"]].concat());
+    let (hung, _) = savgs_fault(&dir, "rt-hung", &[&args[..], &["--mode", "realtime", "--signal", "stop"]].concat());
     assert!(u(&hung, "back_from_step") > u(&hung, "lost_from_step"), "{hung}");
     assert!(u(&hung, "processes_reset") >= 1, "the hung supervisor was reset: {hung}");
     println!(
@@ -197,8 +180,8 @@ fn two_drives_killed_at_once_follow_the_schedule_and_come_back_in_real_time() {
     let before = iox_entries();
     let dir = TempDir::new("two-drives");
     let args = ["--target", "FL,RR", "--at", "2", "--duration", "3", "--suspension", "savgs"];
-    let (a, log_a) = fault(&dir, "lockstep", &[&args[..], &["--mode", "lockstep"]].concat());
-    let (r, replay) = fault(&dir, "replay", &[&args[..], &["--mode", "in-process"]].concat());
+    let (a, log_a) = savgs_fault(&dir, "lockstep", &[&args[..], &["--mode", "lockstep"]].concat());
+    let (r, replay) = savgs_fault(&dir, "replay", &[&args[..], &["--mode", "in-process"]].concat());
     if let Err(d) = savgs_logger::compare_logs(&log_a, &replay) {
         panic!("two drives killed in lock-step and their in-process replay differ: {d}");
     }
@@ -210,7 +193,7 @@ fn two_drives_killed_at_once_follow_the_schedule_and_come_back_in_real_time() {
     }
     assert_eq!(u(&a, "process_restarts"), 2, "{a}");
     assert_eq!(a["also_targets"], r["also_targets"], "lock-step {a}, replay {r}");
-    let (rt, _) = fault(&dir, "rt", &[&args[..], &["--mode", "realtime"]].concat());
+    let (rt, _) = savgs_fault(&dir, "rt", &[&args[..], &["--mode", "realtime"]].concat());
     let rt_rr = &rt["also_targets"][0];
     for t in [&rt, rt_rr] {
         assert!(u(t, "back_from_step") > u(t, "lost_from_step"), "{t}");

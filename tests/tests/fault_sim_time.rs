@@ -7,10 +7,6 @@
 mod common;
 
 use common::*;
-use std::path::PathBuf;
-use std::time::Duration;
-
-const LIMIT: Duration = Duration::from_secs(1800);
 
 /// The fault-free run's pitch and a kill and restart's may differ by this
 /// much (issue 17's Done-when) [deg].
@@ -19,20 +15,6 @@ const PITCH_TOLERANCE_DEG: f64 = 0.1;
 /// FL killed in manoeuvre 1's 1.1 g braking, its link at Sat A: the
 /// hardest drive fault of the manoeuvre.
 const BRAKING: [&str; 8] = ["--target", "FL", "--at", "10.5", "--duration", "12.5", "--suspension", "savgs-offset"];
-
-/// `savgs fault ARGS` into `dir/name`: fault.json and the case's log.
-fn fault(dir: &TempDir, name: &str, args: &[&str]) -> (serde_json::Value, PathBuf) {
-    let out = dir.path().join(name);
-    let mut a = vec!["fault", "--quiet", "--out", out.to_str().unwrap()];
-    a.extend_from_slice(args);
-    let what = format!("savgs fault {a:?}");
-    let mut child = Guarded::spawn(savgs(&a), &what);
-    let status = child.wait(LIMIT);
-    assert!(status.success(), "{what}: exit status {status}");
-    let j = read_json(&out.join("fault.json"));
-    let case = j["suspension"].as_str().unwrap().to_string();
-    (j, out.join(case).join("log"))
-}
 
 /// fault.json less what is measured in wall-clock time (`lost_wall_ms`) or
 /// names the mode: the simulated figures.
@@ -65,8 +47,8 @@ fn a_lockstep_fault_in_simulated_time_is_reproducible_and_replayed_in_process() 
     let before = iox_entries();
     let dir = TempDir::new("fault-sim-time");
     let lockstep = with(&BRAKING, &["--mode", "lockstep"]);
-    let (a, log_a) = fault(&dir, "a", &strs(&lockstep));
-    let (b, log_b) = fault(&dir, "b", &strs(&lockstep));
+    let (a, log_a) = savgs_fault(&dir, "a", &strs(&lockstep));
+    let (b, log_b) = savgs_fault(&dir, "b", &strs(&lockstep));
     assert_eq!(simulated(&a), simulated(&b), "two identical lock-step fault commands");
     if let Err(d) = savgs_logger::compare_logs(&log_a, &log_b) {
         panic!("two identical lock-step fault commands differ: {d}");
@@ -91,7 +73,7 @@ fn a_lockstep_fault_in_simulated_time_is_reproducible_and_replayed_in_process() 
     assert!(dev > 0.0 && dev < PITCH_TOLERANCE_DEG, "pitch deviation {dev} deg: {a}");
     // The in-process replay: the drive silent over the same steps, its next
     // incarnation built from the rejoin step's plant sample.
-    let (r, replay) = fault(&dir, "replay", &strs(&with(&BRAKING, &["--mode", "in-process"])));
+    let (r, replay) = savgs_fault(&dir, "replay", &strs(&with(&BRAKING, &["--mode", "in-process"])));
     if let Err(d) = savgs_logger::compare_logs(&log_a, &replay) {
         panic!("the lock-step fault and its in-process replay differ: {d}");
     }
@@ -113,8 +95,8 @@ fn a_hang_in_simulated_time_follows_the_schedule_of_a_kill() {
     let before = iox_entries();
     let dir = TempDir::new("fault-sim-time-hang");
     let args = ["--target", "RR", "--mode", "lockstep", "--at", "2", "--duration", "3", "--restart-after", "0.05"];
-    let (kill, kill_log) = fault(&dir, "kill", &args);
-    let (hang, hang_log) = fault(&dir, "hang", &strs(&with(&args, &["--signal", "stop"])));
+    let (kill, kill_log) = savgs_fault(&dir, "kill", &args);
+    let (hang, hang_log) = savgs_fault(&dir, "hang", &strs(&with(&args, &["--signal", "stop"])));
     if let Err(d) = savgs_logger::compare_logs(&kill_log, &hang_log) {
         panic!("a hang and a kill in simulated time differ: {d}");
     }
@@ -138,7 +120,7 @@ fn a_kill_and_restart_in_real_time_keeps_the_pitch() {
     let _g = serial();
     let before = iox_entries();
     let dir = TempDir::new("fault-real-time");
-    let (j, _) = fault(&dir, "rt", &strs(&with(&BRAKING, &["--mode", "realtime"])));
+    let (j, _) = savgs_fault(&dir, "rt", &strs(&with(&BRAKING, &["--mode", "realtime"])));
     let u = |k: &str| j[k].as_u64().unwrap_or_else(|| panic!("{k} in {j}"));
     assert!(j["restart_after_s"].is_null(), "{j}");
     let rate = j["actuator_rate_hz"].as_f64().unwrap();

@@ -9,22 +9,14 @@ mod common;
 
 use common::*;
 use std::path::PathBuf;
-use std::time::Duration;
-
-const LIMIT: Duration = Duration::from_secs(1800);
 
 const STREAMS: [&str; 6] = ["plant", "drive-FL", "drive-FR", "drive-RL", "drive-RR", "supervisor"];
 
 /// `savgs fault --soak 10 ARGS` into `dir/name`: fault.json and the log.
 fn soak(dir: &TempDir, name: &str, args: &[&str]) -> (serde_json::Value, PathBuf) {
-    let out = dir.path().join(name);
-    let mut a = vec!["fault", "--quiet", "--out", out.to_str().unwrap(), "--soak", "10", "--suspension", "savgs"];
+    let mut a = vec!["--soak", "10", "--suspension", "savgs"];
     a.extend_from_slice(args);
-    let what = format!("savgs fault {a:?}");
-    let mut child = Guarded::spawn(savgs(&a), &what);
-    let status = child.wait(LIMIT);
-    assert!(status.success(), "{what}: exit status {status}");
-    (read_json(&out.join("fault.json")), out.join("savgs/log"))
+    savgs_fault(dir, name, &a)
 }
 
 /// Every fault detected and rejoined; the log complete but for its gaps.

@@ -72,22 +72,11 @@ fn assert_domains_removed(log: &Path) {
     }
 }
 
-fn read(p: &Path) -> String {
-    std::fs::read_to_string(p).unwrap_or_default()
-}
-
 /// `savgs ARGS` with its stderr in `err`, run to the end.
 fn run_savgs(args: &[&str], err: &Path, what: &str) -> std::process::ExitStatus {
     let mut c = savgs(args);
     c.stdout(Stdio::null()).stderr(std::fs::File::create(err).unwrap());
     Guarded::spawn(c, what).wait(LIMIT)
-}
-
-/// The plant's stream of the log holds every step 0..=steps.
-fn assert_every_plant_sample(log: &Path, steps: u64) {
-    let m = savgs_logger::Manifest::read(log).unwrap();
-    let plant = m.streams.iter().find(|s| s.name == "plant").expect("a plant stream");
-    assert_eq!((plant.recorded, plant.expected, plant.missing), (steps + 1, steps + 1, 0), "plant samples recorded, expected, missing");
 }
 
 /// Lock-step: manoeuvre 1 with SAVGS-offset and the FL drive across the

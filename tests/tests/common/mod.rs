@@ -254,6 +254,37 @@ pub fn savgs(args: &[&str]) -> Command {
     c
 }
 
+/// A text file's contents, empty if it cannot be read (a process's stderr
+/// that may not exist yet).
+pub fn read(p: &Path) -> String {
+    std::fs::read_to_string(p).unwrap_or_default()
+}
+
+/// The plant's stream of the log holds every step 0..=steps.
+pub fn assert_every_plant_sample(log: &Path, steps: u64) {
+    let m = savgs_logger::Manifest::read(log).unwrap();
+    let plant = m.streams.iter().find(|s| s.name == "plant").expect("a plant stream");
+    assert_eq!((plant.recorded, plant.expected, plant.missing), (steps + 1, steps + 1, 0), "plant samples recorded, expected, missing");
+}
+
+/// Longest a `savgs fault` command of a test may take.
+pub const FAULT_LIMIT: Duration = Duration::from_secs(1800);
+
+/// `savgs fault --quiet --out dir/name ARGS`, which must succeed: its
+/// fault.json and the case's log.
+pub fn savgs_fault(dir: &TempDir, name: &str, args: &[&str]) -> (serde_json::Value, PathBuf) {
+    let out = dir.path().join(name);
+    let mut a = vec!["fault", "--quiet", "--out", out.to_str().unwrap()];
+    a.extend_from_slice(args);
+    let what = format!("savgs fault {a:?}");
+    let mut child = Guarded::spawn(savgs(&a), &what);
+    let status = child.wait(FAULT_LIMIT);
+    assert!(status.success(), "{what}: exit status {status}");
+    let j = read_json(&out.join("fault.json"));
+    let case = j["suspension"].as_str().unwrap().to_string();
+    (j, out.join(case).join("log"))
+}
+
 pub fn read_json(p: &Path) -> serde_json::Value {
     let text = std::fs::read_to_string(p).unwrap_or_else(|e| panic!("{}: {e}", p.display()));
     serde_json::from_str(&text).unwrap_or_else(|e| panic!("{}: {e}", p.display()))
