@@ -447,10 +447,8 @@ impl Log {
     /// Appends a sample to stream `id`; writes the manifest when this closes
     /// a segment.
     pub fn append<T: Columns>(&mut self, id: StreamId, sample: &T) -> Result<Appended, WriteError> {
-        let r = self.stream_mut(id)?.append(sample)?;
-        if r == Appended::SegmentClosed {
-            self.write_manifest()?;
-        }
+        let r = self.append_deferred(id, sample)?;
+        self.write_pending_manifest()?;
         Ok(r)
     }
 

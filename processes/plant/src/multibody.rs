@@ -814,10 +814,7 @@ impl Model {
 
     /// Generalized accelerations from an assembly, with locked links frozen.
     pub fn accelerations(&self, a: &Assembly, links: &[LinkDrive; 4]) -> VecQ {
-        match a.mass.factor(locked(links)) {
-            Some(f) => f.solve(&a.rhs),
-            None => VecQ::from_element(f64::NAN),
-        }
+        solve_or_nan(a.mass.factor(locked(links)).as_ref(), &a.rhs)
     }
 
     /// ds/dt.
@@ -838,6 +835,12 @@ impl Model {
         }
         d
     }
+}
+
+/// M^-1 rhs with the factored mass matrix `f`; NaN where it could not be
+/// factored (not positive definite), so that the step's output says so.
+pub fn solve_or_nan(f: Option<&Factored>, rhs: &VecQ) -> VecQ {
+    f.map_or(VecQ::from_element(f64::NAN), |f| f.solve(rhs))
 }
 
 /// Which links are locked.

@@ -194,7 +194,7 @@ impl Plant {
                 Some((base, factor)) => {
                     let mut a = base.clone();
                     self.model.add_inputs(&s, &self.inputs, split.implicit_brakes, &mut a);
-                    let acc = factor.as_ref().map_or(VecQ::from_element(f64::NAN), |f| f.solve(&a.rhs));
+                    let acc = solve_or_nan(factor.as_ref(), &a.rhs);
                     Model::derivative_of(&s, &a, acc)
                 }
                 None => self.model.derivative(&s, &self.inputs, split, &mut aux),
@@ -420,7 +420,7 @@ impl Plant {
         self.model.add_inputs(s, &self.inputs, StiffTerms::INCLUDED.implicit_brakes, &mut a);
         let locked = locked(&self.inputs.links);
         let factor = a.mass.factor(locked);
-        let acc = factor.as_ref().map_or(VecQ::from_element(f64::NAN), |f| f.solve(&a.rhs));
+        let acc = solve_or_nan(factor.as_ref(), &a.rhs);
         let pose = Pose::new([s[IROLL], s[IPITCH], s[IYAW]], [s[NQ + IROLL], s[NQ + IPITCH], s[NQ + IYAW]]);
         let x = Vector3::new(s[0], s[1], s[2]);
         let xd = Vector3::new(s[NQ], s[NQ + 1], s[NQ + 2]);
