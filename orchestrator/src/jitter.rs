@@ -160,11 +160,25 @@ pub fn parse_cyclictest(text: &str, period_us: f64) -> Result<Latencies, String>
 }
 
 /// cyclictest's arguments: one thread at `period_us` for `seconds`, at the
-/// plant's policy and priority, memory locked if `lock_memory`.
-pub fn cyclictest_args(period_us: f64, seconds: f64, cpu: Option<usize>, hist_us: u64, sched: Sched, lock_memory: bool) -> Vec<String> {
+/// plant's policy and priority, memory locked if `lock_memory`, and a CPU
+/// wake-up latency request of 0 us (cyclictest's default) only if the
+/// pipeline holds one too (`latency_request`; otherwise `--laptop`): the
+/// baseline sees the CPUs' idle states as the pipeline does.
+pub fn cyclictest_args(
+    period_us: f64,
+    seconds: f64,
+    cpu: Option<usize>,
+    hist_us: u64,
+    sched: Sched,
+    lock_memory: bool,
+    latency_request: bool,
+) -> Vec<String> {
     let mut a: Vec<String> = vec!["-q".into()];
     if lock_memory {
         a.push("-m".into());
+    }
+    if !latency_request {
+        a.push("--laptop".into());
     }
     a.extend(["-t".into(), "1".into(), format!("--policy={}", sched.policy.name()), format!("-p{}", sched.priority)]);
     a.extend([format!("-i{}", period_us.round() as u64), format!("-D{}", seconds.ceil() as u64), format!("-h{hist_us}")]);
@@ -377,7 +391,7 @@ pub fn run(args: &JitterArgs) -> Result<(), Error> {
     let load_timeout = (2.0 * seconds) as u64 + 120;
     let load_command = args.load.command(crate::load::cpus(), &dir, load_timeout);
 
-    let base_args = cyclictest_args(period_us, seconds, args.pin_cpu, 100_000, rt.plant(), rt.memory_locked);
+    let base_args = cyclictest_args(period_us, seconds, args.pin_cpu, 100_000, rt.plant(), rt.memory_locked, rt.cpu_wakeup_latency_us.is_some());
     eprintln!("savgs jitter: real time at {}", rt.describe());
     eprintln!("savgs jitter: OS baseline, cyclictest {} ...", base_args.join(" "));
     let os = {
@@ -622,8 +636,11 @@ mod tests {
     #[test]
     fn cyclictest_gets_the_plants_policy() {
         let s = Sched { policy: savgs_shell::rt::Policy::Fifo, priority: 80 };
-        assert_eq!(cyclictest_args(1000.0, 30.0, None, 100, s, true).join(" "), "-q -m -t 1 --policy=fifo -p80 -i1000 -D30 -h100");
-        assert_eq!(cyclictest_args(1000.0, 2.5, Some(1), 100, Sched::OTHER, false).join(" "), "-q -t 1 --policy=other -p0 -i1000 -D3 -h100 -a1");
+        assert_eq!(cyclictest_args(1000.0, 30.0, None, 100, s, true, true).join(" "), "-q -m -t 1 --policy=fifo -p80 -i1000 -D30 -h100");
+        assert_eq!(
+            cyclictest_args(1000.0, 2.5, Some(1), 100, Sched::OTHER, false, false).join(" "),
+            "-q --laptop -t 1 --policy=other -p0 -i1000 -D3 -h100 -a1"
+        );
     }
 
     #[test]

@@ -27,6 +27,15 @@
 //! slack to 1 ns (the default 50 us is most of a SCHED_OTHER wake-up's
 //! lateness), pre-faults its stack and locks its memory (mlockall
 //! MCL_CURRENT | MCL_FUTURE), where memory can be locked without a limit.
+//!
+//! Under a real-time policy the orchestrator also holds a CPU wake-up
+//! latency request of 0 us (PM QoS, `/dev/cpu_dma_latency`) for as long as
+//! it runs, as cyclictest does by default: an idle CPU then polls instead of
+//! halting. Measured on the 2-vCPU VM (quiet, `savgs run --mode realtime
+//! --sched fifo`), the plant's wake-up p50 / p99 went from 41-44 / 290 us
+//! without it to 22 / 61 us with it, cyclictest's own 22 / 47 us. Under
+//! SCHED_OTHER nothing is requested, and `savgs jitter` runs cyclictest with
+//! `--laptop` so that its baseline makes no request either.
 
 use crate::error::Error;
 use savgs_shell::rt::{self, Policy, Sched};
@@ -39,6 +48,30 @@ pub const DEFAULT_PRIORITY: i32 = 80;
 
 /// Timer slack of every process of a real-time run [ns].
 pub const TIMER_SLACK_NS: u64 = 1;
+
+/// The CPU wake-up latency requested under a real-time policy [us].
+pub const CPU_WAKEUP_LATENCY_US: u32 = 0;
+
+/// The request, held until the orchestrator exits (closing the file ends it).
+static WAKEUP_LATENCY_REQUEST: std::sync::OnceLock<std::fs::File> = std::sync::OnceLock::new();
+
+/// Makes the request once for this process; later calls keep the first.
+fn hold_wakeup_latency(s: Sched) -> Result<(), Error> {
+    if WAKEUP_LATENCY_REQUEST.get().is_some() {
+        return Ok(());
+    }
+    let f = rt::request_cpu_wakeup_latency(CPU_WAKEUP_LATENCY_US as i32).map_err(|e| Error::Argument {
+        arg: "--sched",
+        message: format!(
+            "{s}: cannot request a CPU wake-up latency of {CPU_WAKEUP_LATENCY_US} us from {} ({e}): a real-time policy runs with it \
+             (without it an idle CPU halts, and a wake-up on this kind of VM comes some 20 us later). It needs write access to that \
+             device (root, or a udev rule giving your group write access); or leave --sched out to run at SCHED_OTHER. Nothing was written or started",
+            rt::CPU_DMA_LATENCY
+        ),
+    })?;
+    let _ = WAKEUP_LATENCY_REQUEST.set(f);
+    Ok(())
+}
 
 /// Parses `--sched`: other, fifo[:PRIO], rr[:PRIO] (PRIO: the plant's).
 pub fn parse_sched(s: &str) -> Result<Sched, String> {
@@ -101,6 +134,9 @@ pub struct RtPlan {
     pub memory_locked: bool,
     /// Every process's timer slack [ns].
     pub timer_slack_ns: u64,
+    /// The CPU wake-up latency held for the run (PM QoS,
+    /// /dev/cpu_dma_latency) [us]; None: no request (SCHED_OTHER).
+    pub cpu_wakeup_latency_us: Option<u32>,
 }
 
 impl RtPlan {
@@ -118,6 +154,7 @@ impl RtPlan {
             if !lockable {
                 return Err(Error::Argument { arg: "--sched", message: memlock_refusal(requested) });
             }
+            hold_wakeup_latency(requested)?;
         } else if !lockable {
             eprintln!(
                 "savgs: note: the processes' memory is not locked: {} (a real-time policy would refuse to run so; SCHED_OTHER runs unlocked, memory_locked = false in summary.json)",
@@ -140,6 +177,7 @@ impl RtPlan {
             priorities: Roles::of(requested),
             memory_locked,
             timer_slack_ns: TIMER_SLACK_NS,
+            cpu_wakeup_latency_us: requested.policy.is_realtime().then_some(CPU_WAKEUP_LATENCY_US),
         }
     }
 
@@ -173,7 +211,11 @@ impl RtPlan {
                 p.logger.priority
             )
         };
-        format!("{policy}, memory {}, timer slack {} ns", if self.memory_locked { "locked" } else { "not locked" }, self.timer_slack_ns)
+        let latency = match self.cpu_wakeup_latency_us {
+            Some(us) => format!(", CPU wake-up latency {us} us requested"),
+            None => String::new(),
+        };
+        format!("{policy}, memory {}, timer slack {} ns{latency}", if self.memory_locked { "locked" } else { "not locked" }, self.timer_slack_ns)
     }
 }
 
@@ -270,5 +312,9 @@ mod tests {
         assert_eq!(json["priorities"]["plant"], "fifo:60");
         assert_eq!(json["priorities"]["logger"], "fifo:57");
         assert_eq!(json["timer_slack_ns"], 1);
+        assert_eq!(json["cpu_wakeup_latency_us"], 0);
+        assert!(plan.describe().ends_with("CPU wake-up latency 0 us requested"), "{}", plan.describe());
+        let other = serde_json::to_value(RtPlan::new(Sched::OTHER, true)).unwrap();
+        assert!(other["cpu_wakeup_latency_us"].is_null());
     }
 }

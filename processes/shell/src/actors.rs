@@ -42,6 +42,7 @@ use crate::protocol::{
 use crate::rt::{sleep_until, MonoNs};
 use savgs_config::Corner;
 use savgs_ipc_types::{DriveSample, PlantSample, ProcessState, ReferenceSample, SenderId, StatusSample};
+use std::collections::VecDeque;
 use std::time::{Duration, Instant};
 
 /// Longest single wait: bounds how late a stop request is seen.
@@ -762,6 +763,9 @@ struct Follower {
     status: StatusReporter,
     control: ControlRx,
     last_step: Option<u64>,
+    /// Plant samples received and not yet answered, oldest first (at most
+    /// [`ACTOR_BUFFER`]).
+    pending: VecDeque<PlantSample>,
     last_plant: Instant,
     /// A restarted target of a fault in simulated time: the first step it
     /// answers (earlier samples are not its own to answer).
@@ -789,42 +793,47 @@ impl Follower {
             status,
             control,
             last_step: None,
+            pending: VecDeque::with_capacity(2 * ACTOR_BUFFER + 1),
             last_plant: Instant::now(),
             first_step: setup.first_step(),
         };
         Ok((f, bus))
     }
 
-    /// The newest plant sample not yet answered, if any (older ones skipped
-    /// are counted stale), and every reference into `line`.
+    /// The oldest plant sample not yet answered, if any, and every reference
+    /// into `line`. A follower that woke late (a stall of the machine)
+    /// answers every sample it missed, in order, so that its stream has
+    /// every step and its own state (integrators, the motor's currents)
+    /// steps through each period; the plant holds the torque of a period
+    /// whose answer came too late. See [`next_to_answer`].
     fn take(&mut self, setup: &Setup, line: Option<&mut ReferenceLine>) -> Result<Option<PlantSample>, ProcessError> {
         let ipc = setup.ipc();
-        let mut newest: Option<PlantSample> = None;
-        let last = self.last_step;
         let first = self.first_step;
         let mut early = false;
-        let mut skipped = 0u64;
+        let mut arrived = false;
+        let mut newest = self.pending.back().map(|s| s.header.step).or(self.last_step);
+        let pending = &mut self.pending;
         self.plant_rx
             .drain(|s| {
                 early |= first.is_some_and(|f| s.header.step < f);
-                let fresh = last.is_none_or(|l| s.header.step > l) && first.is_none_or(|f| s.header.step >= f);
+                let fresh = newest.is_none_or(|l| s.header.step > l) && first.is_none_or(|f| s.header.step >= f);
                 if fresh {
-                    if newest.is_some() {
-                        skipped += 1;
-                    }
-                    newest = Some(s);
+                    newest = Some(s.header.step);
+                    pending.push_back(s);
+                    arrived = true;
                 }
             })
             .map_err(&ipc)?;
+        let (next, skipped) = next_to_answer(&mut self.pending, self.last_step.is_some());
         self.status.status.stale_samples += skipped;
         if early {
             // The plant runs on before the rejoin step: it is alive.
             self.last_plant = Instant::now();
         }
-        if newest.is_some() && self.timed_out {
+        if arrived && self.timed_out {
             self.status.status.unnotified_samples += 1;
         }
-        if newest.is_some() {
+        if arrived {
             self.empty_since = None;
         } else if !self.timed_out && self.empty_since.is_none() {
             self.empty_since = Some(Instant::now());
@@ -833,7 +842,7 @@ impl Follower {
         if let Some(line) = line {
             self.ref_rx.drain(|r| line.push(r)).map_err(&ipc)?;
         }
-        Ok(newest)
+        Ok(next)
     }
 
     /// Waits for the next wake-up; fails when the plant has been silent
@@ -859,6 +868,23 @@ impl Follower {
         }
         Ok(())
     }
+}
+
+/// The plant sample a follower answers next, from `pending` (received, not
+/// yet answered, oldest first), and how many it skips (counted stale).
+/// Before its first answer (`started` false: a new process or incarnation)
+/// it starts from the newest and skips the older ones: they are the past of
+/// a run it joins. After that it answers every sample in order, keeping at
+/// most [`ACTOR_BUFFER`] of them: past that it is so far behind that the
+/// plant's watchdog has given it up, and the oldest are dropped.
+fn next_to_answer(pending: &mut VecDeque<PlantSample>, started: bool) -> (Option<PlantSample>, u64) {
+    let keep = if started { ACTOR_BUFFER } else { 1 };
+    let mut skipped = 0u64;
+    while pending.len() > keep {
+        pending.pop_front();
+        skipped += 1;
+    }
+    (pending.pop_front(), skipped)
 }
 
 /// A drive process's ports.
@@ -1049,5 +1075,41 @@ mod tests {
         // A slow rate is still bounded by the stop-request slice.
         assert_eq!(follower_slice(Mode::Realtime, ms(200)), SLICE);
         assert_eq!(follower_slice(Mode::Lockstep, ms(1)), SLICE);
+    }
+
+    fn queue(steps: std::ops::Range<u64>) -> VecDeque<PlantSample> {
+        steps
+            .map(|k| {
+                let mut s = PlantSample::default();
+                s.header.step = k;
+                s
+            })
+            .collect()
+    }
+
+    #[test]
+    fn a_follower_that_woke_late_answers_every_missed_sample_in_order() {
+        let mut q = queue(10..18);
+        for k in 10..18 {
+            let (next, skipped) = next_to_answer(&mut q, true);
+            assert_eq!((next.map(|s| s.header.step), skipped), (Some(k), 0));
+        }
+        assert_eq!(next_to_answer(&mut q, true).0.map(|s| s.header.step), None);
+    }
+
+    #[test]
+    fn a_joining_follower_starts_from_the_newest_sample() {
+        let mut q = queue(0..5);
+        let (next, skipped) = next_to_answer(&mut q, false);
+        assert_eq!((next.map(|s| s.header.step), skipped, q.len()), (Some(4), 4, 0));
+    }
+
+    #[test]
+    fn a_follower_far_behind_keeps_the_newest_buffer_full() {
+        let n = ACTOR_BUFFER as u64 + 7;
+        let mut q = queue(0..n);
+        let (next, skipped) = next_to_answer(&mut q, true);
+        assert_eq!((next.map(|s| s.header.step), skipped), (Some(7), 7));
+        assert_eq!(q.len(), ACTOR_BUFFER - 1);
     }
 }

@@ -178,6 +178,22 @@ pub fn memory_lockable() -> bool {
     has_capability(CAP_IPC_LOCK) || soft_limit(libc::RLIMIT_MEMLOCK).is_none()
 }
 
+/// The kernel's PM QoS device for the CPUs' wake-up latency.
+pub const CPU_DMA_LATENCY: &str = "/dev/cpu_dma_latency";
+
+/// Asks the kernel to keep every CPU's wake-up latency at or below `us`
+/// microseconds (PM QoS, `/dev/cpu_dma_latency`) for as long as the returned
+/// file stays open: with 0 an idle CPU polls instead of halting, so a timer
+/// wakes its thread without the exit from a halt (on this VM's `haltpoll`
+/// idle driver a halted vCPU adds some 20 us to every wake-up). cyclictest
+/// makes the same request unless given `--laptop`. Root only by default.
+pub fn request_cpu_wakeup_latency(us: i32) -> std::io::Result<std::fs::File> {
+    use std::io::Write;
+    let mut f = std::fs::OpenOptions::new().write(true).open(CPU_DMA_LATENCY)?;
+    f.write_all(&us.to_ne_bytes())?;
+    Ok(f)
+}
+
 /// Bytes of stack touched by [`prefault_stack`]: far more than the control
 /// loops use (they do not recurse), little against the 8 MiB main stack.
 pub const PREFAULT_STACK_BYTES: usize = 512 * 1024;
