@@ -74,21 +74,23 @@ fn a_lockstep_soak_is_reproducible_and_every_kill_rejoins_on_schedule() {
     assert_clean(&before, "lock-step soak");
 }
 
-/// Real time on the machine as it is (2 cores, shared with builds and
-/// other runs while the tests run). Under an extra stress-ng load on both
-/// cores, even at nice 19, a real-time run at SCHED_OTHER on this machine
-/// lost most of its log (24000 of 90456 samples recorded: the logger was
-/// starved and reset again and again), and with it what the soak measures;
-/// `--sched fifo` (docs/realtime-policy.md) is the remedy, and needs a
-/// privilege the test cannot assume.
+/// Real time under load: a stress-ng CPU load on both cores (started and
+/// stopped here) beside the machine's own, the pipeline at SCHED_FIFO. At
+/// SCHED_OTHER that load starves the logger (measured on the 2-core VM: it
+/// was reset again and again, 24000 of 90456 samples recorded) and with it
+/// what the soak measures; `--sched fifo` (docs/realtime-policy.md) is
+/// what a loaded real-time bench runs with.
 #[test]
-fn a_realtime_soak_detects_every_kill_and_rejoins_every_restart() {
+fn a_realtime_soak_under_load_detects_every_kill_and_rejoins_every_restart() {
     let _g = serial();
+    assert_fifo_privilege();
     let before = iox_entries();
     let dir = TempDir::new("soak-realtime");
-    // A live process starved past the watchdog is reset too (and restarted),
-    // so the restarts allowed cover more than the soak's own.
-    let (j, log) = soak(&dir, "rt", &["--mode", "realtime", "--seed", "2", "--set", "sim.max_restarts=30"]);
-    assert_soak(&j, &log, "real time");
-    assert_clean(&before, "real-time soak");
+    let mut load = cpu_load();
+    let (j, log) = soak(&dir, "rt", &["--mode", "realtime", "--sched", "fifo", "--seed", "2"]);
+    assert!(load.child.try_wait().unwrap().is_none(), "the load ended before the soak did");
+    drop(load);
+    assert_soak(&j, &log, "real time under load, SCHED_FIFO");
+    assert_eq!(j["processes_reset"], 0, "no live process reset under SCHED_FIFO: {j}");
+    assert_clean(&before, "real-time soak under load");
 }

@@ -204,20 +204,12 @@ fn other_policy_processes_get_a_1_ns_slack_and_locked_memory() {
 /// lock-step), no watchdog reset; and each process runs at its role's
 /// policy and priority with its memory locked and a 1 ns timer slack.
 #[test]
-#[ignore = "fails on this 2-vCPU VM: a stall of a few ms now and then makes a drive skip to the newest plant sample, so ~0.1 % of drive samples are never made (measured 2026-12-17: 90390 of 90456 on a quiet machine); run with --ignored"]
 fn fifo_under_load_records_every_sample_of_a_whole_manoeuvre() {
     let _g = serial();
-    let probe = Command::new("chrt").args(["-f", "10", "true"]).status().expect("chrt (util-linux)");
-    assert!(probe.success(), "this test needs the privilege to take SCHED_FIFO (root, or RLIMIT_RTPRIO >= 80 with `ulimit -r 80`)");
+    assert_fifo_privilege();
     let before = iox_entries();
     let dir = TempDir::new("sched-fifo-load");
-    let cpus = std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1).to_string();
-    let mut load_cmd = Command::new("stress-ng");
-    load_cmd.args(["--cpu", &cpus, "--cpu-load", "60", "--timeout", "900s"]).stdout(std::process::Stdio::null());
-    // Killed with its process group on drop, whatever happens below.
-    let mut load = Guarded::spawn(load_cmd, "stress-ng (scripts/setup installs Debian's stress-ng)");
-    std::thread::sleep(Duration::from_secs(1));
-    assert!(load.child.try_wait().unwrap().is_none(), "stress-ng ended at once");
+    let mut load = cpu_load();
 
     let out = dir.path().to_str().unwrap();
     let mut run = Guarded::spawn(
@@ -256,6 +248,7 @@ fn fifo_under_load_records_every_sample_of_a_whole_manoeuvre() {
     assert_eq!(rt["priorities"]["logger"], "fifo:77", "{rt}");
     assert_eq!(rt["memory_locked"], true, "{rt}");
     assert_eq!(rt["timer_slack_ns"], 1, "{rt}");
+    assert_eq!(rt["cpu_wakeup_latency_us"], 0, "{rt}");
     assert_clean(&before, "fifo under load");
 }
 
@@ -265,8 +258,7 @@ fn fifo_under_load_records_every_sample_of_a_whole_manoeuvre() {
 #[test]
 fn jitter_records_the_policy_and_the_load() {
     let _g = serial();
-    let probe = Command::new("chrt").args(["-f", "10", "true"]).status().expect("chrt (util-linux)");
-    assert!(probe.success(), "this test needs the privilege to take SCHED_FIFO (root, or RLIMIT_RTPRIO >= 80 with `ulimit -r 80`)");
+    assert_fifo_privilege();
     let before = iox_entries();
     let dir = TempDir::new("sched-jitter");
     let mut child =
@@ -280,6 +272,9 @@ fn jitter_records_the_policy_and_the_load() {
     assert_eq!(j["baseline_sched"], "fifo:80");
     let base = j["baseline_command"].as_str().unwrap();
     assert!(base.contains("--policy=fifo") && base.contains("-p80") && base.contains(" -m "), "{base}");
+    // Both hold the same CPU wake-up latency request (cyclictest's default).
+    assert!(!base.contains("--laptop"), "{base}");
+    assert_eq!(j["realtime"]["cpu_wakeup_latency_us"], 0, "{j}");
     assert_eq!(j["load"], "cpu");
     let load = j["load_command"].as_str().unwrap();
     assert!(load.starts_with("stress-ng --cpu "), "{load}");

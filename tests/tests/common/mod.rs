@@ -116,6 +116,25 @@ impl Drop for Guarded {
     }
 }
 
+/// A CPU load on every core: `stress-ng --cpu N --cpu-load 60` (N the
+/// CPUs this process may use; scripts/setup installs Debian's stress-ng),
+/// killed with its process group on drop, whatever the test does.
+pub fn cpu_load() -> Guarded {
+    let cpus = std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1).to_string();
+    let mut cmd = Command::new("stress-ng");
+    cmd.args(["--cpu", &cpus, "--cpu-load", "60", "--timeout", "1800s"]).stdout(Stdio::null());
+    let mut load = Guarded::spawn(cmd, "stress-ng (scripts/setup installs Debian's stress-ng)");
+    std::thread::sleep(Duration::from_secs(1));
+    assert!(load.child.try_wait().unwrap().is_none(), "stress-ng ended at once");
+    load
+}
+
+/// Fails (with how to grant it) unless this process may take SCHED_FIFO.
+pub fn assert_fifo_privilege() {
+    let probe = Command::new("chrt").args(["-f", "10", "true"]).status().expect("chrt (util-linux)");
+    assert!(probe.success(), "this test needs the privilege to take SCHED_FIFO (root, or RLIMIT_RTPRIO >= 80 with `ulimit -r 80`)");
+}
+
 /// The iceoryx2 entries on the machine: /dev/shm/iox2_* (iceoryx2's default
 /// domain) and /dev/shm/sv<tag>_* (a run's own domain), /tmp/iceoryx2 and
 /// every /tmp/savgs-<tag> root, with everything under them.
