@@ -40,6 +40,11 @@ pub struct Sim {
     /// a restart [rad/s].
     #[serde(rename = "reference_ramp_deg_per_s", deserialize_with = "units::deg")]
     pub reference_ramp_rad_per_s: f64,
+    /// How long a drive holds the last reference when the next is missing
+    /// (late in real time, or the supervisor gone) before it counts the
+    /// supervisor lost and ramps to rotation 0 [s].
+    #[serde(rename = "reference_hold_ms", deserialize_with = "units::ms")]
+    pub reference_hold_s: f64,
     /// Rows per logger segment (one Parquet file each).
     pub log_segment_rows: u32,
     /// Restarts of one process per case. A drive or the supervisor that dies
@@ -76,6 +81,7 @@ impl Validate for Sim {
         }
         ctx.range("startup_timeout_ms", self.startup_timeout_s * 1e3, 100.0, 600_000.0)?;
         ctx.positive("reference_ramp_deg_per_s", self.reference_ramp_rad_per_s)?;
+        ctx.range("reference_hold_ms", self.reference_hold_s * 1e3, 0.0, 60_000.0)?;
         if !(10..=10_000_000).contains(&self.log_segment_rows) {
             return Err(ctx.invalid("log_segment_rows", self.log_segment_rows, "must be in [10, 10000000]"));
         }

@@ -158,7 +158,12 @@ impl Drive {
             b: PositionPid::new(a.position_loop.kp, a.position_loop.ki, a.position_loop.kd),
             c1: CurrentPi::new(a.current_loop_d.kp, a.current_loop_d.ki),
             c2: CurrentPi::new(a.current_loop_q.kp, a.current_loop_q.ki),
-            reference: ReferenceShaper::new(initial_link_angle_rad, preset.sim.reference_ramp_rad_per_s, preset.control.theta_max_rad),
+            reference: ReferenceShaper::new(
+                initial_link_angle_rad,
+                preset.sim.reference_ramp_rad_per_s,
+                preset.control.theta_max_rad,
+                (preset.sim.reference_hold_s * preset.sim.actuator_rate_hz).round() as u32,
+            ),
             x,
             i_q_meas: 0.0,
             drawing: true,

@@ -20,11 +20,18 @@ fn supervisor_loss_ramps_to_zero_and_a_restarted_drive_starts_bumpless() {
         bench.advance(&out, dt);
     }
     assert!((bench.theta - p.control.theta_max_rad).abs() < 5e-3, "{}", bench.theta);
-    // Supervisor lost: the tracked reference ramps down at the ramp rate.
+    // Supervisor gone: the last reference is held for reference_hold_ms,
+    // then the tracked reference ramps down at the ramp rate.
+    let hold = (p.sim.reference_hold_s / dt).round() as usize;
+    assert!(hold > 0, "the preset holds a late reference");
     let mut prev = p.control.theta_max_rad;
-    for _ in 0..1500 {
+    for i in 0..1500 + hold {
         let out = drive.step(&bench.input(None, 0.0, ActuatorEnvelope::Continuous));
-        assert!(prev - out.reference_used_rad <= rate * dt * (1.0 + 1e-9));
+        if i < hold {
+            assert_eq!(out.reference_used_rad, p.control.theta_max_rad, "held in period {i}");
+        } else {
+            assert!(prev - out.reference_used_rad <= rate * dt * (1.0 + 1e-9));
+        }
         prev = out.reference_used_rad;
         bench.advance(&out, dt);
     }
