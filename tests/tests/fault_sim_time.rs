@@ -118,30 +118,35 @@ fn a_hang_in_simulated_time_follows_the_schedule_of_a_kill() {
 #[test]
 fn a_kill_and_restart_in_real_time_keeps_the_pitch() {
     let _g = serial();
+    assert_fifo_privilege();
     let before = iox_entries();
     let dir = TempDir::new("fault-real-time");
-    let (j, _) = savgs_fault(&dir, "rt", &strs(&with(&BRAKING, &["--mode", "realtime"])));
+    // SCHED_FIFO, as a real-time bench runs (docs/realtime-policy.md): at
+    // SCHED_OTHER on a shared machine the run's own deadline misses, fault
+    // or not, are what the comparison would measure.
+    let (j, _) = savgs_fault(&dir, "rt", &strs(&with(&BRAKING, &["--mode", "realtime", "--sched", "fifo"])));
     let u = |k: &str| j[k].as_u64().unwrap_or_else(|| panic!("{k} in {j}"));
     assert!(j["restart_after_s"].is_null(), "{j}");
     let rate = j["actuator_rate_hz"].as_f64().unwrap();
     let watchdog_periods = 20;
     assert!(u("periods_to_loss") <= watchdog_periods + 1, "unpowered only {} periods after the last answer: {j}", u("periods_to_loss"));
     assert!(u("back_from_step") > u("lost_from_step"), "{j}");
-    // Over the outage: a real-time run also deviates from the in-process
-    // reference wherever it misses deadlines (the previous torque held),
-    // fault or not, and a shared machine makes it miss some anywhere in the
-    // run; those later misses are not the outage's cost.
-    let dev = j["pitch_deviation_outage_deg"].as_f64().unwrap();
+    let outage = j["pitch_deviation_outage_deg"].as_f64().unwrap();
+    let whole = j["pitch_deviation_max_deg"].as_f64().unwrap();
     let summary = read_json(&dir.path().join("rt/savgs-offset/summary.json"));
     println!(
-        "real-time kill and restart of FL at 10.5 s: unpowered {} periods after the last answer, lost for {} periods ({:.1} ms of simulated time), pitch within {dev:.4} deg of the fault-free run over the outage ({:.4} deg to the end of the run, with {} deadline misses in it)",
+        "real-time kill and restart of FL at 10.5 s: unpowered {} periods after the last answer, lost for {} periods ({:.1} ms of simulated time), pitch within {whole:.4} deg of the fault-free run over the whole run ({outage:.4} deg over the outage), with {} deadline misses in it",
         u("periods_to_loss"),
         u("lost_periods"),
         u("lost_periods") as f64 * 1e3 / rate,
-        j["pitch_deviation_max_deg"].as_f64().unwrap(),
         summary["deadline_misses"]
     );
-    assert!(dev < PITCH_TOLERANCE_DEG, "pitch deviation {dev} deg after {} lost periods: {j}", u("lost_periods"));
+    assert!(
+        whole < PITCH_TOLERANCE_DEG && outage <= whole,
+        "pitch deviation {whole} deg over the run (at {} s), {outage} deg over the outage, after {} lost periods: {j}",
+        j["pitch_deviation_max_at_s"],
+        u("lost_periods")
+    );
     assert_clean(&before, "real-time kill and restart");
 }
 
