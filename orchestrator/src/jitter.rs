@@ -292,6 +292,28 @@ pub struct JitterFile {
     pub processes_reset: u64,
     pub samples_expected: u64,
     pub samples_recorded: u64,
+    /// CPU time the hypervisor ran something else on this machine's vCPUs
+    /// while they had work (steal, all CPUs, /proc/stat) during the
+    /// baseline and during the pipeline run [ms]; null where the kernel
+    /// does not count it. A stolen stretch stops every thread on that vCPU,
+    /// whatever its policy.
+    pub steal_ms_baseline: Option<f64>,
+    pub steal_ms_pipeline: Option<f64>,
+}
+
+/// The machine's steal time so far, all CPUs [ms] (/proc/stat, the `cpu`
+/// line's eighth value, in clock ticks).
+pub fn steal_ms() -> Option<f64> {
+    let stat = std::fs::read_to_string("/proc/stat").ok()?;
+    let line = stat.lines().find(|l| l.starts_with("cpu "))?;
+    let ticks: f64 = line.split_whitespace().nth(8)?.parse().ok()?;
+    // SAFETY: sysconf has no memory effects.
+    let hz = unsafe { libc::sysconf(libc::_SC_CLK_TCK) };
+    (hz > 0).then(|| ticks * 1e3 / hz as f64)
+}
+
+fn steal_since(start: Option<f64>) -> Option<f64> {
+    Some(steal_ms()? - start?)
 }
 
 /// The steps of a stream and its u64 columns `cols`, from one read of the stream.
@@ -394,6 +416,7 @@ pub fn run(args: &JitterArgs) -> Result<(), Error> {
     let base_args = cyclictest_args(period_us, seconds, args.pin_cpu, 100_000, rt.plant(), rt.memory_locked, rt.cpu_wakeup_latency_us.is_some());
     eprintln!("savgs jitter: real time at {}", rt.describe());
     eprintln!("savgs jitter: OS baseline, cyclictest {} ...", base_args.join(" "));
+    let steal0 = steal_ms();
     let os = {
         let mut load = start_load(&load_command, &dir)?;
         let os = cyclictest(&base_args, rt.timer_slack_ns, period_us);
@@ -407,6 +430,7 @@ pub fn run(args: &JitterArgs) -> Result<(), Error> {
         return Err(Error::Interrupted { run_dir: dir });
     }
     let os = os?;
+    let steal_baseline = steal_since(steal0);
 
     eprintln!("savgs jitter: the pipeline in real time ({}, {steps} steps) ...", args.suspension.name());
     let bar = ProgressBar::hidden();
@@ -417,6 +441,7 @@ pub fn run(args: &JitterArgs) -> Result<(), Error> {
         rt: Some(rt.clone()),
         ..CaseSpec::of(&setup, args.suspension, Mode::Realtime, steps, case_dir.clone(), &bar, &stop)
     };
+    let steal1 = steal_ms();
     let outcome = {
         let mut load = start_load(&load_command, &dir)?;
         let outcome = run_case(&spec)?;
@@ -425,6 +450,7 @@ pub fn run(args: &JitterArgs) -> Result<(), Error> {
         }
         outcome
     };
+    let steal_pipeline = steal_since(steal1);
     if outcome.interrupted {
         return Err(Error::Interrupted { run_dir: dir });
     }
@@ -469,6 +495,8 @@ pub fn run(args: &JitterArgs) -> Result<(), Error> {
         processes_reset: outcome.meta.processes_reset,
         samples_expected: outcome.meta.samples_expected,
         samples_recorded: outcome.meta.samples_recorded,
+        steal_ms_baseline: steal_baseline,
+        steal_ms_pipeline: steal_pipeline,
     };
     let json = serde_json::to_string_pretty(&file).map_err(|e| Error::Log { path: dir.join("jitter.json"), message: e.to_string() })?;
     std::fs::write(dir.join("jitter.json"), json + "\n").map_err(Error::io(dir.join("jitter.json")))?;
@@ -516,6 +544,14 @@ pub fn report(f: &JitterFile) -> String {
             "Periods whose torque the plant held (the answer was not in), FL / FR / RL / RR: {}; the longest run of them in a row: {} (the watchdog trips at realtime_watchdog_ms).",
             list(&f.drive_held_periods),
             list(&f.drive_longest_held_run)
+        );
+    }
+    if let (Some(b), Some(p)) = (f.steal_ms_baseline, f.steal_ms_pipeline) {
+        let _ = writeln!(
+            md,
+            "CPU time the hypervisor took from this machine's vCPUs while they had work (steal, /proc/stat): {} ms during the baseline, {} ms during the pipeline run.",
+            num(b),
+            num(p)
         );
     }
     md
