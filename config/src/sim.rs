@@ -4,6 +4,21 @@
 use crate::{units, ConfigError, Ctx, Validate};
 use serde::Deserialize;
 
+/// Where the control processes of a real-time run under a real-time
+/// policy (`--sched fifo|rr`) run, when `--pin-cpu` does not say.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum RealtimePlacement {
+    /// The plant, the drives and the supervisor share one CPU (the last one
+    /// the run may use), the logger and everything else run anywhere: a
+    /// stall of one CPU then delays the whole control loop together, rather
+    /// than the drives on the stalled CPU missing the plant's periods on
+    /// the other.
+    OneCpu,
+    /// Every process where the kernel puts it.
+    Spread,
+}
+
 #[derive(Debug, Clone, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Sim {
@@ -45,6 +60,8 @@ pub struct Sim {
     /// supervisor lost and ramps to rotation 0 [s].
     #[serde(rename = "reference_hold_ms", deserialize_with = "units::ms")]
     pub reference_hold_s: f64,
+    /// Where the control processes run under a real-time policy.
+    pub realtime_placement: RealtimePlacement,
     /// Rows per logger segment (one Parquet file each).
     pub log_segment_rows: u32,
     /// Restarts of one process per case. A drive or the supervisor that dies

@@ -403,7 +403,7 @@ pub fn run(args: &JitterArgs) -> Result<(), Error> {
     let steps = (seconds * rate).round() as u64;
     // Before anything is written or started: a refused policy, or a load
     // that cannot run, is an error.
-    let rt = RtPlan::resolve(args.sched)?;
+    let rt = RtPlan::resolve(args.sched)?.placed(args.pin_cpu, setup.preset.sim.realtime_placement);
     if args.load != LoadKind::None {
         crate::load::check_available()?;
     }
@@ -413,7 +413,16 @@ pub fn run(args: &JitterArgs) -> Result<(), Error> {
     let load_timeout = (2.0 * seconds) as u64 + 120;
     let load_command = args.load.command(crate::load::cpus(), &dir, load_timeout);
 
-    let base_args = cyclictest_args(period_us, seconds, args.pin_cpu, 100_000, rt.plant(), rt.memory_locked, rt.cpu_wakeup_latency_us.is_some());
+    let base_args = cyclictest_args(
+        period_us,
+        seconds,
+        // The baseline thread on the plant's CPU, wherever that is.
+        args.pin_cpu.or(rt.control_cpu),
+        100_000,
+        rt.plant(),
+        rt.memory_locked,
+        rt.cpu_wakeup_latency_us.is_some(),
+    );
     eprintln!("savgs jitter: real time at {}", rt.describe());
     eprintln!("savgs jitter: OS baseline, cyclictest {} ...", base_args.join(" "));
     let steal0 = steal_ms();
@@ -517,7 +526,11 @@ pub fn report(f: &JitterFile) -> String {
          Latency: how late a wake-up from clock_nanosleep(TIMER_ABSTIME) came (the plant: also a period its previous step overran).\n\n",
         f.seconds,
         f.period_us,
-        f.pin_cpu.map_or("unpinned".to_string(), |c| format!("every process and cyclictest on CPU {c}")),
+        match (f.pin_cpu, f.realtime.control_cpu) {
+            (Some(c), _) => format!("every process and cyclictest on CPU {c}"),
+            (None, Some(c)) => format!("the control processes and cyclictest on CPU {c}, the logger and the load anywhere"),
+            (None, None) => "unpinned".to_string(),
+        },
         f.realtime.describe(),
         f.baseline_sched,
         f.baseline_command,

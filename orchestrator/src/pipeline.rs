@@ -219,7 +219,8 @@ fn run_inner(
     let launcher = Launcher::new().map_err(|e| spec.err(e))?;
     let mode = if spec.mode == Mode::Realtime { "realtime" } else { "lockstep" };
     // Real time: every process conditioned for it (policy, memory, slack).
-    let rt = (spec.mode == Mode::Realtime).then(|| spec.rt.clone().unwrap_or_else(crate::sched::RtPlan::other));
+    let rt = (spec.mode == Mode::Realtime)
+        .then(|| spec.rt.clone().unwrap_or_else(crate::sched::RtPlan::other).placed(spec.pin_cpu, spec.preset.sim.realtime_placement));
     // Every process: the run, the preset, the case.
     let base: Vec<OsString> =
         vec!["--run-id".into(), run.as_str().into(), "--preset".into(), spec.preset_dir.into(), "--case".into(), spec.suspension.name().into()];

@@ -137,6 +137,10 @@ pub struct RtPlan {
     /// The CPU wake-up latency held for the run (PM QoS,
     /// /dev/cpu_dma_latency) [us]; None: no request (SCHED_OTHER).
     pub cpu_wakeup_latency_us: Option<u32>,
+    /// The CPU the plant, the drives and the supervisor share (preset
+    /// `sim.realtime_placement = "one-cpu"`, see [`RtPlan::placed`]); None:
+    /// where `--pin-cpu` or the kernel puts them.
+    pub control_cpu: Option<usize>,
 }
 
 impl RtPlan {
@@ -178,7 +182,24 @@ impl RtPlan {
             memory_locked,
             timer_slack_ns: TIMER_SLACK_NS,
             cpu_wakeup_latency_us: requested.policy.is_realtime().then_some(CPU_WAKEUP_LATENCY_US),
+            control_cpu: None,
         }
+    }
+
+    /// The plan with its control CPU: under a real-time policy, with
+    /// `placement` one-cpu, no `--pin-cpu` and more than one CPU allowed,
+    /// the last CPU this process may use (a stall of one vCPU then stops
+    /// the control loop together instead of splitting it; sim.toml has the
+    /// measurement). Otherwise none. Idempotent.
+    pub fn placed(mut self, pin_cpu: Option<usize>, placement: savgs_config::sim::RealtimePlacement) -> RtPlan {
+        let cpus = rt::allowed_cpus();
+        self.control_cpu = match placement {
+            savgs_config::sim::RealtimePlacement::OneCpu if self.priorities.plant.policy.is_realtime() && pin_cpu.is_none() && cpus.len() > 1 => {
+                cpus.last().copied()
+            }
+            _ => None,
+        };
+        self
     }
 
     /// The plant's policy and priority (cyclictest's in `savgs jitter`).
@@ -189,6 +210,10 @@ impl RtPlan {
     /// The arguments that condition process `bin`.
     pub fn process_args(&self, bin: &str) -> Vec<OsString> {
         let mut a: Vec<OsString> = vec!["--sched".into(), self.priorities.of_bin(bin).to_string().into()];
+        // The logger takes no --cpu: it runs anywhere, below the control loop.
+        if let (Some(cpu), true) = (self.control_cpu, bin != "savgs-logger") {
+            a.extend(["--cpu".into(), cpu.to_string().into()]);
+        }
         a.extend(["--timer-slack-ns".into(), self.timer_slack_ns.to_string().into()]);
         if self.memory_locked {
             a.push("--lock-memory".into());
@@ -215,7 +240,15 @@ impl RtPlan {
             Some(us) => format!(", CPU wake-up latency {us} us requested"),
             None => String::new(),
         };
-        format!("{policy}, memory {}, timer slack {} ns{latency}", if self.memory_locked { "locked" } else { "not locked" }, self.timer_slack_ns)
+        let placement = match self.control_cpu {
+            Some(c) => format!(", plant, drives and supervisor on CPU {c}"),
+            None => String::new(),
+        };
+        format!(
+            "{policy}, memory {}, timer slack {} ns{latency}{placement}",
+            if self.memory_locked { "locked" } else { "not locked" },
+            self.timer_slack_ns
+        )
     }
 }
 
@@ -316,5 +349,20 @@ mod tests {
         assert!(plan.describe().ends_with("CPU wake-up latency 0 us requested"), "{}", plan.describe());
         let other = serde_json::to_value(RtPlan::new(Sched::OTHER, true)).unwrap();
         assert!(other["cpu_wakeup_latency_us"].is_null());
+        // Placement: only under a real-time policy, one-cpu, and no --pin-cpu.
+        use savgs_config::sim::RealtimePlacement::{OneCpu, Spread};
+        let several = rt::allowed_cpus().len() > 1;
+        let p = RtPlan::new(parse_sched("fifo:60").unwrap(), true).placed(None, OneCpu);
+        assert_eq!(p.control_cpu.is_some(), several);
+        if let Some(c) = p.control_cpu {
+            let a: Vec<String> = p.process_args("savgs-drive").iter().map(|a| a.to_string_lossy().into_owned()).collect();
+            assert_eq!(a[2..4], ["--cpu".to_string(), c.to_string()]);
+            assert!(!p.process_args("savgs-logger").iter().any(|a| a == "--cpu"));
+            assert!(p.describe().ends_with(&format!("on CPU {c}")), "{}", p.describe());
+        }
+        assert_eq!(p.clone().placed(None, OneCpu), p, "idempotent");
+        assert_eq!(RtPlan::new(parse_sched("fifo:60").unwrap(), true).placed(Some(0), OneCpu).control_cpu, None);
+        assert_eq!(RtPlan::new(parse_sched("fifo:60").unwrap(), true).placed(None, Spread).control_cpu, None);
+        assert_eq!(RtPlan::new(Sched::OTHER, true).placed(None, OneCpu).control_cpu, None);
     }
 }

@@ -249,6 +249,9 @@ fn fifo_under_load_records_every_sample_of_a_whole_manoeuvre() {
     assert_eq!(rt["memory_locked"], true, "{rt}");
     assert_eq!(rt["timer_slack_ns"], 1, "{rt}");
     assert_eq!(rt["cpu_wakeup_latency_us"], 0, "{rt}");
+    // The control loop on one CPU (sim.realtime_placement = "one-cpu").
+    let cpus = std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1);
+    assert_eq!(rt["control_cpu"].is_u64(), cpus > 1, "{rt}");
     assert_clean(&before, "fifo under load");
 }
 

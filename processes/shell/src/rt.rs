@@ -194,6 +194,19 @@ pub fn request_cpu_wakeup_latency(us: i32) -> std::io::Result<std::fs::File> {
     Ok(f)
 }
 
+/// The CPUs this process may run on (its affinity mask), ascending.
+pub fn allowed_cpus() -> Vec<usize> {
+    // SAFETY: a zeroed cpu_set_t is a valid empty set; sched_getaffinity
+    // writes at most its size.
+    unsafe {
+        let mut set: libc::cpu_set_t = std::mem::zeroed();
+        if libc::sched_getaffinity(0, std::mem::size_of::<libc::cpu_set_t>(), &mut set) != 0 {
+            return Vec::new();
+        }
+        (0..libc::CPU_SETSIZE as usize).filter(|&c| libc::CPU_ISSET(c, &set)).collect()
+    }
+}
+
 /// Bytes of stack touched by [`prefault_stack`]: far more than the control
 /// loops use (they do not recurse), little against the 8 MiB main stack.
 pub const PREFAULT_STACK_BYTES: usize = 512 * 1024;
