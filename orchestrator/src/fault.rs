@@ -351,49 +351,18 @@ fn report_md(r: &FaultReport) -> String {
     s
 }
 
-/// Link angles of the target corner (both runs), or of FL and RL for the
-/// supervisor, and the pitch of both runs, around the fault; the lost span
-/// shaded.
-fn figure(
-    dir: &Path,
-    plant: &Plant,
-    reference: &Plant,
-    target: SenderId,
-    rows: (usize, Option<usize>, Option<usize>),
-    rate: f64,
-) -> Result<(), Error> {
-    let (last, lost, back) = rows;
+/// fig-fault: for each target, its link angle with the fault and in the
+/// fault-free run (a corner's; the front and rear left for the
+/// supervisor), its lost span shaded; below, the pitch of both runs with
+/// every target's span shaded.
+fn figure(dir: &Path, plant: &Plant, reference: &Plant, targets: &[(SenderId, OutageRows)], rate: f64) -> Result<(), Error> {
     let n = plant.steps.len();
     let rate_rows = |s: f64| (s * rate) as usize;
-    let lo = last.saturating_sub(rate_rows(0.3));
-    let hi = back.or(lost).unwrap_or(last).saturating_add(rate_rows(1.5)).min(n);
+    let lo = targets.iter().map(|(_, (last, _, _))| last.saturating_sub(rate_rows(0.3))).min().unwrap_or(0);
+    let hi = targets.iter().map(|(_, (last, lost, back))| back.or(*lost).unwrap_or(*last).saturating_add(rate_rows(1.5)).min(n)).max().unwrap_or(n);
     let window = |p: &Plant, ys: &dyn Fn(&Plant, usize) -> f64| -> Vec<(f64, f64)> {
         (0..p.steps.len()).filter(|&r| p.t[r] >= plant.t[lo] && p.t[r] <= plant.t[hi.saturating_sub(1)]).map(|r| (p.t[r], ys(p, r))).collect()
     };
-    let corners: Vec<usize> = match target.corner_index() {
-        Some(c) => vec![c],
-        None => vec![0, 2],
-    };
-    let names = ["FL", "FR", "RL", "RR"];
-    let mut angle_lines = Vec::new();
-    for (i, &c) in corners.iter().enumerate() {
-        angle_lines.push(Line::new(
-            format!("link {} with the fault", names[c]),
-            window(plant, &|p, r| p.link_angle[c][r].to_degrees()),
-            1 + 2 * i,
-            Style::Solid,
-        ));
-        angle_lines.push(Line::new(
-            format!("link {} fault-free", names[c]),
-            window(reference, &|p, r| p.link_angle[c][r].to_degrees()),
-            2 + 2 * i,
-            Style::Dashed,
-        ));
-    }
-    let pitch_lines = vec![
-        Line::new("with the fault", window(plant, &|p, r| p.pitch[r].to_degrees()), 1, Style::Solid),
-        Line::new("fault-free", window(reference, &|p, r| p.pitch[r].to_degrees()), 2, Style::Dashed),
-    ];
     let range = |lines: &[Line]| {
         let (mut a, mut b) = (f64::INFINITY, f64::NEG_INFINITY);
         for l in lines {
@@ -405,36 +374,63 @@ fn figure(
         let m = ((b - a) * 0.08).max(0.05);
         (a - m, b + m)
     };
-    let shade = |y: (f64, f64)| -> Vec<Cell> {
-        match lost {
-            Some(l) => vec![Cell { x: (plant.t[l], plant.t[back.unwrap_or(hi.saturating_sub(1))]), y, rgb: (255, 224, 224) }],
-            None => Vec::new(),
-        }
+    let shade = |rows: &OutageRows, y: (f64, f64)| -> Option<Cell> {
+        let (_, lost, back) = *rows;
+        lost.map(|l| Cell { x: (plant.t[l], plant.t[back.unwrap_or(hi.saturating_sub(1))]), y, rgb: (255, 224, 224) })
     };
-    let what = if target.corner_index().is_some() { "unpowered" } else { "without valid references" };
-    let ya = range(&angle_lines);
-    let yp = range(&pitch_lines);
-    let panels = [
-        Panel {
+    let names = ["FL", "FR", "RL", "RR"];
+    let mut panels = Vec::new();
+    for (target, rows) in targets {
+        let corners: Vec<usize> = match target.corner_index() {
+            Some(c) => vec![c],
+            None => vec![0, 2],
+        };
+        let mut angle_lines = Vec::new();
+        for (i, &c) in corners.iter().enumerate() {
+            angle_lines.push(Line::new(
+                format!("link {} with the fault", names[c]),
+                window(plant, &|p, r| p.link_angle[c][r].to_degrees()),
+                1 + 2 * i,
+                Style::Solid,
+            ));
+            angle_lines.push(Line::new(
+                format!("link {} fault-free", names[c]),
+                window(reference, &|p, r| p.link_angle[c][r].to_degrees()),
+                2 + 2 * i,
+                Style::Dashed,
+            ));
+        }
+        let what = if target.corner_index().is_some() { "unpowered" } else { "without valid references" };
+        let ya = range(&angle_lines);
+        panels.push(Panel {
             title: format!("{}: link angle (shaded: {what})", target.name()),
             x_label: "Time (s)".into(),
             y_label: "Link rotation (deg)".into(),
             lines: angle_lines,
             y_range: Some(ya),
-            cells: shade(ya),
-        },
-        Panel {
-            title: "Pitch angle (positive nose-up)".into(),
-            x_label: "Time (s)".into(),
-            y_label: "Pitch (deg)".into(),
-            lines: pitch_lines,
-            y_range: Some(yp),
-            cells: shade(yp),
-        },
+            cells: shade(rows, ya).into_iter().collect(),
+        });
+    }
+    let pitch_lines = vec![
+        Line::new("with the fault", window(plant, &|p, r| p.pitch[r].to_degrees()), 1, Style::Solid),
+        Line::new("fault-free", window(reference, &|p, r| p.pitch[r].to_degrees()), 2, Style::Dashed),
     ];
+    let yp = range(&pitch_lines);
+    panels.push(Panel {
+        title: "Pitch angle (positive nose-up)".into(),
+        x_label: "Time (s)".into(),
+        y_label: "Pitch (deg)".into(),
+        lines: pitch_lines,
+        y_range: Some(yp),
+        cells: targets.iter().filter_map(|(_, rows)| shade(rows, yp)).collect(),
+    });
     plot::save(&dir.join("fig-fault"), &panels, 900, 360)?;
     Ok(())
 }
+
+/// A target's rows in the plant log: its last answer, the first row
+/// without it, the first row its next incarnation served.
+type OutageRows = (usize, Option<usize>, Option<usize>);
 
 /// The drive's outage replayed in process without restart, once with each
 /// safe state; the target's link and the pitch of the three in
@@ -696,9 +692,11 @@ pub fn run(args: &FaultArgs) -> Result<(), Error> {
             }
         })
         .collect();
+    let last_row_of = |last: u64| plant.steps.iter().position(|&s| s >= last).unwrap_or(0);
+    let fig_targets: Vec<(SenderId, OutageRows)> =
+        figures.iter().map(|(target, last, lost, back, _, _)| (*target, (last_row_of(*last), *lost, *back))).collect();
     let (target, last, lost, back, cost, reversion) = figures.swap_remove(0);
     let corner = target.corner_index();
-    let last_row = plant.steps.iter().position(|&s| s >= last).unwrap_or(0);
     let report = FaultReport {
         target: target.name().into(),
         signal: args.signal.name().into(),
@@ -736,7 +734,7 @@ pub fn run(args: &FaultArgs) -> Result<(), Error> {
     write_json(&dir.join("fault.json"), &report)?;
     let md = report_md(&report);
     std::fs::write(dir.join("fault.md"), &md).map_err(Error::io(dir.join("fault.md")))?;
-    figure(&dir, &plant, &refp, target, (last_row, lost, back), rate)?;
+    figure(&dir, &plant, &refp, &fig_targets, rate)?;
     println!("{md}");
     println!("run directory: {}", dir.display());
     Ok(())
