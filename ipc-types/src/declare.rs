@@ -284,7 +284,7 @@ macro_rules! sample {
         $(#[doc = $doc])*
         #[derive($($derive),*)]
         #[repr(C)]
-        #[type_name($tn)]
+        #[cfg_attr(feature = "iceoryx2", derive(ZeroCopySend), type_name($tn))]
         pub struct $name {
             $(
                 $(#[doc = $fdoc])*

@@ -1,8 +1,11 @@
 //! Sample types exchanged by the SAVGS processes over iceoryx2.
 //!
-//! Every type is `#[repr(C)]`, `Copy`, fixed size, without pointers,
-//! `ZeroCopySend`, with a stable `#[type_name("savgs::...")]` so that every
-//! crate that links this one connects to the same services. Every sample
+//! Every type is `#[repr(C)]`, `Copy`, fixed size, without pointers. With
+//! the `iceoryx2` feature (enabled by savgs-shell, where the IPC lives) each
+//! is also `ZeroCopySend`, with a stable `#[type_name("savgs::...")]` so that
+//! every crate that links this one connects to the same services; without
+//! it (the logger's library, readers of logs) the crate does not depend on
+//! iceoryx2. Every sample
 //! starts with a [`Header`], but for the handshake's [`HelloSample`], whose
 //! layout never changes.
 //!
@@ -24,6 +27,7 @@ pub mod declare;
 pub mod generate;
 
 pub use declare::{Described, Layout};
+#[cfg(feature = "iceoryx2")]
 use iceoryx2::prelude::ZeroCopySend;
 
 constants! {
@@ -51,7 +55,7 @@ pub const CORNER_NAMES: [&str; 4] = ["FL", "FR", "RL", "RR"];
 
 sample! {
     /// Who sent a sample.
-    #[derive(Debug, Clone, Copy, PartialEq, ZeroCopySend)]
+    #[derive(Debug, Clone, Copy, PartialEq)]
     #[type_name("savgs::Header")]
     #[layout(size = 40, align = 8)]
     pub struct Header {
@@ -183,7 +187,7 @@ sample! {
     /// The plant's state at the end of step `header.step` (`savgs_plant::PlantOutput`
     /// field for field), plus how each link was driven during the period that
     /// led to it. Per-corner arrays are indexed FL FR RL RR.
-    #[derive(Debug, Clone, Copy, PartialEq, Default, ZeroCopySend)]
+    #[derive(Debug, Clone, Copy, PartialEq, Default)]
     #[type_name("savgs::PlantSample")]
     #[layout(size = 696, align = 8)]
     pub struct PlantSample {
@@ -301,7 +305,7 @@ pub mod limit {
 sample! {
     /// One drive's output for the period starting at plant step `header.step`
     /// (`savgs_drive::DriveOutput` field for field), and the reference it got.
-    #[derive(Debug, Clone, Copy, PartialEq, Default, ZeroCopySend)]
+    #[derive(Debug, Clone, Copy, PartialEq, Default)]
     #[type_name("savgs::DriveSample")]
     #[layout(size = 320, align = 8)]
     pub struct DriveSample {
@@ -378,7 +382,7 @@ sample! {
 sample! {
     /// The supervisor's references computed from plant sample `header.step`
     /// (`savgs_supervisor::SupervisorOutput`), per corner FL FR RL RR.
-    #[derive(Debug, Clone, Copy, PartialEq, Default, ZeroCopySend)]
+    #[derive(Debug, Clone, Copy, PartialEq, Default)]
     #[type_name("savgs::ReferenceSample")]
     #[layout(size = 136, align = 8)]
     pub struct ReferenceSample {
@@ -445,7 +449,7 @@ enum_u32! {
 sample! {
     /// A process's health, published on the run's status service on every state
     /// change and every `status_period` steps.
-    #[derive(Debug, Clone, Copy, PartialEq, Default, ZeroCopySend)]
+    #[derive(Debug, Clone, Copy, PartialEq, Default)]
     #[type_name("savgs::StatusSample")]
     #[layout(size = 184, align = 8)]
     pub struct StatusSample {
@@ -528,7 +532,7 @@ enum_u32! {
 
 sample! {
     /// A command from the orchestrator to every process of the run.
-    #[derive(Debug, Clone, Copy, PartialEq, Default, ZeroCopySend)]
+    #[derive(Debug, Clone, Copy, PartialEq, Default)]
     #[type_name("savgs::ControlSample")]
     #[layout(size = 56, align = 8)]
     pub struct ControlSample {
@@ -552,7 +556,7 @@ sample! {
     /// [`PROTOCOL_VERSION`] says, and it has no [`Header`]: two sides of
     /// different versions can always read each other's and say which values
     /// differ (an external process is refused on a mismatch).
-    #[derive(Debug, Clone, Copy, PartialEq, Default, ZeroCopySend)]
+    #[derive(Debug, Clone, Copy, PartialEq, Default)]
     #[type_name("savgs::Hello")]
     #[layout(size = 40, align = 4)]
     pub struct HelloSample {

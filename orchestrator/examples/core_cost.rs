@@ -5,20 +5,12 @@
 //!
 //! `cargo run --release -p savgs-orchestrator --example core_cost [SECONDS] [REPEAT]`
 
-#[path = "../../processes/shell/src/convert/drive.rs"]
-mod convert_drive;
-#[path = "../../processes/shell/src/convert/plant.rs"]
-mod convert_plant;
-#[path = "../../processes/shell/src/convert/supervisor.rs"]
-mod convert_supervisor;
-
-use convert_drive::DriveActor;
-use convert_plant::PlantActor;
-use convert_supervisor::SupervisorActor;
 use savgs_config::maneuver::Maneuver;
 use savgs_config::{Corner, Preset};
+use savgs_plant::LinkDrive;
+use savgs_shell::convert::{drive::DriveActor, plant::PlantActor, supervisor::SupervisorActor};
 use savgs_shell::protocol::{
-    finish_drive_sample, finish_plant_sample, finish_reference_sample, DriveModel, LinkCmd, PlantModel, ReferenceLine, SupervisorModel,
+    finish_drive_sample, finish_plant_sample, finish_reference_sample, DriveModel, PlantModel, ReferenceLine, SupervisorModel,
 };
 use std::path::Path;
 use std::time::{Duration, Instant};
@@ -65,7 +57,7 @@ fn run(preset: &Preset, maneuver: &Maneuver, steps: u64) -> Result<[Duration; 4]
     for c in Corner::ALL {
         drives.push(DriveActor::new(preset, c, maneuver.actuator_envelope, &sample)?);
     }
-    let mut links = [LinkCmd::Torque(0.0); 4];
+    let mut links = [LinkDrive::Torque(0.0); 4];
     let mut inc = [1u32; 4];
     let (mut tp, mut td, mut ts) = (Duration::ZERO, Duration::ZERO, Duration::ZERO);
     let t0 = Instant::now();
@@ -80,7 +72,7 @@ fn run(preset: &Preset, maneuver: &Maneuver, steps: u64) -> Result<[Duration; 4]
             let reference = if d == 0 { line.get(k).map(|r| r.reference_rad[i]) } else { line.reference_for(k, i, true) };
             let mut out = drive.step(&sample, reference)?;
             finish_drive_sample(&mut out, &sample, i, 1, reference);
-            links[i] = LinkCmd::Torque(out.link_torque_nm);
+            links[i] = LinkDrive::Torque(out.link_torque_nm);
             inc[i] = out.header.incarnation;
         }
         let c = Instant::now();

@@ -1,27 +1,19 @@
 //! The in-process reference run (mode 3): every actor library in this
 //! process, called in the order of the lock-step exchange, through the same
 //! conversions and protocol functions as the process loops
-//! (`savgs_shell::protocol`, `processes/shell/src/convert/*.rs`). With no
+//! (`savgs_shell::protocol`, `savgs_shell::convert`). With no
 //! sample lost, a lock-step run must match it bit for bit.
-
-#[path = "../../processes/shell/src/convert/drive.rs"]
-mod convert_drive;
-#[path = "../../processes/shell/src/convert/plant.rs"]
-mod convert_plant;
-#[path = "../../processes/shell/src/convert/supervisor.rs"]
-mod convert_supervisor;
 
 use crate::analysis::RunMeta;
 use crate::error::Error;
 use crate::runner::{sample_counts, CaseOutcome, CaseSpec};
-use convert_drive::DriveActor;
-use convert_plant::PlantActor;
-use convert_supervisor::SupervisorActor;
 use savgs_config::Corner;
 use savgs_ipc_types::{DriveSample, PlantSample, ReferenceSample};
 use savgs_logger::{Log, LogConfig, StreamId, STREAM_DRIVES, STREAM_PLANT, STREAM_SUPERVISOR};
+use savgs_plant::LinkDrive;
+use savgs_shell::convert::{drive::DriveActor, plant::PlantActor, supervisor::SupervisorActor};
 use savgs_shell::protocol::{
-    finish_drive_sample, finish_plant_sample, finish_reference_sample, initial_links, DriveModel, LinkCmd, PlantModel, ReferenceLine, SupervisorModel,
+    finish_drive_sample, finish_plant_sample, finish_reference_sample, initial_links, DriveModel, PlantModel, ReferenceLine, SupervisorModel,
 };
 use std::sync::atomic::{AtomicBool, AtomicU8, Ordering};
 use std::sync::{Arc, Mutex};
@@ -362,7 +354,7 @@ pub fn run(spec: &CaseSpec) -> Result<CaseOutcome, Error> {
                 if outage.is_some_and(|o| k > o.last_answer_step && o.rejoin_step.is_none_or(|j| k < j)) {
                     // The drive is silent: the plant finds no answer and
                     // runs the corner unpowered (its safe state).
-                    links[i] = LinkCmd::Unpowered;
+                    links[i] = LinkDrive::Unpowered;
                     drive_inc[i] = 0;
                     continue;
                 }
@@ -388,7 +380,7 @@ pub fn run(spec: &CaseSpec) -> Result<CaseOutcome, Error> {
                 let mut out = out.map_err(|e| spec.err(format!("drive {c}: {e}")))?;
                 finish_drive_sample(&mut out, &sample, i, incarnation[i], reference);
                 batch.drives[i] = Some(out);
-                links[i] = LinkCmd::Torque(out.link_torque_nm);
+                links[i] = LinkDrive::Torque(out.link_torque_nm);
                 drive_inc[i] = out.header.incarnation;
             }
         }

@@ -4,8 +4,8 @@
 //!
 //! This library holds no IPC and reads no clock: it takes samples (anything
 //! that implements [`savgs_ipc_types::Columns`]) and writes files. The
-//! `savgs-logger` process (src/main.rs) feeds it from iceoryx2; the
-//! orchestrator's in-process runner can feed it directly.
+//! `savgs-logger` process (savgs-shell's `src/bin/savgs-logger.rs`) feeds it
+//! from iceoryx2; the orchestrator's in-process runner feeds it directly.
 //!
 //! # Files
 //! ```text
@@ -29,8 +29,9 @@
 //! # Tests
 //! `cargo test --release -p savgs-logger`: unit tests next to the code;
 //! `tests/logger/` (one module per scenario: round trip, gaps, kill and
-//! restart, compare, errors, python); `tests/process.rs` runs the
-//! `savgs-logger` binary against a test publisher on real iceoryx2 services.
+//! restart, compare, errors, python). savgs-shell's `tests/logger_process.rs`
+//! runs the `savgs-logger` binary against a test publisher on real iceoryx2
+//! services (`cargo test --release -p savgs-shell --test logger_process`).
 //! The python test reads the segments with pyarrow, pandas and polars
 //! (`pip install pyarrow pandas polars`); it prints `SKIPPED` and its reason
 //! when python3 or pyarrow is missing. `cargo bench -p savgs-logger` prints

@@ -36,12 +36,13 @@ use crate::bus::{event_id, Bus, IpcError, Rx, Tx, WaitFor, Wake, ACTOR_BUFFER, M
 use crate::control::{ControlRx, StatusReporter};
 use crate::process::{stop_requested, Mode, ProcessError, Setup, StopReason};
 use crate::protocol::{
-    finish_drive_sample, finish_plant_sample, finish_reference_sample, initial_links, DriveModel, LinkCmd, PlantModel, ReferenceLine, SimFault,
+    finish_drive_sample, finish_plant_sample, finish_reference_sample, initial_links, DriveModel, PlantModel, ReferenceLine, SimFault,
     SupervisorModel, REFERENCE_RING,
 };
 use crate::rt::{sleep_until, MonoNs};
 use savgs_config::Corner;
 use savgs_ipc_types::{DriveSample, PlantSample, ProcessState, ReferenceSample, SenderId, StatusSample};
+use savgs_plant::LinkDrive;
 use std::time::{Duration, Instant};
 
 /// Longest single wait: bounds how late a stop request is seen.
@@ -418,9 +419,9 @@ impl PlantLoop {
             ref_ok[(k % REFERENCE_RING as u64) as usize] = got_ref;
             for c in 0..4 {
                 (links[c], drive_inc[c]) = match (drive_src[c], got[c]) {
-                    (Source::Off, _) => (LinkCmd::Locked, 0),
-                    (Source::Lost(_), _) => (LinkCmd::Unpowered, 0),
-                    (Source::Active(_), Some(s)) => (LinkCmd::Torque(s.link_torque_nm), s.header.incarnation),
+                    (Source::Off, _) => (LinkDrive::Locked, 0),
+                    (Source::Lost(_), _) => (LinkDrive::Unpowered, 0),
+                    (Source::Active(_), Some(s)) => (LinkDrive::Torque(s.link_torque_nm), s.header.incarnation),
                     // Real-time only: the previous torque is held.
                     (Source::Active(_), None) => (links[c], drive_inc[c]),
                 };

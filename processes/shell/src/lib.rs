@@ -1,4 +1,5 @@
-//! Process plumbing shared by the SAVGS actor processes and the orchestrator.
+//! The SAVGS processes: the plumbing shared by the actor processes and the
+//! orchestrator, and the process binaries.
 //!
 //! - [`run`]: run ids and the names of a run's services (`savgs/<run-id>/...`).
 //! - [`bus`]: the iceoryx2 node and services with the run's quality of service.
@@ -11,15 +12,13 @@
 //! - [`launch`]: spawning the process binaries, and [`launch::cleanup_run`].
 //! - [`process`]: command lines, setup, stop flag, exit codes.
 //! - [`rt`]: clock_nanosleep pacing and CPU pinning.
+//! - [`convert`]: the actor libraries' port structs to and from samples,
+//!   used by the process binaries and the orchestrator's in-process runner.
 //!
-//! The conversions between the actor libraries' structs and the samples are
-//! in `src/convert/{plant,drive,supervisor}.rs`. They cannot be modules of
-//! this crate: the actor crates depend on savgs-shell (for their process
-//! entries), so savgs-shell cannot depend on them (cargo rejects the cycle).
-//! Each file is compiled where its library is visible, with
-//! `#[path = ".../processes/shell/src/convert/plant.rs"] mod convert;`: by the
-//! process entries, by the orchestrator's in-process runner, and by this
-//! crate's tests, so every one of them runs the same code.
+//! The process binaries (`src/bin/`: savgs-plant, savgs-drive,
+//! savgs-supervisor, savgs-logger) wrap the pure libraries of
+//! processes/{plant,drive,supervisor,logger}, which depend on no IPC crate:
+//! this crate depends on them, never the other way round.
 
 //! # The orchestrator's side
 //!
@@ -49,6 +48,7 @@
 pub mod actors;
 pub mod bus;
 pub mod control;
+pub mod convert;
 pub mod launch;
 pub mod process;
 pub mod protocol;
@@ -60,5 +60,5 @@ pub use bus::{Bus, IpcError};
 pub use control::{RunControl, RunControlError};
 pub use launch::{cleanup_run, cleanup_stale_domains, ChildProcess, Launcher, StaleDomain};
 pub use process::{CommonArgs, DriveArgs, PlantArgs, ProcessError, Setup, SupervisorArgs};
-pub use protocol::{initial_links, LinkCmd, ReferenceLine};
+pub use protocol::{initial_links, ReferenceLine};
 pub use run::RunId;

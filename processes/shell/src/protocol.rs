@@ -2,43 +2,14 @@
 //! process loops and the in-process runner so that both compute the same
 //! numbers: how a link is driven, which reference a drive uses for a step,
 //! and the actor interfaces the loops drive (with their benchmark-only null
-//! models).
+//! models). A link command is the plant's own [`LinkDrive`]; it becomes the
+//! sample's `link_drive` code only where the sample is written
+//! ([`crate::convert::plant::link_code`]).
 
+use crate::convert::plant::link_code;
 use savgs_config::Suspension;
-use savgs_ipc_types::{DriveSample, PlantSample, ReferenceSample, SenderId, LINK_LOCKED, LINK_TORQUE, LINK_UNPOWERED};
-
-/// How one corner's link is driven over a period, in sample terms (the
-/// shell cannot name `savgs_plant::LinkDrive`; `convert/plant.rs` maps the two).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub enum LinkCmd {
-    /// Rigid at link rotation 0 (the passive car).
-    Locked,
-    /// A live drive's torque about G [N m], held over the period.
-    Torque(f64),
-    /// No live drive: passive friction only, the link reverts to 0.
-    Unpowered,
-}
-
-impl LinkCmd {
-    /// `PlantSample::link_drive` code and `link_torque_nm`.
-    pub fn code_and_torque(self) -> (u32, f64) {
-        match self {
-            LinkCmd::Locked => (LINK_LOCKED, 0.0),
-            LinkCmd::Torque(t) => (LINK_TORQUE, t),
-            LinkCmd::Unpowered => (LINK_UNPOWERED, 0.0),
-        }
-    }
-
-    /// The inverse of [`LinkCmd::code_and_torque`]; None for an unknown code.
-    pub fn from_code(code: u32, torque_nm: f64) -> Option<LinkCmd> {
-        match code {
-            LINK_LOCKED => Some(LinkCmd::Locked),
-            LINK_TORQUE => Some(LinkCmd::Torque(torque_nm)),
-            LINK_UNPOWERED => Some(LinkCmd::Unpowered),
-            _ => None,
-        }
-    }
-}
+use savgs_ipc_types::{DriveSample, PlantSample, ReferenceSample, SenderId};
+use savgs_plant::LinkDrive;
 
 /// A fault scheduled in simulated time (lock-step `savgs fault
 /// --restart-after`, and its in-process replay): `target` answers up to
@@ -102,11 +73,11 @@ impl SimFault {
 
 /// The links at the start: Locked for the passive car, else a zero torque
 /// (no period has been driven yet). This is what PlantSample(0) records.
-pub fn initial_links(case: Suspension) -> [LinkCmd; 4] {
+pub fn initial_links(case: Suspension) -> [LinkDrive; 4] {
     if case.is_active() {
-        [LinkCmd::Torque(0.0); 4]
+        [LinkDrive::Torque(0.0); 4]
     } else {
-        [LinkCmd::Locked; 4]
+        [LinkDrive::Locked; 4]
     }
 }
 
@@ -166,12 +137,12 @@ impl ReferenceLine {
 /// incarnation, how each link was driven during the period that led to the
 /// sample (with the incarnation of the drive applied, 0 for none), and
 /// whether the drives may use the reference of step `step - d`.
-pub fn finish_plant_sample(s: &mut PlantSample, incarnation: u32, links: &[LinkCmd; 4], drive_incarnation: &[u32; 4], reference_valid: bool) {
+pub fn finish_plant_sample(s: &mut PlantSample, incarnation: u32, links: &[LinkDrive; 4], drive_incarnation: &[u32; 4], reference_valid: bool) {
     s.header.protocol_version = savgs_ipc_types::PROTOCOL_VERSION;
     s.header.sender = savgs_ipc_types::SenderId::Plant as u32;
     s.header.incarnation = incarnation;
     for (c, link) in links.iter().enumerate() {
-        (s.link_drive[c], s.link_torque_nm[c]) = link.code_and_torque();
+        (s.link_drive[c], s.link_torque_nm[c]) = link_code(*link);
     }
     s.drive_incarnation = *drive_incarnation;
     s.reference_valid = reference_valid as u32;
@@ -196,13 +167,13 @@ pub fn finish_reference_sample(s: &mut ReferenceSample, plant: &PlantSample, inc
     s.header = savgs_ipc_types::Header::new(savgs_ipc_types::SenderId::Supervisor, incarnation, plant.header.step, plant.header.sim_time_s);
 }
 
-/// The plant as the shell's loop drives it. `convert/plant.rs` implements it
+/// The plant as the shell's loop drives it. [`crate::convert::plant`] implements it
 /// for `savgs_plant::Plant`; [`NullPlant`] is the benchmark floor.
 pub trait PlantModel {
     /// The state at step 0, before any period (header: step and time only).
     fn initial(&mut self) -> PlantSample;
     /// One actuator period with `links`; the state at the next step.
-    fn step(&mut self, links: &[LinkCmd; 4]) -> Result<PlantSample, String>;
+    fn step(&mut self, links: &[LinkDrive; 4]) -> Result<PlantSample, String>;
 }
 
 /// One drive as the shell's loop drives it. The sample's header step and time
@@ -239,13 +210,13 @@ impl PlantModel for NullPlant {
         s
     }
 
-    fn step(&mut self, links: &[LinkCmd; 4]) -> Result<PlantSample, String> {
+    fn step(&mut self, links: &[LinkDrive; 4]) -> Result<PlantSample, String> {
         self.step += 1;
         let mut s = PlantSample::default();
         s.header.step = self.step;
         s.header.sim_time_s = self.step as f64 * self.dt_s;
         for (c, l) in links.iter().enumerate() {
-            s.link_angle_rad[c] = l.code_and_torque().1;
+            s.link_angle_rad[c] = link_code(*l).1;
         }
         Ok(s)
     }
@@ -335,14 +306,5 @@ mod tests {
         assert!(SimFault::parse("fl:10:11").is_err(), "no silent step");
         assert!(SimFault::parse("plant:10:none").is_err());
         assert!(SimFault::parse("fl:10").is_err());
-    }
-
-    #[test]
-    fn link_codes_round_trip() {
-        for l in [LinkCmd::Locked, LinkCmd::Torque(-2.5), LinkCmd::Unpowered] {
-            let (c, t) = l.code_and_torque();
-            assert_eq!(LinkCmd::from_code(c, t), Some(l));
-        }
-        assert_eq!(LinkCmd::from_code(9, 0.0), None);
     }
 }

@@ -1,26 +1,20 @@
-//! The conversions of src/convert/*.rs (compiled here as the process
-//! entries and the in-process runner compile them), and the property they
-//! exist for: a lock-step run of the real processes with the real physics
-//! gives bit for bit the samples of the same exchange computed in one process.
+//! The conversions of `savgs_shell::convert` (the code the process binaries
+//! and the in-process runner call), and the property they exist for: a
+//! lock-step run of the real processes with the real physics gives bit for
+//! bit the samples of the same exchange computed in one process.
 
 mod common;
-#[path = "../src/convert/drive.rs"]
-mod convert_drive;
-#[path = "../src/convert/plant.rs"]
-mod convert_plant;
-#[path = "../src/convert/supervisor.rs"]
-mod convert_supervisor;
 
 use common::*;
-use convert_drive::{drive_input, drive_sample, DriveActor};
-use convert_plant::{link_cmd, link_drive, plant_input, plant_sample};
-use convert_supervisor::{reference_sample, supervisor_input};
 use savgs_config::maneuver::ActuatorEnvelope;
 use savgs_config::{Corner, Maneuver, Preset, Suspension};
 use savgs_drive::{DriveEnergy, DriveOutput, LimitFlags};
 use savgs_ipc_types::{limit, Columns, DriveSample, PlantSample, ReferenceSample, SenderId, Value};
 use savgs_plant::{CornerOutput, LinkDrive, PlantEnergy, PlantOutput};
-use savgs_shell::protocol::{finish_drive_sample, finish_plant_sample, finish_reference_sample, initial_links, DriveModel, LinkCmd, ReferenceLine};
+use savgs_shell::convert::drive::{drive_input, drive_sample, DriveActor};
+use savgs_shell::convert::plant::{link_code, plant_input, plant_sample};
+use savgs_shell::convert::supervisor::{reference_sample, supervisor_input};
+use savgs_shell::protocol::{finish_drive_sample, finish_plant_sample, finish_reference_sample, initial_links, DriveModel, ReferenceLine};
 use savgs_supervisor::SupervisorOutput;
 use std::collections::BTreeMap;
 use std::time::Duration;
@@ -124,13 +118,13 @@ fn plant_output_lands_in_one_column_each() {
 
 #[test]
 fn links_and_plant_input() {
-    for l in [LinkCmd::Locked, LinkCmd::Torque(3.5), LinkCmd::Unpowered] {
-        assert_eq!(link_cmd(link_drive(l)), l);
-    }
-    let input = plant_input(&[LinkCmd::Locked, LinkCmd::Torque(-1.0), LinkCmd::Unpowered, LinkCmd::Torque(2.0)]);
+    assert_eq!(link_code(LinkDrive::Locked), (savgs_ipc_types::LINK_LOCKED, 0.0));
+    assert_eq!(link_code(LinkDrive::Torque(3.5)), (savgs_ipc_types::LINK_TORQUE, 3.5));
+    assert_eq!(link_code(LinkDrive::Unpowered), (savgs_ipc_types::LINK_UNPOWERED, 0.0));
+    let input = plant_input(&[LinkDrive::Locked, LinkDrive::Torque(-1.0), LinkDrive::Unpowered, LinkDrive::Torque(2.0)]);
     assert_eq!(input.links, [LinkDrive::Locked, LinkDrive::Torque(-1.0), LinkDrive::Unpowered, LinkDrive::Torque(2.0)]);
     let mut s = plant_sample(&plant_output());
-    finish_plant_sample(&mut s, 3, &[LinkCmd::Locked, LinkCmd::Torque(-1.0), LinkCmd::Unpowered, LinkCmd::Torque(2.0)], &[0, 2, 0, 1], false);
+    finish_plant_sample(&mut s, 3, &[LinkDrive::Locked, LinkDrive::Torque(-1.0), LinkDrive::Unpowered, LinkDrive::Torque(2.0)], &[0, 2, 0, 1], false);
     assert_eq!(s.link_drive, [0, 1, 2, 1]);
     assert_eq!(s.link_torque_nm, [0.0, -1.0, 0.0, 2.0]);
     assert_eq!(s.drive_incarnation, [0, 2, 0, 1]);
@@ -260,7 +254,7 @@ fn in_process(preset: &Preset, maneuver: &Maneuver, case: Suspension, steps: u64
         if k == steps {
             break;
         }
-        links = ds.map(|d| LinkCmd::Torque(d.link_torque_nm));
+        links = ds.map(|d| LinkDrive::Torque(d.link_torque_nm));
         inc = [1; 4];
         ps = plant_sample(&plant.step(&plant_input(&links)));
         finish_plant_sample(&mut ps, 1, &links, &inc, true);

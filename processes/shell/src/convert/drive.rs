@@ -1,23 +1,14 @@
 //! Conversions between `savgs_drive`'s port structs and the drive's samples.
-//!
-//! Not a module of savgs-shell (see the crate docs). Compile it where
-//! savgs-drive is visible with
-//! `#[path = "<...>/processes/shell/src/convert/drive.rs"] mod convert_drive;`
-//! (the drive process, the in-process runner, savgs-shell's tests).
-//! Struct patterns name every field: a new output field fails to compile here.
 
-// Each includer uses a subset of these functions.
-#![allow(dead_code)]
-
+use crate::protocol::DriveModel;
 use savgs_config::maneuver::ActuatorEnvelope;
 use savgs_config::{Corner, Preset};
 use savgs_drive::{DriveEnergy, DriveInput, DriveOutput};
 use savgs_ipc_types::{DriveSample, PlantSample};
-use savgs_shell::protocol::DriveModel;
 
 /// The drive's input for the period starting at plant sample `plant`:
 /// its corner's link state, the car's a_x, the reference the exchange gave
-/// it (`savgs_shell::ReferenceLine::reference_for`) and the envelope.
+/// it ([`crate::ReferenceLine::reference_for`]) and the envelope.
 pub fn drive_input(plant: &PlantSample, corner: Corner, reference_rad: Option<f64>, envelope: ActuatorEnvelope) -> DriveInput {
     let c = corner as usize;
     DriveInput {
@@ -31,7 +22,7 @@ pub fn drive_input(plant: &PlantSample, corner: Corner, reference_rad: Option<f6
 }
 
 /// The drive's output as a sample body; the exchange adds the header,
-/// corner and reference with `savgs_shell::protocol::finish_drive_sample`.
+/// corner and reference with [`crate::protocol::finish_drive_sample`].
 pub fn drive_sample(out: &DriveOutput) -> DriveSample {
     let DriveOutput {
         link_torque_nm,

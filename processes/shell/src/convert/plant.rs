@@ -1,24 +1,13 @@
-//! Conversions between `savgs_plant`'s port structs and the plant's samples.
-//!
-//! Not a module of savgs-shell (see the crate docs: savgs-shell cannot
-//! depend on savgs-plant). Compile it where savgs-plant is visible with
-//! `#[path = "<...>/processes/shell/src/convert/plant.rs"] mod convert_plant;`
-//! (the plant process, the in-process runner, savgs-shell's tests), so that
-//! the lock-step pipeline and the in-process run use the same code.
-//!
-//! The struct patterns below name every field without `..`: a field added to
-//! a port struct fails to compile here until the sample carries it too.
+//! Conversions between `savgs_plant`'s port structs and the plant's samples,
+//! and the sample encoding of a link command.
 
-// Each includer uses a subset of these functions.
-#![allow(dead_code)]
-
-use savgs_ipc_types::PlantSample;
+use crate::protocol::PlantModel;
+use savgs_ipc_types::{PlantSample, LINK_LOCKED, LINK_TORQUE, LINK_UNPOWERED};
 use savgs_plant::{CornerOutput, LinkDrive, PlantEnergy, PlantInput, PlantOutput};
-use savgs_shell::protocol::{LinkCmd, PlantModel};
 
 /// The plant's output as a sample: header step and time from the output,
 /// every field copied. The exchange then adds sender, incarnation, the links
-/// and the reference flag with `savgs_shell::protocol::finish_plant_sample`.
+/// and the reference flag with [`crate::protocol::finish_plant_sample`].
 pub fn plant_sample(out: &PlantOutput) -> PlantSample {
     let PlantOutput {
         step,
@@ -118,28 +107,21 @@ pub fn plant_sample(out: &PlantOutput) -> PlantSample {
     s
 }
 
-/// The library's link drive for a shell link command.
-pub fn link_drive(cmd: LinkCmd) -> LinkDrive {
-    match cmd {
-        LinkCmd::Locked => LinkDrive::Locked,
-        LinkCmd::Torque(t) => LinkDrive::Torque(t),
-        LinkCmd::Unpowered => LinkDrive::Unpowered,
+/// A link command as the plant sample records it: the `link_drive` code
+/// ([`LINK_LOCKED`], [`LINK_TORQUE`], [`LINK_UNPOWERED`]) and
+/// `link_torque_nm` (0 unless driven by a torque).
+pub fn link_code(link: LinkDrive) -> (u32, f64) {
+    match link {
+        LinkDrive::Locked => (LINK_LOCKED, 0.0),
+        LinkDrive::Torque(t) => (LINK_TORQUE, t),
+        LinkDrive::Unpowered => (LINK_UNPOWERED, 0.0),
     }
 }
 
-/// The inverse of [`link_drive`].
-pub fn link_cmd(drive: LinkDrive) -> LinkCmd {
-    match drive {
-        LinkDrive::Locked => LinkCmd::Locked,
-        LinkDrive::Torque(t) => LinkCmd::Torque(t),
-        LinkDrive::Unpowered => LinkCmd::Unpowered,
-    }
-}
-
-/// The plant's input for a period: how each corner is driven (from the
-/// drives' samples and the corners' state, decided by the exchange).
-pub fn plant_input(links: &[LinkCmd; 4]) -> PlantInput {
-    PlantInput { links: links.map(link_drive) }
+/// The plant's input for a period: how each corner is driven (decided by
+/// the exchange from the drives' samples and the corners' state).
+pub fn plant_input(links: &[LinkDrive; 4]) -> PlantInput {
+    PlantInput { links: *links }
 }
 
 /// `savgs_plant::Plant` as the shell's plant model.
@@ -150,7 +132,7 @@ impl PlantModel for PlantActor {
         plant_sample(&self.0.output())
     }
 
-    fn step(&mut self, links: &[LinkCmd; 4]) -> Result<PlantSample, String> {
+    fn step(&mut self, links: &[LinkDrive; 4]) -> Result<PlantSample, String> {
         Ok(plant_sample(&self.0.step(&plant_input(links))))
     }
 }

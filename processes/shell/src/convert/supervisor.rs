@@ -1,15 +1,7 @@
 //! Conversions between `savgs_supervisor`'s port structs and the samples.
-//!
-//! Not a module of savgs-shell (see the crate docs). Compile it where
-//! savgs-supervisor is visible with
-//! `#[path = "<...>/processes/shell/src/convert/supervisor.rs"] mod convert_supervisor;`
-//! (the supervisor process, the in-process runner, savgs-shell's tests).
 
-// Each includer uses a subset of these functions.
-#![allow(dead_code)]
-
+use crate::protocol::SupervisorModel;
 use savgs_ipc_types::{PlantSample, ReferenceSample};
-use savgs_shell::protocol::SupervisorModel;
 use savgs_supervisor::{SupervisorInput, SupervisorOutput};
 
 /// The supervisor's input from a plant sample.
@@ -23,7 +15,7 @@ pub fn supervisor_input(plant: &PlantSample) -> SupervisorInput {
 }
 
 /// The supervisor's output as a sample body; the exchange adds the header
-/// with `savgs_shell::protocol::finish_reference_sample`.
+/// with [`crate::protocol::finish_reference_sample`].
 pub fn reference_sample(out: &SupervisorOutput) -> ReferenceSample {
     let SupervisorOutput { reference_rad, blend_rad, delta_rad } = *out;
     ReferenceSample { reference_rad, blend_rad, delta_rad, ..ReferenceSample::default() }

@@ -4,10 +4,8 @@
 //!             [--case passive|savgs|savgs-offset] [--steps N] [--cpu N]
 //!             [--incarnation N] [--null-model]
 
-#[path = "../../shell/src/convert/plant.rs"]
-mod convert;
-
 use savgs_ipc_types::SenderId;
+use savgs_shell::convert::plant::PlantActor;
 use savgs_shell::process::{exit_reporting, install_stop_handler};
 use savgs_shell::protocol::NullPlant;
 use savgs_shell::{PlantArgs, PlantLoop, ProcessError, Setup};
@@ -23,7 +21,7 @@ fn run(args: &PlantArgs) -> Result<(), ProcessError> {
         None
     } else {
         let plant = savgs_plant::Plant::new(&setup.preset, &setup.maneuver).map_err(|e| ProcessError::Model { who: WHO, message: e.to_string() })?;
-        Some(convert::PlantActor(plant))
+        Some(PlantActor(plant))
     };
     let dt_s = setup.dt_s;
     let ports = PlantLoop::open(setup)?;

@@ -1,5 +1,5 @@
 //! `savgs-logger`: records a run's sample streams to `<out>/<stream>/*.parquet`
-//! and `<out>/manifest.json` (see the library's documentation).
+//! and `<out>/manifest.json` (see the savgs-logger library's documentation).
 //!
 //! Two threads, so that writing never holds up the control loop: this one
 //! drains the iceoryx2 subscribers into a bounded crossbeam channel (never

@@ -4,10 +4,8 @@
 //!             [--mode lockstep|realtime] [--case savgs|savgs-offset] [--steps N]
 //!             [--cpu N] [--incarnation N] [--null-model]
 
-#[path = "../../shell/src/convert/drive.rs"]
-mod convert;
-
 use savgs_ipc_types::SenderId;
+use savgs_shell::convert::drive::DriveActor;
 use savgs_shell::process::{exit_reporting, install_stop_handler};
 use savgs_shell::protocol::NullDrive;
 use savgs_shell::{DriveArgs, DriveLoop, ProcessError, Setup};
@@ -31,7 +29,7 @@ fn run(args: &DriveArgs) -> Result<(), ProcessError> {
     } else {
         let preset = setup.preset.clone();
         let envelope = setup.maneuver.actuator_envelope;
-        DriveLoop::open(setup, corner)?.run(|plant| convert::DriveActor::new(&preset, corner, envelope, plant))?;
+        DriveLoop::open(setup, corner)?.run(|plant| DriveActor::new(&preset, corner, envelope, plant))?;
     }
     Ok(())
 }

@@ -4,10 +4,8 @@
 //!                  [--mode lockstep|realtime] [--case savgs|savgs-offset]
 //!                  [--steps N] [--cpu N] [--incarnation N] [--null-model]
 
-#[path = "../../shell/src/convert/supervisor.rs"]
-mod convert;
-
 use savgs_ipc_types::SenderId;
+use savgs_shell::convert::supervisor::SupervisorActor;
 use savgs_shell::process::{exit_reporting, install_stop_handler, OnOff};
 use savgs_shell::protocol::NullSupervisor;
 use savgs_shell::{ProcessError, Setup, SupervisorArgs, SupervisorLoop};
@@ -37,7 +35,7 @@ fn run(args: &SupervisorArgs) -> Result<(), ProcessError> {
         SupervisorLoop::open(setup)?.run(NullSupervisor)?;
     } else {
         let sup = savgs_supervisor::Supervisor::new(&setup.preset.control, offset, setup.dt_s);
-        SupervisorLoop::open(setup)?.run(convert::SupervisorActor(sup))?;
+        SupervisorLoop::open(setup)?.run(SupervisorActor(sup))?;
     }
     Ok(())
 }
