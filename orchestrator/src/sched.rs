@@ -137,7 +137,8 @@ pub struct RtPlan {
     /// The CPU wake-up latency held for the run (PM QoS,
     /// /dev/cpu_dma_latency) [us]; None: no request (SCHED_OTHER).
     pub cpu_wakeup_latency_us: Option<u32>,
-    /// The CPU the plant, the drives and the supervisor share (preset
+    /// The CPU the plant, the drives and the supervisor share, and the
+    /// logger stays off (preset
     /// `sim.realtime_placement = "one-cpu"`, see [`RtPlan::placed`]); None:
     /// where `--pin-cpu` or the kernel puts them.
     pub control_cpu: Option<usize>,
@@ -210,9 +211,11 @@ impl RtPlan {
     /// The arguments that condition process `bin`.
     pub fn process_args(&self, bin: &str) -> Vec<OsString> {
         let mut a: Vec<OsString> = vec!["--sched".into(), self.priorities.of_bin(bin).to_string().into()];
-        // The logger takes no --cpu: it runs anywhere, below the control loop.
-        if let (Some(cpu), true) = (self.control_cpu, bin != "savgs-logger") {
-            a.extend(["--cpu".into(), cpu.to_string().into()]);
+        // The control processes on the control CPU; the logger (which takes
+        // no --cpu) off it, on the others.
+        if let Some(cpu) = self.control_cpu {
+            let flag = if bin == "savgs-logger" { "--avoid-cpu" } else { "--cpu" };
+            a.extend([flag.into(), cpu.to_string().into()]);
         }
         a.extend(["--timer-slack-ns".into(), self.timer_slack_ns.to_string().into()]);
         if self.memory_locked {
@@ -357,7 +360,9 @@ mod tests {
         if let Some(c) = p.control_cpu {
             let a: Vec<String> = p.process_args("savgs-drive").iter().map(|a| a.to_string_lossy().into_owned()).collect();
             assert_eq!(a[2..4], ["--cpu".to_string(), c.to_string()]);
-            assert!(!p.process_args("savgs-logger").iter().any(|a| a == "--cpu"));
+            let l: Vec<String> = p.process_args("savgs-logger").iter().map(|a| a.to_string_lossy().into_owned()).collect();
+            assert!(!l.iter().any(|a| a == "--cpu"), "{l:?}");
+            assert_eq!(l[2..4], ["--avoid-cpu".to_string(), c.to_string()]);
             assert!(p.describe().ends_with(&format!("on CPU {c}")), "{}", p.describe());
         }
         assert_eq!(p.clone().placed(None, OneCpu), p, "idempotent");

@@ -233,6 +233,9 @@ pub struct Conditioning {
     /// PR_SET_TIMERSLACK [ns]; None keeps the inherited slack (50 us by
     /// default). Real-time policies have none whatever is set.
     pub timer_slack_ns: Option<u64>,
+    /// A CPU to stay off (the control loop's, for the logger), if the
+    /// process may run on others.
+    pub avoid_cpu: Option<usize>,
 }
 
 impl Conditioning {
@@ -257,11 +260,35 @@ impl Conditioning {
                 ));
             }
         }
+        if let Some(cpu) = self.avoid_cpu {
+            avoid_cpu(cpu)?;
+        }
         if self.sched != Sched::OTHER {
             set_sched(self.sched).map_err(|e| format!("cannot take {} priority {}: {e}", self.sched.policy.kernel_name(), self.sched.priority))?;
         }
         Ok(())
     }
+}
+
+/// Takes `cpu` out of the calling thread's affinity, if another CPU is
+/// left in it (otherwise nothing changes).
+pub fn avoid_cpu(cpu: usize) -> Result<(), String> {
+    let others: Vec<usize> = allowed_cpus().into_iter().filter(|&c| c != cpu).collect();
+    if others.is_empty() {
+        return Ok(());
+    }
+    // SAFETY: a zeroed cpu_set_t is a valid empty set; CPU_SET stays inside
+    // it for CPUs below CPU_SETSIZE, which sched_getaffinity reported.
+    unsafe {
+        let mut set: libc::cpu_set_t = std::mem::zeroed();
+        for c in others {
+            libc::CPU_SET(c, &mut set);
+        }
+        if libc::sched_setaffinity(0, std::mem::size_of::<libc::cpu_set_t>(), &set) != 0 {
+            return Err(format!("cannot leave CPU {cpu}: {}", std::io::Error::last_os_error()));
+        }
+    }
+    Ok(())
 }
 
 /// `--sched`, `--lock-memory`, `--timer-slack-ns`: how the orchestrator
@@ -277,11 +304,14 @@ pub struct RtArgs {
     /// Timer slack [ns] (prctl PR_SET_TIMERSLACK); default: inherited.
     #[arg(long, value_name = "NS")]
     pub timer_slack_ns: Option<u64>,
+    /// Stay off this CPU (the control loop's), where others are allowed.
+    #[arg(long, value_name = "CPU")]
+    pub avoid_cpu: Option<usize>,
 }
 
 impl RtArgs {
     pub fn conditioning(&self) -> Conditioning {
-        Conditioning { sched: self.sched, lock_memory: self.lock_memory, timer_slack_ns: self.timer_slack_ns }
+        Conditioning { sched: self.sched, lock_memory: self.lock_memory, timer_slack_ns: self.timer_slack_ns, avoid_cpu: self.avoid_cpu }
     }
 
     /// The arguments as a command line.
@@ -292,6 +322,9 @@ impl RtArgs {
         }
         if let Some(ns) = self.timer_slack_ns {
             a.extend(["--timer-slack-ns".into(), ns.to_string()]);
+        }
+        if let Some(c) = self.avoid_cpu {
+            a.extend(["--avoid-cpu".into(), c.to_string()]);
         }
         a
     }
@@ -381,7 +414,7 @@ mod tests {
     fn other_with_slack_applies_without_privilege() {
         // On a thread of its own: the slack is per thread.
         let r = std::thread::spawn(|| {
-            Conditioning { sched: Sched::OTHER, lock_memory: false, timer_slack_ns: Some(1) }.apply()?;
+            Conditioning { sched: Sched::OTHER, lock_memory: false, timer_slack_ns: Some(1), avoid_cpu: None }.apply()?;
             // SAFETY: PR_GET_TIMERSLACK returns the slack.
             Ok::<i32, String>(unsafe { libc::prctl(libc::PR_GET_TIMERSLACK, 0, 0, 0, 0) })
         })
