@@ -42,6 +42,12 @@ pub enum Command {
     /// values of one preset or manoeuvre value, each suspension at each
     /// value, runs in parallel on the machine's cores.
     Vary(VaryArgs),
+    /// The drive's side of a run whose plant runs on another machine: run
+    /// the command that `savgs run --remote drive:FL@tcp/ADDRESS:PORT`
+    /// prints there. Starts this machine's Zenoh link tunnel, answers the
+    /// plant's probe, runs the drive, and stops both when it ends. See
+    /// docs/remote.md.
+    RemoteHost(RemoteHostArgs),
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -155,9 +161,12 @@ pub struct RunArgs {
     /// Run one drive (`drive:FL` ... `drive:RR`) on another "host": in an
     /// iceoryx2 domain of its own, reached through two Zenoh link tunnels on
     /// loopback that savgs starts and stops (installed by scripts/setup).
-    /// Lock-step and real time only. See docs/remote.md.
-    #[arg(long, value_name = "ROLE", value_parser = crate::remote::parse_remote)]
-    pub remote: Option<savgs_config::Corner>,
+    /// With `@tcp/ADDRESS:PORT` (`drive:FL@tcp/192.0.2.10:7447`) the drive
+    /// runs on another machine: savgs starts only this side's tunnel,
+    /// listening there, and prints the `savgs remote-host` command to run
+    /// on that machine. Lock-step and real time only. See docs/remote.md.
+    #[arg(long, value_name = "ROLE[@tcp/ADDRESS:PORT]", value_parser = crate::remote::parse_remote)]
+    pub remote: Option<crate::remote::RemoteRole>,
     /// No progress bars.
     #[arg(long)]
     pub quiet: bool,
@@ -415,4 +424,29 @@ pub struct FaultArgs {
     /// No progress bar.
     #[arg(long)]
     pub quiet: bool,
+}
+
+#[derive(Debug, Clone, Args)]
+pub struct RemoteHostArgs {
+    /// The zenoh endpoint of the plant's machine: what `savgs run --remote
+    /// drive:FL@tcp/ADDRESS:PORT` listens on there.
+    #[arg(long, value_name = "tcp/HOST:PORT", value_parser = crate::remote::parse_connect_endpoint)]
+    pub connect: String,
+    /// The run id that the plant's machine printed.
+    #[arg(long, value_name = "ID")]
+    pub run_id: String,
+    /// The drive's corner: FL, FR, RL or RR.
+    #[arg(long, value_parser = crate::remote_host::parse_corner, value_name = "FL|FR|RL|RR")]
+    pub corner: savgs_config::Corner,
+    /// Where the tunnel's configuration and the logs go (default:
+    /// runs/remote-host-<run id>-<corner>/).
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<PathBuf>,
+    /// How long to wait for the plant's probe through the tunnel [s].
+    #[arg(long, default_value = "60", value_name = "S")]
+    pub wait_s: f64,
+    /// The drive's arguments, after `--`, as the plant's machine printed
+    /// them (the run id, corner and host are set from the options above).
+    #[arg(last = true, required = true, value_name = "DRIVE ARGS")]
+    pub drive_args: Vec<String>,
 }

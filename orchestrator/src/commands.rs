@@ -162,7 +162,7 @@ fn run_one(
     pin_cpu: Option<usize>,
     rt: Option<&crate::sched::RtPlan>,
     external: &[savgs_ipc_types::SenderId],
-    remote: Option<savgs_config::Corner>,
+    remote: Option<&crate::remote::RemoteRole>,
     bar: &ProgressBar,
 ) -> Result<CaseResult, Error> {
     let stop = stop_flag();
@@ -174,7 +174,7 @@ fn run_one(
         pin_cpu,
         rt: rt.cloned(),
         external,
-        remote: remote.filter(|_| suspension.is_active()),
+        remote: remote.filter(|_| suspension.is_active()).cloned(),
         ..CaseSpec::of(setup, suspension, mode, steps, case_dir, bar, &stop)
     };
     let (outcome, result) = run_and_summarize(setup, &spec)?;
@@ -211,7 +211,7 @@ pub fn run(args: &RunArgs) -> Result<RunResult, Error> {
             message: "a role left to an outside process needs a pipeline mode (--mode lockstep or realtime), not in-process".into(),
         });
     }
-    if let Some(c) = args.remote {
+    if let Some(c) = args.remote.as_ref().map(|r| r.corner) {
         if args.mode == Mode::InProcess {
             return Err(Error::Argument {
                 arg: "--remote",
@@ -267,7 +267,7 @@ pub fn run(args: &RunArgs) -> Result<RunResult, Error> {
             args.pin_cpu,
             rt.as_ref(),
             &args.external,
-            args.remote,
+            args.remote.as_ref(),
             &bar,
         );
         bar.finish();

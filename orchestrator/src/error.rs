@@ -26,6 +26,9 @@ pub enum Error {
     /// An external tool the command needs is missing or failed.
     #[error("{tool}: {message}")]
     Tool { tool: &'static str, message: String },
+    /// `savgs remote-host`: the drive's side of a run on another machine.
+    #[error("host {host} of run {run}: {message}")]
+    Host { host: String, run: String, message: String },
     #[error("interrupted (Ctrl-C): every process was stopped; the logs written so far are complete and readable in {run_dir}")]
     Interrupted { run_dir: PathBuf },
 }

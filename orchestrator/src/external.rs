@@ -49,7 +49,7 @@ fn checkout_root() -> Option<PathBuf> {
     root.join("examples/python/supervisor.py").is_file().then_some(root)
 }
 
-fn quote(s: &str) -> String {
+pub(crate) fn quote(s: &str) -> String {
     if !s.is_empty() && s.bytes().all(|b| b.is_ascii_alphanumeric() || b"/._-:=+,".contains(&b)) {
         s.to_string()
     } else {

@@ -11,6 +11,8 @@
 //!   formatting of every table.
 //! - [`paths`]: the shipped config, run directories, run ids.
 //! - [`bench`], [`jitter`]: throughput and timing jitter side by side.
+//! - [`remote`], [`remote_host`]: a drive on another host, across the
+//!   Zenoh link tunnel.
 //! - [`vary`]: a parameter study, one value of the preset at several values.
 //! - [`sched`]: `--sched`, the real-time policy and priorities; [`load`]:
 //!   `savgs jitter --load`.
@@ -31,6 +33,7 @@ pub mod paths;
 pub mod pipeline;
 pub mod plot;
 pub mod remote;
+pub mod remote_host;
 pub mod report;
 pub mod runlog;
 pub mod runner;

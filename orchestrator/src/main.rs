@@ -18,6 +18,7 @@ fn main() -> ExitCode {
         Command::Jitter(args) => savgs_orchestrator::jitter::run(&args),
         Command::Fault(args) => savgs_orchestrator::fault::run(&args),
         Command::Vary(args) => savgs_orchestrator::vary::run(&args),
+        Command::RemoteHost(args) => savgs_orchestrator::remote_host::run(&args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

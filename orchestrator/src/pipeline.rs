@@ -153,8 +153,10 @@ pub fn run(spec: &CaseSpec) -> Result<CaseOutcome, Error> {
     let mut control = RunControl::open(&run).map_err(|e| spec.err(format!("orchestrator: {e}")))?;
     // A drive on another host: its domain and the tunnels (docs/remote.md).
     let mut remote = None;
-    let remote_run = spec.remote.and_then(|c| run.on_host(crate::remote::host_of(c)).ok());
-    let result = match spec.remote.map(|c| crate::remote::Remote::start(spec, &run, c)).transpose() {
+    // On another machine (`drive:FL@ENDPOINT`) the drive's domain is that
+    // machine's, cleaned up there by `savgs remote-host`.
+    let remote_run = spec.remote.as_ref().filter(|r| r.listen.is_none()).and_then(|r| run.on_host(crate::remote::host_of(r.corner)).ok());
+    let result = match spec.remote.as_ref().map(|r| crate::remote::Remote::start(spec, &run, r)).transpose() {
         Ok(r) => {
             remote = r;
             run_inner(spec, &run, &mut control, &mut external_pids, remote.as_mut())
@@ -233,7 +235,8 @@ fn run_inner(
         Mode::Lockstep => spec.faults.iter().filter_map(|f| f.sim_fault(spec.preset.sim.max_restarts)).collect(),
         _ => Vec::new(),
     };
-    for (bin, sender, corner) in roster(spec) {
+    let remote_drive = remote.as_ref().map(|r| (r.corner, r.host()));
+    let args_of = |bin: &str, corner: Option<Corner>| -> Vec<OsString> {
         let mut args = base.clone();
         if bin == "savgs-logger" {
             // The logger records steps 0..=steps; it takes no --cpu (pinned below).
@@ -255,8 +258,8 @@ fn run_inner(
             }
             if let Some(c) = corner {
                 args.extend(["--corner".into(), c.name().into()]);
-                if let Some(r) = remote.as_ref().filter(|r| r.corner == c) {
-                    args.extend(["--host".into(), r.host().into()]);
+                if let Some((_, host)) = remote_drive.filter(|&(rc, _)| rc == c) {
+                    args.extend(["--host".into(), host.into()]);
                 }
             }
             for f in &sim_faults {
@@ -266,9 +269,25 @@ fn run_inner(
         if let Some(rt) = &rt {
             args.extend(rt.process_args(bin));
         }
+        args
+    };
+    // A drive on another machine: its side answers the probe before any
+    // process here starts (they wait for Start only startup_timeout_ms).
+    let mut far_drive = None;
+    if let Some(r) = remote.as_deref_mut().filter(|r| r.is_far()) {
+        let c = r.corner;
+        let command = r.await_far_host(spec, launcher.dir(), &args_of("savgs-drive", Some(c)))?;
+        far_drive = Some((c, command, r.endpoint().to_string()));
+    }
+    for (bin, sender, corner) in roster(spec) {
+        let args = args_of(bin, corner);
         let who = who(bin, corner);
         if spec.external.contains(&sender) {
             externals.push(External::announce(spec, run, sender, &launcher, &args, mode)?);
+            continue;
+        }
+        if let Some((_, command, endpoint)) = far_drive.as_ref().filter(|(c, ..)| corner == Some(*c)) {
+            externals.push(External::far(spec, sender, command, endpoint));
             continue;
         }
         let log = proc_dir.join(format!("{}.log", who.replace(' ', "-")));
@@ -315,6 +334,13 @@ fn run_inner(
                     RunControlError::NotReady { missing, .. } if !exited.is_empty() => format!("not ready: {missing}"),
                     RunControlError::NotReady { .. } if exited.is_empty() && !not_joined.is_empty() => {
                         let x = not_joined[0];
+                        if let Some(endpoint) = &x.far {
+                            return Err(spec.err(format!(
+                                "the {} answered the tunnel probe on {endpoint} but was not ready within startup_timeout_ms = {}: see the drive's log there (savgs remote-host names it)",
+                                x.who,
+                                savgs_config::num(startup.as_secs_f64() * 1e3),
+                            )));
+                        }
                         return Err(spec.err(format!(
                             "the external {} did not join within startup_timeout_ms = {}: start it with `{}` (its join file: {})",
                             x.who,
@@ -462,6 +488,10 @@ fn run_inner(
             if let Some((event, cut_off)) = tunnel_lost(spec, r, control, &mut procs.0, stop_sent || run_over)? {
                 given_up += u64::from(cut_off);
                 announce(spec, event);
+                // A drive on another machine, cut off: lost for good.
+                if cut_off && r.is_far() {
+                    externals.iter_mut().filter(|x| x.far.is_some()).for_each(|x| x.gone = true);
+                }
             }
         }
         for x in &mut externals {
@@ -472,7 +502,10 @@ fn run_inner(
                 SenderId::Supervisor => ps.lost_supervisor_incarnation == 1,
                 s => s.corner_index().is_some_and(|c| ps.lost_drive_incarnation[c] == 1),
             });
-            let dead = x.pid(control).is_some_and(|pid| !crate::external::alive(pid));
+            let dead = match x.far {
+                Some(_) => x.ended(control),
+                None => x.pid(control).is_some_and(|pid| !crate::external::alive(pid)),
+            };
             if !(dead || lost_by_plant) {
                 continue;
             }
@@ -490,6 +523,22 @@ fn run_inner(
             } else {
                 format!("was declared lost by the plant while still running (silent for {watchdog})")
             };
+            if let Some(endpoint) = &x.far {
+                let how = if dead {
+                    "reported that it ended".to_string()
+                } else {
+                    format!("fell silent for {watchdog} and was declared lost by the plant")
+                };
+                announce(
+                    spec,
+                    format!(
+                        "case {}: the {} (through the Zenoh link tunnel listening on {endpoint}) {how}; not restarted or reset (it runs on another machine): its corner stays unpowered for the rest of the run",
+                        spec.suspension.name(),
+                        x.who
+                    ),
+                );
+                continue;
+            }
             let pid = x.pid(control).map_or("unknown".to_string(), |p| p.to_string());
             announce(
                 spec,
@@ -566,7 +615,7 @@ fn run_inner(
             );
             announce(spec, event);
         }
-        let externals_exited = externals.iter().all(|x| x.pid(control).is_none_or(|pid| !crate::external::alive(pid)));
+        let externals_exited = externals.iter().all(|x| x.ended(control));
         if procs.all_exited() && externals_exited {
             break;
         }
@@ -584,6 +633,17 @@ fn run_inner(
                             format!("case {}: {} still running {} s after the run ended: stopped", spec.suspension.name(), p.who, GRACE.as_secs()),
                         );
                     }
+                }
+                for x in externals.iter().filter(|x| x.far.is_some() && !x.ended(control)) {
+                    announce(
+                        spec,
+                        format!(
+                            "case {}: the {} has not reported its end {} s after the run ended (its savgs remote-host ends it once the plant falls silent)",
+                            spec.suspension.name(),
+                            x.who,
+                            GRACE.as_secs()
+                        ),
+                    );
                 }
                 for x in &externals {
                     if let Some(pid) = x.pid(control).filter(|&pid| crate::external::alive(pid)) {
@@ -669,7 +729,7 @@ fn run_inner(
             external: externals.iter().map(|x| crate::external::role_file_name(x.sender)).collect(),
             supervisor_answer_us,
             drive_answer_us,
-            remote: spec.remote.map(|c| format!("drive-{}", c.name())).into_iter().collect(),
+            remote: spec.remote.as_ref().map(|r| format!("drive-{}", r.corner.name())).into_iter().collect(),
         },
     })
 }
@@ -709,6 +769,17 @@ fn tunnel_lost(
         return Ok(None);
     }
     let sender = SenderId::drive(remote.corner as usize).expect("corner");
+    if remote.is_far() {
+        // The drive on the other machine cannot be stopped from here; its
+        // `savgs remote-host` sees the plant fall silent and stops it.
+        control.source_lost(sender, 1).map_err(|e| spec.err(format!("telling the plant that {} is cut off: {e}", sender.name())))?;
+        let event = format!(
+            "case {}: {what}: {} on the far machine is cut off from the plant and declared lost; not restarted: its corner stays unpowered for the rest of the run",
+            spec.suspension.name(),
+            sender.name()
+        );
+        return Ok(Some((event, true)));
+    }
     let Some(p) = procs.iter_mut().find(|p| p.sender == sender && p.done.is_none()) else {
         return Ok(Some((format!("case {}: {what}", spec.suspension.name()), false)));
     };
@@ -744,6 +815,10 @@ struct External {
     join_file: PathBuf,
     /// Declared lost or dead (announced once; never restarted).
     gone: bool,
+    /// A drive on another machine (`--remote drive:FL@ENDPOINT`): the
+    /// endpoint the plant's tunnel listens on. Its pid is that machine's:
+    /// it is watched only through the plant (its silence) and the tunnel.
+    far: Option<String>,
 }
 
 impl External {
@@ -766,12 +841,36 @@ impl External {
             spec.progress.println(line);
         }
         note_event(&spec.case_dir, &format!("case {}: the {who} is external (started by the user: `{command}`)", spec.suspension.name()));
-        Ok(External { who, sender, command, join_file, gone: false })
+        Ok(External { who, sender, command, join_file, gone: false, far: None })
     }
 
-    /// Its pid, from its hello.
+    /// The drive on another machine, whose `savgs remote-host` has answered
+    /// the probe through the tunnel listening on `endpoint`.
+    fn far(spec: &CaseSpec, sender: SenderId, command: &str, endpoint: &str) -> External {
+        let who = format!("{} on the far machine", sender.name());
+        note_event(
+            &spec.case_dir,
+            &format!(
+                "case {}: the {who}, through the Zenoh link tunnel listening on {endpoint} (started there: `{command}`)",
+                spec.suspension.name()
+            ),
+        );
+        External { who, sender, command: command.to_string(), join_file: spec.case_dir.join("tunnel"), gone: false, far: Some(endpoint.to_string()) }
+    }
+
+    /// Its pid on this machine, from its hello (None for one on another
+    /// machine: its pid is no process here).
     fn pid(&self, control: &RunControl) -> Option<u32> {
-        control.hello(self.sender).map(|h| h.pid)
+        control.hello(self.sender).filter(|_| self.far.is_none()).map(|h| h.pid)
+    }
+
+    /// Whether it has ended: its process is gone, or, on another machine,
+    /// it has reported Finished or Failed.
+    fn ended(&self, control: &RunControl) -> bool {
+        match self.far {
+            Some(_) => control.latest(self.sender).is_some_and(|s| s.state >= ProcessState::Finished as u32),
+            None => self.pid(control).is_none_or(|pid| !crate::external::alive(pid)),
+        }
     }
 }
 

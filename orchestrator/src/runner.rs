@@ -41,7 +41,7 @@ pub struct CaseSpec<'a> {
     pub external: Vec<savgs_ipc_types::SenderId>,
     /// The drive that runs on another host, reached through the Zenoh link
     /// tunnel (`--remote`; docs/remote.md).
-    pub remote: Option<savgs_config::Corner>,
+    pub remote: Option<crate::remote::RemoteRole>,
 }
 
 /// A drive's outage replayed in process, as lock-step sees a drive that
