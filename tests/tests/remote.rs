@@ -548,3 +548,65 @@ fn bad_far_arguments_are_refused_with_exit_2() {
     assert_eq!(code, Some(2), "{e}");
     assert!(e.contains("--connect") && e.contains("expected a zenoh TCP endpoint"), "{e}");
 }
+
+/// The plant's tunnel killed mid-run with the drive on the far side: the
+/// near side declares the far drive cut off at once and completes with its
+/// corner unpowered; the far drive, its plant fallen silent, fails, and
+/// `savgs remote-host` reports it and cleans up.
+#[test]
+fn a_killed_plant_tunnel_cuts_the_far_drive_off_and_both_sides_end() {
+    tunnel_installed();
+    let _g = serial();
+    let before = iox_entries();
+    let dir = TempDir::new("remote-netns-cut");
+    let out = dir.path().join("near");
+    let ns = Netns::new();
+    let endpoint = format!("tcp/{}:{}", ns.here, free_port(&ns.here));
+    let remote = format!("drive:FL@{endpoint}");
+    let args = [
+        "run",
+        "--suspension",
+        "savgs-offset",
+        "--mode",
+        "lockstep",
+        "--duration",
+        "2",
+        "--quiet",
+        "--set",
+        "sim.lockstep_deadline_ms=3000",
+        "--set",
+        "sim.log_segment_rows=200",
+        "--remote",
+        &remote,
+        "--out",
+        out.to_str().unwrap(),
+    ];
+    let near_err = dir.path().join("near.err");
+    let mut c = savgs(&args);
+    c.stdout(Stdio::null()).stderr(std::fs::File::create(&near_err).unwrap());
+    let mut near = Guarded::spawn(c, "savgs run --remote drive:FL@...");
+    let far_cmd = far_command(&near_err, &mut near);
+    let _domains = Domains::of(&far_cmd);
+    let far_err = dir.path().join("far.err");
+    let mut far = start_far(&ns, &far_cmd, &dir.path().join("far"), &far_err);
+    wait_until_stepping(&mut near, &out.join("savgs-offset/log"));
+    let ours: Vec<i32> = tunnel_processes().into_iter().filter(|&(_, ppid)| ppid == near.pid()).map(|(pid, _)| pid).collect();
+    assert_eq!(ours.len(), 1, "one tunnel under the near side: {:?}", tunnel_processes());
+    // SAFETY: a pid of a child of our child, seen just now.
+    unsafe { libc::kill(ours[0], libc::SIGKILL) };
+    let s = near.wait(LIMIT);
+    assert!(s.success(), "the near side failed after its tunnel died: {s}\n{}", read(&near_err));
+    let events = read(&out.join("savgs-offset/events.log"));
+    assert!(events.contains(&format!("the Zenoh link tunnel of host plant (pid {}, {endpoint}) exited", ours[0])), "{events}");
+    assert!(events.contains("drive FL on the far machine is cut off from the plant and declared lost"), "{events}");
+    let sm = read_json(&out.join("savgs-offset/summary.json"));
+    assert_eq!(sm["processes_given_up"].as_u64(), Some(1), "{sm}");
+    assert_every_plant_sample(&out.join("savgs-offset/log"), sm["steps"].as_u64().unwrap());
+    let plant = savgs_logger::read_stream(&out.join("savgs-offset/log"), "plant").unwrap();
+    assert_eq!(plant.u32("link_drive_fl").unwrap().last(), Some(&savgs_ipc_types::LINK_UNPOWERED), "FL is powered at the end");
+    let s = far.wait(Duration::from_secs(120));
+    assert_eq!(s.code(), Some(1), "the far side after the plant fell silent: {s}\n{}", read(&far_err));
+    assert!(read(&far_err).contains("the drive exited with"), "{}", read(&far_err));
+    assert_domains_removed(&out.join("savgs-offset/log"));
+    assert_all_clean(&before, "a killed plant tunnel with the drive on the far side");
+}
