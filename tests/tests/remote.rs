@@ -610,3 +610,60 @@ fn a_killed_plant_tunnel_cuts_the_far_drive_off_and_both_sides_end() {
     assert_domains_removed(&out.join("savgs-offset/log"));
     assert_all_clean(&before, "a killed plant tunnel with the drive on the far side");
 }
+
+/// Ctrl-C (SIGINT) to `savgs remote-host` mid-run: it stops its drive and
+/// its tunnel, removes its domain and exits 130; the near side takes the
+/// far drive as lost and completes.
+#[test]
+fn an_interrupted_remote_host_stops_its_drive_and_cleans_up() {
+    tunnel_installed();
+    let _g = serial();
+    let before = iox_entries();
+    let dir = TempDir::new("remote-netns-int");
+    let out = dir.path().join("near");
+    let ns = Netns::new();
+    let endpoint = format!("tcp/{}:{}", ns.here, free_port(&ns.here));
+    let remote = format!("drive:FL@{endpoint}");
+    let args = [
+        "run",
+        "--suspension",
+        "savgs-offset",
+        "--mode",
+        "lockstep",
+        "--duration",
+        "2",
+        "--quiet",
+        "--set",
+        "sim.lockstep_deadline_ms=3000",
+        "--set",
+        "sim.log_segment_rows=200",
+        "--remote",
+        &remote,
+        "--out",
+        out.to_str().unwrap(),
+    ];
+    let near_err = dir.path().join("near.err");
+    let mut c = savgs(&args);
+    c.stdout(Stdio::null()).stderr(std::fs::File::create(&near_err).unwrap());
+    let mut near = Guarded::spawn(c, "savgs run --remote drive:FL@...");
+    let far_cmd = far_command(&near_err, &mut near);
+    let _domains = Domains::of(&far_cmd);
+    let far_err = dir.path().join("far.err");
+    let mut far = start_far(&ns, &far_cmd, &dir.path().join("far"), &far_err);
+    wait_until_stepping(&mut near, &out.join("savgs-offset/log"));
+    // `ip netns exec` execs the command: the pid is savgs remote-host's.
+    far.signal(libc::SIGINT);
+    let s = far.wait(Duration::from_secs(60));
+    assert_eq!(s.code(), Some(130), "savgs remote-host after SIGINT: {s}\n{}", read(&far_err));
+    assert!(read(&far_err).contains("interrupted"), "{}", read(&far_err));
+    let s = near.wait(LIMIT);
+    assert!(s.success(), "the near side failed after the far side was interrupted: {s}\n{}", read(&near_err));
+    let events = read(&out.join("savgs-offset/events.log"));
+    assert!(events.contains(&format!("the drive FL on the far machine (through the Zenoh link tunnel listening on {endpoint})")), "{events}");
+    assert!(events.contains("its corner stays unpowered for the rest of the run"), "{events}");
+    let sm = read_json(&out.join("savgs-offset/summary.json"));
+    assert_eq!(sm["processes_given_up"].as_u64(), Some(1), "{sm}");
+    assert_every_plant_sample(&out.join("savgs-offset/log"), sm["steps"].as_u64().unwrap());
+    assert_domains_removed(&out.join("savgs-offset/log"));
+    assert_all_clean(&before, "an interrupted savgs remote-host");
+}
