@@ -615,7 +615,8 @@ fn run_inner(
             );
             announce(spec, event);
         }
-        let externals_exited = externals.iter().all(|x| x.ended(control));
+        // A far drive given up on is not waited for: its side ends it.
+        let externals_exited = externals.iter().all(|x| x.ended(control) || (x.far.is_some() && x.gone));
         if procs.all_exited() && externals_exited {
             break;
         }
@@ -634,7 +635,7 @@ fn run_inner(
                         );
                     }
                 }
-                for x in externals.iter().filter(|x| x.far.is_some() && !x.ended(control)) {
+                for x in externals.iter().filter(|x| x.far.is_some() && !x.gone && !x.ended(control)) {
                     announce(
                         spec,
                         format!(
