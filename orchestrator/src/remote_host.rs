@@ -68,18 +68,8 @@ pub fn run(args: &RemoteHostArgs) -> Result<(), Error> {
     let out = out.canonicalize().map_err(Error::io(&out))?;
     let fail = |message: String| Error::Host { host: host.to_string(), run: run.as_str().to_string(), message };
     let stop = crate::commands::stop_flag();
-    let held = Held::open(&far, corner).map_err(|e| fail(format!("the iceoryx2 domain of host {host}: {e}")))?;
-    let mut tunnel = Tunnel::start(&out.join("tunnel").join(host), &out.join("processes"), &far, corner, false, &args.connect).map_err(fail)?;
-    eprintln!(
-        "savgs remote-host: drive {host} of run {}: {} connects to the plant's machine; waiting up to {} s for its probe (logs in {})",
-        run.as_str(),
-        tunnel.describe(),
-        savgs_config::num(args.wait_s),
-        out.display()
-    );
-    let result = serve(args, &launcher, &out, &held, &mut tunnel, &stop);
-    tunnel.stop(GRACE);
-    drop(held);
+    let result = host_side(args, &launcher, &out, &far, &stop);
+    // Whatever happened: the held services and the tunnel are gone by now.
     let cleanup = savgs_shell::launch::cleanup_run(&far);
     let status = result.map_err(|e| match e {
         Served::Interrupted => Error::Interrupted { run_dir: out.clone() },
@@ -93,6 +83,33 @@ pub fn run(args: &RemoteHostArgs) -> Result<(), Error> {
         let log = out.join("processes").join(format!("drive-{host}.log"));
         Err(fail(format!("the drive exited with {status}: {} (its log: {})", tail(&log), log.display())))
     }
+}
+
+/// Holds the bridged services in the domain `far`, starts the tunnel and
+/// serves ([`serve`]); stops the tunnel and closes the services whatever
+/// happened.
+fn host_side(
+    args: &RemoteHostArgs,
+    launcher: &Launcher,
+    out: &Path,
+    far: &RunId,
+    stop: &std::sync::atomic::AtomicBool,
+) -> Result<ExitStatus, Served> {
+    let host = host_of(args.corner);
+    let held = Held::open(far, args.corner).map_err(|e| Served::Failed(format!("the iceoryx2 domain of host {host}: {e}")))?;
+    let mut tunnel =
+        Tunnel::start(&out.join("tunnel").join(host), &out.join("processes"), far, args.corner, false, &args.connect).map_err(Served::Failed)?;
+    eprintln!(
+        "savgs remote-host: drive {host} of run {}: {} connects to the plant's machine; waiting up to {} s for its probe (logs in {})",
+        args.run_id,
+        tunnel.describe(),
+        savgs_config::num(args.wait_s),
+        out.display()
+    );
+    let result = serve(args, launcher, out, &held, &mut tunnel, stop);
+    tunnel.stop(GRACE);
+    drop(held);
+    result
 }
 
 enum Served {
