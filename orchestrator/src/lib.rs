@@ -3,7 +3,9 @@
 //!
 //! - [`cli`], [`commands`]: the command line and its subcommands.
 //! - [`runner`]: one case in any mode; [`inprocess`] (mode 3, the
-//!   reference run) and [`pipeline`] (modes 1 and 2, the processes).
+//!   reference run) and [`pipeline`] (modes 1 and 2, the processes), with
+//!   [`role`] (the processes' roles) and [`supervision`] (the restart and
+//!   reset policy, pure).
 //! - [`runlog`]: a run's log as time series, with the whole-system energy
 //!   audit; [`analysis`]: summary.json from them.
 //! - [`plot`]: PNG + SVG figures; [`figures`], [`maps`]: the paper's figures.
@@ -32,9 +34,11 @@ pub mod pipeline;
 pub mod plot;
 pub mod remote;
 pub mod report;
+pub mod role;
 pub mod runlog;
 pub mod runner;
 pub mod sched;
 pub mod soak;
+pub mod supervision;
 pub mod table;
 pub mod vary;

@@ -11,16 +11,21 @@
 //! without references; the restarted process joins the running exchange
 //! (bumpless: a drive starts from the measured link angle). The logger
 //! records the lost span as a gap. A dead plant ends the run with an error
-//! and the log up to the loss.
+//! and the log up to the loss. The policy itself is [`crate::supervision`];
+//! this module does what it decides.
 
 use crate::analysis::RunMeta;
 use crate::cli::Mode;
 use crate::error::Error;
 use crate::paths;
+use crate::role::Role;
 use crate::runner::{sample_counts, CaseOutcome, CaseSpec, Fault};
+use crate::sched::RtPlan;
+use crate::supervision::{lost_incarnation, Failure, Next, Policy, Silence, StallWatch};
 use savgs_config::Corner;
-use savgs_ipc_types::{ProcessState, SenderId};
+use savgs_ipc_types::{ProcessState, SenderId, StatusSample};
 use savgs_logger::Manifest;
+use savgs_shell::protocol::SimFault;
 use savgs_shell::{cleanup_run, cleanup_stale_domains, ChildProcess, Launcher, RunControl, RunControlError, RunId};
 use std::ffi::OsString;
 use std::path::{Path, PathBuf};
@@ -33,25 +38,23 @@ const GRACE: Duration = Duration::from_secs(5);
 
 /// One process of the case.
 struct Proc {
+    role: Role,
     /// `plant`, `drive RL`, ...: names it in messages and in its log file.
-    who: String,
-    bin: &'static str,
-    sender: SenderId,
+    who: &'static str,
     /// Arguments less `--incarnation`.
     args: Vec<OsString>,
     log: PathBuf,
     incarnation: u32,
-    restarts: u32,
     child: ChildProcess,
     /// Set once it exited and was dealt with.
     done: Option<ExitStatus>,
 }
 
 impl Proc {
-    fn spawn(launcher: &Launcher, bin: &str, args: &[OsString], incarnation: u32, log: &Path) -> Result<ChildProcess, String> {
+    fn spawn(launcher: &Launcher, role: Role, args: &[OsString], incarnation: u32, log: &Path) -> Result<ChildProcess, String> {
         let mut a = args.to_vec();
         a.extend(["--incarnation".into(), incarnation.to_string().into()]);
-        launcher.spawn_logged(bin, &a, log).map_err(|e| e.to_string())
+        launcher.spawn_logged(role.bin(), &a, log).map_err(|e| e.to_string())
     }
 
     /// The last lines the process wrote.
@@ -59,6 +62,14 @@ impl Proc {
         let text = std::fs::read_to_string(&self.log).unwrap_or_default();
         let lines: Vec<&str> = text.lines().rev().take(3).collect();
         lines.into_iter().rev().collect::<Vec<_>>().join(" / ")
+    }
+
+    /// The logger takes no --cpu: with --pin-cpu it is pinned from here.
+    fn pin_logger(&self, spec: &CaseSpec) -> Result<(), Error> {
+        if let (Some(cpu), Role::Logger, Some(pid)) = (spec.pin_cpu, self.role, self.child.pid()) {
+            savgs_shell::rt::pin_process_to_cpu(pid as libc::pid_t, cpu).map_err(|e| spec.err(format!("logger: cannot pin to CPU {cpu}: {e}")))?;
+        }
+        Ok(())
     }
 }
 
@@ -91,41 +102,6 @@ impl Drop for Procs {
     fn drop(&mut self) {
         self.shutdown(GRACE);
     }
-}
-
-/// The processes of a case, in start order (the logger first, so that it
-/// subscribes before any sample exists; the plant, time master, last).
-fn roster(spec: &CaseSpec) -> Vec<(&'static str, SenderId, Option<Corner>)> {
-    let mut v = vec![("savgs-logger", SenderId::Logger, None)];
-    if spec.suspension.is_active() {
-        v.push(("savgs-supervisor", SenderId::Supervisor, None));
-        for c in Corner::ALL {
-            v.push(("savgs-drive", SenderId::drive(c as usize).expect("corner"), Some(c)));
-        }
-    }
-    v.push(("savgs-plant", SenderId::Plant, None));
-    v
-}
-
-fn who(name: &str, corner: Option<Corner>) -> String {
-    match corner {
-        Some(c) => format!("drive {c}"),
-        None => name.trim_start_matches("savgs-").to_string(),
-    }
-}
-
-/// Pins process `pid` (0: this one) to `cpu`.
-pub(crate) fn pin(pid: libc::pid_t, cpu: usize) -> std::io::Result<()> {
-    // SAFETY: a zeroed cpu_set_t is the empty set; CPU_SET and
-    // sched_setaffinity only read and write that local set.
-    unsafe {
-        let mut set: libc::cpu_set_t = std::mem::zeroed();
-        libc::CPU_SET(cpu, &mut set);
-        if libc::sched_setaffinity(pid, std::mem::size_of::<libc::cpu_set_t>(), &set) != 0 {
-            return Err(std::io::Error::last_os_error());
-        }
-    }
-    Ok(())
 }
 
 /// Once per orchestrator: removes what runs whose orchestrator was killed
@@ -212,38 +188,70 @@ fn run_inner(
     run: &RunId,
     control: &mut RunControl,
     external_pids: &mut Vec<u32>,
-    mut remote: Option<&mut crate::remote::Remote>,
+    remote: Option<&mut crate::remote::Remote>,
 ) -> Result<CaseOutcome, Error> {
     let t0 = Instant::now();
-    let log_dir = spec.log_dir();
     let launcher = Launcher::new().map_err(|e| spec.err(e))?;
-    let mode = if spec.mode == Mode::Realtime { "realtime" } else { "lockstep" };
-    // Real time: every process conditioned for it (policy, memory, slack).
-    let rt = (spec.mode == Mode::Realtime).then(|| spec.rt.clone().unwrap_or_else(crate::sched::RtPlan::other));
-    // Every process: the run, the preset, the case.
-    let base: Vec<OsString> =
-        vec!["--run-id".into(), run.as_str().into(), "--preset".into(), spec.preset_dir.into(), "--case".into(), spec.suspension.name().into()];
-    // Each process's stdout and stderr: <case>/processes/<who>.log.
-    let proc_dir = spec.case_dir.join("processes");
-    std::fs::create_dir_all(&proc_dir).map_err(Error::io(&proc_dir))?;
-    let mut procs = Procs(Vec::new());
-    let mut externals: Vec<External> = Vec::new();
-    // Lock-step: a fault in simulated time, run by the plant.
-    let sim_faults: Vec<savgs_shell::protocol::SimFault> = match spec.mode {
-        Mode::Lockstep => spec.faults.iter().filter_map(|f| f.sim_fault(spec.preset.sim.max_restarts)).collect(),
-        _ => Vec::new(),
-    };
-    for (bin, sender, corner) in roster(spec) {
-        let mut args = base.clone();
-        if bin == "savgs-logger" {
-            // The logger records steps 0..=steps; it takes no --cpu (pinned below).
-            args.extend(["--out".into(), log_dir.clone().into(), "--expected-steps".into(), (spec.steps + 1).to_string().into()]);
+    let lines = CommandLines::new(spec, run, remote.as_deref());
+    let (procs, externals) = launch(spec, run, &launcher, &lines)?;
+    let mut case = Running::new(spec, &launcher, &lines, procs, externals);
+    case.barrier(control, external_pids)?;
+    control.start().map_err(|e| spec.err(format!("start: {e}")))?;
+    case.supervise(control, remote)?;
+    case.outcome(control, t0)
+}
+
+/// The command lines of a case's processes.
+struct CommandLines<'a> {
+    spec: &'a CaseSpec<'a>,
+    /// `lockstep` or `realtime`, as the processes take it.
+    mode: &'static str,
+    /// Real time: every process conditioned for it (policy, memory, slack).
+    rt: Option<RtPlan>,
+    /// Lock-step: the faults in simulated time, run by the plant.
+    sim_faults: Vec<SimFault>,
+    /// Every process: the run, the preset, the case.
+    base: Vec<OsString>,
+    /// The remote drive's corner and host.
+    remote: Option<(Corner, &'static str)>,
+}
+
+impl<'a> CommandLines<'a> {
+    fn new(spec: &'a CaseSpec<'a>, run: &RunId, remote: Option<&crate::remote::Remote>) -> CommandLines<'a> {
+        let realtime = spec.mode == Mode::Realtime;
+        CommandLines {
+            spec,
+            mode: if realtime { "realtime" } else { "lockstep" },
+            rt: realtime.then(|| spec.rt.clone().unwrap_or_else(RtPlan::other)),
+            sim_faults: match spec.mode {
+                Mode::Lockstep => spec.faults.iter().filter_map(|f| f.sim_fault(spec.preset.sim.max_restarts)).collect(),
+                _ => Vec::new(),
+            },
+            base: vec![
+                "--run-id".into(),
+                run.as_str().into(),
+                "--preset".into(),
+                spec.preset_dir.into(),
+                "--case".into(),
+                spec.suspension.name().into(),
+            ],
+            remote: remote.map(|r| (r.corner, r.host())),
+        }
+    }
+
+    /// The arguments of `role`'s process, less `--incarnation`.
+    fn args(&self, role: Role) -> Vec<OsString> {
+        let spec = self.spec;
+        let mut args = self.base.clone();
+        if role == Role::Logger {
+            // The logger records steps 0..=steps; it takes no --cpu (pinned from here).
+            args.extend(["--out".into(), spec.log_dir().into(), "--expected-steps".into(), (spec.steps + 1).to_string().into()]);
         } else {
             args.extend([
                 "--maneuver".into(),
                 spec.maneuver_file.into(),
                 "--mode".into(),
-                mode.into(),
+                self.mode.into(),
                 "--steps".into(),
                 spec.steps.to_string().into(),
             ]);
@@ -253,42 +261,125 @@ fn run_inner(
             if spec.null_model {
                 args.push("--null-model".into());
             }
-            if let Some(c) = corner {
+            if let Some(c) = role.corner() {
                 args.extend(["--corner".into(), c.name().into()]);
-                if let Some(r) = remote.as_ref().filter(|r| r.corner == c) {
-                    args.extend(["--host".into(), r.host().into()]);
+                if let Some((_, host)) = self.remote.filter(|&(r, _)| r == c) {
+                    args.extend(["--host".into(), host.into()]);
                 }
             }
-            for f in &sim_faults {
+            for f in &self.sim_faults {
                 args.extend(["--sim-fault".into(), f.to_arg().into()]);
             }
         }
-        if let Some(rt) = &rt {
-            args.extend(rt.process_args(bin));
+        if let Some(rt) = &self.rt {
+            args.extend(rt.process_args(role));
         }
-        let who = who(bin, corner);
-        if spec.external.contains(&sender) {
-            externals.push(External::announce(spec, run, sender, &launcher, &args, mode)?);
+        args
+    }
+}
+
+/// Starts each process of the case as incarnation 1, in start order, and
+/// announces each role left to the user (`--external`).
+fn launch(spec: &CaseSpec, run: &RunId, launcher: &Launcher, lines: &CommandLines) -> Result<(Procs, Vec<External>), Error> {
+    // Each process's stdout and stderr: <case>/processes/<who>.log.
+    let proc_dir = spec.case_dir.join("processes");
+    std::fs::create_dir_all(&proc_dir).map_err(Error::io(&proc_dir))?;
+    let mut procs = Procs(Vec::new());
+    let mut externals = Vec::new();
+    for role in Role::roster(spec.suspension.is_active()) {
+        let args = lines.args(role);
+        if spec.external.contains(&role.sender()) {
+            externals.push(External::announce(spec, run, role.sender(), launcher, &args, lines.mode)?);
             continue;
         }
+        let who = role.who();
         let log = proc_dir.join(format!("{}.log", who.replace(' ', "-")));
-        let child = Proc::spawn(&launcher, bin, &args, 1, &log).map_err(|e| spec.err(format!("{who}: {e}")))?;
-        let p = Proc { who, bin, sender, args, log, incarnation: 1, restarts: 0, child, done: None };
+        let child = Proc::spawn(launcher, role, &args, 1, &log).map_err(|e| spec.err(format!("{who}: {e}")))?;
+        let p = Proc { role, who, args, log, incarnation: 1, child, done: None };
         p.pin_logger(spec)?;
         procs.0.push(p);
     }
-    let mut expected: Vec<SenderId> = procs.0.iter().map(|p| p.sender).collect();
-    expected.extend(externals.iter().map(|x| x.sender));
-    let startup = Duration::from_secs_f64(spec.preset.sim.startup_timeout_s);
-    // In slices, so that a process that exits before it is ready (a bad
-    // argument, a log directory it refuses) fails the case now, not at the
-    // end of startup_timeout_ms.
-    let t_ready = Instant::now();
-    loop {
-        let slice = startup.saturating_sub(t_ready.elapsed()).min(Duration::from_millis(100));
-        let r = control.wait_ready(&expected, slice);
-        note_external_pids(&externals, control, external_pids);
-        let mut exited: Vec<String> = procs
+    Ok((procs, externals))
+}
+
+/// A started case, from its readiness barrier to its outcome.
+struct Running<'a> {
+    spec: &'a CaseSpec<'a>,
+    launcher: &'a Launcher,
+    lines: &'a CommandLines<'a>,
+    procs: Procs,
+    externals: Vec<External>,
+    policy: Policy,
+    stall: StallWatch,
+    /// The `savgs fault` signals still to send.
+    faults: Vec<Fault>,
+    fault_sent_after_step: Option<u64>,
+    interrupted: bool,
+    stop_sent: bool,
+    /// When the run was first seen over.
+    over_since: Option<Instant>,
+    /// How long a process may stay silent before it is reset, for the
+    /// events: the lock-step deadline, and the watchdog of the mode.
+    deadline: String,
+    watchdog: String,
+}
+
+impl<'a> Running<'a> {
+    fn new(spec: &'a CaseSpec<'a>, launcher: &'a Launcher, lines: &'a CommandLines<'a>, procs: Procs, externals: Vec<External>) -> Running<'a> {
+        let sim = &spec.preset.sim;
+        let roles = procs.0.iter().map(|p| (p.role, false)).chain(externals.iter().filter_map(|x| Role::of_sender(x.sender)).map(|r| (r, true)));
+        let policy = Policy::new(sim.max_restarts, roles.collect::<Vec<_>>());
+        let deadline = format!("lockstep_deadline_ms = {}", savgs_config::num(sim.lockstep_deadline_s * 1e3));
+        let watchdog = if spec.mode == Mode::Realtime {
+            format!("realtime_watchdog_ms = {}", savgs_config::num(sim.realtime_watchdog_s * 1e3))
+        } else {
+            deadline.clone()
+        };
+        Running {
+            spec,
+            launcher,
+            lines,
+            procs,
+            externals,
+            policy,
+            stall: StallWatch::new(Duration::from_secs_f64(sim.lockstep_deadline_s), savgs_shell::actors::LOG_WINDOW),
+            faults: spec.faults.clone(),
+            fault_sent_after_step: None,
+            interrupted: false,
+            stop_sent: false,
+            over_since: None,
+            deadline,
+            watchdog,
+        }
+    }
+
+    /// The readiness barrier: waits until every process of the case reports
+    /// ready, up to startup_timeout_ms. In slices, so that a process that
+    /// exits before it is ready (a bad argument, a log directory it
+    /// refuses) fails the case now, not at the end of the timeout.
+    fn barrier(&mut self, control: &mut RunControl, external_pids: &mut Vec<u32>) -> Result<(), Error> {
+        let mut expected: Vec<SenderId> = self.procs.0.iter().map(|p| p.role.sender()).collect();
+        expected.extend(self.externals.iter().map(|x| x.sender));
+        let startup = Duration::from_secs_f64(self.spec.preset.sim.startup_timeout_s);
+        let t_ready = Instant::now();
+        loop {
+            let slice = startup.saturating_sub(t_ready.elapsed()).min(Duration::from_millis(100));
+            let r = control.wait_ready(&expected, slice);
+            note_external_pids(&self.externals, control, external_pids);
+            let exited = self.exited_before_ready(control);
+            match r {
+                Ok(()) => return Ok(()),
+                Err(RunControlError::NotReady { .. }) if exited.is_empty() && t_ready.elapsed() < startup => continue,
+                Err(e) => return Err(self.not_ready(control, e, &exited, startup)),
+            }
+        }
+    }
+
+    /// The processes that ended before the barrier was passed, each with
+    /// what it last wrote.
+    fn exited_before_ready(&mut self, control: &RunControl) -> Vec<String> {
+        let mut exited: Vec<String> = self
+            .procs
             .0
             .iter_mut()
             .filter_map(|p| match p.child.try_wait() {
@@ -297,319 +388,356 @@ fn run_inner(
             })
             .collect();
         // An external process that said hello and ended before it was ready.
-        for x in &externals {
+        for x in &self.externals {
             if let Some(pid) = x.pid(control).filter(|&pid| !crate::external::alive(pid)) {
                 if control.latest(x.sender).is_none_or(|s| s.state == 0) {
                     exited.push(format!("the external {} (pid {pid}) ended before it was ready (see its own output)", x.who));
                 }
             }
         }
-        match r {
-            Ok(()) => break,
-            Err(RunControlError::NotReady { .. }) if exited.is_empty() && t_ready.elapsed() < startup => continue,
-            Err(e) => {
-                // An external process still waiting for Start leaves now.
-                let _ = control.stop();
-                let not_joined: Vec<&External> = externals.iter().filter(|x| control.latest(x.sender).is_none_or(|s| s.state == 0)).collect();
-                let e = match e {
-                    RunControlError::NotReady { missing, .. } if !exited.is_empty() => format!("not ready: {missing}"),
-                    RunControlError::NotReady { .. } if exited.is_empty() && !not_joined.is_empty() => {
-                        let x = not_joined[0];
-                        return Err(spec.err(format!(
-                            "the external {} did not join within startup_timeout_ms = {}: start it with `{}` (its join file: {})",
-                            x.who,
-                            savgs_config::num(startup.as_secs_f64() * 1e3),
-                            x.command,
-                            x.join_file.display()
-                        )));
+        exited
+    }
+
+    /// The error of a barrier that was not passed.
+    fn not_ready(&self, control: &mut RunControl, e: RunControlError, exited: &[String], startup: Duration) -> Error {
+        let spec = self.spec;
+        // An external process still waiting for Start leaves now.
+        let _ = control.stop();
+        let not_joined: Vec<&External> = self.externals.iter().filter(|x| control.latest(x.sender).is_none_or(|s| s.state == 0)).collect();
+        let e = match e {
+            RunControlError::NotReady { missing, .. } if !exited.is_empty() => format!("not ready: {missing}"),
+            RunControlError::NotReady { .. } if exited.is_empty() && !not_joined.is_empty() => {
+                let x = not_joined[0];
+                return spec.err(format!(
+                    "the external {} did not join within startup_timeout_ms = {}: start it with `{}` (its join file: {})",
+                    x.who,
+                    savgs_config::num(startup.as_secs_f64() * 1e3),
+                    x.command,
+                    x.join_file.display()
+                ));
+            }
+            RunControlError::NotReady { missing, .. } => {
+                format!("not ready after {}: {missing}", savgs_config::num(startup.as_secs_f64()) + " s")
+            }
+            e => e.to_string(),
+        };
+        spec.err(format!("readiness barrier: {e}{}", if exited.is_empty() { String::new() } else { format!(" ({})", exited.join("; ")) }))
+    }
+
+    /// Supervises the started case until every process has exited, or the
+    /// grace period after the end of the run is spent.
+    fn supervise(&mut self, control: &mut RunControl, mut remote: Option<&mut crate::remote::Remote>) -> Result<(), Error> {
+        loop {
+            // 20 ms: how soon a dead process is seen, and the plant told (below).
+            control.wait(Duration::from_millis(20)).map_err(|e| self.spec.err(format!("status: {e}")))?;
+            // The plant's status as of this wait: every check below reads it.
+            let plant = control.latest(SenderId::Plant).copied();
+            if let Some(s) = plant.filter(|s| s.last_step != u64::MAX) {
+                self.spec.progress.set_position(s.last_step);
+            }
+            let run_over = plant.is_some_and(|s| s.state == ProcessState::Finished as u32);
+            self.pass_on_a_stop(control, run_over);
+            let over = run_over || self.stop_sent;
+            if over {
+                self.policy.over();
+            } else if let Some(ps) = &plant {
+                self.inject_due_faults(control, ps)?;
+                self.reset_silent(control, ps)?;
+            }
+            if let Some(r) = remote.as_deref_mut() {
+                if let Some((event, cut_off)) = tunnel_lost(self.spec, r, control, &mut self.procs.0, over)? {
+                    if cut_off {
+                        self.policy.cut_off(Role::Drive(r.corner));
                     }
-                    RunControlError::NotReady { missing, .. } => {
-                        format!("not ready after {}: {missing}", savgs_config::num(startup.as_secs_f64()) + " s")
-                    }
-                    e => e.to_string(),
-                };
-                return Err(spec
-                    .err(format!("readiness barrier: {e}{}", if exited.is_empty() { String::new() } else { format!(" ({})", exited.join("; ")) })));
+                    announce(self.spec, event);
+                }
+            }
+            self.watch_externals(control, plant.as_ref())?;
+            self.handle_exits(control)?;
+            let externals_exited = self.externals.iter().all(|x| x.pid(control).is_none_or(|pid| !crate::external::alive(pid)));
+            if self.procs.all_exited() && externals_exited {
+                return Ok(());
+            }
+            if over && self.grace_spent(control) {
+                return Ok(());
             }
         }
     }
-    control.start().map_err(|e| spec.err(format!("start: {e}")))?;
 
-    let mut interrupted = false;
-    let mut stop_sent = false;
-    let mut restarts = 0u64;
-    let mut given_up = 0u64;
-    let mut resets = 0u64;
-    let mut faults: Vec<Fault> = spec.faults.clone();
-    let mut fault_sent_after_step = None;
-    let mut over_since: Option<Instant> = None;
-    // Real time: the logger's last reported step and when it last moved.
-    let mut logger_moved: Option<(u64, Instant)> = None;
-    // How long a process may stay silent before it is reset, for the events.
-    let deadline = format!("lockstep_deadline_ms = {}", savgs_config::num(spec.preset.sim.lockstep_deadline_s * 1e3));
-    let watchdog = if spec.mode == Mode::Realtime {
-        format!("realtime_watchdog_ms = {}", savgs_config::num(spec.preset.sim.realtime_watchdog_s * 1e3))
-    } else {
-        deadline.clone()
-    };
-    loop {
-        // 20 ms: how soon a dead process is seen, and the plant told (below).
-        control.wait(Duration::from_millis(20)).map_err(|e| spec.err(format!("status: {e}")))?;
-        // The plant's status as of this wait: every check below reads it.
-        let plant_status = control.latest(SenderId::Plant).copied();
-        if let Some(s) = plant_status {
-            if s.last_step != u64::MAX {
-                spec.progress.set_position(s.last_step);
-            }
-        }
-        let run_over = plant_status.is_some_and(|s| s.state == ProcessState::Finished as u32);
-        // Ctrl-C reaches every process of the terminal's group at once: once
-        // it is seen, children exiting (some before others notice) is the
-        // stop, not a failure.
-        if spec.stop.load(Ordering::SeqCst) && !stop_sent {
-            interrupted = !run_over;
+    /// Ctrl-C reaches every process of the terminal's group at once: once
+    /// it is seen, children exiting (some before others notice) is the
+    /// stop, not a failure.
+    fn pass_on_a_stop(&mut self, control: &mut RunControl, run_over: bool) {
+        if self.spec.stop.load(Ordering::SeqCst) && !self.stop_sent {
+            self.interrupted = !run_over;
             let _ = control.stop();
-            stop_sent = true;
+            self.stop_sent = true;
         }
-        // `savgs fault`: the signal, once the plant reports the fault's step.
-        let due: Vec<Fault> = match plant_status {
-            Some(ps) if !stop_sent && !run_over && ps.last_step != u64::MAX => faults.iter().copied().filter(|f| ps.last_step >= f.at_step).collect(),
-            _ => Vec::new(),
-        };
-        faults.retain(|f| !due.contains(f));
+    }
+
+    /// `savgs fault`: the signal, once the plant reports the fault's step.
+    fn inject_due_faults(&mut self, control: &RunControl, ps: &StatusSample) -> Result<(), Error> {
+        if ps.last_step == u64::MAX {
+            return Ok(());
+        }
+        let spec = self.spec;
+        let due: Vec<Fault> = self.faults.iter().copied().filter(|f| ps.last_step >= f.at_step).collect();
+        self.faults.retain(|f| !due.contains(f));
         for f in due {
-            if let Some(ps) = plant_status {
-                if let Some(p) = procs.0.iter_mut().find(|p| p.sender == f.target && p.done.is_none()) {
-                    p.child.signal(f.signal.signo()).map_err(|e| spec.err(format!("fault: cannot signal {}: {e}", p.who)))?;
-                    fault_sent_after_step = fault_sent_after_step.or(Some(ps.last_step));
-                    if !sim_faults.is_empty() && f.signal == crate::cli::FaultSignal::Stop {
-                        // The plant holds until the target is gone: a hung
-                        // one is reported once it is seen stopped (a killed
-                        // one when its exit is seen, below).
-                        wait_stopped(p).map_err(|e| spec.err(format!("fault: {}: {e}", p.who)))?;
-                        control.source_lost(p.sender, p.incarnation).map_err(|e| spec.err(format!("telling the plant that {} hangs: {e}", p.who)))?;
-                    }
-                    announce(
-                        spec,
-                        format!(
-                            "case {}: fault injected: {} to {} (incarnation {}) after plant step {}",
-                            spec.suspension.name(),
-                            f.signal.name(),
-                            p.who,
-                            p.incarnation,
-                            ps.last_step
-                        ),
-                    );
-                }
+            let Some(p) = self.procs.0.iter_mut().find(|p| p.role.sender() == f.target && p.done.is_none()) else { continue };
+            p.child.signal(f.signal.signo()).map_err(|e| spec.err(format!("fault: cannot signal {}: {e}", p.who)))?;
+            self.fault_sent_after_step = self.fault_sent_after_step.or(Some(ps.last_step));
+            if !self.lines.sim_faults.is_empty() && f.signal == crate::cli::FaultSignal::Stop {
+                // The plant holds until the target is gone: a hung one is
+                // reported once it is seen stopped (a killed one when its
+                // exit is seen, in `handle_exits`).
+                wait_stopped(p).map_err(|e| spec.err(format!("fault: {}: {e}", p.who)))?;
+                control.source_lost(p.role.sender(), p.incarnation).map_err(|e| spec.err(format!("telling the plant that {} hangs: {e}", p.who)))?;
             }
+            announce(
+                spec,
+                format!(
+                    "case {}: fault injected: {} to {} (incarnation {}) after plant step {}",
+                    spec.suspension.name(),
+                    f.signal.name(),
+                    p.who,
+                    p.incarnation,
+                    ps.last_step
+                ),
+            );
         }
-        // A drive or the supervisor that the plant declared lost (deadline
-        // or real-time watchdog) while its process still runs is hung or
-        // too slow; the plant ignores it until a higher incarnation
-        // answers. Reset it, as a watchdog resets an ECU: SIGKILL here, and
-        // the loop below restarts it like any process that died.
-        //
-        // The logger likewise. In lock-step the plant reports the logger it
-        // waited a whole deadline for in vain. In real time the plant never
-        // waits for it, so this loop watches it: a logger whose progress
-        // has not moved for lockstep_deadline_ms while the plant ran more
-        // than the back-pressure window ahead of it is stalled.
-        let mut logger_stalled = false;
-        if spec.mode == Mode::Realtime && !stop_sent && !run_over {
-            if let (Some(ls), Some(ps)) = (control.latest(SenderId::Logger).copied(), plant_status) {
-                let now = Instant::now();
-                if logger_moved.is_none_or(|(s, _)| s != ls.last_step) {
-                    logger_moved = Some((ls.last_step, now));
-                }
-                let (s, since) = logger_moved.expect("set above");
-                let ahead = ps.last_step != u64::MAX && (s == u64::MAX || ps.last_step > s + savgs_shell::actors::LOG_WINDOW);
-                if ahead && now - since > Duration::from_secs_f64(spec.preset.sim.lockstep_deadline_s) {
-                    logger_stalled = procs.0.iter().any(|p| p.sender == SenderId::Logger && p.incarnation == ls.header.incarnation);
-                    logger_moved = None;
-                }
+        Ok(())
+    }
+
+    /// A drive or the supervisor that the plant declared lost (deadline or
+    /// real-time watchdog) while its process still runs is hung or too
+    /// slow; the plant ignores it until a higher incarnation answers. Reset
+    /// it, as a watchdog resets an ECU: SIGKILL here, and `handle_exits`
+    /// restarts it like any process that died.
+    ///
+    /// The logger likewise. In lock-step the plant reports the logger it
+    /// waited a whole deadline for in vain. In real time the plant never
+    /// waits for it, so [`StallWatch`] watches it here.
+    fn reset_silent(&mut self, control: &RunControl, ps: &StatusSample) -> Result<(), Error> {
+        let spec = self.spec;
+        let logger_stalled = match control.latest(SenderId::Logger) {
+            Some(ls) if spec.mode == Mode::Realtime => {
+                self.stall.observe(ls.last_step, ps.last_step, Instant::now()).then_some(ls.header.incarnation)
             }
-        }
-        if !stop_sent && !run_over {
-            if let Some(ps) = plant_status {
-                for p in &mut procs.0 {
-                    // The incarnation the plant last gave up on, per role.
-                    let lost = match p.sender {
-                        SenderId::Supervisor => ps.lost_supervisor_incarnation,
-                        SenderId::Logger => ps.logger_stalled_incarnation,
-                        s => s.corner_index().map_or(0, |c| ps.lost_drive_incarnation[c]),
-                    };
-                    let why = if p.sender == SenderId::Logger && (lost == p.incarnation || logger_stalled) {
-                        format!("stalled while still running (no progress for {deadline})")
-                    } else if p.sender != SenderId::Logger && lost == p.incarnation {
-                        format!("was declared lost by the plant while still running (silent for {watchdog})")
-                    } else {
-                        continue;
-                    };
-                    if p.done.is_some() || !matches!(p.child.try_wait(), Ok(None)) {
-                        continue;
-                    }
-                    resets += 1;
-                    let last = last_status(control.latest(p.sender), p.incarnation);
-                    announce(
-                        spec,
-                        format!("case {}: {} (incarnation {}) {why}{last}: killed, to be restarted", spec.suspension.name(), p.who, p.incarnation),
-                    );
-                    p.child.kill().map_err(|e| spec.err(format!("{}: reset: {e}", p.who)))?;
-                }
-            }
-        }
-        if let Some(r) = remote.as_deref_mut() {
-            if let Some((event, cut_off)) = tunnel_lost(spec, r, control, &mut procs.0, stop_sent || run_over)? {
-                given_up += u64::from(cut_off);
-                announce(spec, event);
-            }
-        }
-        for x in &mut externals {
-            if x.gone || stop_sent || run_over {
+            _ => None,
+        };
+        for p in &mut self.procs.0 {
+            if p.done.is_some() || !matches!(p.child.try_wait(), Ok(None)) {
                 continue;
             }
-            let lost_by_plant = plant_status.is_some_and(|ps| match x.sender {
-                SenderId::Supervisor => ps.lost_supervisor_incarnation == 1,
-                s => s.corner_index().is_some_and(|c| ps.lost_drive_incarnation[c] == 1),
-            });
+            let mut reset = self.policy.declared_lost(p.role, lost_incarnation(p.role, ps));
+            if let (None, Role::Logger, Some(incarnation)) = (reset, p.role, logger_stalled) {
+                reset = self.policy.logger_stalled(incarnation);
+            }
+            let Some(reset) = reset else { continue };
+            let why = match reset.why {
+                Silence::Stalled => format!("stalled while still running (no progress for {})", self.deadline),
+                Silence::DeclaredLost => format!("was declared lost by the plant while still running (silent for {})", self.watchdog),
+            };
+            let last = last_status(control.latest(p.role.sender()), p.incarnation);
+            announce(
+                spec,
+                format!("case {}: {} (incarnation {}) {why}{last}: killed, to be restarted", spec.suspension.name(), p.who, p.incarnation),
+            );
+            p.child.kill().map_err(|e| spec.err(format!("{}: reset: {e}", p.who)))?;
+        }
+        Ok(())
+    }
+
+    /// An external process that died or that the plant declared lost is
+    /// given up: savgs did not start it, so it cannot start it again.
+    fn watch_externals(&mut self, control: &RunControl, plant: Option<&StatusSample>) -> Result<(), Error> {
+        let spec = self.spec;
+        for x in &self.externals {
+            let Some(role) = Role::of_sender(x.sender) else { continue };
+            let lost_by_plant = plant.is_some_and(|ps| lost_incarnation(role, ps) == 1);
             let dead = x.pid(control).is_some_and(|pid| !crate::external::alive(pid));
             if !(dead || lost_by_plant) {
                 continue;
             }
-            x.gone = true;
-            given_up += 1;
-            let what = if x.sender == SenderId::Supervisor {
-                "the drives ramp to rotation 0 and hold without references"
-            } else {
-                "its corner stays unpowered"
-            };
-            let how = if dead {
-                // A dead process makes no samples: the plant takes it as lost now.
-                control.source_lost(x.sender, 1).map_err(|e| spec.err(format!("telling the plant that {} died: {e}", x.who)))?;
-                "exited".to_string()
-            } else {
-                format!("was declared lost by the plant while still running (silent for {watchdog})")
+            let Some(gone) = self.policy.external_gone(role, dead) else { continue };
+            let how = match gone.tell_plant_lost {
+                Some(incarnation) => {
+                    // A dead process makes no samples: the plant takes it as lost now.
+                    control.source_lost(x.sender, incarnation).map_err(|e| spec.err(format!("telling the plant that {} died: {e}", x.who)))?;
+                    "exited".to_string()
+                }
+                None => format!("was declared lost by the plant while still running (silent for {})", self.watchdog),
             };
             let pid = x.pid(control).map_or("unknown".to_string(), |p| p.to_string());
             announce(
                 spec,
                 format!(
-                    "case {}: the external {} (pid {pid}) {how}; not restarted or reset (savgs did not start it, so it cannot start it again): {what} for the rest of the run",
+                    "case {}: the external {} (pid {pid}) {how}; not restarted or reset (savgs did not start it, so it cannot start it again): {} for the rest of the run",
                     spec.suspension.name(),
-                    x.who
+                    x.who,
+                    role.fail_safe()
                 ),
             );
         }
-        for p in &mut procs.0 {
+        Ok(())
+    }
+
+    /// Each process that exited since the last look: as the policy says,
+    /// the plant told, and the process restarted, given up or the run
+    /// failed.
+    fn handle_exits(&mut self, control: &RunControl) -> Result<(), Error> {
+        let spec = self.spec;
+        let max_restarts = spec.preset.sim.max_restarts;
+        for p in &mut self.procs.0 {
             if p.done.is_some() {
                 continue;
             }
             let Ok(Some(status)) = p.child.try_wait() else { continue };
             p.done = Some(status);
-            if status.success() || stop_sent || run_over {
-                continue;
+            let on_exit = self.policy.exited(p.role, status.success());
+            if let Some(incarnation) = on_exit.tell_plant_lost {
+                // A dead drive makes no torque and a dead supervisor no
+                // references: the plant takes them as lost now, not at the deadline.
+                control.source_lost(p.role.sender(), incarnation).map_err(|e| spec.err(format!("telling the plant that {} died: {e}", p.who)))?;
             }
-            let tail = p.tail();
-            // A dead drive makes no torque and a dead supervisor no
-            // references: the plant takes them as lost now, not at the deadline.
-            if matches!(p.bin, "savgs-drive" | "savgs-supervisor") {
-                control.source_lost(p.sender, p.incarnation).map_err(|e| spec.err(format!("telling the plant that {} died: {e}", p.who)))?;
-            }
-            let exhausted = p.restarts >= spec.preset.sim.max_restarts;
-            if exhausted && matches!(p.bin, "savgs-drive" | "savgs-supervisor") {
-                // Fail-safe for the rest of the run: the plant has it as lost.
-                given_up += 1;
-                let what =
-                    if p.bin == "savgs-drive" { "its corner stays unpowered" } else { "the drives ramp to rotation 0 and hold without references" };
-                let event = format!(
-                    "case {}: {} exited with {status}; not restarted (max_restarts = {} reached): {what} for the rest of the run (see {})",
-                    spec.suspension.name(),
-                    p.who,
-                    spec.preset.sim.max_restarts,
-                    p.log.display()
-                );
-                announce(spec, event);
-                continue;
-            }
-            if p.bin == "savgs-plant" || exhausted {
-                let why = if p.bin == "savgs-plant" {
-                    "the plant is the time master".to_string()
-                } else {
-                    format!("max_restarts = {} reached; the recording would be incomplete", spec.preset.sim.max_restarts)
-                };
-                let statuses: Vec<String> = control.statuses().map(savgs_shell::control::describe).collect();
-                return Err(spec.err(format!(
-                    "{} exited with {status}: {tail} ({why}; its log: {}); process states: {}; the log up to the failure is in {}",
-                    p.who,
-                    p.log.display(),
-                    statuses.join("; "),
-                    log_dir.display()
-                )));
-            }
-            p.restarts += 1;
-            p.incarnation += 1;
-            restarts += 1;
-            p.child = Proc::spawn(&launcher, p.bin, &p.args, p.incarnation, &p.log).map_err(|e| spec.err(format!("{}: restart: {e}", p.who)))?;
-            p.done = None;
-            p.pin_logger(spec)?;
-            let meanwhile = match p.bin {
-                "savgs-drive" => "its corner runs unpowered meanwhile",
-                "savgs-supervisor" => "the drives ramp towards rotation 0 meanwhile",
-                _ => "the logger records the lost span as a gap",
-            };
-            let event = format!(
-                "case {}: {} exited with {status}; restarted as incarnation {} ({meanwhile}; see {})",
-                spec.suspension.name(),
-                p.who,
-                p.incarnation,
-                p.log.display()
-            );
-            announce(spec, event);
-        }
-        let externals_exited = externals.iter().all(|x| x.pid(control).is_none_or(|pid| !crate::external::alive(pid)));
-        if procs.all_exited() && externals_exited {
-            break;
-        }
-        // Once the run is over (the plant finished, or a stop was sent),
-        // every process has GRACE to exit. One that does not (hung, or
-        // SIGSTOPped after the plant's last step) is stopped: SIGTERM, then
-        // SIGKILL after another GRACE, so that the case never waits forever.
-        if run_over || stop_sent {
-            let since = *over_since.get_or_insert_with(Instant::now);
-            if since.elapsed() > GRACE {
-                for p in procs.0.iter_mut() {
-                    if p.done.is_none() && matches!(p.child.try_wait(), Ok(None)) {
-                        announce(
-                            spec,
-                            format!("case {}: {} still running {} s after the run ended: stopped", spec.suspension.name(), p.who, GRACE.as_secs()),
-                        );
-                    }
+            match on_exit.next {
+                Next::Nothing => {}
+                Next::GiveUp => announce(
+                    spec,
+                    format!(
+                        "case {}: {} exited with {status}; not restarted (max_restarts = {max_restarts} reached): {} for the rest of the run (see {})",
+                        spec.suspension.name(),
+                        p.who,
+                        p.role.fail_safe(),
+                        p.log.display()
+                    ),
+                ),
+                Next::Fail(why) => {
+                    let why = match why {
+                        Failure::TimeMaster => "the plant is the time master".to_string(),
+                        Failure::Exhausted => format!("max_restarts = {max_restarts} reached; the recording would be incomplete"),
+                    };
+                    let statuses: Vec<String> = control.statuses().map(savgs_shell::control::describe).collect();
+                    return Err(spec.err(format!(
+                        "{} exited with {status}: {} ({why}; its log: {}); process states: {}; the log up to the failure is in {}",
+                        p.who,
+                        p.tail(),
+                        p.log.display(),
+                        statuses.join("; "),
+                        spec.log_dir().display()
+                    )));
                 }
-                for x in &externals {
-                    if let Some(pid) = x.pid(control).filter(|&pid| crate::external::alive(pid)) {
-                        announce(
-                            spec,
-                            format!(
-                                "case {}: the external {} (pid {pid}) still running {} s after the Stop: left alone (savgs does not stop a process it did not start)",
-                                spec.suspension.name(),
-                                x.who,
-                                GRACE.as_secs()
-                            ),
-                        );
-                    }
+                Next::Restart { incarnation } => {
+                    p.incarnation = incarnation;
+                    p.child = Proc::spawn(self.launcher, p.role, &p.args, incarnation, &p.log)
+                        .map_err(|e| spec.err(format!("{}: restart: {e}", p.who)))?;
+                    p.done = None;
+                    p.pin_logger(spec)?;
+                    announce(
+                        spec,
+                        format!(
+                            "case {}: {} exited with {status}; restarted as incarnation {incarnation} ({}; see {})",
+                            spec.suspension.name(),
+                            p.who,
+                            p.role.meanwhile(),
+                            p.log.display()
+                        ),
+                    );
                 }
-                procs.shutdown(GRACE);
-                break;
             }
         }
+        Ok(())
     }
-    control.poll().map_err(|e| spec.err(format!("status: {e}")))?;
-    let plant = control.latest(SenderId::Plant).copied();
-    // A plant that stopped before its last step was stopped: by Ctrl-C
-    // (its SIGINT reaches the children too, and they may all have exited
-    // before this process's handler ran) or by a signal from elsewhere.
-    let plant_last = plant.map(|s| s.last_step).filter(|&l| l != u64::MAX);
-    if plant_last.is_none_or(|l| l < spec.steps) && !interrupted {
+
+    /// Once the run is over (the plant finished, or a stop was sent),
+    /// every process has GRACE to exit. One that does not (hung, or
+    /// SIGSTOPped after the plant's last step) is stopped: SIGTERM, then
+    /// SIGKILL after another GRACE, so that the case never waits forever.
+    /// True once that was done.
+    fn grace_spent(&mut self, control: &RunControl) -> bool {
+        let spec = self.spec;
+        let since = *self.over_since.get_or_insert_with(Instant::now);
+        if since.elapsed() <= GRACE {
+            return false;
+        }
+        for p in self.procs.0.iter_mut() {
+            if p.done.is_none() && matches!(p.child.try_wait(), Ok(None)) {
+                announce(
+                    spec,
+                    format!("case {}: {} still running {} s after the run ended: stopped", spec.suspension.name(), p.who, GRACE.as_secs()),
+                );
+            }
+        }
+        for x in &self.externals {
+            if let Some(pid) = x.pid(control).filter(|&pid| crate::external::alive(pid)) {
+                announce(
+                    spec,
+                    format!(
+                        "case {}: the external {} (pid {pid}) still running {} s after the Stop: left alone (savgs does not stop a process it did not start)",
+                        spec.suspension.name(),
+                        x.who,
+                        GRACE.as_secs()
+                    ),
+                );
+            }
+        }
+        self.procs.shutdown(GRACE);
+        true
+    }
+
+    /// The case's outcome, once every process has ended: the plant's last
+    /// step checked, the log's manifest read, the counts and latencies.
+    fn outcome(mut self, control: &mut RunControl, t0: Instant) -> Result<CaseOutcome, Error> {
+        let spec = self.spec;
+        let log_dir = spec.log_dir();
+        control.poll().map_err(|e| spec.err(format!("status: {e}")))?;
+        let plant = control.latest(SenderId::Plant).copied();
+        self.check_plant_end(plant.as_ref())?;
+        let (deadline_misses, unnotified_samples) = misses(control, plant.as_ref());
+        let manifest = Manifest::read(&log_dir).map_err(|e| Error::Log { path: log_dir.clone(), message: e.to_string() })?;
+        let (samples_expected, samples_recorded) = sample_counts(&manifest);
+        if !self.interrupted && !manifest.finished {
+            return Err(spec.err(format!("the logger did not finish its log in {}", log_dir.display())));
+        }
+        spec.progress.set_position(spec.steps);
+        let (supervisor_answer_us, drive_answer_us) =
+            if spec.suspension.is_active() { answer_latencies(&log_dir)? } else { (None, Default::default()) };
+        let counts = self.policy.counts();
+        Ok(CaseOutcome {
+            fault_sent_after_step: self.fault_sent_after_step,
+            log_dir,
+            interrupted: self.interrupted,
+            meta: RunMeta {
+                mode: self.lines.mode.into(),
+                actuator_rate_hz: spec.preset.sim.actuator_rate_hz,
+                wall_time_s: t0.elapsed().as_secs_f64(),
+                samples_expected,
+                samples_recorded,
+                deadline_misses,
+                process_restarts: counts.restarts,
+                processes_given_up: counts.given_up,
+                processes_reset: counts.resets,
+                unnotified_samples,
+                rt: self.lines.rt.clone(),
+                external: self.externals.iter().map(|x| crate::external::role_file_name(x.sender)).collect(),
+                supervisor_answer_us,
+                drive_answer_us,
+                remote: spec.remote.map(|c| format!("drive-{}", c.name())).into_iter().collect(),
+            },
+        })
+    }
+
+    /// A plant that stopped before its last step was stopped: by Ctrl-C
+    /// (its SIGINT reaches the children too, and they may all have exited
+    /// before this process's handler ran; the run is then interrupted) or
+    /// by a signal from elsewhere (an error).
+    fn check_plant_end(&mut self, plant: Option<&StatusSample>) -> Result<(), Error> {
+        let spec = self.spec;
+        let plant_last = plant.map(|s| s.last_step).filter(|&l| l != u64::MAX);
+        if plant_last.is_some_and(|l| l >= spec.steps) || self.interrupted {
+            return Ok(());
+        }
         let t = Instant::now();
         while !spec.stop.load(Ordering::SeqCst) && t.elapsed() < Duration::from_millis(500) {
             std::thread::sleep(Duration::from_millis(10));
@@ -619,59 +747,41 @@ fn run_inner(
                 "the plant stopped at step {} of {} without a stop request from here (a signal from outside?); the log up to there is in {}",
                 plant_last.map_or("none".to_string(), |l| l.to_string()),
                 spec.steps,
-                log_dir.display()
+                spec.log_dir().display()
             )));
         }
-        interrupted = true;
+        self.interrupted = true;
+        Ok(())
     }
+}
+
+/// The run's deadline misses (every late or lost sample the plant and the
+/// drives counted) and its samples found only after a wait's timeout.
+fn misses(control: &RunControl, plant: Option<&StatusSample>) -> (u64, u64) {
     let mut deadline_misses = plant
         .map(|s| s.deadline_misses + s.lost_drive_samples.iter().sum::<u64>() + s.lost_reference_samples + s.logger_waits_timed_out)
         .unwrap_or(0);
     let mut unnotified_samples = 0;
     for c in Corner::ALL {
-        if let Some(s) = control.latest(SenderId::drive(c as usize).expect("corner")) {
+        if let Some(s) = control.latest(Role::Drive(c).sender()) {
             deadline_misses += s.lost_reference_samples;
             unnotified_samples += s.unnotified_samples;
         }
     }
     unnotified_samples += control.latest(SenderId::Supervisor).map_or(0, |s| s.unnotified_samples);
-    let manifest = Manifest::read(&log_dir).map_err(|e| Error::Log { path: log_dir.clone(), message: e.to_string() })?;
-    let (samples_expected, samples_recorded) = sample_counts(&manifest);
-    if !interrupted && !manifest.finished {
-        return Err(spec.err(format!("the logger did not finish its log in {}", log_dir.display())));
-    }
-    spec.progress.set_position(spec.steps);
-    let supervisor_answer_us = if spec.suspension.is_active() { answer_us(&log_dir, "supervisor")? } else { None };
-    let mut drive_answer_us = std::collections::BTreeMap::new();
-    if spec.suspension.is_active() {
-        for c in Corner::ALL {
-            if let Some(a) = answer_us(&log_dir, &format!("drive-{}", c.name()))? {
-                drive_answer_us.insert(c.name().to_string(), a);
-            }
+    (deadline_misses, unnotified_samples)
+}
+
+/// The answer latencies of the supervisor and of each drive that answered.
+fn answer_latencies(log_dir: &Path) -> Result<(Option<[f64; 3]>, std::collections::BTreeMap<String, [f64; 3]>), Error> {
+    let supervisor = answer_us(log_dir, "supervisor")?;
+    let mut drives = std::collections::BTreeMap::new();
+    for c in Corner::ALL {
+        if let Some(a) = answer_us(log_dir, &format!("drive-{}", c.name()))? {
+            drives.insert(c.name().to_string(), a);
         }
     }
-    Ok(CaseOutcome {
-        fault_sent_after_step,
-        log_dir,
-        interrupted,
-        meta: RunMeta {
-            mode: mode.into(),
-            actuator_rate_hz: spec.preset.sim.actuator_rate_hz,
-            wall_time_s: t0.elapsed().as_secs_f64(),
-            samples_expected,
-            samples_recorded,
-            deadline_misses,
-            process_restarts: restarts,
-            processes_given_up: given_up,
-            processes_reset: resets,
-            unnotified_samples,
-            rt,
-            external: externals.iter().map(|x| crate::external::role_file_name(x.sender)).collect(),
-            supervisor_answer_us,
-            drive_answer_us,
-            remote: spec.remote.map(|c| format!("drive-{}", c.name())).into_iter().collect(),
-        },
-    })
+    Ok((supervisor, drives))
 }
 
 /// The answer latency of the supervisor or a drive (`stream`) from the log:
@@ -709,7 +819,7 @@ fn tunnel_lost(
         return Ok(None);
     }
     let sender = SenderId::drive(remote.corner as usize).expect("corner");
-    let Some(p) = procs.iter_mut().find(|p| p.sender == sender && p.done.is_none()) else {
+    let Some(p) = procs.iter_mut().find(|p| p.role.sender() == sender && p.done.is_none()) else {
         return Ok(Some((format!("case {}: {what}", spec.suspension.name()), false)));
     };
     control.source_lost(sender, p.incarnation).map_err(|e| spec.err(format!("telling the plant that {} is cut off: {e}", p.who)))?;
@@ -742,8 +852,6 @@ struct External {
     /// What to start it with (printed, and named on a time-out).
     command: String,
     join_file: PathBuf,
-    /// Declared lost or dead (announced once; never restarted).
-    gone: bool,
 }
 
 impl External {
@@ -766,7 +874,7 @@ impl External {
             spec.progress.println(line);
         }
         note_event(&spec.case_dir, &format!("case {}: the {who} is external (started by the user: `{command}`)", spec.suspension.name()));
-        Ok(External { who, sender, command, join_file, gone: false })
+        Ok(External { who, sender, command, join_file })
     }
 
     /// Its pid, from its hello.
@@ -792,16 +900,6 @@ fn note_event(case_dir: &Path, event: &str) {
     use std::io::Write;
     if let Ok(mut f) = std::fs::OpenOptions::new().create(true).append(true).open(case_dir.join("events.log")) {
         let _ = writeln!(f, "{} {event}", paths::utc_stamp());
-    }
-}
-
-impl Proc {
-    /// The logger takes no --cpu: with --pin-cpu it is pinned from here.
-    fn pin_logger(&self, spec: &CaseSpec) -> Result<(), Error> {
-        if let (Some(cpu), true, Some(pid)) = (spec.pin_cpu, self.bin == "savgs-logger", self.child.pid()) {
-            pin(pid as libc::pid_t, cpu).map_err(|e| spec.err(format!("logger: cannot pin to CPU {cpu}: {e}")))?;
-        }
-        Ok(())
     }
 }
 

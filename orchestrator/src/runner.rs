@@ -149,7 +149,7 @@ pub fn sample_counts(m: &Manifest) -> (u64, u64) {
 
 pub fn run_case(spec: &CaseSpec) -> Result<CaseOutcome, Error> {
     if let Some(cpu) = spec.pin_cpu {
-        crate::pipeline::pin(0, cpu).map_err(|e| spec.err(format!("orchestrator: cannot pin to CPU {cpu}: {e}")))?;
+        savgs_shell::rt::pin_process_to_cpu(0, cpu).map_err(|e| spec.err(format!("orchestrator: cannot pin to CPU {cpu}: {e}")))?;
     }
     match spec.mode {
         Mode::InProcess if spec.null_model => Err(spec.err("--null-model needs a pipeline mode")),

@@ -29,6 +29,7 @@
 //! MCL_CURRENT | MCL_FUTURE), where memory can be locked without a limit.
 
 use crate::error::Error;
+use crate::role::Role;
 use savgs_shell::rt::{self, Policy, Sched};
 use std::ffi::OsString;
 
@@ -76,13 +77,13 @@ impl Roles {
         Roles { plant: at(0), drive: at(1), supervisor: at(2), logger: at(3) }
     }
 
-    /// The role of a process binary.
-    pub fn of_bin(&self, bin: &str) -> Sched {
-        match bin {
-            "savgs-plant" => self.plant,
-            "savgs-drive" => self.drive,
-            "savgs-supervisor" => self.supervisor,
-            _ => self.logger,
+    /// The policy and priority of a role's process.
+    pub fn of_role(&self, role: Role) -> Sched {
+        match role {
+            Role::Plant => self.plant,
+            Role::Drive(_) => self.drive,
+            Role::Supervisor => self.supervisor,
+            Role::Logger => self.logger,
         }
     }
 }
@@ -148,9 +149,9 @@ impl RtPlan {
         self.priorities.plant
     }
 
-    /// The arguments that condition process `bin`.
-    pub fn process_args(&self, bin: &str) -> Vec<OsString> {
-        let mut a: Vec<OsString> = vec!["--sched".into(), self.priorities.of_bin(bin).to_string().into()];
+    /// The arguments that condition the process of `role`.
+    pub fn process_args(&self, role: Role) -> Vec<OsString> {
+        let mut a: Vec<OsString> = vec!["--sched".into(), self.priorities.of_role(role).to_string().into()];
         a.extend(["--timer-slack-ns".into(), self.timer_slack_ns.to_string().into()]);
         if self.memory_locked {
             a.push("--lock-memory".into());
@@ -254,7 +255,7 @@ mod tests {
         let r = Roles::of(parse_sched("fifo").unwrap());
         assert_eq!((r.plant.priority, r.drive.priority, r.supervisor.priority), (DEFAULT_PRIORITY, DEFAULT_PRIORITY - 1, DEFAULT_PRIORITY - 2));
         assert_eq!(r.logger.priority, DEFAULT_PRIORITY - 3);
-        assert_eq!(r.of_bin("savgs-drive"), r.drive);
+        assert_eq!(r.of_role(Role::Drive(savgs_config::Corner::RearLeft)), r.drive);
         let o = Roles::of(Sched::OTHER);
         assert!([o.plant, o.drive, o.supervisor, o.logger].iter().all(|s| *s == Sched::OTHER));
         assert!(parse_sched("rr:3").is_err());
@@ -264,7 +265,7 @@ mod tests {
     #[test]
     fn plan_arguments_and_json() {
         let plan = RtPlan::new(parse_sched("fifo:60").unwrap(), true);
-        let args: Vec<String> = plan.process_args("savgs-supervisor").iter().map(|a| a.to_string_lossy().into_owned()).collect();
+        let args: Vec<String> = plan.process_args(Role::Supervisor).iter().map(|a| a.to_string_lossy().into_owned()).collect();
         assert_eq!(args, ["--sched", "fifo:58", "--timer-slack-ns", "1", "--lock-memory"]);
         let json = serde_json::to_value(&plan).unwrap();
         assert_eq!(json["priorities"]["plant"], "fifo:60");

@@ -163,50 +163,6 @@ macro_rules! from_env {
 }
 from_env!(PlantArgs, DriveArgs, SupervisorArgs);
 
-impl CommonArgs {
-    /// The arguments as a command line, for the launcher.
-    pub fn to_args(&self) -> Vec<String> {
-        let mut a = vec![
-            "--run-id".into(),
-            self.run_id.clone(),
-            "--preset".into(),
-            self.preset.display().to_string(),
-            "--maneuver".into(),
-            self.maneuver.display().to_string(),
-            "--mode".into(),
-            match self.mode {
-                Mode::Lockstep => "lockstep".into(),
-                Mode::Realtime => "realtime".into(),
-            },
-            "--case".into(),
-            match self.case {
-                CaseArg::Passive => "passive".into(),
-                CaseArg::Savgs => "savgs".into(),
-                CaseArg::SavgsOffset => "savgs-offset".into(),
-            },
-            "--incarnation".into(),
-            self.incarnation.to_string(),
-        ];
-        if let Some(host) = &self.host {
-            a.extend(["--host".into(), host.clone()]);
-        }
-        if let Some(cpu) = self.cpu {
-            a.extend(["--cpu".into(), cpu.to_string()]);
-        }
-        if let Some(steps) = self.steps {
-            a.extend(["--steps".into(), steps.to_string()]);
-        }
-        if self.null_model {
-            a.push("--null-model".into());
-        }
-        for f in &self.sim_faults {
-            a.extend(["--sim-fault".into(), f.to_arg()]);
-        }
-        a.extend(self.rt.to_args());
-        a
-    }
-}
-
 /// Why a process stopped with an error. Displayed as one line naming the
 /// process: `drive RL: ...`.
 #[derive(Debug, thiserror::Error)]

@@ -254,24 +254,17 @@ impl RtArgs {
     pub fn conditioning(&self) -> Conditioning {
         Conditioning { sched: self.sched, lock_memory: self.lock_memory, timer_slack_ns: self.timer_slack_ns }
     }
-
-    /// The arguments as a command line.
-    pub fn to_args(&self) -> Vec<String> {
-        let mut a = vec!["--sched".to_string(), self.sched.to_string()];
-        if self.lock_memory {
-            a.push("--lock-memory".into());
-        }
-        if let Some(ns) = self.timer_slack_ns {
-            a.extend(["--timer-slack-ns".into(), ns.to_string()]);
-        }
-        a
-    }
 }
 
 /// Pins the calling process (all its future threads) to `cpu`.
 pub fn pin_to_cpu(cpu: usize) -> Result<(), String> {
+    pin_process_to_cpu(0, cpu).map_err(|e| e.to_string())
+}
+
+/// Pins process `pid` (0: the calling one) to `cpu`.
+pub fn pin_process_to_cpu(pid: libc::pid_t, cpu: usize) -> std::io::Result<()> {
     if cpu >= libc::CPU_SETSIZE as usize {
-        return Err(format!("CPU index out of range (CPU_SETSIZE {})", libc::CPU_SETSIZE));
+        return Err(std::io::Error::new(std::io::ErrorKind::InvalidInput, format!("CPU index out of range (CPU_SETSIZE {})", libc::CPU_SETSIZE)));
     }
     // SAFETY: the cpu_set_t is zeroed then filled by the libc macros; the
     // pointer and size passed to sched_setaffinity describe it exactly.
@@ -279,8 +272,8 @@ pub fn pin_to_cpu(cpu: usize) -> Result<(), String> {
         let mut set: libc::cpu_set_t = std::mem::zeroed();
         libc::CPU_ZERO(&mut set);
         libc::CPU_SET(cpu, &mut set);
-        if libc::sched_setaffinity(0, std::mem::size_of::<libc::cpu_set_t>(), &set) != 0 {
-            return Err(std::io::Error::last_os_error().to_string());
+        if libc::sched_setaffinity(pid, std::mem::size_of::<libc::cpu_set_t>(), &set) != 0 {
+            return Err(std::io::Error::last_os_error());
         }
     }
     Ok(())
