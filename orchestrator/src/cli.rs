@@ -119,8 +119,10 @@ fn parse_override(s: &str) -> Result<Override, String> {
     })
 }
 
+/// What a run-like command runs: a manoeuvre, or its first seconds, for
+/// each of several suspensions, in one mode.
 #[derive(Debug, Clone, Args)]
-pub struct RunArgs {
+pub struct CaseArgs {
     /// A shipped manoeuvre (m1, m2) or a path to a manoeuvre file.
     #[arg(long, default_value = "m1", value_name = "m1|m2|PATH")]
     pub maneuver: String,
@@ -132,8 +134,11 @@ pub struct RunArgs {
     pub suspension: Vec<Suspension>,
     #[arg(long, value_enum, default_value = "lockstep")]
     pub mode: Mode,
-    #[command(flatten)]
-    pub common: CommonOut,
+}
+
+/// Where and how the processes of a pipeline run are scheduled.
+#[derive(Debug, Clone, Args)]
+pub struct ProcessArgs {
     /// Pin every process of the run to this CPU.
     #[arg(long, value_name = "N", value_parser = parse_cpu)]
     pub pin_cpu: Option<usize>,
@@ -145,6 +150,16 @@ pub struct RunArgs {
     /// realtime. See docs/realtime-policy.md.
     #[arg(long, value_name = "other|fifo[:PRIO]|rr[:PRIO]", default_value = "other", value_parser = crate::sched::parse_sched)]
     pub sched: savgs_shell::rt::Sched,
+}
+
+#[derive(Debug, Clone, Args)]
+pub struct RunArgs {
+    #[command(flatten)]
+    pub case: CaseArgs,
+    #[command(flatten)]
+    pub common: CommonOut,
+    #[command(flatten)]
+    pub processes: ProcessArgs,
     /// Leave a role to a process you start yourself: `supervisor` or a drive
     /// (`drive:FL` ... `drive:RR`); repeatable or comma separated. Each
     /// active case prints the line to start it with and waits for it up to
@@ -219,25 +234,19 @@ fn parse_variation(s: &str) -> Result<Variation, String> {
 }
 
 #[derive(Debug, Clone, Args)]
+#[command(
+    mut_arg("suspension", |a| a.help("Suspensions to run at each value, comma separated")),
+    mut_arg("mode", |a| a.default_value("in-process").help("How each run executes; in-process by default (bit-identical to lock-step, and the fastest)"))
+)]
 pub struct VaryArgs {
     /// The value to vary and the values to run it at: FILE.KEY=V1,V2,...
     /// (FILE and KEY as for --set; scalar values), e.g.
     /// `actuator.rotor_inertia_kg_cm2=0.8,1.2,1.6`.
     #[arg(value_name = "FILE.KEY=V1,V2,...", value_parser = parse_variation)]
     pub variation: Variation,
-    /// A shipped manoeuvre (m1, m2) or a path to a manoeuvre file.
-    #[arg(long, default_value = "m1", value_name = "m1|m2|PATH")]
-    pub maneuver: String,
-    /// Simulate only the first S seconds of the manoeuvre.
-    #[arg(long, value_name = "S")]
-    pub duration: Option<f64>,
-    /// Suspensions to run at each value, comma separated.
-    #[arg(long, value_delimiter = ',', value_parser = parse_suspension, default_value = "passive,savgs,savgs-offset")]
-    pub suspension: Vec<Suspension>,
-    /// How each run executes; in-process by default (bit-identical to
-    /// lock-step, and the fastest).
-    #[arg(long, value_enum, default_value = "in-process")]
-    pub mode: Mode,
+    // Its help and default of --suspension and --mode: above.
+    #[command(flatten)]
+    pub case: CaseArgs,
     /// Runs at once (default: the number of cores).
     #[arg(long)]
     pub jobs: Option<usize>,
@@ -395,23 +404,14 @@ pub struct FaultArgs {
     pub mode: Mode,
     #[command(flatten)]
     pub common: CommonOut,
-    /// Pin every process of the run to this CPU.
-    #[arg(long, value_name = "N", value_parser = parse_cpu)]
-    pub pin_cpu: Option<usize>,
+    #[command(flatten)]
+    pub processes: ProcessArgs,
     /// Drive faults: also replay the drive's outage in process, without
     /// restart, once with each safe state of actuator.toml (open phases,
     /// short circuit, braking resistor): fig-safe-states and fault.json's
     /// `safe_state_comparison`.
     #[arg(long)]
     pub compare_safe_states: bool,
-    /// Real-time scheduling policy: other (default, no privilege needed),
-    /// fifo[:PRIO] or rr[:PRIO] (PRIO: the plant's priority, default 80;
-    /// the drives run at PRIO-1, the supervisor at PRIO-2, the logger at
-    /// PRIO-3). Needs CAP_SYS_NICE or RLIMIT_RTPRIO >= PRIO, and
-    /// lockable memory; refused with exit 2 otherwise. Only with --mode
-    /// realtime. See docs/realtime-policy.md.
-    #[arg(long, value_name = "other|fifo[:PRIO]|rr[:PRIO]", default_value = "other", value_parser = crate::sched::parse_sched)]
-    pub sched: savgs_shell::rt::Sched,
     /// No progress bar.
     #[arg(long)]
     pub quiet: bool,

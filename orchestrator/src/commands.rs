@@ -199,20 +199,20 @@ pub(crate) fn run_and_summarize(setup: &RunSetup, spec: &CaseSpec) -> Result<(ru
 
 /// `savgs run`.
 pub fn run(args: &RunArgs) -> Result<RunResult, Error> {
-    let mut setup = RunSetup::load(&args.common, &args.maneuver)?;
-    let cases = dedup(&args.suspension);
+    let mut setup = RunSetup::load(&args.common, &args.case.maneuver)?;
+    let cases = dedup(&args.case.suspension);
     if cases.is_empty() {
         return Err(Error::Argument { arg: "--suspension", message: "give at least one of passive, savgs, savgs-offset".into() });
     }
-    let steps = steps_for(&setup.preset, &setup.maneuver, args.duration)?;
-    if !args.external.is_empty() && args.mode == Mode::InProcess {
+    let steps = steps_for(&setup.preset, &setup.maneuver, args.case.duration)?;
+    if !args.external.is_empty() && args.case.mode == Mode::InProcess {
         return Err(Error::Argument {
             arg: "--external",
             message: "a role left to an outside process needs a pipeline mode (--mode lockstep or realtime), not in-process".into(),
         });
     }
     if let Some(c) = args.remote {
-        if args.mode == Mode::InProcess {
+        if args.case.mode == Mode::InProcess {
             return Err(Error::Argument {
                 arg: "--remote",
                 message: "a drive on another host needs a pipeline mode (--mode lockstep or realtime), not in-process".into(),
@@ -227,7 +227,7 @@ pub fn run(args: &RunArgs) -> Result<RunResult, Error> {
         crate::remote::tunnel_binary().map_err(|message| Error::Tool { tool: crate::remote::TUNNEL_BIN, message })?;
     }
     // Before anything is written or started: a refused policy is an error.
-    let rt = crate::sched::resolve_for(args.mode, args.sched)?;
+    let rt = crate::sched::resolve_for(args.case.mode, args.processes.sched)?;
     let run_dir = paths::create_run_dir(args.common.out.as_deref())?;
     setup.snapshot(&run_dir)?;
     let multi = MultiProgress::with_draw_target(if args.quiet { ProgressDrawTarget::hidden() } else { ProgressDrawTarget::stderr() });
@@ -243,7 +243,7 @@ pub fn run(args: &RunArgs) -> Result<RunResult, Error> {
         setup.source_maneuver_file.display(),
         steps,
         setup.preset.sim.actuator_rate_hz,
-        args.mode.name(),
+        args.case.mode.name(),
         cases.iter().map(|c| c.name()).collect::<Vec<_>>().join(", "),
         run_dir.display()
     );
@@ -261,10 +261,10 @@ pub fn run(args: &RunArgs) -> Result<RunResult, Error> {
             &setup.maneuver,
             &setup.maneuver_file,
             case,
-            args.mode,
+            args.case.mode,
             steps,
             run_dir.join(case.name()),
-            args.pin_cpu,
+            args.processes.pin_cpu,
             rt.as_ref(),
             &args.external,
             args.remote,

@@ -527,7 +527,12 @@ pub(crate) fn run_one(
     bar: &ProgressBar,
 ) -> Result<CaseOutcome, Error> {
     let stop = stop_flag();
-    let spec = CaseSpec { pin_cpu: args.pin_cpu, faults, rt: rt.cloned(), ..CaseSpec::of(setup, args.suspension, mode, steps, case_dir, bar, &stop) };
+    let spec = CaseSpec {
+        pin_cpu: args.processes.pin_cpu,
+        faults,
+        rt: rt.cloned(),
+        ..CaseSpec::of(setup, args.suspension, mode, steps, case_dir, bar, &stop)
+    };
     let (outcome, result) = run_and_summarize(setup, &spec)?;
     if outcome.interrupted || stop.load(Ordering::SeqCst) {
         return Err(Error::Interrupted { run_dir: result.case_dir });
@@ -599,7 +604,7 @@ pub fn run(args: &FaultArgs) -> Result<(), Error> {
     }
     let steps = (duration * rate).round() as u64;
     // Before anything is written or started: a refused policy is an error.
-    let rt = crate::sched::resolve_for(args.mode, args.sched)?;
+    let rt = crate::sched::resolve_for(args.mode, args.processes.sched)?;
     let dir = paths::create_run_dir(args.common.out.as_deref())?;
     setup.snapshot(&dir)?;
     let bar = if args.quiet {

@@ -595,6 +595,7 @@ impl<'a> Running<'a> {
             }
             let Ok(Some(status)) = p.child.try_wait() else { continue };
             p.done = Some(status);
+            let exited = format!("case {}: {} exited with {status}", spec.suspension.name(), p.who);
             let on_exit = self.policy.exited(p.role, status.success());
             if let Some(incarnation) = on_exit.tell_plant_lost {
                 // A dead drive makes no torque and a dead supervisor no
@@ -606,9 +607,7 @@ impl<'a> Running<'a> {
                 Next::GiveUp => announce(
                     spec,
                     format!(
-                        "case {}: {} exited with {status}; not restarted (max_restarts = {max_restarts} reached): {} for the rest of the run (see {})",
-                        spec.suspension.name(),
-                        p.who,
+                        "{exited}; not restarted (max_restarts = {max_restarts} reached): {} for the rest of the run (see {})",
                         p.role.fail_safe(),
                         p.log.display()
                     ),
@@ -630,20 +629,11 @@ impl<'a> Running<'a> {
                 }
                 Next::Restart { incarnation } => {
                     p.incarnation = incarnation;
-                    p.child = Proc::spawn(self.launcher, p.role, &p.args, incarnation, &p.log)
-                        .map_err(|e| spec.err(format!("{}: restart: {e}", p.who)))?;
+                    p.child =
+                        Proc::spawn(self.launcher, p.role, &p.args, incarnation, &p.log).map_err(|e| spec.err(format!("{}: restart: {e}", p.who)))?;
                     p.done = None;
                     p.pin_logger(spec)?;
-                    announce(
-                        spec,
-                        format!(
-                            "case {}: {} exited with {status}; restarted as incarnation {incarnation} ({}; see {})",
-                            spec.suspension.name(),
-                            p.who,
-                            p.role.meanwhile(),
-                            p.log.display()
-                        ),
-                    );
+                    announce(spec, format!("{exited}; restarted as incarnation {incarnation} ({}; see {})", p.role.meanwhile(), p.log.display()));
                 }
             }
         }
@@ -772,8 +762,11 @@ fn misses(control: &RunControl, plant: Option<&StatusSample>) -> (u64, u64) {
     (deadline_misses, unnotified_samples)
 }
 
+/// p50, p99 and max of an answer latency [us].
+type Latency = [f64; 3];
+
 /// The answer latencies of the supervisor and of each drive that answered.
-fn answer_latencies(log_dir: &Path) -> Result<(Option<[f64; 3]>, std::collections::BTreeMap<String, [f64; 3]>), Error> {
+fn answer_latencies(log_dir: &Path) -> Result<(Option<Latency>, std::collections::BTreeMap<String, Latency>), Error> {
     let supervisor = answer_us(log_dir, "supervisor")?;
     let mut drives = std::collections::BTreeMap::new();
     for c in Corner::ALL {

@@ -256,7 +256,7 @@ pub fn run(args: &FaultArgs, n: u32) -> Result<(), Error> {
         });
     }
     let steps = (duration * rate).round() as u64;
-    let rt = crate::sched::resolve_for(args.mode, args.sched)?;
+    let rt = crate::sched::resolve_for(args.mode, args.processes.sched)?;
     let dir = paths::create_run_dir(args.common.out.as_deref())?;
     setup.snapshot(&dir)?;
     eprintln!(

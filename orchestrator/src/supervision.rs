@@ -388,10 +388,12 @@ mod tests {
 
     #[test]
     fn lost_incarnation_reads_the_plant_status_of_the_role() {
-        let mut s = StatusSample::default();
-        s.lost_drive_incarnation = [0, 0, 3, 0];
-        s.lost_supervisor_incarnation = 2;
-        s.logger_stalled_incarnation = 4;
+        let s = StatusSample {
+            lost_drive_incarnation: [0, 0, 3, 0],
+            lost_supervisor_incarnation: 2,
+            logger_stalled_incarnation: 4,
+            ..Default::default()
+        };
         assert_eq!(lost_incarnation(RL, &s), 3);
         assert_eq!(lost_incarnation(Role::Drive(Corner::FrontLeft), &s), 0);
         assert_eq!(lost_incarnation(Role::Supervisor, &s), 2);

@@ -103,24 +103,24 @@ pub fn run(args: &VaryArgs) -> Result<(), Error> {
             message: format!("`{}` sets the value the study varies ({key}); leave it out, or vary another value", o.arg),
         });
     }
-    let cases = dedup(&args.suspension);
+    let cases = dedup(&args.case.suspension);
     if cases.is_empty() {
         return Err(Error::Argument { arg: "--suspension", message: "give at least one of passive, savgs, savgs-offset".into() });
     }
     let dirs = check_value_dirs(&key, &texts)?;
     // The preset and the common --set first (their errors are theirs), then
     // every value: all validated before anything is written.
-    RunSetup::load(&args.common, &args.maneuver)?;
+    RunSetup::load(&args.common, &args.case.maneuver)?;
     let mut setups = Vec::new();
     for o in &args.variation.values {
         let mut common: CommonOut = args.common.clone();
         common.set.push(o.clone());
         // A config error names the file and the key; say it is the study's value.
-        let setup = RunSetup::load(&common, &args.maneuver).map_err(|e| match e {
+        let setup = RunSetup::load(&common, &args.case.maneuver).map_err(|e| match e {
             Error::Config(c) => Error::Argument { arg: "FILE.KEY=V1,V2,...", message: format!("the study's value `{}`: {c}", o.arg) },
             other => other,
         })?;
-        let steps = steps_for(&setup.preset, &setup.maneuver, args.duration)?;
+        let steps = steps_for(&setup.preset, &setup.maneuver, args.case.duration)?;
         setups.push((setup, steps));
     }
     let run_dir = paths::create_run_dir(args.common.out.as_deref())?;
@@ -157,12 +157,12 @@ pub fn run(args: &VaryArgs) -> Result<(), Error> {
         texts.join(", "),
         total,
         jobs,
-        args.mode.name(),
+        args.case.mode.name(),
         run_dir.display()
     );
     let multi = MultiProgress::with_draw_target(if args.quiet { ProgressDrawTarget::hidden() } else { ProgressDrawTarget::stderr() });
     let t0 = Instant::now();
-    let results = run_batch(batch, jobs, args.mode, &multi, "vary");
+    let results = run_batch(batch, jobs, args.case.mode, &multi, "vary");
     let wall = t0.elapsed().as_secs_f64();
     let interrupted = crate::commands::stop_flag().load(Ordering::SeqCst);
     let mut runs = Vec::new();
@@ -182,7 +182,7 @@ pub fn run(args: &VaryArgs) -> Result<(), Error> {
         maneuver: setups[0].0.maneuver.name.clone(),
         preset: setups[0].0.source_preset_dir.display().to_string()
             + &args.common.set.iter().map(|o| format!(" with `--set {}`", o.arg)).collect::<String>(),
-        mode: args.mode.name().to_string(),
+        mode: args.case.mode.name().to_string(),
         jobs,
         wall_time_s: wall,
         runs_wall_time_sum_s: sum,
@@ -404,8 +404,8 @@ mod tests {
         assert_eq!(a.variation.target, "control.theta_max_deg");
         assert_eq!(a.variation.value_texts(), ["150", "170"]);
         assert_eq!(a.variation.values[1].arg, "control.theta_max_deg=170");
-        assert_eq!(a.maneuver, "m1");
-        assert_eq!(a.mode, crate::cli::Mode::InProcess);
+        assert_eq!(a.case.maneuver, "m1");
+        assert_eq!(a.case.mode, crate::cli::Mode::InProcess);
         // A bare word is a string value, as for --set.
         let Command::Vary(a) = parse("actuator.generating_limit_mode=commanded-torque,overhauling-load").unwrap().command else { panic!() };
         assert_eq!(a.variation.value_texts(), ["commanded-torque", "overhauling-load"]);
