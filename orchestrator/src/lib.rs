@@ -9,7 +9,7 @@
 //! - [`runlog`]: a run's log as time series, with the whole-system energy
 //!   audit; [`analysis`]: summary.json from them.
 //! - [`plot`]: PNG + SVG figures; [`figures`], [`maps`]: the paper's figures.
-//! - [`report`]: report.md against the paper; [`table`]: the one
+//! - [`report`]: report.md against the paper ([`paper`]: its values); [`table`]: the one
 //!   formatting of every table.
 //! - [`paths`]: the shipped config, run directories, run ids.
 //! - [`bench`], [`jitter`]: throughput and timing jitter side by side.
@@ -29,6 +29,7 @@ pub mod inprocess;
 pub mod jitter;
 pub mod load;
 pub mod maps;
+pub mod paper;
 pub mod paths;
 pub mod pipeline;
 pub mod plot;

@@ -2,6 +2,7 @@
 //! docs/validation.md) beside this tool's value and the relative difference.
 
 use crate::analysis::Summary;
+use crate::paper::{self, m1, m2, Stated};
 use crate::table::{self, num, num_if, Table};
 use savgs_config::actuator::GeneratingLimitMode;
 use savgs_config::Suspension;
@@ -24,6 +25,10 @@ impl Row {
         Row { result: result.into(), paper, paper_text: paper_text.into(), tool, unit }
     }
 
+    fn stated(result: impl Into<String>, paper: Stated, tool: f64, unit: &'static str) -> Row {
+        Row::new(result, Some(paper.value), paper.text, tool, unit)
+    }
+
     /// (tool - paper) / |paper|, where the paper gives a non-zero number.
     pub fn relative_difference(&self) -> Option<f64> {
         self.paper.filter(|p| *p != 0.0).map(|p| (self.tool - p) / p.abs())
@@ -43,52 +48,54 @@ pub(crate) fn reduction(passive: f64, active: f64) -> f64 {
 pub fn m1_rows(cases: &[Summary]) -> Vec<Row> {
     let mut rows = Vec::new();
     let passive = find(cases, Suspension::Passive);
+    let [low, high] = m1::TRANSIENT_REDUCTION_PCT;
+    let transients = format!("{low}-{high} %");
     for s in [Suspension::Savgs, Suspension::SavgsOffset] {
         let Some(c) = find(cases, s) else { continue };
-        rows.push(Row::new(format!("M1 steady acceleration pitch, {}", s.label()), Some(0.0), "zero steady pitch", c.pitch_accel_mean_deg, "deg"));
+        rows.push(Row::stated(format!("M1 steady acceleration pitch, {}", s.label()), m1::ACCEL_PITCH_DEG, c.pitch_accel_mean_deg, "deg"));
         if let Some(p) = passive {
-            rows.push(Row::new(
+            rows.push(Row::stated(
                 format!("M1 steady braking pitch reduction, {}", s.label()),
-                Some(50.0),
-                "more than 50 %",
+                m1::BRAKE_PITCH_REDUCTION_PCT,
                 reduction(p.pitch_brake_mean_deg, c.pitch_brake_mean_deg),
                 "%",
             ));
             rows.push(Row::new(
                 format!("M1 braking peak (transient) reduction, {}", s.label()),
                 None,
-                "30-80 % in transients; the offset improves them",
+                format!("{transients} in transients; the offset improves them"),
                 reduction(p.pitch_brake_peak_deg, c.pitch_brake_peak_deg),
                 "%",
             ));
             rows.push(Row::new(
                 format!("M1 acceleration peak (transient) reduction, {}", s.label()),
                 None,
-                "30-80 % in transients",
+                format!("{transients} in transients"),
                 reduction(p.pitch_accel_peak_deg, c.pitch_accel_peak_deg),
                 "%",
             ));
         }
-        let (peak, mean) = if s.uses_offset() { (1970.0, 142.0) } else { (1200.0, 83.0) };
-        rows.push(Row::new(format!("M1 electric power peak, {}", s.label()), Some(peak), format!("{peak} W"), c.power_peak_w, "W"));
-        rows.push(Row::new(format!("M1 electric power mean, {}", s.label()), Some(mean), format!("{mean} W"), c.power_mean_w, "W"));
-        rows.push(Row::new(format!("M1 peak regeneration, {}", s.label()), Some(1400.0), "1.4 kW", c.power_peak_regen_w, "W"));
+        let (peak, mean) = m1::power(s.uses_offset());
+        rows.push(Row::stated(format!("M1 electric power peak, {}", s.label()), peak, c.power_peak_w, "W"));
+        rows.push(Row::stated(format!("M1 electric power mean, {}", s.label()), mean, c.power_mean_w, "W"));
+        rows.push(Row::stated(format!("M1 peak regeneration, {}", s.label()), m1::REGEN_PEAK_W, c.power_peak_regen_w, "W"));
+        let speed = m1::GENERATING_LINK_SPEED_RAD_S;
         rows.push(Row::new(
             format!("M1 highest link speed while generating (Fig. 16), {}", s.label()),
-            Some(5.0),
+            Some(speed.value),
             // Fig. 16 plots the offset case only: the figure is the paper's
             // limit, not a measured no-offset value.
-            if s.uses_offset() { "~5 rad/s" } else { "~5 rad/s (Fig. 16 shows the offset case only)" },
+            if s.uses_offset() { speed.text.to_string() } else { format!("{} (Fig. 16 shows the offset case only)", speed.text) },
             c.link_speed_generating_max_rad_s,
             "rad/s",
         ));
         if s.uses_offset() {
-            rows.push(Row::new("Power to hold the offset, per actuator", Some(40.0), "~40 W per actuator", c.power_hold_per_actuator_w, "W"));
+            rows.push(Row::stated("Power to hold the offset, per actuator", m1::HOLD_OFFSET_W, c.power_hold_per_actuator_w, "W"));
         }
     }
     for c in cases {
-        rows.push(Row::new(format!("M1 energy input, {}", c.suspension), Some(700.0), "more than 700 kJ", c.energy_input_j / 1e3, "kJ"));
-        rows.push(Row::new(format!("M1 max |E_err|, {}", c.suspension), Some(3.0), "less than 3 J", c.energy_error_max_j, "J"));
+        rows.push(Row::stated(format!("M1 energy input, {}", c.suspension), m1::ENERGY_INPUT_KJ, c.energy_input_j / 1e3, "kJ"));
+        rows.push(Row::stated(format!("M1 max |E_err|, {}", c.suspension), m1::ENERGY_ERROR_J, c.energy_error_max_j, "J"));
     }
     rows
 }
@@ -114,9 +121,10 @@ pub struct NoteContext {
 pub fn m1_deviations(cases: &[Summary], ctx: &NoteContext) -> Vec<String> {
     let mut notes = Vec::new();
     let stop = ctx.brake_end_s;
-    for (s, peak) in [(Suspension::Savgs, 1200.0), (Suspension::SavgsOffset, 1970.0)] {
+    for s in [Suspension::Savgs, Suspension::SavgsOffset] {
         let Some(c) = find(cases, s) else { continue };
-        if c.power_peak_w <= peak * 1.5 && c.power_peak_w >= peak / 1.5 {
+        let peak = m1::power(s.uses_offset()).0.value;
+        if paper::within_power_factor(c.power_peak_w, peak) {
             continue;
         }
         let at_stop = (c.power_peak_time_s - stop).abs() <= 0.25;
@@ -281,48 +289,24 @@ pub fn sweep_report(file: &crate::commands::SweepFile) -> String {
     if let Some(&d) = durations.first() {
         let mut rows = Vec::new();
         if let Some(p) = get(d, Suspension::Passive) {
-            for (s, paper) in [(Suspension::Savgs, 0.5), (Suspension::SavgsOffset, 0.75)] {
+            for (s, cut) in [(Suspension::Savgs, m2::PEAK_PITCH_CUT_DEG), (Suspension::SavgsOffset, m2::PEAK_PITCH_CUT_OFFSET_DEG)] {
                 if let Some(c) = get(d, s) {
-                    rows.push(Row::new(
-                        format!("M2 {d} s: peak pitch reduction, {}", s.label()),
-                        Some(paper),
-                        format!("~{paper} deg"),
-                        peak_abs(p) - peak_abs(c),
-                        "deg",
-                    ));
+                    rows.push(Row::stated(format!("M2 {d} s: peak pitch reduction, {}", s.label()), cut, peak_abs(p) - peak_abs(c), "deg"));
                 }
             }
-            rows.push(Row::new(format!("M2 {d} s: clearance variation front, passive"), Some(127.0), "127 mm", p.clearance_variation_front_mm, "mm"));
-            rows.push(Row::new(format!("M2 {d} s: clearance variation rear, passive"), Some(79.0), "79 mm", p.clearance_variation_rear_mm, "mm"));
+            let (front, rear) = (p.clearance_variation_front_mm, p.clearance_variation_rear_mm);
+            rows.push(Row::stated(format!("M2 {d} s: clearance variation front, passive"), m2::CLEARANCE_FRONT_PASSIVE_MM, front, "mm"));
+            rows.push(Row::stated(format!("M2 {d} s: clearance variation rear, passive"), m2::CLEARANCE_REAR_PASSIVE_MM, rear, "mm"));
             if let Some(c) = get(d, Suspension::SavgsOffset) {
-                rows.push(Row::new(
-                    format!("M2 {d} s: clearance variation front, SAVGS w/ offset"),
-                    Some(57.0),
-                    "57 mm",
-                    c.clearance_variation_front_mm,
-                    "mm",
-                ));
-                rows.push(Row::new(
-                    format!("M2 {d} s: clearance variation rear, SAVGS w/ offset"),
-                    Some(31.0),
-                    "31 mm",
-                    c.clearance_variation_rear_mm,
-                    "mm",
-                ));
-                rows.push(Row::new(
-                    format!("M2 {d} s: front clearance variation reduction"),
-                    Some(100.0 * (1.0 - 57.0 / 127.0)),
-                    "55 %",
-                    reduction(p.clearance_variation_front_mm, c.clearance_variation_front_mm),
-                    "%",
-                ));
-                rows.push(Row::new(
-                    format!("M2 {d} s: rear clearance variation reduction"),
-                    Some(100.0 * (1.0 - 31.0 / 79.0)),
-                    "61 %",
-                    reduction(p.clearance_variation_rear_mm, c.clearance_variation_rear_mm),
-                    "%",
-                ));
+                let (front_c, rear_c) = (c.clearance_variation_front_mm, c.clearance_variation_rear_mm);
+                rows.push(Row::stated(format!("M2 {d} s: clearance variation front, SAVGS w/ offset"), m2::CLEARANCE_FRONT_OFFSET_MM, front_c, "mm"));
+                rows.push(Row::stated(format!("M2 {d} s: clearance variation rear, SAVGS w/ offset"), m2::CLEARANCE_REAR_OFFSET_MM, rear_c, "mm"));
+                let [front_cut, rear_cut] = m2::clearance_reduction_pct();
+                let row = |what: &str, paper: f64, tool: f64| {
+                    Row::new(format!("M2 {d} s: {what} clearance variation reduction"), Some(paper), format!("{paper:.0} %"), tool, "%")
+                };
+                rows.push(row("front", front_cut, reduction(front, front_c)));
+                rows.push(row("rear", rear_cut, reduction(rear, rear_c)));
             }
         }
         if !rows.is_empty() {

@@ -5,6 +5,7 @@
 mod common;
 
 use common::*;
+use savgs_orchestrator::paper::{self, m1};
 use serde_json::Value;
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
@@ -90,7 +91,8 @@ fn m1_savgs_halves_the_steady_braking_pitch() {
     for case in ["savgs", "savgs-offset"] {
         let p = f(&summary(case), "pitch_brake_mean_deg");
         let reduction = 1.0 - p.abs() / passive.abs();
-        assert!(reduction >= 0.5, "{case}: steady braking pitch {p} vs passive {passive}: reduction {reduction:.3} < 0.5");
+        let paper = m1::BRAKE_PITCH_REDUCTION_PCT.value / 100.0;
+        assert!(reduction >= paper, "{case}: steady braking pitch {p} vs passive {passive}: reduction {reduction:.3} < {paper}");
     }
 }
 
@@ -101,29 +103,30 @@ fn m1_braking_peak_cut_by_30_percent_and_the_offset_helps() {
     let with = f(&summary("savgs-offset"), "pitch_brake_peak_deg");
     for (case, p) in [("savgs", without), ("savgs-offset", with)] {
         let reduction = 1.0 - p.abs() / passive.abs();
-        assert!(reduction >= 0.3, "{case}: braking peak {p} vs passive {passive}: reduction {reduction:.3} < 0.3");
+        let paper = m1::TRANSIENT_REDUCTION_PCT[0] / 100.0;
+        assert!(reduction >= paper, "{case}: braking peak {p} vs passive {passive}: reduction {reduction:.3} < {paper}");
     }
     assert!(with.abs() < without.abs(), "offset peak {with} not lower than without offset {without}");
 }
 
-fn power_within_a_factor_of_1_5(case: &str, key: &str, paper: f64) {
-    let v = f(&summary(case), key);
-    assert!(v >= paper / 1.5 && v <= paper * 1.5, "{case}: {key} = {v:.1} W, paper {paper} W (allowed x/÷ 1.5)");
+fn power_within_a_factor_of_1_5(case: &str, key: &str, paper: paper::Stated) {
+    let (v, paper) = (f(&summary(case), key), paper.value);
+    assert!(paper::within_power_factor(v, paper), "{case}: {key} = {v:.1} W, paper {paper} W (allowed x/÷ {})", paper::POWER_FACTOR);
 }
 
 #[test]
 fn m1_power_peak_with_offset_within_a_factor_of_1_5_of_the_paper() {
-    power_within_a_factor_of_1_5("savgs-offset", "power_peak_w", 1970.0);
+    power_within_a_factor_of_1_5("savgs-offset", "power_peak_w", m1::POWER_PEAK_OFFSET_W);
 }
 
 #[test]
 fn m1_power_mean_with_offset_within_a_factor_of_1_5_of_the_paper() {
-    power_within_a_factor_of_1_5("savgs-offset", "power_mean_w", 142.0);
+    power_within_a_factor_of_1_5("savgs-offset", "power_mean_w", m1::POWER_MEAN_OFFSET_W);
 }
 
 #[test]
 fn m1_power_peak_without_offset_within_a_factor_of_1_5_of_the_paper() {
-    power_within_a_factor_of_1_5("savgs", "power_peak_w", 1200.0);
+    power_within_a_factor_of_1_5("savgs", "power_peak_w", m1::POWER_PEAK_W);
 }
 
 /// Why the blend of eq. (21a) reads |a_x| (docs/validation.md, "The
@@ -143,20 +146,27 @@ fn m1_the_signed_ax_blend_trades_the_braking_result_for_the_power_peak() {
     let s = read_json(&dir.join("savgs/summary.json"));
     let passive = read_json(&dir.join("passive/summary.json"));
     let peak = f(&s, "power_peak_w");
-    assert!((800.0..=1800.0).contains(&peak), "signed a_x: power peak {peak:.0} W, expected within x/÷ 1.5 of 1200 W");
+    let paper_peak = m1::POWER_PEAK_W.value;
+    assert!(paper::within_power_factor(peak, paper_peak), "signed a_x: power peak {peak:.0} W, expected within x/÷ 1.5 of {paper_peak} W");
     let reduction = 1.0 - f(&s, "pitch_brake_mean_deg").abs() / f(&passive, "pitch_brake_mean_deg").abs();
-    assert!(reduction < 0.5, "signed a_x: steady braking pitch reduced {:.0} %: both bounds hold now; revisit blend_uses_abs_ax", 100.0 * reduction);
+    assert!(
+        reduction < m1::BRAKE_PITCH_REDUCTION_PCT.value / 100.0,
+        "signed a_x: steady braking pitch reduced {:.0} %: both bounds hold now; revisit blend_uses_abs_ax",
+        100.0 * reduction
+    );
 }
 
 #[test]
 fn m1_power_mean_without_offset_within_a_factor_of_1_5_of_the_paper() {
-    power_within_a_factor_of_1_5("savgs", "power_mean_w", 83.0);
+    power_within_a_factor_of_1_5("savgs", "power_mean_w", m1::POWER_MEAN_W);
 }
 
 #[test]
 fn m1_holding_the_offset_takes_20_to_60_w_per_actuator() {
     let hold = f(&summary("savgs-offset"), "power_hold_per_actuator_w");
-    assert!((20.0..=60.0).contains(&hold), "holding the offset: {hold:.1} W per actuator, allowed 20-60 W");
+    let paper = m1::HOLD_OFFSET_W.value;
+    let (low, high) = (0.5 * paper, 1.5 * paper);
+    assert!((low..=high).contains(&hold), "holding the offset: {hold:.1} W per actuator, allowed {low}-{high} W (the paper: {paper} W)");
 }
 
 #[test]
@@ -226,7 +236,7 @@ fn m1_results_are_converged_in_the_brake_band() {
         );
     }
     let err = f(&narrow, "energy_error_max_j");
-    assert!(err < 3.0, "narrow band: max |E_err| {err:.3} J: the 40 substeps do not resolve it");
+    assert!(err < m1::ENERGY_ERROR_J.value, "narrow band: max |E_err| {err:.3} J: the 40 substeps do not resolve it");
 }
 
 /// The shipped step (1 ms, with the stiff terms implicit, and 100 us
@@ -278,8 +288,9 @@ fn m1_energy_balance_through_the_pipeline() {
         assert_eq!(s["mode"], "lockstep");
         let input = f(&s, "energy_input_j");
         let err = f(&s, "energy_error_max_j");
-        assert!(input > 700e3, "{case}: energy input {input:.0} J <= 700 kJ");
-        assert!(err < 3.0, "{case}: max |E_err| {err:.3} J >= 3 J");
+        let (min_input, max_err) = (m1::ENERGY_INPUT_KJ.value, m1::ENERGY_ERROR_J.value);
+        assert!(input > min_input * 1e3, "{case}: energy input {input:.0} J <= {min_input} kJ");
+        assert!(err < max_err, "{case}: max |E_err| {err:.3} J >= {max_err} J");
     }
 }
 
