@@ -190,11 +190,19 @@ pub struct SweepArgs {
     pub suspension: Vec<Suspension>,
     #[arg(long, value_enum, default_value = "lockstep")]
     pub mode: Mode,
+    #[command(flatten)]
+    pub batch: BatchArgs,
+}
+
+/// How a batch of runs (a sweep, a study) runs, and where it writes.
+#[derive(Debug, Clone, Args)]
+pub struct BatchArgs {
     /// Runs at once (default: the number of cores).
     #[arg(long)]
     pub jobs: Option<usize>,
     #[command(flatten)]
     pub common: CommonOut,
+    /// No progress bars.
     #[arg(long)]
     pub quiet: bool,
 }
@@ -247,14 +255,8 @@ pub struct VaryArgs {
     // Its help and default of --suspension and --mode: above.
     #[command(flatten)]
     pub case: CaseArgs,
-    /// Runs at once (default: the number of cores).
-    #[arg(long)]
-    pub jobs: Option<usize>,
     #[command(flatten)]
-    pub common: CommonOut,
-    /// No progress bars.
-    #[arg(long)]
-    pub quiet: bool,
+    pub batch: BatchArgs,
 }
 
 #[derive(Debug, Clone, Args)]

@@ -484,7 +484,7 @@ pub(crate) fn with_jobs(jobs: Option<usize>, runs: usize) -> usize {
 
 /// `savgs sweep`.
 pub fn sweep(args: &SweepArgs) -> Result<(), Error> {
-    let mut setup = RunSetup::load(&args.common, &args.maneuver)?;
+    let mut setup = RunSetup::load(&args.batch.common, &args.maneuver)?;
     let cases = dedup(&args.suspension);
     if cases.is_empty() || args.durations.is_empty() {
         return Err(Error::Argument { arg: "--suspension/--durations", message: "give at least one suspension and one duration".into() });
@@ -494,7 +494,7 @@ pub fn sweep(args: &SweepArgs) -> Result<(), Error> {
             return Err(Error::Argument { arg: "--durations", message: format!("{d}: each ramp time must be in [0.1, 600] s") });
         }
     }
-    let run_dir = paths::create_run_dir(args.common.out.as_deref())?;
+    let run_dir = paths::create_run_dir(args.batch.common.out.as_deref())?;
     setup.snapshot(&run_dir)?;
     for o in &setup.overrides {
         eprintln!("savgs sweep: --set {}", o.arg);
@@ -515,8 +515,8 @@ pub fn sweep(args: &SweepArgs) -> Result<(), Error> {
             ));
         }
     }
-    let multi = MultiProgress::with_draw_target(if args.quiet { ProgressDrawTarget::hidden() } else { ProgressDrawTarget::stderr() });
-    let jobs = with_jobs(args.jobs, work.len());
+    let multi = MultiProgress::with_draw_target(if args.batch.quiet { ProgressDrawTarget::hidden() } else { ProgressDrawTarget::stderr() });
+    let jobs = with_jobs(args.batch.jobs, work.len());
     eprintln!("savgs sweep: {} run(s), {} at a time; run directory {}", work.len(), jobs, run_dir.display());
     let t0 = Instant::now();
     let total = work.len();

@@ -97,7 +97,7 @@ pub fn run(args: &VaryArgs) -> Result<(), Error> {
     let texts = args.variation.value_texts();
     let target_path = |o: &savgs_config::Override| format!("{}.{}", o.file, o.key_path());
     let varied = target_path(&args.variation.values[0]);
-    if let Some(o) = args.common.set.iter().find(|o| target_path(o) == varied) {
+    if let Some(o) = args.batch.common.set.iter().find(|o| target_path(o) == varied) {
         return Err(Error::Argument {
             arg: "--set",
             message: format!("`{}` sets the value the study varies ({key}); leave it out, or vary another value", o.arg),
@@ -110,10 +110,10 @@ pub fn run(args: &VaryArgs) -> Result<(), Error> {
     let dirs = check_value_dirs(&key, &texts)?;
     // The preset and the common --set first (their errors are theirs), then
     // every value: all validated before anything is written.
-    RunSetup::load(&args.common, &args.case.maneuver)?;
+    RunSetup::load(&args.batch.common, &args.case.maneuver)?;
     let mut setups = Vec::new();
     for o in &args.variation.values {
-        let mut common: CommonOut = args.common.clone();
+        let mut common: CommonOut = args.batch.common.clone();
         common.set.push(o.clone());
         // A config error names the file and the key; say it is the study's value.
         let setup = RunSetup::load(&common, &args.case.maneuver).map_err(|e| match e {
@@ -123,8 +123,8 @@ pub fn run(args: &VaryArgs) -> Result<(), Error> {
         let steps = steps_for(&setup.preset, &setup.maneuver, args.case.duration)?;
         setups.push((setup, steps));
     }
-    let run_dir = paths::create_run_dir(args.common.out.as_deref())?;
-    for o in &args.common.set {
+    let run_dir = paths::create_run_dir(args.batch.common.out.as_deref())?;
+    for o in &args.batch.common.set {
         eprintln!("savgs vary: --set {}", o.arg);
     }
     for ((setup, _), name) in setups.iter_mut().zip(&dirs) {
@@ -150,7 +150,7 @@ pub fn run(args: &VaryArgs) -> Result<(), Error> {
         }
     }
     let total = batch.len();
-    let jobs = with_jobs(args.jobs, total);
+    let jobs = with_jobs(args.batch.jobs, total);
     eprintln!(
         "savgs vary: {key} at {} value(s) ({}), {} run(s), {} at a time, {} mode; run directory {}",
         texts.len(),
@@ -160,7 +160,7 @@ pub fn run(args: &VaryArgs) -> Result<(), Error> {
         args.case.mode.name(),
         run_dir.display()
     );
-    let multi = MultiProgress::with_draw_target(if args.quiet { ProgressDrawTarget::hidden() } else { ProgressDrawTarget::stderr() });
+    let multi = MultiProgress::with_draw_target(if args.batch.quiet { ProgressDrawTarget::hidden() } else { ProgressDrawTarget::stderr() });
     let t0 = Instant::now();
     let results = run_batch(batch, jobs, args.case.mode, &multi, "vary");
     let wall = t0.elapsed().as_secs_f64();
@@ -181,7 +181,7 @@ pub fn run(args: &VaryArgs) -> Result<(), Error> {
         values: texts,
         maneuver: setups[0].0.maneuver.name.clone(),
         preset: setups[0].0.source_preset_dir.display().to_string()
-            + &args.common.set.iter().map(|o| format!(" with `--set {}`", o.arg)).collect::<String>(),
+            + &args.batch.common.set.iter().map(|o| format!(" with `--set {}`", o.arg)).collect::<String>(),
         mode: args.case.mode.name().to_string(),
         jobs,
         wall_time_s: wall,
