@@ -21,7 +21,7 @@ use crate::paths;
 use crate::role::Role;
 use crate::runner::{sample_counts, CaseOutcome, CaseSpec, Fault};
 use crate::sched::RtPlan;
-use crate::supervision::{lost_incarnation, Failure, Next, Policy, Silence, StallWatch};
+use crate::supervision::{lost_incarnation, Failure, Grace, Next, Policy, Silence, StallWatch};
 use savgs_config::Corner;
 use savgs_ipc_types::{ProcessState, SenderId, StatusSample};
 use savgs_logger::Manifest;
@@ -316,8 +316,7 @@ struct Running<'a> {
     fault_sent_after_step: Option<u64>,
     interrupted: bool,
     stop_sent: bool,
-    /// When the run was first seen over.
-    over_since: Option<Instant>,
+    grace: Grace,
     /// How long a process may stay silent before it is reset, for the
     /// events: the lock-step deadline, and the watchdog of the mode.
     deadline: String,
@@ -347,7 +346,7 @@ impl<'a> Running<'a> {
             fault_sent_after_step: None,
             interrupted: false,
             stop_sent: false,
-            over_since: None,
+            grace: Grace::new(GRACE),
             deadline,
             watchdog,
         }
@@ -647,8 +646,7 @@ impl<'a> Running<'a> {
     /// True once that was done.
     fn grace_spent(&mut self, control: &RunControl) -> bool {
         let spec = self.spec;
-        let since = *self.over_since.get_or_insert_with(Instant::now);
-        if since.elapsed() <= GRACE {
+        if !self.grace.spent(Instant::now()) {
             return false;
         }
         for p in self.procs.0.iter_mut() {

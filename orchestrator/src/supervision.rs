@@ -16,7 +16,8 @@
 //! - An external process (`--external`) is never restarted or reset: gone,
 //!   it is given up. So is a remote drive cut off by its tunnel.
 //! - Once the run is over (the plant finished, or a stop was sent), exits
-//!   are the stop, not failures.
+//!   are the stop, not failures; every process then has a grace period to
+//!   exit before it is stopped.
 
 use crate::role::Role;
 use savgs_ipc_types::StatusSample;
@@ -264,6 +265,27 @@ impl StallWatch {
     }
 }
 
+/// Once the run is over (the plant finished, or a stop was sent), every
+/// process has `grace` to exit; past that the ones still running are
+/// stopped, so that a case never waits for ever.
+#[derive(Debug, Clone)]
+pub struct Grace {
+    grace: Duration,
+    /// When the run was first seen over.
+    over_since: Option<Instant>,
+}
+
+impl Grace {
+    pub fn new(grace: Duration) -> Grace {
+        Grace { grace, over_since: None }
+    }
+
+    /// The run is seen over at `now`: true once the grace is spent.
+    pub fn spent(&mut self, now: Instant) -> bool {
+        now - *self.over_since.get_or_insert(now) > self.grace
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -399,6 +421,16 @@ mod tests {
         assert_eq!(lost_incarnation(Role::Supervisor, &s), 2);
         assert_eq!(lost_incarnation(Role::Logger, &s), 4);
         assert_eq!(lost_incarnation(Role::Plant, &s), 0);
+    }
+
+    #[test]
+    fn the_grace_counts_from_when_the_run_was_first_seen_over() {
+        let t = Instant::now();
+        let s = Duration::from_secs;
+        let mut g = Grace::new(s(5));
+        assert!(!g.spent(t + s(10)), "first seen over at t + 10 s");
+        assert!(!g.spent(t + s(15)));
+        assert!(g.spent(t + s(15) + Duration::from_millis(1)));
     }
 
     #[test]
