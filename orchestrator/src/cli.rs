@@ -418,3 +418,31 @@ pub struct FaultArgs {
     #[arg(long)]
     pub quiet: bool,
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use clap::CommandFactory;
+
+    /// The help and the default of an option of a subcommand.
+    fn option(sub: &str, id: &str) -> (String, Vec<String>) {
+        let cli = Cli::command();
+        let cmd = cli.find_subcommand(sub).expect("subcommand");
+        let a = cmd.get_arguments().find(|a| a.get_id() == id).expect("option");
+        let help = a.get_help().map(|h| h.to_string()).unwrap_or_default();
+        (help, a.get_default_values().iter().map(|v| v.to_string_lossy().into_owned()).collect())
+    }
+
+    #[test]
+    fn the_shared_case_options_keep_each_subcommands_help_and_default() {
+        assert_eq!(option("run", "suspension").0, "Suspensions to run, comma separated");
+        assert_eq!(option("vary", "suspension").0, "Suspensions to run at each value, comma separated");
+        assert_eq!(option("run", "mode").1, ["lockstep"]);
+        assert_eq!(
+            option("vary", "mode"),
+            ("How each run executes; in-process by default (bit-identical to lock-step, and the fastest)".into(), vec!["in-process".into()])
+        );
+        assert_eq!(option("sweep", "quiet").0, option("vary", "quiet").0);
+        assert_eq!(option("fault", "sched"), option("run", "sched"));
+    }
+}
