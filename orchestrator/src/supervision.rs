@@ -209,11 +209,6 @@ impl Policy {
             self.counts.given_up += 1;
         }
     }
-
-    /// Whether an external role is already given up.
-    pub fn is_gone(&self, role: Role) -> bool {
-        self.members.iter().any(|m| m.role == role && m.gone)
-    }
 }
 
 fn member(members: &mut [Member], role: Role) -> Option<&mut Member> {
@@ -386,7 +381,6 @@ mod tests {
         assert_eq!(p.declared_lost(Role::Supervisor, 1), None);
         assert_eq!(p.exited(Role::Supervisor, false).next, Next::Nothing);
         assert_eq!(p.external_gone(Role::Supervisor, true), Some(GiveUpExternal { tell_plant_lost: Some(1) }));
-        assert!(p.is_gone(Role::Supervisor));
         assert_eq!(p.external_gone(Role::Supervisor, true), None);
         assert_eq!(p.external_gone(RL, true), None, "not external");
         assert_eq!(p.counts(), Counts { restarts: 0, given_up: 1, resets: 0 });
