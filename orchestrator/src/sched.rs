@@ -38,6 +38,7 @@
 //! `--laptop` so that its baseline makes no request either.
 
 use crate::error::Error;
+use crate::role::Role;
 use savgs_shell::rt::{self, Policy, Sched};
 use std::ffi::OsString;
 
@@ -109,13 +110,13 @@ impl Roles {
         Roles { plant: at(0), drive: at(1), supervisor: at(2), logger: at(3) }
     }
 
-    /// The role of a process binary.
-    pub fn of_bin(&self, bin: &str) -> Sched {
-        match bin {
-            "savgs-plant" => self.plant,
-            "savgs-drive" => self.drive,
-            "savgs-supervisor" => self.supervisor,
-            _ => self.logger,
+    /// The policy and priority of a role's process.
+    pub fn of_role(&self, role: Role) -> Sched {
+        match role {
+            Role::Plant => self.plant,
+            Role::Drive(_) => self.drive,
+            Role::Supervisor => self.supervisor,
+            Role::Logger => self.logger,
         }
     }
 }
@@ -208,13 +209,13 @@ impl RtPlan {
         self.priorities.plant
     }
 
-    /// The arguments that condition process `bin`.
-    pub fn process_args(&self, bin: &str) -> Vec<OsString> {
-        let mut a: Vec<OsString> = vec!["--sched".into(), self.priorities.of_bin(bin).to_string().into()];
+    /// The arguments that condition the process of `role`.
+    pub fn process_args(&self, role: Role) -> Vec<OsString> {
+        let mut a: Vec<OsString> = vec!["--sched".into(), self.priorities.of_role(role).to_string().into()];
         // The control processes on the control CPU; the logger (which takes
         // no --cpu) off it, on the others.
         if let Some(cpu) = self.control_cpu {
-            let flag = if bin == "savgs-logger" { "--avoid-cpu" } else { "--cpu" };
+            let flag = if role == Role::Logger { "--avoid-cpu" } else { "--cpu" };
             a.extend([flag.into(), cpu.to_string().into()]);
         }
         a.extend(["--timer-slack-ns".into(), self.timer_slack_ns.to_string().into()]);
@@ -332,7 +333,7 @@ mod tests {
         let r = Roles::of(parse_sched("fifo").unwrap());
         assert_eq!((r.plant.priority, r.drive.priority, r.supervisor.priority), (DEFAULT_PRIORITY, DEFAULT_PRIORITY - 1, DEFAULT_PRIORITY - 2));
         assert_eq!(r.logger.priority, DEFAULT_PRIORITY - 3);
-        assert_eq!(r.of_bin("savgs-drive"), r.drive);
+        assert_eq!(r.of_role(Role::Drive(savgs_config::Corner::RearLeft)), r.drive);
         let o = Roles::of(Sched::OTHER);
         assert!([o.plant, o.drive, o.supervisor, o.logger].iter().all(|s| *s == Sched::OTHER));
         assert!(parse_sched("rr:3").is_err());
@@ -342,7 +343,7 @@ mod tests {
     #[test]
     fn plan_arguments_and_json() {
         let plan = RtPlan::new(parse_sched("fifo:60").unwrap(), true);
-        let args: Vec<String> = plan.process_args("savgs-supervisor").iter().map(|a| a.to_string_lossy().into_owned()).collect();
+        let args: Vec<String> = plan.process_args(Role::Supervisor).iter().map(|a| a.to_string_lossy().into_owned()).collect();
         assert_eq!(args, ["--sched", "fifo:58", "--timer-slack-ns", "1", "--lock-memory"]);
         let json = serde_json::to_value(&plan).unwrap();
         assert_eq!(json["priorities"]["plant"], "fifo:60");
@@ -358,9 +359,10 @@ mod tests {
         let p = RtPlan::new(parse_sched("fifo:60").unwrap(), true).placed(None, OneCpu);
         assert_eq!(p.control_cpu.is_some(), several);
         if let Some(c) = p.control_cpu {
-            let a: Vec<String> = p.process_args("savgs-drive").iter().map(|a| a.to_string_lossy().into_owned()).collect();
+            let a: Vec<String> =
+                p.process_args(Role::Drive(savgs_config::Corner::FrontLeft)).iter().map(|a| a.to_string_lossy().into_owned()).collect();
             assert_eq!(a[2..4], ["--cpu".to_string(), c.to_string()]);
-            let l: Vec<String> = p.process_args("savgs-logger").iter().map(|a| a.to_string_lossy().into_owned()).collect();
+            let l: Vec<String> = p.process_args(Role::Logger).iter().map(|a| a.to_string_lossy().into_owned()).collect();
             assert!(!l.iter().any(|a| a == "--cpu"), "{l:?}");
             assert_eq!(l[2..4], ["--avoid-cpu".to_string(), c.to_string()]);
             assert!(p.describe().ends_with(&format!("on CPU {c}")), "{}", p.describe());
