@@ -351,6 +351,62 @@ impl Drop for Domains {
 /// veth pair, the near side listening on the pair's address. The lock-step
 /// log is bit-identical to the single-domain run, the traffic crossed the
 /// interface, and both sides clean up.
+/// Two seconds of manoeuvre 1 with SAVGS-offset in lock-step, the FL drive
+/// on the far side in a network namespace of its own (`savgs remote-host`
+/// from the line the near side printed), both started and stepping. A
+/// closed segment every 200 steps, so that a fault early in the run finds
+/// the log already written. Dropped in field order: the processes first,
+/// then their domains, the namespace, the directory.
+struct FarRun {
+    near: Guarded,
+    far: Guarded,
+    _domains: Domains,
+    _ns: Netns,
+    out: PathBuf,
+    endpoint: String,
+    near_err: PathBuf,
+    far_err: PathBuf,
+    _dir: TempDir,
+}
+
+impl FarRun {
+    fn start(tag: &str) -> FarRun {
+        let dir = TempDir::new(tag);
+        let out = dir.path().join("near");
+        let ns = Netns::new();
+        let endpoint = format!("tcp/{}:{}", ns.here, free_port(&ns.here));
+        let remote = format!("drive:FL@{endpoint}");
+        let args = [
+            "run",
+            "--suspension",
+            "savgs-offset",
+            "--mode",
+            "lockstep",
+            "--duration",
+            "2",
+            "--quiet",
+            "--set",
+            "sim.lockstep_deadline_ms=3000",
+            "--set",
+            "sim.log_segment_rows=200",
+            "--remote",
+            &remote,
+            "--out",
+            out.to_str().unwrap(),
+        ];
+        let near_err = dir.path().join("near.err");
+        let mut c = savgs(&args);
+        c.stdout(Stdio::null()).stderr(std::fs::File::create(&near_err).unwrap());
+        let mut near = Guarded::spawn(c, "savgs run --remote drive:FL@...");
+        let far_cmd = far_command(&near_err, &mut near);
+        let domains = Domains::of(&far_cmd);
+        let far_err = dir.path().join("far.err");
+        let far = start_far(&ns, &far_cmd, &dir.path().join("far"), &far_err);
+        wait_until_stepping(&mut near, &out.join("savgs-offset/log"));
+        FarRun { near, far, _domains: domains, _ns: ns, out, endpoint, near_err, far_err, _dir: dir }
+    }
+}
+
 #[test]
 fn lockstep_with_the_fl_drive_in_a_network_namespace_is_bit_identical_to_one_domain() {
     tunnel_installed();
@@ -412,39 +468,8 @@ fn a_far_drive_that_falls_silent_is_lost_and_the_run_completes() {
     tunnel_installed();
     let _g = serial();
     let before = iox_entries();
-    let dir = TempDir::new("remote-netns-lost");
-    let out = dir.path().join("near");
-    let ns = Netns::new();
-    let endpoint = format!("tcp/{}:{}", ns.here, free_port(&ns.here));
-    let remote = format!("drive:FL@{endpoint}");
-    let args = [
-        "run",
-        "--suspension",
-        "savgs-offset",
-        "--mode",
-        "lockstep",
-        "--duration",
-        "2",
-        "--quiet",
-        "--set",
-        "sim.lockstep_deadline_ms=3000",
-        // A closed segment every 200 steps: the kill comes early in the run.
-        "--set",
-        "sim.log_segment_rows=200",
-        "--remote",
-        &remote,
-        "--out",
-        out.to_str().unwrap(),
-    ];
-    let near_err = dir.path().join("near.err");
-    let mut c = savgs(&args);
-    c.stdout(Stdio::null()).stderr(std::fs::File::create(&near_err).unwrap());
-    let mut near = Guarded::spawn(c, "savgs run --remote drive:FL@...");
-    let far_cmd = far_command(&near_err, &mut near);
-    let _domains = Domains::of(&far_cmd);
-    let far_err = dir.path().join("far.err");
-    let mut far = start_far(&ns, &far_cmd, &dir.path().join("far"), &far_err);
-    wait_until_stepping(&mut near, &out.join("savgs-offset/log"));
+    let mut run = FarRun::start("remote-netns-lost");
+    let FarRun { out, endpoint, near, near_err, far, far_err, .. } = &mut run;
     let drive = children_matching(far.pid(), &["savgs-drive"]);
     assert_eq!(drive.len(), 1, "one drive under savgs remote-host: {drive:?}\n{}", read(&far_err));
     // SAFETY: kill(2) on a child of our child, seen just now.
@@ -558,38 +583,8 @@ fn a_killed_plant_tunnel_cuts_the_far_drive_off_and_both_sides_end() {
     tunnel_installed();
     let _g = serial();
     let before = iox_entries();
-    let dir = TempDir::new("remote-netns-cut");
-    let out = dir.path().join("near");
-    let ns = Netns::new();
-    let endpoint = format!("tcp/{}:{}", ns.here, free_port(&ns.here));
-    let remote = format!("drive:FL@{endpoint}");
-    let args = [
-        "run",
-        "--suspension",
-        "savgs-offset",
-        "--mode",
-        "lockstep",
-        "--duration",
-        "2",
-        "--quiet",
-        "--set",
-        "sim.lockstep_deadline_ms=3000",
-        "--set",
-        "sim.log_segment_rows=200",
-        "--remote",
-        &remote,
-        "--out",
-        out.to_str().unwrap(),
-    ];
-    let near_err = dir.path().join("near.err");
-    let mut c = savgs(&args);
-    c.stdout(Stdio::null()).stderr(std::fs::File::create(&near_err).unwrap());
-    let mut near = Guarded::spawn(c, "savgs run --remote drive:FL@...");
-    let far_cmd = far_command(&near_err, &mut near);
-    let _domains = Domains::of(&far_cmd);
-    let far_err = dir.path().join("far.err");
-    let mut far = start_far(&ns, &far_cmd, &dir.path().join("far"), &far_err);
-    wait_until_stepping(&mut near, &out.join("savgs-offset/log"));
+    let mut run = FarRun::start("remote-netns-cut");
+    let FarRun { out, endpoint, near, near_err, far, far_err, .. } = &mut run;
     let ours: Vec<i32> = tunnel_processes().into_iter().filter(|&(_, ppid)| ppid == near.pid()).map(|(pid, _)| pid).collect();
     assert_eq!(ours.len(), 1, "one tunnel under the near side: {:?}", tunnel_processes());
     // SAFETY: a pid of a child of our child, seen just now.
@@ -619,38 +614,8 @@ fn an_interrupted_remote_host_stops_its_drive_and_cleans_up() {
     tunnel_installed();
     let _g = serial();
     let before = iox_entries();
-    let dir = TempDir::new("remote-netns-int");
-    let out = dir.path().join("near");
-    let ns = Netns::new();
-    let endpoint = format!("tcp/{}:{}", ns.here, free_port(&ns.here));
-    let remote = format!("drive:FL@{endpoint}");
-    let args = [
-        "run",
-        "--suspension",
-        "savgs-offset",
-        "--mode",
-        "lockstep",
-        "--duration",
-        "2",
-        "--quiet",
-        "--set",
-        "sim.lockstep_deadline_ms=3000",
-        "--set",
-        "sim.log_segment_rows=200",
-        "--remote",
-        &remote,
-        "--out",
-        out.to_str().unwrap(),
-    ];
-    let near_err = dir.path().join("near.err");
-    let mut c = savgs(&args);
-    c.stdout(Stdio::null()).stderr(std::fs::File::create(&near_err).unwrap());
-    let mut near = Guarded::spawn(c, "savgs run --remote drive:FL@...");
-    let far_cmd = far_command(&near_err, &mut near);
-    let _domains = Domains::of(&far_cmd);
-    let far_err = dir.path().join("far.err");
-    let mut far = start_far(&ns, &far_cmd, &dir.path().join("far"), &far_err);
-    wait_until_stepping(&mut near, &out.join("savgs-offset/log"));
+    let mut run = FarRun::start("remote-netns-int");
+    let FarRun { out, endpoint, near, near_err, far, far_err, .. } = &mut run;
     // `ip netns exec` execs the command: the pid is savgs remote-host's.
     far.signal(libc::SIGINT);
     let s = far.wait(Duration::from_secs(60));
