@@ -130,8 +130,8 @@ typedef enum SavgsCommand {
 /* The orchestrator's commands to every process. Publish-subscribe of
  * ControlSample. */
 #define SAVGS_SERVICE_CONTROL "savgs/%s/control"
-/* The plant (and the orchestrator, after a control sample) wakes the drives,
- * the supervisor and the logger. Event service. */
+/* The plant (and the orchestrator, after a control sample) wakes the drives
+ * and the supervisor (the logger polls). Event service. */
 #define SAVGS_SERVICE_WAKE "savgs/%s/plant/wake"
 /* The drives, the supervisor (and the orchestrator) wake the plant. Event
  * service. */

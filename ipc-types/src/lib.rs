@@ -693,7 +693,7 @@ pub mod service {
         STATUS = "savgs/{run_id}/status", Kind::PubSubAndEvent(&StatusSample::LAYOUT);
         /// The orchestrator's commands to every process.
         CONTROL = "savgs/{run_id}/control", Kind::PubSub(&ControlSample::LAYOUT);
-        /// The plant (and the orchestrator, after a control sample) wakes the drives, the supervisor and the logger.
+        /// The plant (and the orchestrator, after a control sample) wakes the drives and the supervisor (the logger polls).
         WAKE = "savgs/{run_id}/plant/wake", Kind::Event;
         /// The drives, the supervisor (and the orchestrator) wake the plant.
         INBOX = "savgs/{run_id}/plant/inbox", Kind::Event;

@@ -70,8 +70,8 @@ SERVICE_STATUS = "savgs/{run_id}/status"
 # The orchestrator's commands to every process. Publish-subscribe of
 # ControlSample.
 SERVICE_CONTROL = "savgs/{run_id}/control"
-# The plant (and the orchestrator, after a control sample) wakes the drives,
-# the supervisor and the logger. Event service.
+# The plant (and the orchestrator, after a control sample) wakes the drives
+# and the supervisor (the logger polls). Event service.
 SERVICE_WAKE = "savgs/{run_id}/plant/wake"
 # The drives, the supervisor (and the orchestrator) wake the plant. Event
 # service.

@@ -278,6 +278,9 @@ pub struct PlantLoop {
 /// moves (a dead logger costs one deadline, and the restarted one records
 /// the lost span as a gap). Real-time mode never waits for the logger.
 pub const LOG_WINDOW: u64 = 256;
+/// How often the plant, held at [`LOG_WINDOW`], looks at the logger's
+/// progress (the logger drains every 2 ms).
+const LOGGER_POLL: Duration = Duration::from_millis(1);
 
 #[derive(Debug, Clone, Copy, Default)]
 struct LoggerProgress {
@@ -487,7 +490,8 @@ impl PlantLoop {
                 self.status.publish().map_err(self.setup.ipc())?;
                 return Ok(None);
             }
-            self.inbox.wait((deadline - waited).min(SLICE)).map_err(self.setup.ipc())?;
+            // The logger notifies nobody: its progress is polled.
+            self.inbox.wait((deadline - waited).min(LOGGER_POLL)).map_err(self.setup.ipc())?;
             if let Some(o) = check_stop(self.setup.who, &mut self.control, &self.setup.ipc())? {
                 return Ok(Some(o));
             }

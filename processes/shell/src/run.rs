@@ -165,7 +165,7 @@ impl RunId {
     }
 
     /// Event: the plant (and the orchestrator, after a control sample) wakes
-    /// the drives, the supervisor and the logger: `savgs/<run-id>/plant/wake`.
+    /// the drives and the supervisor: `savgs/<run-id>/plant/wake`.
     pub fn wake(&self) -> String {
         service::fill(service::WAKE, &self.0, "")
     }

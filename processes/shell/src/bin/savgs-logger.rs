@@ -30,7 +30,7 @@ use savgs_config::sim::Sim;
 use savgs_config::{Corner, Suspension};
 use savgs_ipc_types::{Columns, DriveSample, ErrorCode, PlantSample, ProcessState, ReferenceSample, SenderId};
 use savgs_logger::{Log, LogConfig, Manifest, StreamId, WriteError, STREAM_DRIVES, STREAM_PLANT, STREAM_SUPERVISOR};
-use savgs_shell::bus::{event_id, Bus, IpcError, Rx, WaitFor, Wake, MAX_BUFFER};
+use savgs_shell::bus::{Bus, IpcError, Rx, MAX_BUFFER};
 use savgs_shell::control::{ControlRx, StatusReporter};
 use savgs_shell::process::{exit_code, install_stop_handler, stop_requested, CaseArg, ProcessError, StopReason};
 use savgs_shell::RunId;
@@ -38,11 +38,12 @@ use savgs_shell::RunId;
 const WHO: &str = "logger";
 /// Messages the writer may lag behind the subscribers.
 const CHANNEL_CAPACITY: usize = 16 * 1024;
-/// Longest wait for a wake-up: bounds how late a stop is seen.
-const SLICE: Duration = Duration::from_millis(20);
-/// Pause after a drain that found samples, so that the logger wakes a few
-/// hundred times a second in batches instead of once per step on a 2-core
-/// machine shared with the control loop.
+/// Pause between two drains. The logger is throughput, not latency: it
+/// polls instead of listening to the plant's wake-ups, so that no step
+/// notifies it (one wake-up fewer per step for the plant to send), and it
+/// notifies nobody (the lock-step plant polls its progress while holding at
+/// the back-pressure window). Its subscribers buffer `MAX_BUFFER` samples,
+/// 500 times the pause at 1 kHz; a pause also bounds how late a stop is seen.
 const BATCH_PAUSE: Duration = Duration::from_millis(2);
 /// Write errors printed in full; later ones are only counted.
 const ERRORS_PRINTED: u64 = 20;
@@ -173,10 +174,6 @@ struct Ports {
     drives: Vec<(usize, Rx<DriveSample>)>,
     reference: Option<Rx<ReferenceSample>>,
     control: ControlRx,
-    wake: WaitFor,
-    /// Tells the plant the logger moved on (lock-step back-pressure: the
-    /// plant stays within `LOG_WINDOW` steps of the logger).
-    inbox: Wake,
     status: StatusReporter,
     receive_errors: [u64; SLOTS],
     /// 1 + the last plant step the writer thread has written (0: none yet).
@@ -198,10 +195,8 @@ impl Ports {
             reference = Some(bus.subscriber(&bus.reference()?, MAX_BUFFER, "supervisor/reference")?);
         }
         let control = ControlRx::open(bus)?;
-        let wake = bus.listener(&bus.wake()?, "plant/wake")?;
-        let inbox = bus.notifier(&bus.inbox()?, "plant/inbox")?;
         let status = StatusReporter::open(bus, SenderId::Logger, incarnation)?;
-        Ok(Ports { plant, drives, reference, control, wake, inbox, status, receive_errors: [0; SLOTS], written, reported: 0 })
+        Ok(Ports { plant, drives, reference, control, status, receive_errors: [0; SLOTS], written, reported: 0 })
     }
 
     /// Takes every buffered sample; returns how many.
@@ -230,7 +225,6 @@ impl Ports {
         if plant_new || written != self.reported {
             self.status.status.last_step = written.checked_sub(1).unwrap_or(u64::MAX);
             self.status.publish()?;
-            self.inbox.notify(event_id::SAMPLE)?;
             self.reported = written;
         }
         Ok(total)
@@ -434,17 +428,8 @@ fn record(ports: &mut Ports, drain: &mut Drain, slots: &[usize], expected: Optio
                 return Ok(End::Complete);
             }
         }
-        // While the writer trails what was drained, its progress is news for
-        // a plant that may be holding at the back-pressure window: look
-        // again after a batch pause instead of waiting for a sample.
-        let writer_behind = drain.last_step[PLANT].is_some_and(|l| ports.written.load(Ordering::Acquire) < l + 1);
-        if n == 0 && !writer_behind {
-            // A signal ends the wait early (the shell maps EINTR to a
-            // timeout); the stop flag is checked next round.
-            ports.wake.wait(SLICE)?;
-        } else {
-            thread::sleep(BATCH_PAUSE);
-        }
+        // A stop (command, signal, parent gone) is seen within one pause.
+        thread::sleep(BATCH_PAUSE);
     }
 }
 
