@@ -75,6 +75,15 @@ const STALL_SLACK: Duration = Duration::from_millis(10);
 /// progress and `savgs fault --at` see the plant's step).
 const STATUS_EVERY: u64 = 100;
 
+/// Lock-step: how long the plant looks for the answers of a step, yielding
+/// the CPU between looks, before it blocks on its inbox. A plant that
+/// blocks is woken by each answer's notification, and on a VM each wake-up
+/// of a halted CPU is an exit to the hypervisor; a plant that yields keeps
+/// its CPU awake, lets the followers run on it, and takes the answers with
+/// fewer wake-ups (BENCHMARKS.md, "The exchange, before and after").
+/// Real time never spins: it sleeps to the period's end.
+const SPIN: Duration = Duration::from_micros(200);
+
 /// How a loop ended without an error.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Outcome {
@@ -639,6 +648,28 @@ impl PlantLoop {
         Ok(())
     }
 
+    /// Looks for a sample of a pending source (`m`: bit c drive c, bit 4
+    /// the supervisor) for up to [`SPIN`], yielding the CPU between looks;
+    /// true if one came. See [`SPIN`].
+    fn spin_for_answers(&self, m: u8) -> Result<bool, ProcessError> {
+        let t0 = Instant::now();
+        let ipc = self.setup.ipc();
+        loop {
+            for c in 0..4 {
+                if m & (1 << c) != 0 && self.drives[c].has_samples().map_err(&ipc)? {
+                    return Ok(true);
+                }
+            }
+            if m & (1 << 4) != 0 && self.refs.has_samples().map_err(&ipc)? {
+                return Ok(true);
+            }
+            if t0.elapsed() >= SPIN {
+                return Ok(false);
+            }
+            std::thread::yield_now();
+        }
+    }
+
     /// Lock-step wait for the answers to step `k`. Returns Some on a stop.
     #[allow(clippy::too_many_arguments)]
     fn wait_answers(
@@ -718,6 +749,12 @@ impl PlantLoop {
                 continue;
             }
             asked = recheck_slice((earliest - now).min(SLICE), empty_since);
+            if self.spin_for_answers(m)? {
+                woken = true;
+                asked = Duration::ZERO;
+                self.inbox.clear().map_err(self.setup.ipc())?;
+                continue;
+            }
             woken = self.inbox.wait(asked).map_err(self.setup.ipc())?;
             if let Some(o) = check_stop(self.setup.who, &mut self.control, &self.setup.ipc())? {
                 return Ok(Some(o));
