@@ -84,6 +84,14 @@ const STATUS_EVERY: u64 = 100;
 /// Real time never spins: it sleeps to the period's end.
 const SPIN: Duration = Duration::from_micros(200);
 
+/// Lock-step: how long a drive or the supervisor, having answered, looks
+/// for the next plant sample, yielding the CPU between looks, before it
+/// blocks on `plant/wake`. The plant's next step usually comes within it:
+/// the follower is then not woken, and the plant's notification finds no
+/// one to wake. Yielding, not spinning: on two cores the plant and the other
+/// followers need the CPU meanwhile.
+const FOLLOWER_SPIN: Duration = Duration::from_micros(100);
+
 /// How a loop ended without an error.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Outcome {
@@ -895,9 +903,30 @@ impl Follower {
         if waited > limit {
             return Err(ProcessError::PlantLost { who: setup.who, waited, last_step: self.last_step });
         }
+        if setup.mode == Mode::Lockstep && self.last_step.is_some() && self.spin_for_plant(setup)? {
+            self.timed_out = false;
+            return check_stop(setup.who, &mut self.control, &setup.ipc());
+        }
         let woken = self.wake_wait.wait(recheck_slice(self.slice, self.empty_since).min(limit - waited)).map_err(setup.ipc())?;
         self.timed_out = !woken;
         check_stop(setup.who, &mut self.control, &setup.ipc())
+    }
+
+    /// Lock-step, after the first answer: looks for the next plant sample
+    /// for up to [`FOLLOWER_SPIN`], yielding the CPU between looks; true if
+    /// one came (the notifications it brought are consumed).
+    fn spin_for_plant(&self, setup: &Setup) -> Result<bool, ProcessError> {
+        let t0 = Instant::now();
+        loop {
+            if self.plant_rx.has_samples().map_err(setup.ipc())? {
+                self.wake_wait.clear().map_err(setup.ipc())?;
+                return Ok(true);
+            }
+            if t0.elapsed() >= FOLLOWER_SPIN {
+                return Ok(false);
+            }
+            std::thread::yield_now();
+        }
     }
 
     fn answered(&mut self, setup: &Setup, plant: &PlantSample) -> Result<(), ProcessError> {
