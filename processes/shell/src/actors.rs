@@ -89,7 +89,12 @@ const SPIN: Duration = Duration::from_micros(200);
 /// blocks on `plant/wake`. The plant's next step usually comes within it:
 /// the follower is then not woken, and the plant's notification finds no
 /// one to wake. Yielding, not spinning: on two cores the plant and the other
-/// followers need the CPU meanwhile.
+/// followers need the CPU meanwhile. A sample found so leaves its
+/// notification pending, on purpose: iceoryx2 sends an event's datagram
+/// only when none is pending, so further notifications cost no system call
+/// until the listener waits again (that wait then returns at once, a
+/// wake-up that brings nothing, see [`RECHECK_WINDOW`]). The plant's
+/// [`SPIN`] does the same with its inbox.
 const FOLLOWER_SPIN: Duration = Duration::from_micros(100);
 
 /// How a loop ended without an error.
@@ -760,7 +765,6 @@ impl PlantLoop {
             if self.spin_for_answers(m)? {
                 woken = true;
                 asked = Duration::ZERO;
-                self.inbox.clear().map_err(self.setup.ipc())?;
                 continue;
             }
             woken = self.inbox.wait(asked).map_err(self.setup.ipc())?;
@@ -914,12 +918,11 @@ impl Follower {
 
     /// Lock-step, after the first answer: looks for the next plant sample
     /// for up to [`FOLLOWER_SPIN`], yielding the CPU between looks; true if
-    /// one came (the notifications it brought are consumed).
+    /// one came. See [`FOLLOWER_SPIN`] on the notification left pending.
     fn spin_for_plant(&self, setup: &Setup) -> Result<bool, ProcessError> {
         let t0 = Instant::now();
         loop {
             if self.plant_rx.has_samples().map_err(setup.ipc())? {
-                self.wake_wait.clear().map_err(setup.ipc())?;
                 return Ok(true);
             }
             if t0.elapsed() >= FOLLOWER_SPIN {
