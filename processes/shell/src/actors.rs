@@ -75,6 +75,28 @@ const STALL_SLACK: Duration = Duration::from_millis(10);
 /// progress and `savgs fault --at` see the plant's step).
 const STATUS_EVERY: u64 = 100;
 
+/// Lock-step: how long the plant looks for the answers of a step, yielding
+/// the CPU between looks, before it blocks on its inbox. A plant that
+/// blocks is woken by each answer's notification, and on a VM each wake-up
+/// of a halted CPU is an exit to the hypervisor; a plant that yields keeps
+/// its CPU awake, lets the followers run on it, and takes the answers with
+/// fewer wake-ups (BENCHMARKS.md, "The exchange, before and after").
+/// Real time never spins: it sleeps to the period's end.
+const SPIN: Duration = Duration::from_micros(200);
+
+/// Lock-step: how long a drive or the supervisor, having answered, looks
+/// for the next plant sample, yielding the CPU between looks, before it
+/// blocks on `plant/wake`. The plant's next step usually comes within it:
+/// the follower is then not woken, and the plant's notification finds no
+/// one to wake. Yielding, not spinning: on two cores the plant and the other
+/// followers need the CPU meanwhile. A sample found so leaves its
+/// notification pending, on purpose: iceoryx2 sends an event's datagram
+/// only when none is pending, so further notifications cost no system call
+/// until the listener waits again (that wait then returns at once, a
+/// wake-up that brings nothing, see [`RECHECK_WINDOW`]). The plant's
+/// [`SPIN`] does the same with its inbox.
+const FOLLOWER_SPIN: Duration = Duration::from_micros(100);
+
 /// How a loop ended without an error.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Outcome {
@@ -278,6 +300,9 @@ pub struct PlantLoop {
 /// moves (a dead logger costs one deadline, and the restarted one records
 /// the lost span as a gap). Real-time mode never waits for the logger.
 pub const LOG_WINDOW: u64 = 256;
+/// How often the plant, held at [`LOG_WINDOW`], looks at the logger's
+/// progress (the logger drains every 2 ms).
+const LOGGER_POLL: Duration = Duration::from_millis(1);
 
 #[derive(Debug, Clone, Copy, Default)]
 struct LoggerProgress {
@@ -487,7 +512,8 @@ impl PlantLoop {
                 self.status.publish().map_err(self.setup.ipc())?;
                 return Ok(None);
             }
-            self.inbox.wait((deadline - waited).min(SLICE)).map_err(self.setup.ipc())?;
+            // The logger notifies nobody: its progress is polled.
+            self.inbox.wait((deadline - waited).min(LOGGER_POLL)).map_err(self.setup.ipc())?;
             if let Some(o) = check_stop(self.setup.who, &mut self.control, &self.setup.ipc())? {
                 return Ok(Some(o));
             }
@@ -635,6 +661,28 @@ impl PlantLoop {
         Ok(())
     }
 
+    /// Looks for a sample of a pending source (`m`: bit c drive c, bit 4
+    /// the supervisor) for up to [`SPIN`], yielding the CPU between looks;
+    /// true if one came. See [`SPIN`].
+    fn spin_for_answers(&self, m: u8) -> Result<bool, ProcessError> {
+        let t0 = Instant::now();
+        let ipc = self.setup.ipc();
+        loop {
+            for c in 0..4 {
+                if m & (1 << c) != 0 && self.drives[c].has_samples().map_err(&ipc)? {
+                    return Ok(true);
+                }
+            }
+            if m & (1 << 4) != 0 && self.refs.has_samples().map_err(&ipc)? {
+                return Ok(true);
+            }
+            if t0.elapsed() >= SPIN {
+                return Ok(false);
+            }
+            std::thread::yield_now();
+        }
+    }
+
     /// Lock-step wait for the answers to step `k`. Returns Some on a stop.
     #[allow(clippy::too_many_arguments)]
     fn wait_answers(
@@ -714,6 +762,11 @@ impl PlantLoop {
                 continue;
             }
             asked = recheck_slice((earliest - now).min(SLICE), empty_since);
+            if self.spin_for_answers(m)? {
+                woken = true;
+                asked = Duration::ZERO;
+                continue;
+            }
             woken = self.inbox.wait(asked).map_err(self.setup.ipc())?;
             if let Some(o) = check_stop(self.setup.who, &mut self.control, &self.setup.ipc())? {
                 return Ok(Some(o));
@@ -854,9 +907,29 @@ impl Follower {
         if waited > limit {
             return Err(ProcessError::PlantLost { who: setup.who, waited, last_step: self.last_step });
         }
+        if setup.mode == Mode::Lockstep && self.last_step.is_some() && self.spin_for_plant(setup)? {
+            self.timed_out = false;
+            return check_stop(setup.who, &mut self.control, &setup.ipc());
+        }
         let woken = self.wake_wait.wait(recheck_slice(self.slice, self.empty_since).min(limit - waited)).map_err(setup.ipc())?;
         self.timed_out = !woken;
         check_stop(setup.who, &mut self.control, &setup.ipc())
+    }
+
+    /// Lock-step, after the first answer: looks for the next plant sample
+    /// for up to [`FOLLOWER_SPIN`], yielding the CPU between looks; true if
+    /// one came. See [`FOLLOWER_SPIN`] on the notification left pending.
+    fn spin_for_plant(&self, setup: &Setup) -> Result<bool, ProcessError> {
+        let t0 = Instant::now();
+        loop {
+            if self.plant_rx.has_samples().map_err(setup.ipc())? {
+                return Ok(true);
+            }
+            if t0.elapsed() >= FOLLOWER_SPIN {
+                return Ok(false);
+            }
+            std::thread::yield_now();
+        }
     }
 
     fn answered(&mut self, setup: &Setup, plant: &PlantSample) -> Result<(), ProcessError> {
