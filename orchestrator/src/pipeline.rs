@@ -224,6 +224,8 @@ struct CommandLines<'a> {
     base: Vec<OsString>,
     /// The remote drive's corner and host.
     remote: Option<(Corner, &'static str)>,
+    /// The remote drive runs on another machine (`drive:FL@ENDPOINT`).
+    far: bool,
 }
 
 impl<'a> CommandLines<'a> {
@@ -246,6 +248,7 @@ impl<'a> CommandLines<'a> {
                 spec.suspension.name().into(),
             ],
             remote: remote.map(|r| (r.corner, r.host())),
+            far: remote.is_some_and(|r| r.is_far()),
         }
     }
 
@@ -282,6 +285,9 @@ impl<'a> CommandLines<'a> {
             }
         }
         if let Some(rt) = &self.rt {
+            // A drive on another machine is not pinned to a CPU of this one.
+            let far = self.far && self.remote.is_some_and(|(c, _)| role.corner() == Some(c));
+            let rt = if far { RtPlan { control_cpu: None, ..rt.clone() } } else { rt.clone() };
             args.extend(rt.process_args(role));
         }
         args
