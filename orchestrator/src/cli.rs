@@ -79,9 +79,7 @@ fn parse_suspension(s: &str) -> Result<Suspension, String> {
 
 /// The CPUs this process may run on (its affinity mask), in order.
 pub fn available_cpus() -> Vec<usize> {
-    let mut ids: Vec<usize> = core_affinity::get_core_ids().unwrap_or_default().into_iter().map(|c| c.id).collect();
-    ids.sort_unstable();
-    ids
+    savgs_shell::rt::allowed_cpus()
 }
 
 /// `--pin-cpu N`: a CPU this process may run on, checked before anything

@@ -194,7 +194,7 @@ impl RtPlan {
     /// the control loop together instead of splitting it; sim.toml has the
     /// measurement). Otherwise none. Idempotent.
     pub fn placed(mut self, pin_cpu: Option<usize>, placement: savgs_config::sim::RealtimePlacement) -> RtPlan {
-        let cpus = rt::allowed_cpus();
+        let cpus = crate::cli::available_cpus();
         self.control_cpu = match placement {
             savgs_config::sim::RealtimePlacement::OneCpu if self.priorities.plant.policy.is_realtime() && pin_cpu.is_none() && cpus.len() > 1 => {
                 cpus.last().copied()
@@ -355,7 +355,7 @@ mod tests {
         assert!(other["cpu_wakeup_latency_us"].is_null());
         // Placement: only under a real-time policy, one-cpu, and no --pin-cpu.
         use savgs_config::sim::RealtimePlacement::{OneCpu, Spread};
-        let several = rt::allowed_cpus().len() > 1;
+        let several = crate::cli::available_cpus().len() > 1;
         let p = RtPlan::new(parse_sched("fifo:60").unwrap(), true).placed(None, OneCpu);
         assert_eq!(p.control_cpu.is_some(), several);
         if let Some(c) = p.control_cpu {
