@@ -824,6 +824,8 @@ struct Follower {
     /// A restarted target of a fault in simulated time: the first step it
     /// answers (earlier samples are not its own to answer).
     first_step: Option<u64>,
+    /// This process's incarnation: above 1 it joins a running case.
+    incarnation: u32,
 }
 
 impl Follower {
@@ -850,6 +852,7 @@ impl Follower {
             pending: VecDeque::with_capacity(2 * ACTOR_BUFFER + 1),
             last_plant: Instant::now(),
             first_step: setup.first_step(),
+            incarnation: setup.incarnation,
         };
         Ok((f, bus))
     }
@@ -878,7 +881,8 @@ impl Follower {
                 }
             })
             .map_err(&ipc)?;
-        let (next, skipped) = next_to_answer(&mut self.pending, self.last_step.is_some());
+        let joining = self.last_step.is_none() && self.incarnation > 1;
+        let (next, skipped) = next_to_answer(&mut self.pending, joining);
         self.status.status.stale_samples += skipped;
         if early {
             // The plant runs on before the rejoin step: it is alive.
@@ -946,13 +950,15 @@ impl Follower {
 
 /// The plant sample a follower answers next, from `pending` (received, not
 /// yet answered, oldest first), and how many it skips (counted stale).
-/// Before its first answer (`started` false: a new process or incarnation)
-/// it starts from the newest and skips the older ones: they are the past of
-/// a run it joins. After that it answers every sample in order, keeping at
-/// most [`ACTOR_BUFFER`] of them: past that it is so far behind that the
-/// plant's watchdog has given it up, and the oldest are dropped.
-fn next_to_answer(pending: &mut VecDeque<PlantSample>, started: bool) -> (Option<PlantSample>, u64) {
-    let keep = if started { ACTOR_BUFFER } else { 1 };
+/// A follower that joins a running case (`joining`: a restarted
+/// incarnation, before its first answer) starts from the newest and skips
+/// the older ones: they are the past of a run it joins. Otherwise (the
+/// first incarnation from step 0 on, or after its first answer) it answers
+/// every sample in order, keeping at most [`ACTOR_BUFFER`] of them: past
+/// that it is so far behind that the plant's watchdog has given it up, and
+/// the oldest are dropped.
+fn next_to_answer(pending: &mut VecDeque<PlantSample>, joining: bool) -> (Option<PlantSample>, u64) {
+    let keep = if joining { 1 } else { ACTOR_BUFFER };
     let mut skipped = 0u64;
     while pending.len() > keep {
         pending.pop_front();
@@ -1165,16 +1171,16 @@ mod tests {
     fn a_follower_that_woke_late_answers_every_missed_sample_in_order() {
         let mut q = queue(10..18);
         for k in 10..18 {
-            let (next, skipped) = next_to_answer(&mut q, true);
+            let (next, skipped) = next_to_answer(&mut q, false);
             assert_eq!((next.map(|s| s.header.step), skipped), (Some(k), 0));
         }
-        assert_eq!(next_to_answer(&mut q, true).0.map(|s| s.header.step), None);
+        assert_eq!(next_to_answer(&mut q, false).0.map(|s| s.header.step), None);
     }
 
     #[test]
     fn a_joining_follower_starts_from_the_newest_sample() {
         let mut q = queue(0..5);
-        let (next, skipped) = next_to_answer(&mut q, false);
+        let (next, skipped) = next_to_answer(&mut q, true);
         assert_eq!((next.map(|s| s.header.step), skipped, q.len()), (Some(4), 4, 0));
     }
 
@@ -1182,7 +1188,7 @@ mod tests {
     fn a_follower_far_behind_keeps_the_newest_buffer_full() {
         let n = ACTOR_BUFFER as u64 + 7;
         let mut q = queue(0..n);
-        let (next, skipped) = next_to_answer(&mut q, true);
+        let (next, skipped) = next_to_answer(&mut q, false);
         assert_eq!((next.map(|s| s.header.step), skipped), (Some(7), 7));
         assert_eq!(q.len(), ACTOR_BUFFER - 1);
     }
