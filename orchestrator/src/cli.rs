@@ -282,10 +282,22 @@ pub enum Study {
 
 #[derive(Debug, Clone, Args)]
 pub struct JitterArgs {
-    /// Seconds of each measurement (the pipeline runs manoeuvre 1 for as
-    /// long; past its 15 s the car stays at rest, its lead-out extended).
+    /// Seconds of each of the two measurements, the OS baseline and the
+    /// pipeline, in total over the slices (a pipeline slice runs manoeuvre
+    /// 1 from its start for its share; past its 15 s the car stays at
+    /// rest, its lead-out extended).
     #[arg(long, default_value = "15")]
     pub seconds: f64,
+    /// Interleave the two measurements in N slices of SECONDS/N each (at
+    /// least 1 s): slice i is a baseline part and a pipeline part, the
+    /// baseline first in even slices and the pipeline first in odd ones;
+    /// the figures pool every slice. Default: one slice per 5 s (at least
+    /// one): a VM's host disturbs it in episodes of tens of seconds, and
+    /// both sides must sample the same episodes to be compared, while each
+    /// slice starts the processes afresh. 1: the baseline, then the
+    /// pipeline. See docs/realtime.md.
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..))]
+    pub slices: Option<u32>,
     /// The case the pipeline runs.
     #[arg(long, value_parser = parse_suspension, default_value = "savgs")]
     pub suspension: Suspension,

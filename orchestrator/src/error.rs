@@ -29,6 +29,11 @@ pub enum Error {
     /// `savgs remote-host`: the drive's side of a run on another machine.
     #[error("host {host} of run {run}: {message}")]
     Host { host: String, run: String, message: String },
+    /// `savgs jitter`: one slice of the interleaved measurement failed
+    /// (`part`: the OS baseline or the pipeline); the slices before it
+    /// stay in the run directory.
+    #[error("slice-{slice} of {slices} slices ({part}): {error}; the slices before it are kept in {run_dir}")]
+    Slice { slice: usize, slices: usize, part: &'static str, run_dir: PathBuf, error: Box<Error> },
     #[error("interrupted (Ctrl-C): every process was stopped; the logs written so far are complete and readable in {run_dir}")]
     Interrupted { run_dir: PathBuf },
 }
@@ -39,6 +44,7 @@ impl Error {
         match self {
             Error::Config(_) | Error::Path(_) | Error::Argument { .. } => 2,
             Error::Interrupted { .. } => 130,
+            Error::Slice { error, .. } => error.exit_code(),
             _ => 1,
         }
     }

@@ -13,8 +13,16 @@
 //!    plant log, the same quantity), and each drive's answer latency (its
 //!    sample's send time less the plant sample's, same step).
 //!
-//! With `--load cpu|mixed` a stress-ng load runs during each of the two,
-//! the same command line both times.
+//! The two are interleaved in slices (`--slices N`, default one per
+//! [`DEFAULT_SLICE_S`]): slice i runs a baseline part and a pipeline part
+//! of `--seconds`/N each, back to back, the baseline first in even slices
+//! and the pipeline first in odd ones, so that both sides sample the same
+//! disturbances of the machine. The figures pool the slices; jitter.json
+//! and jitter.md also give each slice's own. Each slice has its directory,
+//! `<case>/slice-<i>/` (the pipeline's log, cyclictest's output).
+//!
+//! With `--load cpu|mixed` one stress-ng load runs from before the first
+//! slice to the end of the last.
 //!
 //! Outputs: jitter.json, jitter.md (percentiles side by side, ratios to the
 //! baseline), fig-jitter.{png,svg} (the distributions) and
@@ -132,6 +140,115 @@ impl Latencies {
         let buckets: Vec<(f64, u64)> = counts.iter().enumerate().map(|(us, &c)| (us as f64, c)).collect();
         Latencies::from_histogram(what, &buckets, 0, max, period_us)
     }
+
+    /// Measurements of one source pooled (the slices of `savgs jitter`):
+    /// the buckets summed, the overflows summed, the largest maximum.
+    pub fn pooled(what: &str, parts: &[Latencies], period_us: f64) -> Option<Latencies> {
+        let buckets = merge_buckets(parts.iter().map(|l| l.buckets.as_slice()));
+        let overflow = parts.iter().map(|l| l.overflow).sum();
+        let max_us = parts.iter().map(|l| l.max_us).fold(f64::NEG_INFINITY, f64::max);
+        Latencies::from_histogram(what, &buckets, overflow, max_us, period_us)
+    }
+}
+
+/// Histograms of (bucket us, count) summed bucket by bucket, in ascending
+/// order of the buckets.
+pub fn merge_buckets<'a>(parts: impl IntoIterator<Item = &'a [(f64, u64)]>) -> Vec<(f64, u64)> {
+    let mut all: Vec<(f64, u64)> = parts.into_iter().flatten().copied().collect();
+    all.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let mut merged: Vec<(f64, u64)> = Vec::with_capacity(all.len());
+    for (us, c) in all {
+        match merged.last_mut() {
+            Some(last) if last.0 == us => last.1 += c,
+            _ => merged.push((us, c)),
+        }
+    }
+    merged
+}
+
+/// The length of a slice when `--slices` is not given [s]. The host of
+/// this kind of VM disturbs it in episodes of tens of seconds (a run's
+/// late wake-ups came in bursts for 24 s and then stopped, BENCHMARKS.md):
+/// a baseline part and a pipeline part of 5 s each, back to back, mostly
+/// fall in the same episode, and a 30 s measurement alternates six
+/// times. Shorter slices would start the processes more often (each start
+/// costs wall time, and its step 0 has no wake-up to measure).
+pub const DEFAULT_SLICE_S: f64 = 5.0;
+
+/// The slices of a `seconds` measurement without `--slices`: one per
+/// [`DEFAULT_SLICE_S`], at least one.
+pub fn default_slices(seconds: f64) -> usize {
+    ((seconds / DEFAULT_SLICE_S).round() as usize).max(1)
+}
+
+/// The two parts of a slice.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Part {
+    /// cyclictest.
+    Baseline,
+    /// A real-time run of the case.
+    Pipeline,
+}
+
+impl Part {
+    pub fn name(self) -> &'static str {
+        match self {
+            Part::Baseline => "the OS baseline",
+            Part::Pipeline => "the pipeline",
+        }
+    }
+}
+
+/// The order of slice `i`'s parts: the baseline first in even slices, the
+/// pipeline first in odd ones, so that neither always comes first (right
+/// after the load's start, or right after the other).
+pub fn slice_order(i: usize) -> [Part; 2] {
+    if i.is_multiple_of(2) {
+        [Part::Baseline, Part::Pipeline]
+    } else {
+        [Part::Pipeline, Part::Baseline]
+    }
+}
+
+/// One source's figures in one slice [us].
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct SliceLatency {
+    pub samples: u64,
+    pub p50_us: f64,
+    pub p99_us: f64,
+    pub max_us: f64,
+}
+
+impl SliceLatency {
+    pub fn of(l: &Latencies) -> SliceLatency {
+        SliceLatency { samples: l.samples, p50_us: l.p50_us, p99_us: l.p99_us, max_us: l.max_us }
+    }
+}
+
+/// jitter.json `slices`: one slice's own figures (the pooled ones are the
+/// file's top level).
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct Slice {
+    /// 0, 1, ...: the directory `<case>/slice-<i>`.
+    pub slice: usize,
+    /// The part that ran first (`baseline` or `pipeline`).
+    pub first: Part,
+    /// The slice's directory in the run directory: the pipeline's run
+    /// (its log/) and cyclictest.txt, cyclictest's output.
+    pub dir: String,
+    pub os_baseline: SliceLatency,
+    pub plant_wake: SliceLatency,
+    /// The plant's p99 over the baseline's, in this slice.
+    pub ratio_p99: f64,
+    pub deadline_misses: u64,
+    pub processes_reset: u64,
+    pub samples_expected: u64,
+    pub samples_recorded: u64,
+    /// Held periods, all drives together.
+    pub held_periods: u64,
+    pub steal_ms_baseline: Option<f64>,
+    pub steal_ms_pipeline: Option<f64>,
 }
 
 /// Parses `cyclictest -q -h N` output: the histogram lines `UUUUUU CCCCCC`,
@@ -159,8 +276,9 @@ pub fn parse_cyclictest(text: &str, period_us: f64) -> Result<Latencies, String>
     Latencies::from_histogram("OS baseline (cyclictest)", &buckets, overflow, max, period_us).ok_or_else(|| "no samples in the histogram".to_string())
 }
 
-/// cyclictest's arguments: one thread at `period_us` for `seconds`, at the
-/// plant's policy and priority, memory locked if `lock_memory`, and a CPU
+/// cyclictest's arguments: one thread at `period_us` for `seconds` (as
+/// many loops, `-l`, as the pipeline has periods in that time; `-D` counts
+/// whole seconds only), at the plant's policy and priority, memory locked if `lock_memory`, and a CPU
 /// wake-up latency request of 0 us (cyclictest's default) only if the
 /// pipeline holds one too (`latency_request`; otherwise `--laptop`): the
 /// baseline sees the CPUs' idle states as the pipeline does.
@@ -181,14 +299,16 @@ pub fn cyclictest_args(
         a.push("--laptop".into());
     }
     a.extend(["-t".into(), "1".into(), format!("--policy={}", sched.policy.name()), format!("-p{}", sched.priority)]);
-    a.extend([format!("-i{}", period_us.round() as u64), format!("-D{}", seconds.ceil() as u64), format!("-h{hist_us}")]);
+    let loops = (seconds * 1e6 / period_us).round() as u64;
+    a.extend([format!("-i{}", period_us.round() as u64), format!("-l{loops}"), format!("-h{hist_us}")]);
     if let Some(c) = cpu {
         a.push(format!("-a{c}"));
     }
     a
 }
 
-fn cyclictest(args: &[String], timer_slack_ns: u64, period_us: f64) -> Result<Latencies, Error> {
+/// Runs cyclictest with `args`; its output.
+fn cyclictest(args: &[String], timer_slack_ns: u64) -> Result<String, Error> {
     use std::os::unix::process::CommandExt;
     let mut cmd = Command::new("cyclictest");
     cmd.args(args).stdin(Stdio::null()).stdout(Stdio::piped()).stderr(Stdio::piped());
@@ -233,7 +353,23 @@ fn cyclictest(args: &[String], timer_slack_ns: u64, period_us: f64) -> Result<La
         }
         return Err(tool_err(format!("exited with {status}: {}", err.trim())));
     }
-    parse_cyclictest(&text, period_us).map_err(tool_err)
+    Ok(text)
+}
+
+/// A slice's baseline: cyclictest's figures, its output kept (without
+/// the empty buckets) in `<slice_dir>/cyclictest.txt`.
+fn baseline_part(args: &[String], timer_slack_ns: u64, period_us: f64, slice_dir: &Path) -> Result<Latencies, Error> {
+    let text = cyclictest(args, timer_slack_ns)?;
+    let kept: String = text.lines().filter(|l| !is_empty_bucket(l)).flat_map(|l| [l, "\n"]).collect();
+    let path = slice_dir.join("cyclictest.txt");
+    std::fs::write(&path, kept).map_err(Error::io(&path))?;
+    parse_cyclictest(&text, period_us).map_err(|message| Error::Tool { tool: "cyclictest", message })
+}
+
+/// A histogram line `UUUUUU 000000` of cyclictest's output.
+fn is_empty_bucket(line: &str) -> bool {
+    let mut it = line.split_whitespace();
+    matches!((it.next(), it.next(), it.next()), (Some(a), Some(b), None) if a.parse::<u64>().is_ok() && b.parse::<u64>() == Ok(0))
 }
 
 /// cyclictest keeps its statistics in /dev/shm/cyclictest<pid> and removes
@@ -257,10 +393,16 @@ fn remove_cyclictest_shm(pid: u32) {
     let _ = std::fs::remove_file(format!("/dev/shm/cyclictest{pid}"));
 }
 
-/// jitter.json.
+/// jitter.json. The figures pool every slice: the baseline's histograms
+/// summed, the plant's and the drives' samples concatenated, the counts
+/// (misses, resets, samples, held periods, steal) summed, the longest held
+/// run the longest of any slice.
 #[derive(Debug, Clone, serde::Serialize)]
 pub struct JitterFile {
+    /// Seconds of each side, over every slice.
     pub seconds: f64,
+    /// Seconds of each part of a slice (`seconds` / the slices).
+    pub slice_seconds: f64,
     pub period_us: f64,
     pub pin_cpu: Option<usize>,
     /// The pipeline's policy, each role's priority, memory lock, timer slack.
@@ -285,7 +427,7 @@ pub struct JitterFile {
     /// of such periods in a row, which `realtime_watchdog_ms` must exceed.
     pub drive_held_periods: Vec<u64>,
     pub drive_longest_held_run: Vec<u64>,
-    /// Real-time misses of the pipeline run (summary key `deadline_misses`).
+    /// Real-time misses of the pipeline slices (summary key `deadline_misses`).
     pub deadline_misses: u64,
     /// Drives or the supervisor the real-time watchdog declared lost while
     /// they ran, reset by the orchestrator (summary key `processes_reset`).
@@ -294,11 +436,13 @@ pub struct JitterFile {
     pub samples_recorded: u64,
     /// CPU time the hypervisor ran something else on this machine's vCPUs
     /// while they had work (steal, all CPUs, /proc/stat) during the
-    /// baseline and during the pipeline run [ms]; null where the kernel
+    /// baseline parts and during the pipeline parts [ms]; null where the kernel
     /// does not count it. A stolen stretch stops every thread on that vCPU,
     /// whatever its policy.
     pub steal_ms_baseline: Option<f64>,
     pub steal_ms_pipeline: Option<f64>,
+    /// Each slice's own figures, in the order they ran.
+    pub slices: Vec<Slice>,
 }
 
 /// The machine's steal time so far, all CPUs [ms] (/proc/stat, the `cpu`
@@ -379,19 +523,68 @@ fn start_load(command: &Option<Vec<String>>, dir: &Path) -> Result<Option<Load>,
     }
 }
 
+/// What one pipeline slice measured, from its log.
+struct PipelineLog {
+    /// The plant's wake-up lateness for steps 1.. [us] (step 0 is
+    /// published at t0 itself: no wake-up to measure).
+    late_us: Vec<f64>,
+    /// Per drive (FL FR RL RR; none for the passive case): its send time
+    /// less the plant sample's, same step [us].
+    answers_us: Vec<Vec<f64>>,
+    /// Per drive: held periods, and the longest run of them ([`held_periods`]).
+    held: Vec<u64>,
+    longest: Vec<u64>,
+}
+
+fn read_pipeline_log(log: &Path, active: bool) -> Result<PipelineLog, Error> {
+    let (plant_steps, [late, plant_send]) = read_u64(log, "plant", ["wake_late_ns", "send_time_ns"])?;
+    let late_us: Vec<f64> = plant_steps.iter().zip(&late).filter(|(k, _)| **k > 0).map(|(_, &ns)| ns as f64 * 1e-3).collect();
+    let sent: std::collections::HashMap<u64, u64> = plant_steps.iter().copied().zip(plant_send).collect();
+    let mut answers_us = Vec::new();
+    let (mut held, mut longest) = (Vec::new(), Vec::new());
+    if active {
+        for c in Corner::ALL {
+            let stream = format!("drive-{}", c.name());
+            let (steps, [send]) = read_u64(log, &stream, ["send_time_ns"])?;
+            answers_us.push(steps.iter().zip(&send).filter_map(|(k, &t)| sent.get(k).map(|&p| t.saturating_sub(p) as f64 * 1e-3)).collect());
+        }
+        (held, longest) = held_periods(log)?;
+    }
+    Ok(PipelineLog { late_us, answers_us, held, longest })
+}
+
+/// The sum of two steal figures; None if either is unknown.
+fn add_steal(a: Option<f64>, b: Option<f64>) -> Option<f64> {
+    Some(a? + b?)
+}
+
 /// `savgs jitter`.
 pub fn run(args: &JitterArgs) -> Result<(), Error> {
     if !(args.seconds.is_finite() && (1.0..=3600.0).contains(&args.seconds)) {
         return Err(Error::Argument { arg: "--seconds", message: format!("{}: must be in [1, 3600]", args.seconds) });
     }
+    let n = args.slices.map_or_else(|| default_slices(args.seconds), |s| s as usize);
+    let slice_s = args.seconds / n as f64;
+    if slice_s < 1.0 {
+        return Err(Error::Argument {
+            arg: "--slices",
+            message: format!(
+                "{n}: slices of {} s; each must be at least 1 s (--seconds {} gives at most {})",
+                num(slice_s),
+                args.seconds,
+                args.seconds.floor()
+            ),
+        });
+    }
     // The Ctrl-C handler, before any child: a stop ends cyclictest too.
     let stop = stop_flag();
     let mut setup = RunSetup::load(&args.common, "m1")?;
-    // Longer than manoeuvre 1: the car stays at rest for the rest (its
-    // lead-out extended; the run's config/ snapshot holds the file that ran).
+    // A slice longer than manoeuvre 1: the car stays at rest for the rest
+    // (its lead-out extended; the run's config/ snapshot holds the file
+    // that ran).
     let m1_s = setup.maneuver.duration();
-    if args.seconds > m1_s {
-        let lead_out = setup.maneuver.lead_out_s + (args.seconds - m1_s);
+    if slice_s > m1_s {
+        let lead_out = setup.maneuver.lead_out_s + (slice_s - m1_s);
         let mut common = args.common.clone();
         let extend = format!("maneuver.lead_out_s={lead_out}");
         common.set.push(extend.parse().map_err(|e: savgs_config::ConfigError| Error::Argument { arg: "--seconds", message: e.to_string() })?);
@@ -399,8 +592,8 @@ pub fn run(args: &JitterArgs) -> Result<(), Error> {
     }
     let rate = setup.preset.sim.actuator_rate_hz;
     let period_us = 1e6 / rate;
-    let seconds = args.seconds.min(setup.maneuver.duration());
-    let steps = (seconds * rate).round() as u64;
+    let slice_s = slice_s.min(setup.maneuver.duration());
+    let steps = (slice_s * rate).round() as u64;
     // Before anything is written or started: a refused policy, or a load
     // that cannot run, is an error.
     let rt = RtPlan::resolve(args.sched)?.placed(args.pin_cpu, setup.preset.sim.realtime_placement);
@@ -409,13 +602,14 @@ pub fn run(args: &JitterArgs) -> Result<(), Error> {
     }
     let dir = paths::create_run_dir(args.common.out.as_deref())?;
     setup.snapshot(&dir)?;
-    // A bound for a load whose parent died unseen (it gets SIGTERM then).
-    let load_timeout = (2.0 * seconds) as u64 + 120;
+    // A bound for a load whose parent died unseen (it gets SIGTERM then):
+    // both sides, and time for each slice's processes to start and stop.
+    let load_timeout = (2.0 * args.seconds) as u64 + 120 + 30 * n as u64;
     let load_command = args.load.command(crate::load::cpus(), &dir, load_timeout);
 
     let base_args = cyclictest_args(
         period_us,
-        seconds,
+        slice_s,
         // The baseline thread on the plant's CPU, wherever that is.
         args.pin_cpu.or(rt.control_cpu),
         100_000,
@@ -424,67 +618,109 @@ pub fn run(args: &JitterArgs) -> Result<(), Error> {
         rt.cpu_wakeup_latency_us.is_some(),
     );
     eprintln!("savgs jitter: real time at {}", rt.describe());
-    eprintln!("savgs jitter: OS baseline, cyclictest {} ...", base_args.join(" "));
-    let steal0 = steal_ms();
-    let os = {
-        let mut load = start_load(&load_command, &dir)?;
-        let os = cyclictest(&base_args, rt.timer_slack_ns, period_us);
-        if let Some(l) = load.as_mut() {
-            l.check_running()?;
-        }
-        os
-    };
-    // Ctrl-C: no second measurement.
-    if stop.load(std::sync::atomic::Ordering::SeqCst) {
-        return Err(Error::Interrupted { run_dir: dir });
-    }
-    let os = os?;
-    let steal_baseline = steal_since(steal0);
-
-    eprintln!("savgs jitter: the pipeline in real time ({}, {steps} steps) ...", args.suspension.name());
+    eprintln!(
+        "savgs jitter: {n} slice(s) of {slice_s} s, each the OS baseline (cyclictest {}) and the pipeline ({}, {steps} steps)",
+        base_args.join(" "),
+        args.suspension.name()
+    );
     let bar = ProgressBar::hidden();
     let case_dir = dir.join(args.suspension.name());
-    std::fs::create_dir_all(&case_dir).map_err(Error::io(&case_dir))?;
-    let spec = CaseSpec {
-        pin_cpu: args.pin_cpu,
-        rt: Some(rt.clone()),
-        ..CaseSpec::of(&setup, args.suspension, Mode::Realtime, steps, case_dir.clone(), &bar, &stop)
-    };
-    let steal1 = steal_ms();
-    let outcome = {
-        let mut load = start_load(&load_command, &dir)?;
-        let outcome = run_case(&spec)?;
-        if let Some(l) = load.as_mut() {
-            l.check_running()?;
-        }
-        outcome
-    };
-    let steal_pipeline = steal_since(steal1);
-    if outcome.interrupted {
-        return Err(Error::Interrupted { run_dir: dir });
-    }
-    let (plant_steps, [late, plant_send]) = read_u64(&outcome.log_dir, "plant", ["wake_late_ns", "send_time_ns"])?;
-    // Step 0 is published at t0 itself: no wake-up to measure.
-    let late_us: Vec<f64> = plant_steps.iter().zip(&late).filter(|(k, _)| **k > 0).map(|(_, &ns)| ns as f64 * 1e-3).collect();
-    let plant = Latencies::from_samples("pipeline: plant wake-up", &late_us, period_us)
-        .ok_or_else(|| Error::Log { path: outcome.log_dir.clone(), message: "plant: no real-time samples".into() })?;
-    let sent: std::collections::HashMap<u64, u64> = plant_steps.iter().copied().zip(plant_send).collect();
-    let mut drives = Vec::new();
+    let active = args.suspension.is_active();
+    // One load for the whole interleaved measurement (docs/realtime.md).
+    let mut load = start_load(&load_command, &dir)?;
+    let mut os_parts = Vec::with_capacity(n);
+    let mut late_us = Vec::new();
+    let mut answers_us: Vec<Vec<f64>> = Vec::new();
     let (mut held, mut longest) = (Vec::new(), Vec::new());
-    if args.suspension.is_active() {
-        for c in Corner::ALL {
-            let stream = format!("drive-{}", c.name());
-            let (steps, [send]) = read_u64(&outcome.log_dir, &stream, ["send_time_ns"])?;
-            let answer: Vec<f64> = steps.iter().zip(&send).filter_map(|(k, &t)| sent.get(k).map(|&p| t.saturating_sub(p) as f64 * 1e-3)).collect();
-            if let Some(l) = Latencies::from_samples(&format!("drive {c} answer (its send - the plant's)"), &answer, period_us) {
-                drives.push(l);
+    let (mut misses, mut resets, mut expected, mut recorded) = (0u64, 0u64, 0u64, 0u64);
+    let (mut steal_baseline, mut steal_pipeline) = (Some(0.0), Some(0.0));
+    let mut slices = Vec::with_capacity(n);
+    for i in 0..n {
+        let slice_dir = case_dir.join(format!("slice-{i}"));
+        let fail = |part: Part, error: Error| Error::Slice { slice: i, slices: n, part: part.name(), run_dir: dir.clone(), error: Box::new(error) };
+        std::fs::create_dir_all(&slice_dir).map_err(|e| fail(slice_order(i)[0], Error::io(&slice_dir)(e)))?;
+        let (mut os, mut outcome) = (None, None);
+        let (mut steal_b, mut steal_p) = (None, None);
+        // Both parts back to back; the logs are read after them.
+        for part in slice_order(i) {
+            eprintln!("savgs jitter: slice {i} of {n}: {} ...", part.name());
+            let steal0 = steal_ms();
+            let result = match part {
+                Part::Baseline => baseline_part(&base_args, rt.timer_slack_ns, period_us, &slice_dir).map(|l| {
+                    steal_b = steal_since(steal0);
+                    os = Some(l);
+                }),
+                Part::Pipeline => {
+                    let spec = CaseSpec {
+                        pin_cpu: args.pin_cpu,
+                        rt: Some(rt.clone()),
+                        ..CaseSpec::of(&setup, args.suspension, Mode::Realtime, steps, slice_dir.clone(), &bar, &stop)
+                    };
+                    run_case(&spec).map(|o| {
+                        steal_p = steal_since(steal0);
+                        outcome = Some(o);
+                    })
+                }
+            };
+            // Ctrl-C: nothing more is measured.
+            if stop.load(std::sync::atomic::Ordering::SeqCst) || outcome.as_ref().is_some_and(|o| o.interrupted) {
+                return Err(fail(part, Error::Interrupted { run_dir: dir.clone() }));
+            }
+            result.map_err(|e| fail(part, e))?;
+            if let Some(l) = load.as_mut() {
+                l.check_running().map_err(|e| fail(part, e))?;
             }
         }
-        (held, longest) = held_periods(&outcome.log_dir)?;
+        let (Some(os), Some(outcome)) = (os, outcome) else { unreachable!("slice_order gives both parts") };
+        let log = read_pipeline_log(&outcome.log_dir, active).map_err(|e| fail(Part::Pipeline, e))?;
+        let plant = Latencies::from_samples("pipeline: plant wake-up", &log.late_us, period_us)
+            .ok_or_else(|| fail(Part::Pipeline, Error::Log { path: outcome.log_dir.clone(), message: "plant: no real-time samples".into() }))?;
+        slices.push(Slice {
+            slice: i,
+            first: slice_order(i)[0],
+            dir: slice_dir.strip_prefix(&dir).unwrap_or(&slice_dir).display().to_string(),
+            os_baseline: SliceLatency::of(&os),
+            plant_wake: SliceLatency::of(&plant),
+            ratio_p99: ratio(plant.p99_us, os.p99_us),
+            deadline_misses: outcome.meta.deadline_misses,
+            processes_reset: outcome.meta.processes_reset,
+            samples_expected: outcome.meta.samples_expected,
+            samples_recorded: outcome.meta.samples_recorded,
+            held_periods: log.held.iter().sum(),
+            steal_ms_baseline: steal_b,
+            steal_ms_pipeline: steal_p,
+        });
+        os_parts.push(os);
+        late_us.extend(log.late_us);
+        answers_us.resize_with(log.answers_us.len(), Vec::new);
+        for (all, a) in answers_us.iter_mut().zip(log.answers_us) {
+            all.extend(a);
+        }
+        held.resize(log.held.len(), 0);
+        longest.resize(log.longest.len(), 0);
+        for (j, (h, l)) in log.held.iter().zip(&log.longest).enumerate() {
+            held[j] += h;
+            longest[j] = longest[j].max(*l);
+        }
+        misses += outcome.meta.deadline_misses;
+        resets += outcome.meta.processes_reset;
+        expected += outcome.meta.samples_expected;
+        recorded += outcome.meta.samples_recorded;
+        steal_baseline = add_steal(steal_baseline, steal_b);
+        steal_pipeline = add_steal(steal_pipeline, steal_p);
     }
-    let ratio = |a: f64, b: f64| if b > 0.0 { a / b } else { f64::NAN };
+    drop(load);
+
+    let os = Latencies::pooled("OS baseline (cyclictest)", &os_parts, period_us).expect("every slice's baseline has samples");
+    let plant = Latencies::from_samples("pipeline: plant wake-up", &late_us, period_us).expect("every slice's plant has samples");
+    let drives: Vec<Latencies> = Corner::ALL
+        .iter()
+        .zip(&answers_us)
+        .filter_map(|(c, a)| Latencies::from_samples(&format!("drive {c} answer (its send - the plant's)"), a, period_us))
+        .collect();
     let file = JitterFile {
-        seconds,
+        seconds: slice_s * n as f64,
+        slice_seconds: slice_s,
         period_us,
         pin_cpu: args.pin_cpu,
         baseline_sched: rt.plant().to_string(),
@@ -500,12 +736,13 @@ pub fn run(args: &JitterArgs) -> Result<(), Error> {
         drive_answer: drives,
         drive_held_periods: held,
         drive_longest_held_run: longest,
-        deadline_misses: outcome.meta.deadline_misses,
-        processes_reset: outcome.meta.processes_reset,
-        samples_expected: outcome.meta.samples_expected,
-        samples_recorded: outcome.meta.samples_recorded,
+        deadline_misses: misses,
+        processes_reset: resets,
+        samples_expected: expected,
+        samples_recorded: recorded,
         steal_ms_baseline: steal_baseline,
         steal_ms_pipeline: steal_pipeline,
+        slices,
     };
     let json = serde_json::to_string_pretty(&file).map_err(|e| Error::Log { path: dir.join("jitter.json"), message: e.to_string() })?;
     std::fs::write(dir.join("jitter.json"), json + "\n").map_err(Error::io(dir.join("jitter.json")))?;
@@ -518,14 +755,30 @@ pub fn run(args: &JitterArgs) -> Result<(), Error> {
     Ok(())
 }
 
+fn ratio(a: f64, b: f64) -> f64 {
+    if b > 0.0 {
+        a / b
+    } else {
+        f64::NAN
+    }
+}
+
 /// jitter.md.
 pub fn report(f: &JitterFile) -> String {
     let mut md = format!(
-        "# Timing jitter: the pipeline against the OS baseline\n\n{} s at a {} us period, {}. The pipeline at {}; the baseline at the plant's {} \
+        "# Timing jitter: the pipeline against the OS baseline\n\n{} s of each at a {} us period, {}, {}. The pipeline at {}; the baseline at the plant's {} \
          (`{}`). Load: {}. \
-         Latency: how late a wake-up from clock_nanosleep(TIMER_ABSTIME) came (the plant: also a period its previous step overran).\n\n",
+         Latency: how late a wake-up from clock_nanosleep(TIMER_ABSTIME) came (the plant: also a period its previous step overran). \
+         The table pools the slices (the baseline's histograms summed, the plant's and the drives' samples together); each slice's own figures follow it.\n\n",
         f.seconds,
         f.period_us,
+        match f.slices.len() {
+            1 => "in one slice (the baseline, then the pipeline)".to_string(),
+            n => format!(
+                "interleaved in {n} slices of {} s (a baseline part and a pipeline part each, back to back; the baseline first in even slices, the pipeline first in odd ones)",
+                f.slice_seconds
+            ),
+        },
         match (f.pin_cpu, f.realtime.control_cpu) {
             (Some(c), _) => format!("every process and cyclictest on CPU {c}"),
             (None, Some(c)) => format!("the control processes and cyclictest on CPU {c}, the logger and the load anywhere"),
@@ -534,7 +787,10 @@ pub fn report(f: &JitterFile) -> String {
         f.realtime.describe(),
         f.baseline_sched,
         f.baseline_command,
-        f.load_command.as_ref().map_or("none".to_string(), |c| format!("`{c}` during each measurement")),
+        f.load_command.as_ref().map_or("none".to_string(), |c| format!(
+            "`{c}`, one for the whole measurement, from a second before the first slice to the end of the last: every part of every slice runs under the same load, \
+             with no restart of its workers between the parts"
+        )),
     );
     let mut t = Table::new(&["source", "samples", "min (us)", "p50 (us)", "p90 (us)", "p99 (us)", "p99.9 (us)", "max (us)", "later than one period"]);
     for l in std::iter::once(&f.os_baseline).chain(std::iter::once(&f.plant_wake)).chain(&f.drive_answer) {
@@ -547,7 +803,7 @@ pub fn report(f: &JitterFile) -> String {
     md += &t.markdown();
     let _ = write!(
         md,
-        "\nPlant wake-up over the OS baseline: p50 x{:.2}, p99 x{:.2}, max x{:.2}.\nReal-time misses of the pipeline run: {}; samples recorded {} of {}; processes the watchdog declared lost and the orchestrator reset: {}.\n",
+        "\nPlant wake-up over the OS baseline: p50 x{:.2}, p99 x{:.2}, max x{:.2}.\nReal-time misses of the pipeline parts: {}; samples recorded {} of {}; processes the watchdog declared lost and the orchestrator reset: {}.\n",
         f.ratio_p50, f.ratio_p99, f.ratio_max, f.deadline_misses, f.samples_recorded, f.samples_expected, f.processes_reset
     );
     if !f.drive_held_periods.is_empty() {
@@ -562,12 +818,49 @@ pub fn report(f: &JitterFile) -> String {
     if let (Some(b), Some(p)) = (f.steal_ms_baseline, f.steal_ms_pipeline) {
         let _ = writeln!(
             md,
-            "CPU time the hypervisor took from this machine's vCPUs while they had work (steal, /proc/stat): {} ms during the baseline, {} ms during the pipeline run.",
+            "CPU time the hypervisor took from this machine's vCPUs while they had work (steal, /proc/stat): {} ms during the baseline parts, {} ms during the pipeline parts.",
             num(b),
             num(p)
         );
     }
+    md += &slice_table(f);
     md
+}
+
+/// jitter.md's table of the slices, each with its own figures.
+fn slice_table(f: &JitterFile) -> String {
+    let mut t = Table::new(&[
+        "slice",
+        "first",
+        "baseline p50 / p99 / max (us)",
+        "plant p50 / p99 / max (us)",
+        "p99 plant / baseline",
+        "misses",
+        "held periods",
+        "resets",
+        "samples recorded",
+        "steal baseline / pipeline (ms)",
+    ]);
+    let q = |l: &SliceLatency| format!("{} / {} / {}", num(l.p50_us), num(l.p99_us), num(l.max_us));
+    let steal = |v: Option<f64>| v.map_or("-".to_string(), num);
+    for s in &f.slices {
+        t.row(vec![
+            format!("{} (`{}`)", s.slice, s.dir),
+            match s.first {
+                Part::Baseline => "baseline".to_string(),
+                Part::Pipeline => "pipeline".to_string(),
+            },
+            q(&s.os_baseline),
+            q(&s.plant_wake),
+            format!("{:.2}", s.ratio_p99),
+            s.deadline_misses.to_string(),
+            if f.drive_held_periods.is_empty() { "-".to_string() } else { s.held_periods.to_string() },
+            s.processes_reset.to_string(),
+            format!("{} of {}", s.samples_recorded, s.samples_expected),
+            format!("{} / {}", steal(s.steal_ms_baseline), steal(s.steal_ms_pipeline)),
+        ]);
+    }
+    format!("\n## Per slice\n\n{}", t.markdown())
 }
 
 fn figure(dir: &Path, f: &JitterFile) -> Result<(), Error> {
@@ -630,15 +923,8 @@ fn histogram_figure(dir: &Path, f: &JitterFile) -> Result<(), Error> {
         },
     ];
     if !f.drive_answer.is_empty() {
-        let mut all: std::collections::BTreeMap<u64, u64> = Default::default();
-        let mut max = 0.0f64;
-        for d in &f.drive_answer {
-            for &(us, c) in &d.buckets {
-                *all.entry(us as u64).or_default() += c;
-            }
-            max = max.max(d.max_us);
-        }
-        let buckets: Vec<(f64, u64)> = all.into_iter().map(|(us, c)| (us as f64, c)).collect();
+        let buckets = merge_buckets(f.drive_answer.iter().map(|d| d.buckets.as_slice()));
+        let max = f.drive_answer.iter().map(|d| d.max_us).fold(0.0, f64::max);
         series.push(plot::Histogram { label: "pipeline: drive answers (all four)".into(), color: 2, bins: log_bins(&buckets, 0, max) });
     }
     let title = format!("Latency histogram ({}, load {})", f.realtime.sched, f.load.name());
@@ -685,10 +971,123 @@ mod tests {
     #[test]
     fn cyclictest_gets_the_plants_policy() {
         let s = Sched { policy: savgs_shell::rt::Policy::Fifo, priority: 80 };
-        assert_eq!(cyclictest_args(1000.0, 30.0, None, 100, s, true, true).join(" "), "-q -m -t 1 --policy=fifo -p80 -i1000 -D30 -h100");
+        assert_eq!(cyclictest_args(1000.0, 30.0, None, 100, s, true, true).join(" "), "-q -m -t 1 --policy=fifo -p80 -i1000 -l30000 -h100");
         assert_eq!(
-            cyclictest_args(1000.0, 2.5, Some(1), 100, Sched::OTHER, false, false).join(" "),
-            "-q --laptop -t 1 --policy=other -p0 -i1000 -D3 -h100 -a1"
+            cyclictest_args(500.0, 2.5, Some(1), 100, Sched::OTHER, false, false).join(" "),
+            "-q --laptop -t 1 --policy=other -p0 -i500 -l5000 -h100 -a1"
+        );
+    }
+
+    #[test]
+    fn pooled_histograms_sum_buckets_and_overflow_and_keep_the_largest_max() {
+        // Two slices: 60 samples at 10 us and 30 at 20 us with 1 overflow
+        // at 4000 us; 20 at 20 us, 8 at 30 us, 1 overflow at 9000 us.
+        let a = Latencies::from_histogram("a", &[(10.0, 60), (20.0, 30)], 1, 4000.0, 1000.0).unwrap();
+        let b = Latencies::from_histogram("b", &[(20.0, 20), (30.0, 8), (40.0, 0)], 1, 9000.0, 1000.0).unwrap();
+        let p = Latencies::pooled("both", &[a, b], 1000.0).unwrap();
+        assert_eq!(p.buckets, vec![(10.0, 60), (20.0, 50), (30.0, 8)]);
+        assert_eq!((p.samples, p.overflow, p.max_us, p.min_us), (120, 2, 9000.0, 10.0));
+        // p50: the 60th sample, at 10 us; p90: the 108th, at 20 us (60 + 50
+        // = 110); p99: the 119th, beyond the 118 in the buckets: the overflow.
+        assert_eq!((p.p50_us, p.p90_us, p.p99_us), (10.0, 20.0, 9000.0));
+        assert!((p.over_one_period - 2.0 / 120.0).abs() < 1e-12);
+        assert_eq!(p.what, "both");
+        assert!(Latencies::pooled("none", &[], 1000.0).is_none());
+    }
+
+    #[test]
+    fn pooled_slices_are_the_concatenated_samples() {
+        let first: Vec<f64> = (0..700).map(|i| (i % 97) as f64 * 1.3).collect();
+        let second: Vec<f64> = (0..300).map(|i| 50.0 + (i % 13) as f64 * 40.0).collect();
+        let all: Vec<f64> = first.iter().chain(&second).copied().collect();
+        let slices = [Latencies::from_samples("x", &first, 1000.0).unwrap(), Latencies::from_samples("x", &second, 1000.0).unwrap()];
+        let pooled = Latencies::pooled("x", &slices, 1000.0).unwrap();
+        assert_eq!(pooled, Latencies::from_samples("x", &all, 1000.0).unwrap());
+        // The second slice's tail sets the pooled p99 and max.
+        assert_eq!((pooled.samples, pooled.max_us, pooled.p99_us), (1000, 530.0, 530.0));
+        assert!(slices[0].p99_us < 530.0);
+    }
+
+    #[test]
+    fn slices_alternate_which_part_comes_first() {
+        assert_eq!(slice_order(0), [Part::Baseline, Part::Pipeline]);
+        assert_eq!(slice_order(1), [Part::Pipeline, Part::Baseline]);
+        let firsts: Vec<Part> = (0..6).map(|i| slice_order(i)[0]).collect();
+        assert_eq!(firsts.iter().filter(|p| **p == Part::Baseline).count(), 3);
+        assert!(firsts.windows(2).all(|w| w[0] != w[1]), "{firsts:?}");
+        for i in 0..6 {
+            let o = slice_order(i);
+            assert!(o.contains(&Part::Baseline) && o.contains(&Part::Pipeline), "slice {i}: {o:?}");
+        }
+    }
+
+    #[test]
+    fn default_slices_are_about_five_seconds() {
+        assert_eq!([1.0, 2.0, 7.0, 15.0, 30.0, 600.0].map(default_slices), [1, 1, 1, 3, 6, 120]);
+    }
+
+    #[test]
+    fn the_kept_cyclictest_output_parses_as_the_whole() {
+        let text = "000000 000000\n000001 000000\n000025 000003\n000026 000001\n000027 000000\n# Total: 000000005\n# Max Latencies: 01706\n# Histogram Overflows: 00001\n";
+        let kept: Vec<&str> = text.lines().filter(|l| !is_empty_bucket(l)).collect();
+        assert_eq!(kept, ["000025 000003", "000026 000001", "# Total: 000000005", "# Max Latencies: 01706", "# Histogram Overflows: 00001"]);
+        assert_eq!(parse_cyclictest(&kept.join("\n"), 1000.0).unwrap(), parse_cyclictest(text, 1000.0).unwrap());
+    }
+
+    #[test]
+    fn the_report_has_a_row_per_slice() {
+        let l = |us: f64| Latencies::from_samples("x", &[us, 2.0 * us], 1000.0).unwrap();
+        let slice = |i: usize, b: f64, p: f64| Slice {
+            slice: i,
+            first: slice_order(i)[0],
+            dir: format!("savgs/slice-{i}"),
+            os_baseline: SliceLatency::of(&l(b)),
+            plant_wake: SliceLatency::of(&l(p)),
+            ratio_p99: p / b,
+            deadline_misses: i as u64,
+            processes_reset: 0,
+            samples_expected: 10,
+            samples_recorded: 10,
+            held_periods: 2,
+            steal_ms_baseline: Some(1.0),
+            steal_ms_pipeline: None,
+        };
+        let f = JitterFile {
+            seconds: 10.0,
+            slice_seconds: 5.0,
+            period_us: 1000.0,
+            pin_cpu: None,
+            realtime: RtPlan::other(),
+            baseline_sched: "other".into(),
+            baseline_command: "cyclictest -q".into(),
+            load: LoadKind::None,
+            load_command: None,
+            os_baseline: l(10.0),
+            plant_wake: l(20.0),
+            ratio_p50: 2.0,
+            ratio_p99: 2.0,
+            ratio_max: 2.0,
+            drive_answer: Vec::new(),
+            drive_held_periods: vec![1, 1, 1, 1],
+            drive_longest_held_run: vec![1, 1, 1, 1],
+            deadline_misses: 1,
+            processes_reset: 0,
+            samples_expected: 20,
+            samples_recorded: 20,
+            steal_ms_baseline: Some(2.0),
+            steal_ms_pipeline: None,
+            slices: vec![slice(0, 10.0, 30.0), slice(1, 40.0, 20.0)],
+        };
+        let md = report(&f);
+        assert!(md.contains("interleaved in 2 slices of 5 s"), "{md}");
+        let per_slice = md.split("## Per slice").nth(1).unwrap();
+        let rows: Vec<&str> = per_slice.lines().filter(|r| r.starts_with("| ") && !r.starts_with("| slice")).collect();
+        assert_eq!(rows.len(), 2, "{per_slice}");
+        assert!(rows[0].starts_with("| 0 (`savgs/slice-0`) | baseline | 10.0 / 20.0 / 20.0 | 30.0 / 60.0 / 60.0 | 3.00 |"), "{}", rows[0]);
+        assert!(
+            rows[1].starts_with("| 1 (`savgs/slice-1`) | pipeline |") && rows[1].contains("| 0.50 |") && rows[1].ends_with("| 1.00 / - |"),
+            "{}",
+            rows[1]
         );
     }
 

@@ -1,8 +1,8 @@
 //! `savgs jitter --load`: a background load (Debian's stress-ng) that runs
 //! while the baseline and the pipeline are measured, so that both see the
-//! same machine. One stress-ng per measurement, the same command line each
-//! time, stopped (its whole process group) when the measurement ends, on an
-//! error, and when this process dies.
+//! same machine. One stress-ng for the whole interleaved measurement (every
+//! slice's baseline and pipeline parts), stopped (its whole process group)
+//! when the measurement ends, on an error, and when this process dies.
 
 use crate::error::Error;
 use std::os::unix::process::CommandExt;

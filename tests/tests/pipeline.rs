@@ -231,6 +231,26 @@ fn bin_dir_without_drive(dir: &Path) -> std::path::PathBuf {
     bins
 }
 
+/// [`bin_dir_without_drive`] with `script` as the drive.
+fn bin_dir_with_drive_script(dir: &Path, script: &str) -> std::path::PathBuf {
+    let bins = bin_dir_without_drive(dir);
+    let fake = bins.join("savgs-drive");
+    std::fs::write(&fake, script).unwrap();
+    std::fs::set_permissions(&fake, std::os::unix::fs::PermissionsExt::from_mode(0o755)).unwrap();
+    bins
+}
+
+/// Runs `cmd` with the binaries of `bins` to its end (at most 5 min); its
+/// exit status and its stderr.
+fn run_with_bins(mut cmd: std::process::Command, bins: &Path, what: &str) -> (std::process::ExitStatus, String) {
+    cmd.env("SAVGS_BIN_DIR", bins).stdout(std::process::Stdio::null()).stderr(std::process::Stdio::piped());
+    let mut child = Guarded::spawn(cmd, what);
+    let status = child.wait(Duration::from_secs(300));
+    let mut err = String::new();
+    std::io::Read::read_to_string(child.child.stderr.as_mut().unwrap(), &mut err).unwrap();
+    (status, err)
+}
+
 /// A process that exits before it is ready fails its case at once, named
 /// with its exit status and last words, not after `startup_timeout_ms`
 /// (set to 10 min here, beyond the test's own limit): the readiness
@@ -240,12 +260,9 @@ fn a_process_that_exits_at_startup_fails_the_case_at_once() {
     let _g = serial();
     let before = iox_entries();
     let dir = TempDir::new("startup-exit");
-    let bins = bin_dir_without_drive(dir.path());
-    let fake = bins.join("savgs-drive");
-    std::fs::write(&fake, "#!/bin/sh\necho 'drive: no bridge on this bench' >&2\nexit 3\n").unwrap();
-    std::fs::set_permissions(&fake, std::os::unix::fs::PermissionsExt::from_mode(0o755)).unwrap();
+    let bins = bin_dir_with_drive_script(dir.path(), "#!/bin/sh\necho 'drive: no bridge on this bench' >&2\nexit 3\n");
     let out = dir.path().join("run");
-    let mut cmd = savgs(&[
+    let cmd = savgs(&[
         "run",
         "--suspension",
         "savgs",
@@ -257,11 +274,7 @@ fn a_process_that_exits_at_startup_fails_the_case_at_once() {
         "--out",
         out.to_str().unwrap(),
     ]);
-    cmd.env("SAVGS_BIN_DIR", &bins).stdout(std::process::Stdio::null()).stderr(std::process::Stdio::piped());
-    let mut child = Guarded::spawn(cmd, "savgs run with a drive that exits");
-    let status = child.wait(Duration::from_secs(300));
-    let mut err = String::new();
-    std::io::Read::read_to_string(child.child.stderr.as_mut().unwrap(), &mut err).unwrap();
+    let (status, err) = run_with_bins(cmd, &bins, "savgs run with a drive that exits");
     assert_eq!(status.code(), Some(1), "{err}");
     assert!(err.contains("readiness barrier: not ready: ") && !err.contains("not ready after"), "{err}");
     assert!(err.contains("exited with exit status: 3") && err.contains("no bridge on this bench"), "{err}");
@@ -315,15 +328,17 @@ fn a_sweep_with_failed_runs_keeps_the_others() {
 }
 
 /// `savgs jitter` measures the OS baseline (cyclictest) and the real-time
-/// pipeline in one run and writes both side by side. No time is asserted:
-/// only that every figure is there, consistent, and nothing is left behind.
+/// pipeline in one run, interleaved in slices (here 2 of 1 s), and writes
+/// both side by side: the pooled figures and each slice's own. No time is
+/// asserted: only that every figure is there, consistent, and nothing is
+/// left behind.
 #[test]
 fn jitter_writes_the_pipeline_beside_the_os_baseline() {
     let _g = serial();
     let before = iox_entries();
     let dir = TempDir::new("jitter");
     let cyclic_before: Vec<String> = std::fs::read_dir("/dev/shm").unwrap().flatten().map(|e| e.file_name().to_string_lossy().into_owned()).collect();
-    run_ok(&["jitter", "--seconds", "2", "--out", dir.path().to_str().unwrap()], "savgs jitter");
+    run_ok(&["jitter", "--seconds", "2", "--slices", "2", "--out", dir.path().to_str().unwrap()], "savgs jitter");
     let j = read_json(&dir.path().join("jitter.json"));
     for source in ["os_baseline", "plant_wake"] {
         let l = &j[source];
@@ -335,9 +350,39 @@ fn jitter_writes_the_pipeline_beside_the_os_baseline() {
     assert_eq!(j["drive_answer"].as_array().unwrap().len(), 4, "{j}");
     assert!(j["ratio_p50"].as_f64().unwrap() > 0.0);
     assert!(j["processes_reset"].as_u64().is_some(), "{j}");
+    assert_eq!((j["seconds"].as_f64(), j["slice_seconds"].as_f64()), (Some(2.0), Some(1.0)), "{j}");
+    // The slices, in the order they ran, the baseline first in slice 0 and
+    // the pipeline first in slice 1; the pooled counts are their sums.
+    let slices = j["slices"].as_array().unwrap();
+    assert_eq!(slices.len(), 2, "{j}");
+    let sum = |f: &dyn Fn(&serde_json::Value) -> u64| slices.iter().map(f).sum::<u64>();
+    for source in ["os_baseline", "plant_wake"] {
+        assert_eq!(j[source]["samples"].as_u64().unwrap(), sum(&|s| s[source]["samples"].as_u64().unwrap()), "{source}: {j}");
+        for s in slices {
+            assert!(s[source]["max_us"].as_f64().unwrap() <= j[source]["max_us"].as_f64().unwrap(), "{source}: {s}");
+            assert!(s[source]["p50_us"].as_f64().unwrap() <= s[source]["p99_us"].as_f64().unwrap(), "{source}: {s}");
+        }
+    }
+    for key in ["deadline_misses", "processes_reset", "samples_expected", "samples_recorded"] {
+        assert_eq!(j[key].as_u64().unwrap(), sum(&|s| s[key].as_u64().unwrap()), "{key}: {j}");
+    }
+    let held: u64 = j["drive_held_periods"].as_array().unwrap().iter().map(|v| v.as_u64().unwrap()).sum();
+    assert_eq!(held, sum(&|s| s["held_periods"].as_u64().unwrap()), "{j}");
+    for (i, s) in slices.iter().enumerate() {
+        assert_eq!(s["slice"], i as u64);
+        assert_eq!(s["first"], ["baseline", "pipeline"][i], "{s}");
+        assert_eq!(s["dir"], format!("savgs/slice-{i}"), "{s}");
+        let slice_dir = dir.path().join("savgs").join(format!("slice-{i}"));
+        assert!(slice_dir.join("log").join("manifest.json").is_file(), "{}: no log", slice_dir.display());
+        let kept = std::fs::read_to_string(slice_dir.join("cyclictest.txt")).unwrap();
+        assert!(kept.contains("# Max Latencies:") && !kept.lines().any(|l| l.ends_with(" 000000")), "slice {i}: cyclictest.txt");
+    }
     let md = std::fs::read_to_string(dir.path().join("jitter.md")).unwrap();
     assert!(md.contains("OS baseline (cyclictest)") && md.contains("pipeline: plant wake-up") && md.contains("the orchestrator reset: "), "{md}");
-    assert_eq!(assert_md_tables(&md, "jitter.md")[0].rows.len(), 6, "the baseline, the plant and four drives: {md}");
+    assert!(md.contains("interleaved in 2 slices of 1 s"), "{md}");
+    let tables = assert_md_tables(&md, "jitter.md");
+    assert_eq!(tables[0].rows.len(), 6, "the baseline, the plant and four drives: {md}");
+    assert_eq!(tables[1].rows.len(), 2, "a row per slice: {md}");
     assert!(dir.path().join("fig-jitter.png").is_file() && dir.path().join("fig-jitter.svg").is_file());
     // cyclictest's own statistics file goes with it.
     let left: Vec<String> = std::fs::read_dir("/dev/shm")
@@ -348,6 +393,32 @@ fn jitter_writes_the_pipeline_beside_the_os_baseline() {
         .collect();
     assert!(left.is_empty(), "{left:?}");
     assert_clean(&before, "jitter");
+}
+
+/// A jitter slice that fails names itself and keeps the slices before it:
+/// here every drive starting afresh after the first four (the second
+/// slice's) exits at once.
+#[test]
+fn a_failed_jitter_slice_names_itself_and_keeps_the_earlier_ones() {
+    let _g = serial();
+    let before = iox_entries();
+    let dir = TempDir::new("jitter-slice-fails");
+    let starts = dir.path().join("drive-starts");
+    let script = format!(
+        "#!/bin/sh\ncase \" $* \" in *\" --incarnation 1 \"*)\n  echo x >> '{starts}'\n  if [ \"$(wc -l < '{starts}')\" -gt 4 ]; then echo 'drive: no bridge in the second slice' >&2; exit 3; fi;;\nesac\nexec '{real}' \"$@\"\n",
+        starts = starts.display(),
+        real = bin("savgs-drive").display()
+    );
+    let bins = bin_dir_with_drive_script(dir.path(), &script);
+    let out = dir.path().join("run");
+    let cmd = savgs(&["jitter", "--seconds", "2", "--slices", "2", "--out", out.to_str().unwrap()]);
+    let (status, err) = run_with_bins(cmd, &bins, "savgs jitter with a drive that fails in slice 1");
+    assert_eq!(status.code(), Some(1), "{err}");
+    assert!(err.contains("slice-1 of 2 slices (the pipeline)") && err.contains("no bridge in the second slice"), "{err}");
+    assert!(err.contains(&format!("the slices before it are kept in {}", out.display())), "{err}");
+    assert!(out.join("savgs/slice-0/log/manifest.json").is_file() && out.join("savgs/slice-0/cyclictest.txt").is_file(), "{err}");
+    assert!(!out.join("jitter.json").exists(), "{err}");
+    assert_clean(&before, "failed jitter slice");
 }
 
 #[test]
