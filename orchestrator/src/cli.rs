@@ -405,10 +405,11 @@ pub struct FaultArgs {
     #[arg(long, value_parser = parse_suspension, default_value = "savgs-offset")]
     pub suspension: Suspension,
     /// lockstep or realtime (a fault needs the processes); in-process
-    /// replays a drive's outage as lock-step runs it in simulated time:
-    /// the drive answers up to the step of --at, its corner is unpowered
-    /// from the next step on for --restart-after, and its next incarnation
-    /// serves from there (no restart with --set sim.max_restarts=0).
+    /// replays the outage as lock-step runs it in simulated time: the
+    /// target answers up to the step of --at, it is silent from the next
+    /// step on for --restart-after (a drive's corner unpowered, or no valid
+    /// reference for the drives), and its next incarnation serves from
+    /// there (no restart with --set sim.max_restarts=0).
     #[arg(long, value_enum, default_value = "realtime")]
     pub mode: Mode,
     #[command(flatten)]

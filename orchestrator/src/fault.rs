@@ -12,9 +12,10 @@ use crate::commands::{run_and_summarize, stop_flag, write_json, RunSetup};
 use crate::error::Error;
 use crate::paths;
 use crate::plot::{self, Cell, Line, Panel, Style};
-use crate::runner::{CaseOutcome, CaseSpec, Fault, Outage};
+use crate::runner::{CaseOutcome, CaseSpec, Fault};
 use crate::table::Table;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use savgs_exchange::SimFault;
 use savgs_ipc_types::{SenderId, LINK_TORQUE, LINK_UNPOWERED};
 use serde::Serialize;
 use std::path::Path;
@@ -459,7 +460,7 @@ fn compare_safe_states(
         let case_dir = dir.join("safe-states").join(name.split(' ').next().unwrap_or("safe-state"));
         let spec = CaseSpec {
             preset: &preset,
-            outages: vec![Outage { corner, last_answer_step: at_step, rejoin_step: None }],
+            replay: vec![SimFault { target: args.target[0], last_answer_step: at_step, rejoin_step: None }],
             ..CaseSpec::of(setup, args.suspension, Mode::InProcess, steps, case_dir, &hidden, &stop)
         };
         let (outcome, result) = run_and_summarize(setup, &spec)?;
@@ -550,12 +551,6 @@ pub fn run(args: &FaultArgs) -> Result<(), Error> {
                     .into(),
         });
     }
-    if in_process && args.target.iter().any(|t| t.corner_index().is_none()) {
-        return Err(Error::Argument {
-            arg: "--mode",
-            message: "in-process replays a drive's outage only; a supervisor fault needs lockstep or realtime".into(),
-        });
-    }
     for (i, t) in args.target.iter().enumerate() {
         if args.target[..i].contains(t) {
             return Err(Error::Argument { arg: "--target", message: format!("{} named twice", t.name()) });
@@ -563,6 +558,12 @@ pub fn run(args: &FaultArgs) -> Result<(), Error> {
     }
     if args.compare_safe_states && args.target.len() > 1 {
         return Err(Error::Argument { arg: "--compare-safe-states", message: "replays one drive's outage: give one --target".into() });
+    }
+    if args.compare_safe_states && args.target.iter().any(|t| t.corner_index().is_none()) {
+        return Err(Error::Argument {
+            arg: "--compare-safe-states",
+            message: "compares the drive's safe states: the target must be a drive (FL FR RL RR), not the supervisor".into(),
+        });
     }
     let names: Vec<&str> = args.target.iter().map(|t| t.name()).collect();
     let names = names.join(" and ");
@@ -636,15 +637,9 @@ pub fn run(args: &FaultArgs) -> Result<(), Error> {
         .collect();
     let case_dir = dir.join(args.suspension.name());
     let outcome = if in_process {
-        let outages = faults
-            .iter()
-            .filter_map(|f| {
-                let rejoin_step = f.sim_fault(setup.preset.sim.max_restarts).and_then(|s| s.rejoin_step);
-                f.target.corner_index().map(|corner| Outage { corner, last_answer_step: f.at_step, rejoin_step })
-            })
-            .collect();
+        let replay = faults.iter().filter_map(|f| f.sim_fault(setup.preset.sim.max_restarts)).collect();
         let stop = stop_flag();
-        let spec = CaseSpec { outages, ..CaseSpec::of(&setup, args.suspension, Mode::InProcess, steps, case_dir.clone(), &bar, &stop) };
+        let spec = CaseSpec { replay, ..CaseSpec::of(&setup, args.suspension, Mode::InProcess, steps, case_dir.clone(), &bar, &stop) };
         let (outcome, result) = run_and_summarize(&setup, &spec)?;
         if outcome.interrupted || stop.load(Ordering::SeqCst) {
             return Err(Error::Interrupted { run_dir: result.case_dir });

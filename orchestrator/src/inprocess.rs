@@ -1,19 +1,23 @@
 //! The in-process reference run (mode 3): every actor library in this
-//! process, called in the order of the lock-step exchange, through the same
-//! conversions and protocol functions as the process loops
-//! (`savgs_shell::protocol`, `savgs_shell::convert`). With no
-//! sample lost, a lock-step run must match it bit for bit.
+//! process, driven by the same exchange core as the plant process
+//! (savgs-exchange's `PlantExchange`: whose answers count, losses and
+//! incarnations, the links, the reference validity), with the actor
+//! libraries in place of the transport, and through the same conversions
+//! and sample finishing (`savgs_shell::convert`, `savgs_shell::protocol`).
+//! A lock-step run must match it bit for bit, a replayed fault schedule
+//! (`savgs fault --mode in-process`) included.
 
 use crate::analysis::RunMeta;
 use crate::error::Error;
 use crate::runner::{sample_counts, CaseOutcome, CaseSpec};
 use savgs_config::Corner;
+use savgs_exchange::{drive_reference, Gone, Hold, PlantExchange, PlantRules, ReferenceChoice, Timing, SUPERVISOR};
+use savgs_ipc_types::StatusSample;
 use savgs_ipc_types::{DriveSample, PlantSample, ReferenceSample};
 use savgs_logger::{Log, LogConfig, StreamId, STREAM_DRIVES, STREAM_PLANT, STREAM_SUPERVISOR};
-use savgs_plant::LinkDrive;
 use savgs_shell::convert::{drive::DriveActor, plant::PlantActor, supervisor::SupervisorActor};
 use savgs_shell::protocol::{
-    finish_drive_sample, finish_plant_sample, finish_reference_sample, initial_links, DriveModel, PlantModel, ReferenceLine, SupervisorModel,
+    finish_drive_sample, finish_plant_sample, finish_reference_sample, DriveModel, PlantModel, ReferenceLine, SupervisorModel,
 };
 use std::sync::atomic::{AtomicBool, AtomicU8, Ordering};
 use std::sync::{Arc, Mutex};
@@ -323,7 +327,8 @@ pub fn run(spec: &CaseSpec) -> Result<CaseOutcome, Error> {
     let plant = savgs_plant::Plant::new(spec.preset, spec.maneuver).map_err(|e| spec.err(format!("plant: {e}")))?;
     let mut plant = PlantActor(plant);
     let dt = 1.0 / spec.preset.sim.actuator_rate_hz;
-    let mut supervisor = SupervisorActor(savgs_supervisor::Supervisor::new(&spec.preset.control, spec.suspension.uses_offset(), dt));
+    let new_supervisor = || SupervisorActor(savgs_supervisor::Supervisor::new(&spec.preset.control, spec.suspension.uses_offset(), dt));
+    let mut supervisor = new_supervisor();
     let drives: Arc<Drives> = Arc::new(std::array::from_fn(|_| Mutex::new(None)));
     let mut line = ReferenceLine::new(spec.preset.sim.supervisor_delay_steps);
     let d = line.delay();
@@ -332,58 +337,86 @@ pub fn run(spec: &CaseSpec) -> Result<CaseOutcome, Error> {
     // only be run by this thread after a needless hand-over.
     let offload = active && std::thread::available_parallelism().is_ok_and(|n| n.get() >= 2);
     let mut writer = Writer::spawn(log, plant_stream, sup_stream, drive_streams, drives.clone(), offload);
-    let mut links = initial_links(spec.suspension);
-    let mut drive_inc = [0u32; 4];
-    // Each drive's incarnation: the next one from an outage's rejoin step.
-    let mut incarnation = [INCARNATION; 4];
+    // The exchange core, as the plant process runs it; here nothing is
+    // late, so what it decides follows from the schedule alone.
+    let mut x = PlantExchange::new(PlantRules { case: spec.suspension, delay_steps: d, timing: Timing::InProcess, faults: spec.replay.clone() });
+    // The counters a plant process would report (losses of the replay).
+    let mut st = StatusSample::default();
+    // Each actor's incarnation (drives, then the supervisor): the next one
+    // from a fault's rejoin step.
+    let mut incarnation = [INCARNATION; 5];
     let mut sample = plant.initial();
     let mut interrupted = false;
     for k in 0..=spec.steps {
-        // No sample is ever lost in-process: every reference is valid.
-        finish_plant_sample(&mut sample, INCARNATION, &links, &drive_inc, true);
-        let mut batch = Batch { plant: sample, supervisor: None, drives: [None; 4] };
-        if active {
-            let mut r = supervisor.step(&sample);
-            finish_reference_sample(&mut r, &sample, INCARNATION);
-            line.push(r);
-            batch.supervisor = Some(r);
-            let mut references = [None; 4];
-            for c in Corner::ALL {
-                let i = c as usize;
-                let outage = spec.outages.iter().find(|o| o.corner == i);
-                if outage.is_some_and(|o| k > o.last_answer_step && o.rejoin_step.is_none_or(|j| k < j)) {
-                    // The drive is silent: the plant finds no answer and
-                    // runs the corner unpowered (its safe state).
-                    links[i] = LinkDrive::Unpowered;
-                    drive_inc[i] = 0;
-                    continue;
+        x.begin(k);
+        for f in &spec.replay {
+            match x.hold(f) {
+                None => {}
+                // The target dies after its last answer; the orchestrator
+                // reports it gone.
+                Some(Hold::UntilGone { slot }) => {
+                    let mut news = Gone::default();
+                    if slot == SUPERVISOR {
+                        news.supervisor = incarnation[slot];
+                    } else {
+                        news.drives[slot] = incarnation[slot];
+                    }
+                    x.gone(&news, &mut st);
                 }
-                let mut slot = drives[i].lock().unwrap_or_else(|p| p.into_inner());
-                if outage.is_some_and(|o| o.rejoin_step == Some(k)) {
-                    // The next incarnation, from this step's sample, as a
-                    // restarted drive process starts from the first sample
-                    // it answers (bumpless: from the measured link angle).
-                    *slot = None;
-                    incarnation[i] += 1;
+                // Its next incarnation starts from this step's sample, as a
+                // restarted process does (a drive bumpless, from the
+                // measured link angle).
+                Some(Hold::UntilReady { slot, lost }) => {
+                    incarnation[slot] = lost + 1;
+                    x.ready(slot, incarnation[slot]);
+                    x.rejoin(slot);
+                    if slot == SUPERVISOR {
+                        supervisor = new_supervisor();
+                    } else {
+                        *drives[slot].lock().unwrap_or_else(|p| p.into_inner()) = None;
+                    }
                 }
-                if slot.is_none() {
-                    *slot = Some(
-                        DriveActor::new(spec.preset, c, spec.maneuver.actuator_envelope, &sample).map_err(|e| spec.err(format!("drive {c}: {e}")))?,
-                    );
-                }
-                references[i] = Some(if d == 0 { line.get(k).map(|r| r.reference_rad[i]) } else { line.reference_for(k, i, true) });
-            }
-            let outs = writer.step_drives(&sample, references);
-            for (c, out) in Corner::ALL.into_iter().zip(outs) {
-                let i = c as usize;
-                let (Some(out), Some(reference)) = (out, references[i]) else { continue };
-                let mut out = out.map_err(|e| spec.err(format!("drive {c}: {e}")))?;
-                finish_drive_sample(&mut out, &sample, i, incarnation[i], reference);
-                batch.drives[i] = Some(out);
-                links[i] = LinkDrive::Torque(out.link_torque_nm);
-                drive_inc[i] = out.header.incarnation;
             }
         }
+        let p = x.publish();
+        finish_plant_sample(&mut sample, INCARNATION, &p.links, &p.drive_incarnation, p.reference_valid);
+        let mut batch = Batch { plant: sample, supervisor: None, drives: [None; 4] };
+        if x.awaits(SUPERVISOR) {
+            let mut r = supervisor.step(&sample);
+            finish_reference_sample(&mut r, &sample, incarnation[SUPERVISOR]);
+            line.push(r);
+            x.reference_sample(&r, &mut st);
+            batch.supervisor = Some(r);
+        }
+        // Each drive the core waits for answers; a silent one's corner runs
+        // unpowered (its safe state), as the core decides.
+        let mut references = [None; 4];
+        for c in Corner::ALL {
+            let i = c as usize;
+            if !x.awaits(i) {
+                continue;
+            }
+            let mut slot = drives[i].lock().unwrap_or_else(|p| p.into_inner());
+            if slot.is_none() {
+                *slot =
+                    Some(DriveActor::new(spec.preset, c, spec.maneuver.actuator_envelope, &sample).map_err(|e| spec.err(format!("drive {c}: {e}")))?);
+            }
+            // In process a valid reference is never late: one not in is lost.
+            references[i] = Some(match drive_reference(&line, k, i, p.reference_valid) {
+                ReferenceChoice::Use(r) => Some(r),
+                ReferenceChoice::Await(_) | ReferenceChoice::Lost => None,
+            });
+        }
+        let outs = writer.step_drives(&sample, references);
+        for (c, out) in Corner::ALL.into_iter().zip(outs) {
+            let i = c as usize;
+            let (Some(out), Some(reference)) = (out, references[i]) else { continue };
+            let mut out = out.map_err(|e| spec.err(format!("drive {c}: {e}")))?;
+            finish_drive_sample(&mut out, &sample, i, incarnation[i], reference);
+            x.drive_sample(i, &out, &mut st);
+            batch.drives[i] = Some(out);
+        }
+        let links = x.end();
         if !writer.send(batch) {
             break;
         }

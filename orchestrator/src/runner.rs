@@ -6,6 +6,7 @@ use crate::cli::Mode;
 use crate::error::Error;
 use indicatif::ProgressBar;
 use savgs_config::{Maneuver, Preset, Suspension};
+use savgs_exchange::SimFault;
 use savgs_logger::Manifest;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::AtomicBool;
@@ -29,9 +30,12 @@ pub struct CaseSpec<'a> {
     pub stop: &'a AtomicBool,
     /// Pipeline modes: the faults to inject (`savgs fault`), one per target.
     pub faults: Vec<Fault>,
-    /// In-process mode: the drives' outages to replay (`savgs fault --mode
-    /// in-process`), one per corner.
-    pub outages: Vec<Outage>,
+    /// In-process mode: the faults in simulated time to replay (`savgs
+    /// fault --mode in-process`), one per target: the target silent after
+    /// its last answer, its next incarnation from the rejoin step, as the
+    /// lock-step processes run the same schedule (the exchange core,
+    /// savgs-exchange, decides both).
+    pub replay: Vec<SimFault>,
     /// Real time: the processes' policy, priorities, memory lock and timer
     /// slack, checked by [`crate::sched::RtPlan::resolve`] (None:
     /// SCHED_OTHER, [`crate::sched::RtPlan::other`]).
@@ -42,21 +46,6 @@ pub struct CaseSpec<'a> {
     /// The drive that runs on another host, reached through the Zenoh link
     /// tunnel (`--remote`; docs/remote.md).
     pub remote: Option<crate::remote::RemoteRole>,
-}
-
-/// A drive's outage replayed in process, as lock-step sees a drive that
-/// dies and is not restarted: the drive answers up to `last_answer_step`;
-/// the plant, finding no answer at the next step, runs its corner
-/// unpowered from there to the end.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub struct Outage {
-    pub corner: usize,
-    pub last_answer_step: u64,
-    /// The step from which the drive's next incarnation serves, built from
-    /// that step's plant sample as a restarted drive process is (None: no
-    /// restart): the in-process replay of a lock-step fault in simulated
-    /// time ([`savgs_shell::protocol::SimFault`]).
-    pub rejoin_step: Option<u64>,
 }
 
 /// A signal sent by the orchestrator to one process of the case once the
@@ -76,14 +65,10 @@ pub struct Fault {
 
 impl Fault {
     /// The schedule the lock-step processes run (see
-    /// [`savgs_shell::protocol::SimFault`]); None for a wall-clock fault.
-    pub fn sim_fault(&self, max_restarts: u32) -> Option<savgs_shell::protocol::SimFault> {
+    /// [`SimFault`]); None for a wall-clock fault.
+    pub fn sim_fault(&self, max_restarts: u32) -> Option<SimFault> {
         let n = self.restart_after_periods?;
-        Some(savgs_shell::protocol::SimFault {
-            target: self.target,
-            last_answer_step: self.at_step,
-            rejoin_step: (max_restarts > 0).then_some(self.at_step + n + 1),
-        })
+        Some(SimFault { target: self.target, last_answer_step: self.at_step, rejoin_step: (max_restarts > 0).then_some(self.at_step + n + 1) })
     }
 }
 
@@ -126,7 +111,7 @@ impl<'a> CaseSpec<'a> {
             progress,
             stop,
             faults: Vec::new(),
-            outages: Vec::new(),
+            replay: Vec::new(),
             rt: None,
             external: Vec::new(),
             remote: None,
@@ -155,7 +140,7 @@ pub fn run_case(spec: &CaseSpec) -> Result<CaseOutcome, Error> {
         Mode::InProcess if spec.null_model => Err(spec.err("--null-model needs a pipeline mode")),
         Mode::InProcess if !spec.faults.is_empty() => Err(spec.err("fault injection needs a pipeline mode (lockstep or realtime)")),
         Mode::InProcess => crate::inprocess::run(spec),
-        Mode::Lockstep | Mode::Realtime if !spec.outages.is_empty() => Err(spec.err("an outage replay needs the in-process mode")),
+        Mode::Lockstep | Mode::Realtime if !spec.replay.is_empty() => Err(spec.err("a fault replay needs the in-process mode")),
         Mode::Lockstep | Mode::Realtime => crate::pipeline::run(spec),
     }
 }

@@ -170,3 +170,29 @@ fn a_bad_restart_after_is_refused_by_name() {
         assert!(!out.exists(), "{args:?}: a run directory was made");
     }
 }
+
+/// The supervisor killed in simulated time and restarted: the drives run
+/// without a valid reference over the outage, the next incarnation serves
+/// from the rejoin step, and the in-process replay of the schedule (driven
+/// by the same exchange core) is bit-identical to the lock-step run.
+#[test]
+fn a_supervisor_fault_in_simulated_time_is_replayed_in_process_bit_for_bit() {
+    let _g = serial();
+    let before = iox_entries();
+    let dir = TempDir::new("fault-sim-time-supervisor");
+    let args = ["--target", "supervisor", "--at", "2", "--duration", "3", "--restart-after", "0.05", "--suspension", "savgs-offset"];
+    let (a, log_a) = savgs_fault(&dir, "lockstep", &strs(&with(&args, &["--mode", "lockstep"])));
+    let (r, replay) = savgs_fault(&dir, "replay", &strs(&with(&args, &["--mode", "in-process"])));
+    if let Err(d) = savgs_logger::compare_logs(&log_a, &replay) {
+        panic!("the lock-step supervisor fault and its in-process replay differ: {d}");
+    }
+    let (mut sa, mut sr) = (simulated(&a), simulated(&r));
+    for k in ["process_restarts", "processes_reset"] {
+        sa.as_object_mut().unwrap().remove(k);
+        sr.as_object_mut().unwrap().remove(k);
+    }
+    assert_eq!(sa, sr, "the lock-step supervisor fault and its in-process replay");
+    assert_eq!(a["lost_periods"].as_u64(), Some(50), "{a}");
+    assert_eq!(a["process_restarts"].as_u64(), Some(1), "{a}");
+    assert_clean(&before, "supervisor fault in simulated time");
+}

@@ -688,7 +688,7 @@ fn fault_injection_measures_the_reversion_and_the_recovery() {
     assert_realtime_resets(&events, u(&stop, "processes_reset"), "drive RR (incarnation 1)", "savgs fault --signal stop");
     // Refused by name, before anything runs.
     for (args, says) in [
-        (vec!["--mode", "in-process", "--target", "supervisor"], "--mode"),
+        (vec!["--compare-safe-states", "--target", "supervisor"], "--compare-safe-states"),
         (vec!["--suspension", "passive"], "--suspension"),
         (vec!["--target", "XX"], "--target"),
         (vec!["--at", "20"], "--duration"),

@@ -1,5 +1,5 @@
-//! The actor libraries are pure: savgs-plant, savgs-drive, savgs-supervisor
-//! and the logger's library reach neither iceoryx2 (nor any of its
+//! The actor libraries are pure: savgs-plant, savgs-drive, savgs-supervisor,
+//! the logger's library and the exchange core (savgs-exchange) reach neither iceoryx2 (nor any of its
 //! `iceoryx2-*` crates), ctrlc nor savgs-shell through their normal
 //! dependencies. The process binaries live in savgs-shell, which depends on
 //! them; nothing includes the shell's conversion code with `#[path]`.
@@ -15,7 +15,9 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 
 /// The libraries that must stay free of IPC.
-const ACTOR_LIBRARIES: [&str; 4] = ["savgs-plant", "savgs-drive", "savgs-supervisor", "savgs-logger"];
+/// The exchange core (savgs-exchange) is held to the same rule: the process
+/// loops and the in-process run both drive it.
+const ACTOR_LIBRARIES: [&str; 5] = ["savgs-plant", "savgs-drive", "savgs-supervisor", "savgs-logger", "savgs-exchange"];
 
 /// True for a package the actor libraries must not depend on.
 fn is_ipc(package: &str) -> bool {
@@ -142,4 +144,28 @@ fn no_file_includes_conversion_code_by_path() {
 fn path_includes_reads_path_attributes() {
     let text = "#[path = \"../../shell/src/convert/plant.rs\"]\nmod convert;\n  #[path=\"x.rs\"] mod x;\n// #[path = \"commented.rs\"]\nlet s = \"#[path = \\\"in a string\\\"]\";\n";
     assert_eq!(path_includes(text), ["../../shell/src/convert/plant.rs", "x.rs"]);
+}
+
+/// What sans-I/O code must not name: a clock, a sleep or thread, files,
+/// sockets, processes.
+const IO_NAMES: [&str; 8] = ["Instant", "SystemTime", "std::thread", "std::fs", "std::net", "std::process", "std::io", "sleep("];
+
+/// The I/O names in Rust source `text`, comments aside.
+fn io_names(text: &str) -> Vec<&'static str> {
+    let code: String = text.lines().map(|l| l.split("//").next().unwrap_or("")).collect::<Vec<_>>().join("\n");
+    IO_NAMES.into_iter().filter(|n| code.contains(n)).collect()
+}
+
+#[test]
+fn the_exchange_core_reads_no_clock_and_does_no_io() {
+    let mut files = Vec::new();
+    rust_files(&workspace_root().join("processes/exchange/src"), &mut files);
+    assert!(files.len() >= 3, "the exchange core's sources were not found: {files:?}");
+    for f in files {
+        let text = std::fs::read_to_string(&f).unwrap_or_else(|e| panic!("{}: {e}", f.display()));
+        let bad = io_names(&text);
+        assert!(bad.is_empty(), "{} names {bad:?}: the exchange core takes its time and its inputs from the caller", f.display());
+    }
+    assert_eq!(io_names("let t = Instant::now();\n// std::fs in a comment\n"), ["Instant"]);
+    assert!(io_names("// Instant, std::thread\nlet x = 1;\n").is_empty());
 }

@@ -471,14 +471,14 @@ fn a_far_drive_that_falls_silent_is_lost_and_the_run_completes() {
     let mut run = FarRun::start("remote-netns-lost");
     let FarRun { out, endpoint, near, near_err, far, far_err, .. } = &mut run;
     let drive = children_matching(far.pid(), &["savgs-drive"]);
-    assert_eq!(drive.len(), 1, "one drive under savgs remote-host: {drive:?}\n{}", read(&far_err));
+    assert_eq!(drive.len(), 1, "one drive under savgs remote-host: {drive:?}\n{}", read(far_err));
     // SAFETY: kill(2) on a child of our child, seen just now.
     unsafe { libc::kill(drive[0], libc::SIGKILL) };
     let s = far.wait(Duration::from_secs(60));
-    assert_eq!(s.code(), Some(1), "the far side after its drive died: {s}\n{}", read(&far_err));
-    assert!(read(&far_err).contains("the drive exited with signal: 9"), "{}", read(&far_err));
+    assert_eq!(s.code(), Some(1), "the far side after its drive died: {s}\n{}", read(far_err));
+    assert!(read(far_err).contains("the drive exited with signal: 9"), "{}", read(far_err));
     let s = near.wait(LIMIT);
-    assert!(s.success(), "the near side failed after the far drive died: {s}\n{}", read(&near_err));
+    assert!(s.success(), "the near side failed after the far drive died: {s}\n{}", read(near_err));
     let events = read(&out.join("savgs-offset/events.log"));
     assert!(
         events.contains(&format!(
@@ -590,7 +590,7 @@ fn a_killed_plant_tunnel_cuts_the_far_drive_off_and_both_sides_end() {
     // SAFETY: a pid of a child of our child, seen just now.
     unsafe { libc::kill(ours[0], libc::SIGKILL) };
     let s = near.wait(LIMIT);
-    assert!(s.success(), "the near side failed after its tunnel died: {s}\n{}", read(&near_err));
+    assert!(s.success(), "the near side failed after its tunnel died: {s}\n{}", read(near_err));
     let events = read(&out.join("savgs-offset/events.log"));
     assert!(events.contains(&format!("the Zenoh link tunnel of host plant (pid {}, {endpoint}) exited", ours[0])), "{events}");
     assert!(events.contains("drive FL on the far machine is cut off from the plant and declared lost"), "{events}");
@@ -600,8 +600,8 @@ fn a_killed_plant_tunnel_cuts_the_far_drive_off_and_both_sides_end() {
     let plant = savgs_logger::read_stream(&out.join("savgs-offset/log"), "plant").unwrap();
     assert_eq!(plant.u32("link_drive_fl").unwrap().last(), Some(&savgs_ipc_types::LINK_UNPOWERED), "FL is powered at the end");
     let s = far.wait(Duration::from_secs(120));
-    assert_eq!(s.code(), Some(1), "the far side after the plant fell silent: {s}\n{}", read(&far_err));
-    assert!(read(&far_err).contains("the drive exited with"), "{}", read(&far_err));
+    assert_eq!(s.code(), Some(1), "the far side after the plant fell silent: {s}\n{}", read(far_err));
+    assert!(read(far_err).contains("the drive exited with"), "{}", read(far_err));
     assert_domains_removed(&out.join("savgs-offset/log"));
     assert_all_clean(&before, "a killed plant tunnel with the drive on the far side");
 }
@@ -619,10 +619,10 @@ fn an_interrupted_remote_host_stops_its_drive_and_cleans_up() {
     // `ip netns exec` execs the command: the pid is savgs remote-host's.
     far.signal(libc::SIGINT);
     let s = far.wait(Duration::from_secs(60));
-    assert_eq!(s.code(), Some(130), "savgs remote-host after SIGINT: {s}\n{}", read(&far_err));
-    assert!(read(&far_err).contains("interrupted"), "{}", read(&far_err));
+    assert_eq!(s.code(), Some(130), "savgs remote-host after SIGINT: {s}\n{}", read(far_err));
+    assert!(read(far_err).contains("interrupted"), "{}", read(far_err));
     let s = near.wait(LIMIT);
-    assert!(s.success(), "the near side failed after the far side was interrupted: {s}\n{}", read(&near_err));
+    assert!(s.success(), "the near side failed after the far side was interrupted: {s}\n{}", read(near_err));
     let events = read(&out.join("savgs-offset/events.log"));
     assert!(events.contains(&format!("the drive FL on the far machine (through the Zenoh link tunnel listening on {endpoint})")), "{events}");
     assert!(events.contains("its corner stays unpowered for the rest of the run"), "{events}");

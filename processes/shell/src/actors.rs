@@ -2,6 +2,13 @@
 //! drive, the supervisor. Generic over the actor models, so the real
 //! libraries and the benchmark null models run the same exchange.
 //!
+//! Each loop is the iceoryx2 adapter around the exchange core
+//! (savgs-exchange, sans I/O): it receives samples, statuses and the
+//! orchestrator's news, feeds them to the core with the clock's time, and
+//! acts on what the core decides (publish, lose a source, hold, give up on
+//! the logger). The rules below are the core's; waking, spinning, the
+//! re-check window and pacing are this module's.
+//!
 //! Lock-step, step k (docs/architecture.md, "The modes"):
 //! 1. the plant publishes PlantSample(k) and notifies `plant/wake`;
 //! 2. the supervisor answers ReferenceSample(k) computed from PlantSample(k);
@@ -35,15 +42,14 @@
 use crate::bus::{event_id, Bus, IpcError, Rx, Tx, WaitFor, Wake, ACTOR_BUFFER, MAX_BUFFER};
 use crate::control::{ControlRx, StatusReporter};
 use crate::process::{stop_requested, Mode, ProcessError, Setup, StopReason};
-use crate::protocol::{
-    finish_drive_sample, finish_plant_sample, finish_reference_sample, initial_links, DriveModel, PlantModel, ReferenceLine, SimFault,
-    SupervisorModel, REFERENCE_RING,
-};
+use crate::protocol::{finish_drive_sample, finish_plant_sample, finish_reference_sample, DriveModel, PlantModel, ReferenceLine, SupervisorModel};
 use crate::rt::{sleep_until, MonoNs};
 use savgs_config::Corner;
+use savgs_exchange::{
+    drive_reference, AnswerWait, FollowerQueue, Gate, Gone, Hold, Nanos, PlantExchange, PlantRules, Received, ReferenceChoice, SimFault, Timing,
+    REFERENCE_RING, SUPERVISOR,
+};
 use savgs_ipc_types::{DriveSample, PlantSample, ProcessState, ReferenceSample, SenderId, StatusSample};
-use savgs_plant::LinkDrive;
-use std::collections::VecDeque;
 use std::time::{Duration, Instant};
 
 /// Longest single wait: bounds how late a stop request is seen.
@@ -67,9 +73,6 @@ fn recheck_slice(slice: Duration, since: Option<Instant>) -> Duration {
     }
 }
 
-/// A wait that returns this much later than asked means the process itself
-/// did not run (a VM stall): the excess extends the deadlines.
-const STALL_SLACK: Duration = Duration::from_millis(10);
 /// Status is published on every state change and every this many steps
 /// (100 ms of simulated time at 1 kHz: how finely the orchestrator's
 /// progress and `savgs fault --at` see the plant's step).
@@ -106,64 +109,6 @@ pub enum Outcome {
     Stopped,
 }
 
-/// A source the plant waits for (the supervisor, a drive).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-enum Source {
-    /// Not part of the case (passive corner: Locked).
-    Off,
-    /// Waited for; accepts samples of this incarnation or a higher one.
-    Active(u32),
-    /// Declared lost; only a higher incarnation brings it back.
-    Lost(u32),
-}
-
-impl Source {
-    fn accepts(self, incarnation: u32) -> bool {
-        match self {
-            Source::Off => false,
-            Source::Active(i) => incarnation >= i,
-            Source::Lost(i) => incarnation > i,
-        }
-    }
-}
-
-/// Declares a source lost: only a higher incarnation brings it back.
-/// `samples` counts the loss; `incarnation` records which incarnation was
-/// lost, so that the orchestrator can reset one that is still running
-/// (hung). A source never heard from is incarnation 1: incarnations start
-/// at 1, and 0 means "none".
-fn lose(src: &mut Source, samples: &mut u64, incarnation: &mut u32) {
-    if let Source::Active(i) = *src {
-        *src = Source::Lost(i);
-        *incarnation = i.max(1);
-    }
-    *samples += 1;
-}
-
-/// Drive `c` lost: its corner is Unpowered until a higher incarnation answers.
-fn lose_drive(src: &mut Source, c: usize, status: &mut StatusSample) {
-    lose(src, &mut status.lost_drive_samples[c], &mut status.lost_drive_incarnation[c]);
-}
-
-/// The supervisor lost: the drives get no valid reference until a higher
-/// incarnation answers.
-fn lose_supervisor(src: &mut Source, status: &mut StatusSample) {
-    lose(src, &mut status.lost_reference_samples, &mut status.lost_supervisor_incarnation);
-}
-
-/// One period of a source's real-time watchdog: counts the consecutive
-/// periods an active source's sample missed (each also a deadline miss);
-/// true once they reach `limit`, when the source is to be declared lost.
-fn watchdog_expired(src: Source, answered: bool, misses: &mut u64, limit: u64, deadline_misses: &mut u64) -> bool {
-    if !matches!(src, Source::Active(_)) || answered {
-        *misses = 0;
-        return false;
-    }
-    *deadline_misses += 1;
-    *misses += 1;
-    *misses >= limit
-}
-
 fn check_stop(who: &'static str, control: &mut ControlRx, ipc: &impl Fn(IpcError) -> ProcessError) -> Result<Option<Outcome>, ProcessError> {
     match stop_requested() {
         Some(StopReason::ParentDied) => return Err(ProcessError::ParentDied { who }),
@@ -176,32 +121,11 @@ fn check_stop(who: &'static str, control: &mut ControlRx, ipc: &impl Fn(IpcError
     Ok(None)
 }
 
-/// The orchestrator's news of dead processes (its last [`ControlRx::poll`]):
-/// a drive or the supervisor that died is lost now, without waiting for its
-/// deadline. Only a higher incarnation brings it back, as after a deadline.
-fn apply_losses(control: &ControlRx, drive_src: &mut [Source; 4], sup_src: &mut Source, status: &mut StatusSample) -> bool {
+/// The orchestrator's news of dead processes (its last [`ControlRx::poll`]),
+/// in the exchange core's terms.
+fn gone(control: &ControlRx) -> Gone {
     let seen = control.seen();
-    let mut changed = false;
-    for (c, (src, &dead)) in drive_src.iter_mut().zip(&seen.lost_drive).enumerate() {
-        if let Source::Active(i) = *src {
-            if dead > 0 && dead >= i {
-                // The reported incarnation, which may be newer than the
-                // last one heard from.
-                *src = Source::Active(dead);
-                lose_drive(src, c, status);
-                changed = true;
-            }
-        }
-    }
-    if let Source::Active(i) = *sup_src {
-        let dead = seen.lost_supervisor;
-        if dead > 0 && dead >= i {
-            *sup_src = Source::Active(dead);
-            lose_supervisor(sup_src, status);
-            changed = true;
-        }
-    }
-    changed
+    Gone { drives: seen.lost_drive, supervisor: seen.lost_supervisor }
 }
 
 /// Waits for Start (or Stop) on the control service; `listener` is the
@@ -271,7 +195,9 @@ fn finish(status: &mut StatusReporter, r: Result<Outcome, ProcessError>, ipc: im
     }
 }
 
-/// The plant process's ports.
+/// The plant process's ports, around the exchange core
+/// ([`savgs_exchange::PlantExchange`]): this loop receives, feeds the core
+/// and acts on what it decides.
 pub struct PlantLoop {
     setup: Setup,
     bus: Bus,
@@ -282,39 +208,25 @@ pub struct PlantLoop {
     refs: Rx<ReferenceSample>,
     status: StatusReporter,
     control: ControlRx,
-    /// The logger's progress (its status samples), for lock-step
-    /// back-pressure.
-    logger_rx: Rx<StatusSample>,
-    logger: LoggerProgress,
-    /// The highest incarnation of each drive (0..4) and of the supervisor
-    /// (4) seen ready or running on the status service: a fault in
-    /// simulated time waits for it at the rejoin step.
-    ready: [u32; 5],
+    /// The status service: the logger's progress (for lock-step
+    /// back-pressure) and which incarnations are ready (for a rejoin).
+    status_rx: Rx<StatusSample>,
 }
 
-/// Lock-step: the plant publishes step k only while the logger has taken
-/// plant step k - LOG_WINDOW or later, so that no subscriber buffer of the
-/// logger (MAX_BUFFER samples) can overflow however the two cores are
-/// shared. Simulated values never depend on it; a logger that does not
-/// catch up within the lock-step deadline is not waited for again until it
-/// moves (a dead logger costs one deadline, and the restarted one records
-/// the lost span as a gap). Real-time mode never waits for the logger.
-pub const LOG_WINDOW: u64 = 256;
+/// The plant's back-pressure window fits the logger's subscriber buffers.
+pub use savgs_exchange::LOG_WINDOW;
+const _: () = assert!(LOG_WINDOW as usize <= MAX_BUFFER);
 /// How often the plant, held at [`LOG_WINDOW`], looks at the logger's
 /// progress (the logger drains every 2 ms).
 const LOGGER_POLL: Duration = Duration::from_millis(1);
 
-#[derive(Debug, Clone, Copy, Default)]
-struct LoggerProgress {
-    /// A logger status was seen: a run without a logger (the IPC floor
-    /// benchmark, tests of the exchange) is never held.
-    seen: bool,
-    incarnation: u32,
-    /// Last plant step the logger reported taking.
-    last_step: Option<u64>,
-    /// The logger missed the deadline at this reported step: not waited for
-    /// until it reports a later one.
-    lagging_at: Option<Option<u64>>,
+/// The monotonic clock's reading, in the exchange core's terms.
+fn now_ns() -> Nanos {
+    MonoNs::now().0
+}
+
+fn ns(d: Duration) -> Nanos {
+    d.as_nanos().min(u64::MAX as u128) as u64
 }
 
 impl PlantLoop {
@@ -334,10 +246,10 @@ impl PlantLoop {
         let refs = bus.subscriber(&bus.reference().map_err(&ipc)?, ACTOR_BUFFER, "supervisor/reference").map_err(&ipc)?;
         let mut status = StatusReporter::open(&bus, SenderId::Plant, setup.incarnation).map_err(&ipc)?;
         let control = ControlRx::open(&bus).map_err(&ipc)?;
-        let logger_rx = bus.subscriber(&bus.status().map_err(&ipc)?, MAX_BUFFER, "status").map_err(&ipc)?;
+        let status_rx = bus.subscriber(&bus.status().map_err(&ipc)?, MAX_BUFFER, "status").map_err(&ipc)?;
         status.set_state(ProcessState::Ready).map_err(&ipc)?;
         drop(ipc);
-        Ok(PlantLoop { setup, bus, tx, wake, inbox, drives, refs, status, control, logger_rx, logger: LoggerProgress::default(), ready: [0; 5] })
+        Ok(PlantLoop { setup, bus, tx, wake, inbox, drives, refs, status, control, status_rx })
     }
 
     /// Waits for Start, runs every step, reports Finished (or Failed).
@@ -351,116 +263,73 @@ impl PlantLoop {
         Ok(o)
     }
 
+    /// The rules of this run's exchange.
+    fn rules(&self) -> PlantRules {
+        let s = &self.setup;
+        let timing = match s.mode {
+            Mode::Lockstep => Timing::Lockstep { deadline: ns(s.deadline()), first_answer: ns(s.startup_timeout()) },
+            // The watchdog, in periods the plant ran.
+            Mode::Realtime => Timing::Realtime { watchdog_periods: (s.preset.sim.realtime_watchdog_s / s.dt_s - 1e-9).ceil().max(1.0) as u64 },
+        };
+        PlantRules { case: s.case, delay_steps: s.preset.sim.supervisor_delay_steps as u64, timing, faults: s.sim_faults.clone() }
+    }
+
     fn run_inner<M: PlantModel>(&mut self, mut model: M) -> Result<Outcome, ProcessError> {
         let who = self.setup.who;
         if let Some(o) = wait_start(&self.setup, &mut self.control, &self.inbox, SLICE, || Ok(false))? {
             return Ok(o);
         }
         self.status.set_state(ProcessState::Running).map_err(self.setup.ipc())?;
-        let active = self.setup.case.is_active();
-        let mut drive_src = [if active { Source::Active(0) } else { Source::Off }; 4];
-        let mut sup_src = if active { Source::Active(0) } else { Source::Off };
-        let d = self.setup.preset.sim.supervisor_delay_steps as u64;
-        let mut ref_ok = [false; REFERENCE_RING];
-        let mut links = initial_links(self.setup.case);
-        let mut drive_inc = [0u32; 4];
+        let mut x = PlantExchange::new(self.rules());
         let mut sample = model.initial();
         if sample.header.step != 0 {
             return Err(ProcessError::Model { who, message: format!("initial state has step {}, not 0", sample.header.step) });
         }
-        let deadline_sup = self.setup.deadline();
-        // With no delay the drives wait for the supervisor within the step.
-        let deadline_drive = if d == 0 { 2 * deadline_sup } else { deadline_sup };
         let period = self.setup.period();
         let realtime = self.setup.mode == Mode::Realtime;
-        // The real-time watchdog, in periods the plant ran.
-        let miss_limit = (self.setup.preset.sim.realtime_watchdog_s / self.setup.dt_s - 1e-9).ceil().max(1.0) as u64;
-        let mut misses = [0u64; 4];
-        let mut sup_misses = 0u64;
         let mut t_next = MonoNs::now();
         let mut wake_late_ns = 0u64;
-        let faults = self.setup.sim_faults.clone();
         for k in 0..=self.setup.steps {
+            x.begin(k);
             // Faults in simulated time: held here, before step k is
             // published, in wall-clock time only.
-            let mut patient = 0u8;
-            for f in &faults {
-                let held = if k == f.last_answer_step + 1 {
-                    self.hold_for_loss(f, &mut drive_src, &mut sup_src)?
-                } else if f.rejoin_step == Some(k) {
-                    self.hold_for_rejoin(f, &mut drive_src, &mut sup_src, &mut patient)?
-                } else {
-                    None
-                };
-                if let Some(o) = held {
-                    return Ok(o);
-                }
+            if let Some(o) = self.holds(&mut x)? {
+                return Ok(o);
             }
-            let valid = d == 0 || k < d || ref_ok[((k - d) % REFERENCE_RING as u64) as usize];
-            finish_plant_sample(&mut sample, self.setup.incarnation, &links, &drive_inc, valid);
+            let p = x.publish();
+            finish_plant_sample(&mut sample, self.setup.incarnation, &p.links, &p.drive_incarnation, p.reference_valid);
             sample.wake_late_ns = wake_late_ns;
             if realtime {
                 sleep_until(t_next, || stop_requested().is_some());
-            } else if let Some(o) = self.wait_logger(k)? {
+            } else if let Some(o) = self.wait_logger(&mut x)? {
                 return Ok(o);
             }
             self.tx.send(&sample).map_err(self.setup.ipc())?;
             self.wake.notify(event_id::SAMPLE).map_err(self.setup.ipc())?;
             let t_pub = Instant::now();
-
-            let mut got: [Option<DriveSample>; 4] = [None; 4];
-            let mut got_ref = false;
             if realtime {
                 t_next = t_next + period;
                 sleep_until(t_next, || stop_requested().is_some());
                 // The next sample is published on this wake-up.
                 wake_late_ns = MonoNs::now().0.saturating_sub(t_next.0);
                 self.inbox.clear().map_err(self.setup.ipc())?;
-                self.collect(k, &mut drive_src, &mut sup_src, &mut got, &mut got_ref)?;
-                let mut lost = false;
-                let st = &mut self.status.status;
-                for c in 0..4 {
-                    if watchdog_expired(drive_src[c], got[c].is_some(), &mut misses[c], miss_limit, &mut st.deadline_misses) {
-                        lose_drive(&mut drive_src[c], c, st);
-                        lost = true;
-                    }
-                }
-                if watchdog_expired(sup_src, got_ref, &mut sup_misses, miss_limit, &mut st.deadline_misses) {
-                    lose_supervisor(&mut sup_src, st);
-                    lost = true;
-                }
-                if lost {
+                self.collect(&mut x)?;
+                if x.period_end(&mut self.status.status) {
                     // News for the orchestrator now, not at the next report.
                     self.status.publish().map_err(self.setup.ipc())?;
                 }
-            } else {
-                let deadlines = Deadlines { sup: deadline_sup, drive: deadline_drive, patient, first_answer: self.setup.startup_timeout() };
-                let stop = self.wait_answers(k, t_pub, deadlines, &mut drive_src, &mut sup_src, &mut got, &mut got_ref)?;
-                if let Some(o) = stop {
-                    return Ok(o);
-                }
+            } else if let Some(o) = self.wait_answers(&mut x, now_ns())? {
+                return Ok(o);
             }
             let waited = t_pub.elapsed().as_nanos() as u64;
             self.status.status.max_wait_ns = self.status.status.max_wait_ns.max(waited);
-            ref_ok[(k % REFERENCE_RING as u64) as usize] = got_ref;
-            for c in 0..4 {
-                (links[c], drive_inc[c]) = match (drive_src[c], got[c]) {
-                    (Source::Off, _) => (LinkDrive::Locked, 0),
-                    (Source::Lost(_), _) => (LinkDrive::Unpowered, 0),
-                    (Source::Active(_), Some(s)) => (LinkDrive::Torque(s.link_torque_nm), s.header.incarnation),
-                    // Real-time only: the previous torque is held.
-                    (Source::Active(_), None) => (links[c], drive_inc[c]),
-                };
-            }
+            let links = x.end();
             self.status.completed(k, sample.header.sim_time_s);
             if k % STATUS_EVERY == 0 {
                 self.status.publish().map_err(self.setup.ipc())?;
             }
-            if let Some(o) = check_stop(who, &mut self.control, &self.setup.ipc())? {
+            if let Some(o) = self.check_news(&mut x)? {
                 return Ok(o);
-            }
-            if apply_losses(&self.control, &mut drive_src, &mut sup_src, &mut self.status.status) {
-                self.status.publish().map_err(self.setup.ipc())?;
             }
             if k == self.setup.steps {
                 break;
@@ -480,94 +349,80 @@ impl PlantLoop {
         Ok(Outcome::Finished)
     }
 
-    /// Lock-step back-pressure (see [`LOG_WINDOW`]): returns once the logger
-    /// is within the window of step `k`, has missed the deadline, or a stop
-    /// was asked for (Some).
-    fn wait_logger(&mut self, k: u64) -> Result<Option<Outcome>, ProcessError> {
-        if k <= LOG_WINDOW {
+    /// A stop request (Some), or the orchestrator's news of dead processes
+    /// fed to the core (a loss is published at once).
+    fn check_news(&mut self, x: &mut PlantExchange) -> Result<Option<Outcome>, ProcessError> {
+        if let Some(o) = check_stop(self.setup.who, &mut self.control, &self.setup.ipc())? {
+            return Ok(Some(o));
+        }
+        if x.gone(&gone(&self.control), &mut self.status.status) {
+            self.status.publish().map_err(self.setup.ipc())?;
+        }
+        Ok(None)
+    }
+
+    /// The holds of the faults in simulated time before the current step
+    /// ([`Hold`]). Some on a stop.
+    fn holds(&mut self, x: &mut PlantExchange) -> Result<Option<Outcome>, ProcessError> {
+        let faults = x.rules().faults.clone();
+        for f in &faults {
+            let held = match x.hold(f) {
+                None => None,
+                Some(Hold::UntilGone { .. }) => self.hold_until_gone(x, f)?,
+                Some(Hold::UntilReady { slot, .. }) => self.hold_until_ready(x, slot)?,
+            };
+            if held.is_some() {
+                return Ok(held);
+            }
+        }
+        Ok(None)
+    }
+
+    /// Lock-step back-pressure (see [`LOG_WINDOW`]): returns once the core
+    /// lets the step go, or a stop was asked for (Some).
+    fn wait_logger(&mut self, x: &mut PlantExchange) -> Result<Option<Outcome>, ProcessError> {
+        if !x.logger_may_hold() {
             return Ok(None);
         }
         let t0 = Instant::now();
-        let deadline = self.setup.deadline();
         loop {
-            self.drain_status()?;
-            if !self.logger.seen {
-                return Ok(None);
-            }
-            if let Some(at) = self.logger.lagging_at {
-                if self.logger.last_step == at {
+            self.drain_status(x)?;
+            match x.logger_gate(ns(t0.elapsed()), &mut self.status.status) {
+                Gate::Go => return Ok(None),
+                Gate::GaveUp => {
+                    self.status.publish().map_err(self.setup.ipc())?;
                     return Ok(None);
                 }
-                self.logger.lagging_at = None;
-            }
-            if self.logger.last_step.is_some_and(|l| l + LOG_WINDOW >= k) {
-                return Ok(None);
-            }
-            let waited = t0.elapsed();
-            if waited >= deadline {
-                self.logger.lagging_at = Some(self.logger.last_step);
-                self.status.status.logger_waits_timed_out += 1;
-                // Incarnations start at 1; 0 means "none" to the orchestrator.
-                self.status.status.logger_stalled_incarnation = self.logger.incarnation.max(1);
-                self.status.publish().map_err(self.setup.ipc())?;
-                return Ok(None);
+                Gate::Wait => {}
             }
             // The logger notifies nobody: its progress is polled.
-            self.inbox.wait((deadline - waited).min(LOGGER_POLL)).map_err(self.setup.ipc())?;
+            self.inbox.wait(self.setup.deadline().saturating_sub(t0.elapsed()).min(LOGGER_POLL)).map_err(self.setup.ipc())?;
             if let Some(o) = check_stop(self.setup.who, &mut self.control, &self.setup.ipc())? {
                 return Ok(Some(o));
             }
         }
     }
 
-    /// Takes the status samples in: the logger's progress, and which
-    /// incarnations of the drives and the supervisor are ready.
-    fn drain_status(&mut self) -> Result<(), ProcessError> {
-        let lp = &mut self.logger;
-        let ready = &mut self.ready;
-        self.logger_rx
-            .drain(|s| {
-                if s.header.sender == SenderId::Logger as u32 && s.header.incarnation >= lp.incarnation {
-                    lp.seen = true;
-                    lp.incarnation = s.header.incarnation;
-                    if s.last_step != u64::MAX {
-                        lp.last_step = Some(lp.last_step.map_or(s.last_step, |l| l.max(s.last_step)));
-                    }
-                }
-                let slot = match SenderId::from_u32(s.header.sender) {
-                    Some(SenderId::Supervisor) => Some(4),
-                    Some(id) => id.corner_index(),
-                    None => None,
-                };
-                let up = s.state == ProcessState::Ready as u32 || s.state == ProcessState::Running as u32;
-                if let (Some(i), true) = (slot, up) {
-                    ready[i] = ready[i].max(s.header.incarnation);
-                }
-            })
-            .map_err(self.setup.ipc())?;
+    /// Feeds the status samples to the core: the logger's progress, and
+    /// which incarnations of the drives and the supervisor are ready.
+    fn drain_status(&mut self, x: &mut PlantExchange) -> Result<(), ProcessError> {
+        self.status_rx.drain(|s| x.status(&s)).map_err(self.setup.ipc())?;
         Ok(())
     }
 
-    /// A fault in simulated time, before the first step after the target's
-    /// last answer: holds until the orchestrator reports the target dead
-    /// (or hung), so that it answers nothing past its last step. The
-    /// plant's status (last step done: the last answer's) is the
-    /// orchestrator's cue to send the signal.
-    fn hold_for_loss(&mut self, f: &SimFault, drive_src: &mut [Source; 4], sup_src: &mut Source) -> Result<Option<Outcome>, ProcessError> {
+    /// Before the first step after a fault target's last answer: holds
+    /// until the orchestrator reports the target dead (or hung), so that it
+    /// answers nothing past its last step. The plant's status (last step
+    /// done: the last answer's) is the orchestrator's cue to send the
+    /// signal.
+    fn hold_until_gone(&mut self, x: &mut PlantExchange, f: &SimFault) -> Result<Option<Outcome>, ProcessError> {
         let t0 = Instant::now();
         self.status.publish().map_err(self.setup.ipc())?;
         loop {
-            if let Some(o) = check_stop(self.setup.who, &mut self.control, &self.setup.ipc())? {
+            if let Some(o) = self.check_news(x)? {
                 return Ok(Some(o));
             }
-            if apply_losses(&self.control, drive_src, sup_src, &mut self.status.status) {
-                self.status.publish().map_err(self.setup.ipc())?;
-            }
-            let src = match f.target.corner_index() {
-                Some(c) => drive_src[c],
-                None => *sup_src,
-            };
-            if !matches!(src, Source::Active(_)) {
+            if x.hold(f).is_none() {
                 return Ok(None);
             }
             if t0.elapsed() > self.setup.startup_timeout() {
@@ -585,30 +440,16 @@ impl PlantLoop {
         }
     }
 
-    /// A fault in simulated time, at the rejoin step: holds until the
-    /// target's next incarnation is ready (its ports open, so that it takes
-    /// this step's sample), then waits for its answer to this step up to
-    /// startup_timeout_ms instead of the deadline. A next incarnation that
-    /// is not ready within startup_timeout_ms leaves the target lost.
-    fn hold_for_rejoin(
-        &mut self,
-        f: &SimFault,
-        drive_src: &mut [Source; 4],
-        sup_src: &mut Source,
-        patient: &mut u8,
-    ) -> Result<Option<Outcome>, ProcessError> {
-        let (slot, bit) = match f.target.corner_index() {
-            Some(c) => (c, 1u8 << c),
-            None => (4, 1u8 << 4),
-        };
-        let src = if slot == 4 { sup_src } else { &mut drive_src[slot] };
-        let Source::Lost(lost) = *src else { return Ok(None) };
+    /// At a fault's rejoin step: holds until the target's next incarnation
+    /// is ready (its ports open, so that it takes this step's sample); the
+    /// core then gives its answer to this step startup_timeout_ms instead of
+    /// the deadline. One not ready within startup_timeout_ms leaves the
+    /// target lost.
+    fn hold_until_ready(&mut self, x: &mut PlantExchange, slot: usize) -> Result<Option<Outcome>, ProcessError> {
         let t0 = Instant::now();
         loop {
-            self.drain_status()?;
-            if self.ready[slot] > lost {
-                *src = Source::Active(self.ready[slot]);
-                *patient |= bit;
+            self.drain_status(x)?;
+            if x.rejoin(slot) {
                 return Ok(None);
             }
             if check_stop(self.setup.who, &mut self.control, &self.setup.ipc())?.is_some() {
@@ -622,42 +463,15 @@ impl PlantLoop {
         }
     }
 
-    /// Takes the samples of step `k` that are in; everything else is stale.
-    fn collect(
-        &mut self,
-        k: u64,
-        drive_src: &mut [Source; 4],
-        sup_src: &mut Source,
-        got: &mut [Option<DriveSample>; 4],
-        got_ref: &mut bool,
-    ) -> Result<(), ProcessError> {
+    /// Feeds every sample that is in to the core, which keeps those of the
+    /// current step and counts the rest stale.
+    fn collect(&mut self, x: &mut PlantExchange) -> Result<(), ProcessError> {
         let ipc = self.setup.ipc();
-        let mut stale = 0u64;
-        for c in 0..4 {
-            let src = &mut drive_src[c];
-            let slot = &mut got[c];
-            self.drives[c]
-                .drain(|s| {
-                    if s.header.step == k && s.corner as usize == c && src.accepts(s.header.incarnation) {
-                        *src = Source::Active(s.header.incarnation);
-                        *slot = Some(s);
-                    } else {
-                        stale += 1;
-                    }
-                })
-                .map_err(&ipc)?;
+        let st = &mut self.status.status;
+        for (c, rx) in self.drives.iter().enumerate() {
+            rx.drain(|s| x.drive_sample(c, &s, st)).map_err(&ipc)?;
         }
-        self.refs
-            .drain(|s| {
-                if s.header.step == k && sup_src.accepts(s.header.incarnation) {
-                    *sup_src = Source::Active(s.header.incarnation);
-                    *got_ref = true;
-                } else {
-                    stale += 1;
-                }
-            })
-            .map_err(&ipc)?;
-        self.status.status.stale_samples += stale;
+        self.refs.drain(|s| x.reference_sample(&s, st)).map_err(&ipc)?;
         Ok(())
     }
 
@@ -673,7 +487,7 @@ impl PlantLoop {
                     return Ok(true);
                 }
             }
-            if m & (1 << 4) != 0 && self.refs.has_samples().map_err(&ipc)? {
+            if m & (1 << SUPERVISOR) != 0 && self.refs.has_samples().map_err(&ipc)? {
                 return Ok(true);
             }
             if t0.elapsed() >= SPIN {
@@ -683,42 +497,20 @@ impl PlantLoop {
         }
     }
 
-    /// Lock-step wait for the answers to step `k`. Returns Some on a stop.
-    #[allow(clippy::too_many_arguments)]
-    fn wait_answers(
-        &mut self,
-        k: u64,
-        t_pub: Instant,
-        deadlines: Deadlines,
-        drive_src: &mut [Source; 4],
-        sup_src: &mut Source,
-        got: &mut [Option<DriveSample>; 4],
-        got_ref: &mut bool,
-    ) -> Result<Option<Outcome>, ProcessError> {
-        // Pending sources as a bit set: bit c for drive c, bit 4 the supervisor.
-        let pending = |drive_src: &[Source; 4], sup_src: &Source, got: &[Option<DriveSample>; 4], got_ref: bool| {
-            let mut m = 0u8;
-            for c in 0..4 {
-                if matches!(drive_src[c], Source::Active(_)) && got[c].is_none() {
-                    m |= 1 << c;
-                }
-            }
-            if matches!(sup_src, Source::Active(_)) && !got_ref {
-                m |= 1 << 4;
-            }
-            m
-        };
-        let mut stalled = Duration::ZERO;
-        let mut asked = Duration::ZERO;
-        let mut last = t_pub;
+    /// Lock-step wait for the answers to the current step, published at
+    /// `t_pub`: until none is pending, losing those the core finds overdue
+    /// (after one re-check: a stall of the whole VM may have delayed this
+    /// process's view, not the source). Returns Some on a stop.
+    fn wait_answers(&mut self, x: &mut PlantExchange, t_pub: Nanos) -> Result<Option<Outcome>, ProcessError> {
+        let mut clock = AnswerWait::new(t_pub);
         // The last wait was ended by a notification, and since when a
         // notification has brought nothing new (see RECHECK_WINDOW).
         let mut woken = false;
         let mut empty_since: Option<Instant> = None;
         let mut before = u8::MAX;
         loop {
-            self.collect(k, drive_src, sup_src, got, got_ref)?;
-            let m = pending(drive_src, sup_src, got, *got_ref);
+            self.collect(x)?;
+            let m = x.pending();
             if m == 0 {
                 return Ok(None);
             }
@@ -728,75 +520,33 @@ impl PlantLoop {
                 empty_since = Some(Instant::now());
             }
             before = m;
-            let now = Instant::now();
-            let gap = now - last;
-            if gap > asked + STALL_SLACK {
-                stalled += gap - asked;
-            }
-            last = now;
-            let dl = |bit: u8| t_pub + stalled + deadlines.of(bit);
-            let earliest = (0..5u8).filter(|b| m & (1 << b) != 0).map(dl).min().unwrap_or(now);
+            let now = now_ns();
+            clock.observe(now);
+            let earliest = x.earliest_deadline(&clock).unwrap_or(now);
             if now >= earliest {
-                // Re-check once: a stall of the whole VM may have delayed
-                // this process's view, not the source.
-                self.collect(k, drive_src, sup_src, got, got_ref)?;
-                let after = pending(drive_src, sup_src, got, *got_ref);
-                if after != m {
+                self.collect(x)?;
+                if x.pending() != m {
                     self.status.status.stall_rechecks += 1;
                 }
-                for b in 0..5u8 {
-                    if after & (1 << b) != 0 && dl(b) <= now {
-                        if b == 4 {
-                            lose_supervisor(sup_src, &mut self.status.status);
-                        } else {
-                            lose_drive(&mut drive_src[b as usize], b as usize, &mut self.status.status);
-                        }
-                    }
-                }
+                x.lose(x.overdue(&clock, now), &mut self.status.status);
                 // A loss is news for the orchestrator now, not at the next
                 // period report; a killed process's node is cleaned now.
                 self.status.publish().map_err(self.setup.ipc())?;
                 self.bus.node().try_cleanup_dead_nodes();
-                asked = Duration::ZERO;
-                last = Instant::now();
+                clock.restart(now_ns());
                 continue;
             }
-            asked = recheck_slice((earliest - now).min(SLICE), empty_since);
+            let asked = recheck_slice(Duration::from_nanos(earliest - now).min(SLICE), empty_since);
+            clock.asks(ns(asked));
             if self.spin_for_answers(m)? {
                 woken = true;
-                asked = Duration::ZERO;
+                clock.asks(0);
                 continue;
             }
             woken = self.inbox.wait(asked).map_err(self.setup.ipc())?;
-            if let Some(o) = check_stop(self.setup.who, &mut self.control, &self.setup.ipc())? {
+            if let Some(o) = self.check_news(x)? {
                 return Ok(Some(o));
             }
-            if apply_losses(&self.control, drive_src, sup_src, &mut self.status.status) {
-                self.status.publish().map_err(self.setup.ipc())?;
-            }
-        }
-    }
-}
-
-/// The lock-step deadlines of one step's answers.
-#[derive(Debug, Clone, Copy)]
-struct Deadlines {
-    sup: Duration,
-    drive: Duration,
-    /// Sources (bit c: drive c, bit 4: the supervisor) whose next
-    /// incarnation answers its first step now: they get `first_answer`.
-    patient: u8,
-    first_answer: Duration,
-}
-
-impl Deadlines {
-    fn of(&self, bit: u8) -> Duration {
-        if self.patient & (1 << bit) != 0 {
-            self.first_answer
-        } else if bit == 4 {
-            self.sup
-        } else {
-            self.drive
         }
     }
 }
@@ -816,16 +566,9 @@ struct Follower {
     ref_rx: Rx<ReferenceSample>,
     status: StatusReporter,
     control: ControlRx,
-    last_step: Option<u64>,
-    /// Plant samples received and not yet answered, oldest first (at most
-    /// [`ACTOR_BUFFER`]).
-    pending: VecDeque<PlantSample>,
+    /// The exchange core's rule of which plant sample to answer next.
+    queue: FollowerQueue,
     last_plant: Instant,
-    /// A restarted target of a fault in simulated time: the first step it
-    /// answers (earlier samples are not its own to answer).
-    first_step: Option<u64>,
-    /// This process's incarnation: above 1 it joins a running case.
-    incarnation: u32,
 }
 
 impl Follower {
@@ -848,41 +591,29 @@ impl Follower {
             ref_rx,
             status,
             control,
-            last_step: None,
-            pending: VecDeque::with_capacity(2 * ACTOR_BUFFER + 1),
+            queue: FollowerQueue::new(setup.incarnation, setup.first_step(), ACTOR_BUFFER),
             last_plant: Instant::now(),
-            first_step: setup.first_step(),
-            incarnation: setup.incarnation,
         };
         Ok((f, bus))
     }
 
-    /// The oldest plant sample not yet answered, if any, and every reference
-    /// into `line`. A follower that woke late (a stall of the machine)
-    /// answers every sample it missed, in order, so that its stream has
-    /// every step and its own state (integrators, the motor's currents)
-    /// steps through each period; the plant holds the torque of a period
-    /// whose answer came too late. See [`next_to_answer`].
+    /// The plant sample to answer next ([`FollowerQueue::next_to_answer`]), if any,
+    /// and every reference into `line`. A follower that woke late (a stall
+    /// of the machine) answers every sample it missed, in order; the plant
+    /// holds the torque of a period whose answer came too late.
     fn take(&mut self, setup: &Setup, line: Option<&mut ReferenceLine>) -> Result<Option<PlantSample>, ProcessError> {
         let ipc = setup.ipc();
-        let first = self.first_step;
         let mut early = false;
         let mut arrived = false;
-        let mut newest = self.pending.back().map(|s| s.header.step).or(self.last_step);
-        let pending = &mut self.pending;
+        let queue = &mut self.queue;
         self.plant_rx
-            .drain(|s| {
-                early |= first.is_some_and(|f| s.header.step < f);
-                let fresh = newest.is_none_or(|l| s.header.step > l) && first.is_none_or(|f| s.header.step >= f);
-                if fresh {
-                    newest = Some(s.header.step);
-                    pending.push_back(s);
-                    arrived = true;
-                }
+            .drain(|s| match queue.receive(&s) {
+                Received::Fresh => arrived = true,
+                Received::Early => early = true,
+                Received::Old => {}
             })
             .map_err(&ipc)?;
-        let joining = self.last_step.is_none() && self.incarnation > 1;
-        let (next, skipped) = next_to_answer(&mut self.pending, joining);
+        let (next, skipped) = self.queue.next_to_answer();
         self.status.status.stale_samples += skipped;
         if early {
             // The plant runs on before the rejoin step: it is alive.
@@ -906,12 +637,13 @@ impl Follower {
     /// Waits for the next wake-up; fails when the plant has been silent
     /// past its deadline.
     fn wait(&mut self, setup: &Setup) -> Result<Option<Outcome>, ProcessError> {
-        let limit = if self.last_step.is_none() { setup.startup_timeout() } else { setup.plant_deadline() };
+        let last_step = self.queue.last_answered();
+        let limit = if last_step.is_none() { setup.startup_timeout() } else { setup.plant_deadline() };
         let waited = self.last_plant.elapsed();
         if waited > limit {
-            return Err(ProcessError::PlantLost { who: setup.who, waited, last_step: self.last_step });
+            return Err(ProcessError::PlantLost { who: setup.who, waited, last_step });
         }
-        if setup.mode == Mode::Lockstep && self.last_step.is_some() && self.spin_for_plant(setup)? {
+        if setup.mode == Mode::Lockstep && last_step.is_some() && self.spin_for_plant(setup)? {
             self.timed_out = false;
             return check_stop(setup.who, &mut self.control, &setup.ipc());
         }
@@ -938,7 +670,7 @@ impl Follower {
 
     fn answered(&mut self, setup: &Setup, plant: &PlantSample) -> Result<(), ProcessError> {
         self.inbox.notify(event_id::SAMPLE).map_err(setup.ipc())?;
-        self.last_step = Some(plant.header.step);
+        self.queue.answered(plant.header.step);
         self.last_plant = Instant::now();
         self.status.completed(plant.header.step, plant.header.sim_time_s);
         if plant.header.step.is_multiple_of(STATUS_EVERY) {
@@ -946,25 +678,6 @@ impl Follower {
         }
         Ok(())
     }
-}
-
-/// The plant sample a follower answers next, from `pending` (received, not
-/// yet answered, oldest first), and how many it skips (counted stale).
-/// A follower that joins a running case (`joining`: a restarted
-/// incarnation, before its first answer) starts from the newest and skips
-/// the older ones: they are the past of a run it joins. Otherwise (the
-/// first incarnation from step 0 on, or after its first answer) it answers
-/// every sample in order, keeping at most [`ACTOR_BUFFER`] of them: past
-/// that it is so far behind that the plant's watchdog has given it up, and
-/// the oldest are dropped.
-fn next_to_answer(pending: &mut VecDeque<PlantSample>, joining: bool) -> (Option<PlantSample>, u64) {
-    let keep = if joining { 1 } else { ACTOR_BUFFER };
-    let mut skipped = 0u64;
-    while pending.len() > keep {
-        pending.pop_front();
-        skipped += 1;
-    }
-    (pending.pop_front(), skipped)
 }
 
 /// A drive process's ports.
@@ -1021,22 +734,21 @@ impl DriveLoop {
                     let mk = make.take().expect("made once");
                     model = Some(mk(&plant).map_err(|message| ProcessError::Model { who, message })?);
                 }
-                let reference = if d == 0 {
-                    self.wait_reference(&mut line, k, self.setup.deadline())?
-                } else {
-                    let valid = plant.reference_valid != 0;
-                    match (line.reference_for(k, c, valid), line.source_step(k)) {
-                        (Some(r), _) => Some(r),
-                        // The plant has the reference of step j (it says so),
-                        // this drive not yet. It was published before the
-                        // plant sample, so it is on its way: wait for it, up
-                        // to the deadline. Half the deadline: the plant waits
-                        // the whole of it for this drive's answer.
-                        (None, Some(j)) if valid => self.wait_reference(&mut line, j, self.setup.deadline() / 2)?,
-                        (None, _) => {
-                            self.f.status.status.lost_reference_samples += 1;
-                            None
-                        }
+                let reference = match drive_reference(&line, k, c, plant.reference_valid != 0) {
+                    ReferenceChoice::Use(r) => Some(r),
+                    // With no delay the reference of step k comes within the
+                    // step. With a delay the plant has the reference of step
+                    // j (it says so), this drive not yet; it was published
+                    // before the plant sample, so it is on its way: wait for
+                    // it, half the deadline (the plant waits the whole of it
+                    // for this drive's answer).
+                    ReferenceChoice::Await(j) => {
+                        let deadline = if d == 0 { self.setup.deadline() } else { self.setup.deadline() / 2 };
+                        self.wait_reference(&mut line, j, deadline)?
+                    }
+                    ReferenceChoice::Lost => {
+                        self.f.status.status.lost_reference_samples += 1;
+                        None
                     }
                 };
                 let model = model.as_mut().expect("made above");
@@ -1155,41 +867,5 @@ mod tests {
         // A slow rate is still bounded by the stop-request slice.
         assert_eq!(follower_slice(Mode::Realtime, ms(200)), SLICE);
         assert_eq!(follower_slice(Mode::Lockstep, ms(1)), SLICE);
-    }
-
-    fn queue(steps: std::ops::Range<u64>) -> VecDeque<PlantSample> {
-        steps
-            .map(|k| {
-                let mut s = PlantSample::default();
-                s.header.step = k;
-                s
-            })
-            .collect()
-    }
-
-    #[test]
-    fn a_follower_that_woke_late_answers_every_missed_sample_in_order() {
-        let mut q = queue(10..18);
-        for k in 10..18 {
-            let (next, skipped) = next_to_answer(&mut q, false);
-            assert_eq!((next.map(|s| s.header.step), skipped), (Some(k), 0));
-        }
-        assert_eq!(next_to_answer(&mut q, false).0.map(|s| s.header.step), None);
-    }
-
-    #[test]
-    fn a_joining_follower_starts_from_the_newest_sample() {
-        let mut q = queue(0..5);
-        let (next, skipped) = next_to_answer(&mut q, true);
-        assert_eq!((next.map(|s| s.header.step), skipped, q.len()), (Some(4), 4, 0));
-    }
-
-    #[test]
-    fn a_follower_far_behind_keeps_the_newest_buffer_full() {
-        let n = ACTOR_BUFFER as u64 + 7;
-        let mut q = queue(0..n);
-        let (next, skipped) = next_to_answer(&mut q, false);
-        assert_eq!((next.map(|s| s.header.step), skipped), (Some(7), 7));
-        assert_eq!(q.len(), ACTOR_BUFFER - 1);
     }
 }
