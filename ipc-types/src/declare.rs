@@ -33,9 +33,13 @@ pub struct Field {
     /// The field's doc comment (empty when it shares the one above it).
     pub doc: &'static str,
     /// The log columns this field becomes: none for padding, one for a
-    /// scalar, four for a per-corner array, the nested struct's columns, or
-    /// the flags word followed by one Bool column per bit.
+    /// scalar, four for a per-corner array, the nested struct's columns
+    /// (each name after [`Field::prefix`]), or the flags word followed by one
+    /// Bool column per bit.
     pub columns: &'static [Column],
+    /// A nested struct's column-name prefix (`energy_`): "" for none and
+    /// for every other field.
+    pub prefix: &'static str,
 }
 
 /// The layout of one declared struct.
@@ -249,6 +253,58 @@ pub const fn flatten_columns<const N: usize>(fields: &[Field]) -> [Column; N] {
     out
 }
 
+/// Total length of the names of `columns`, each after `prefix` [bytes].
+pub const fn prefixed_len(prefix: &str, columns: &[Column]) -> usize {
+    let mut n = 0;
+    let mut i = 0;
+    while i < columns.len() {
+        n += prefix.len() + columns[i].name.len();
+        i += 1;
+    }
+    n
+}
+
+/// The names of `columns`, each after `prefix`, concatenated at compile
+/// time. `B` must be [`prefixed_len`].
+pub const fn prefixed_names<const B: usize>(prefix: &str, columns: &[Column]) -> [u8; B] {
+    let mut out = [0u8; B];
+    let mut k = 0;
+    let mut i = 0;
+    while i < columns.len() {
+        let parts = [prefix.as_bytes(), columns[i].name.as_bytes()];
+        let mut p = 0;
+        while p < parts.len() {
+            let mut j = 0;
+            while j < parts[p].len() {
+                out[k] = parts[p][j];
+                k += 1;
+                j += 1;
+            }
+            p += 1;
+        }
+        i += 1;
+    }
+    assert!(k == B, "prefixed_names: B is not the length of the prefixed names");
+    out
+}
+
+/// `columns` renamed to the consecutive names in `names` (from
+/// [`prefixed_names`] with the same `prefix`).
+pub const fn prefixed_columns<const N: usize>(prefix: &str, names: &'static [u8], columns: &[Column]) -> [Column; N] {
+    assert!(N == columns.len(), "prefixed_columns: N is not the number of columns");
+    let mut out = [Column { name: "", ty: ColumnType::U32, deterministic: true }; N];
+    let mut rest = names;
+    let mut i = 0;
+    while i < N {
+        let (name, tail) = rest.split_at(prefix.len() + columns[i].name.len());
+        out[i] = Column { name: utf8(name), ty: columns[i].ty, deterministic: columns[i].deterministic };
+        rest = tail;
+        i += 1;
+    }
+    assert!(rest.is_empty(), "prefixed_columns: names left over");
+    out
+}
+
 /// Declares a `#[repr(C)]` sample struct and everything derived from it.
 ///
 /// Field attributes (after the doc comment):
@@ -261,6 +317,8 @@ pub const fn flatten_columns<const N: usize>(fields: &[Field]) -> [Column; N] {
 /// - `#[column(bits(name = MASK, ...))]`: a u32 flags word logged as itself
 ///   followed by one Bool column per bit;
 /// - `#[column(flatten)]`: a nested declared struct, logged as its columns;
+/// - `#[column(flatten(prefix = "energy_"))]`: the same, each column name
+///   after the prefix (`engine_in_j` is logged as `energy_engine_in_j`);
 /// - `#[column(padding)]`: explicit padding, not logged.
 ///
 /// `#[layout(size = .., align = ..)]` states the size and alignment; a
@@ -303,6 +361,7 @@ macro_rules! sample {
                         size: core::mem::size_of::<$t>(),
                         doc: concat!($($fdoc, "\n",)*),
                         columns: sample!(@columns [$($($opt)*)?] $f $t),
+                        prefix: sample!(@prefix [$($($opt)*)?]),
                     }
                 ),*];
                 const N: usize = $crate::declare::count_columns(FIELDS);
@@ -366,7 +425,18 @@ macro_rules! sample {
     (@det) => { true };
     (@det nondeterministic) => { false };
 
+    (@prefix [flatten(prefix = $p:literal)]) => { $p };
+    (@prefix [$($opt:tt)*]) => { "" };
+
     (@columns [padding] $f:ident $t:tt) => { &[] };
+    (@columns [flatten(prefix = $p:literal)] $f:ident $e:ident) => {{
+        const INNER: &[$crate::Column] = <$e as $crate::declare::Described>::LAYOUT.columns;
+        const B: usize = $crate::declare::prefixed_len($p, INNER);
+        const NAMES: [u8; B] = $crate::declare::prefixed_names::<B>($p, INNER);
+        const N: usize = INNER.len();
+        const C: [$crate::Column; N] = $crate::declare::prefixed_columns::<N>($p, &NAMES, INNER);
+        &C
+    }};
     (@columns [flatten] $f:ident $e:ident) => { <$e as $crate::declare::Described>::LAYOUT.columns };
     (@columns [bool] $f:ident $e:ident) => {
         &[$crate::Column { name: stringify!($f), ty: $crate::ColumnType::Bool, deterministic: true }]
@@ -399,7 +469,7 @@ macro_rules! sample {
     };
 
     (@push [padding] $s:ident $out:ident $f:ident $t:tt) => {};
-    (@push [flatten] $s:ident $out:ident $f:ident $e:ident) => {
+    (@push [flatten $($prefix:tt)?] $s:ident $out:ident $f:ident $e:ident) => {
         $crate::declare::Described::push_values(&$s.$f, $out)
     };
     (@push [bool] $s:ident $out:ident $f:ident $e:ident) => {
