@@ -115,11 +115,11 @@ class Supervisor:
 
         The front takes +delta and the rear -delta of its own block A.
         """
-        error = self.pitch_reference - plant.pitch_rad
-        error_rate = -plant.pitch_rate_rad_s
+        error = self.pitch_reference - plant.chassis.pitch_rad
+        error_rate = -plant.chassis.pitch_rate_rad_s
         delta_front = self.front.step(error, error_rate, self.dt)
         delta_rear = -self.rear.step(error, error_rate, self.dt)
-        ax = self.filter_ax(plant.ax_mps2)
+        ax = self.filter_ax(plant.chassis.ax_mps2)
         if self.abs_ax:
             ax = abs(ax)
         for i in range(4):

@@ -144,7 +144,11 @@ typedef enum SavgsCommand {
 
 /* iceoryx2 type names: a subscriber's payload must have this name, size and alignment. */
 #define SAVGS_TYPE_NAME_HEADER "savgs::Header"
+#define SAVGS_TYPE_NAME_CHASSIS_STATE "savgs::ChassisState"
+#define SAVGS_TYPE_NAME_PLANT_ENERGY "savgs::PlantEnergy"
 #define SAVGS_TYPE_NAME_PLANT_SAMPLE "savgs::PlantSample"
+#define SAVGS_TYPE_NAME_DRIVE_ENERGY "savgs::DriveEnergy"
+#define SAVGS_TYPE_NAME_DRIVE_PERIOD "savgs::DrivePeriod"
 #define SAVGS_TYPE_NAME_DRIVE_SAMPLE "savgs::DriveSample"
 #define SAVGS_TYPE_NAME_REFERENCE_SAMPLE "savgs::ReferenceSample"
 #define SAVGS_TYPE_NAME_STATUS_SAMPLE "savgs::StatusSample"
@@ -170,35 +174,84 @@ typedef struct SavgsHeader {
     uint64_t send_time_ns; /* offset 32 [ns] */
 } SavgsHeader;
 
-/* The plant's state at the end of step header.step (savgs_plant::PlantOutput
- * field for field), plus how each link was driven during the period that led
- * to it. Per-corner arrays are indexed FL FR RL RR. Size 696 bytes, alignment
- * 8. */
+/* The chassis's state and the driver's commands at the end of a plant step:
+ * savgs_plant::PlantOutput::chassis and PlantSample::chassis. Size 104 bytes,
+ * alignment 8. */
+typedef struct SavgsChassisState {
+    /* Forward speed of the chassis [m/s]. */
+    double speed_mps; /* offset 0 [m/s] */
+    /* The manoeuvre's reference speed [m/s]. */
+    double speed_ref_mps; /* offset 8 [m/s] */
+    /* Longitudinal acceleration of the chassis (sensor, chassis frame)
+     * [m/s^2]. */
+    double ax_mps2; /* offset 16 [m/s^2] */
+    /* Pitch angle, positive nose-up [rad]. */
+    double pitch_rad; /* offset 24 [rad] */
+    /* Pitch rate, positive nose-up [rad/s]. */
+    double pitch_rate_rad_s; /* offset 32 [rad/s] */
+    /* Roll angle, positive right side down [rad]. */
+    double roll_rad; /* offset 40 [rad] */
+    /* Heave of the chassis centre of mass from static equilibrium, up [m]. */
+    double heave_m; /* offset 48 [m] */
+    /* Ground clearance at the front and rear ends of the underbody [m]. */
+    double clearance_front_m; /* offset 56 [m] */
+    double clearance_rear_m; /* offset 64 [m] */
+    /* Ground clearance of the underbody below the front and rear axles [m]. */
+    double clearance_front_axle_m; /* offset 72 [m] */
+    double clearance_rear_axle_m; /* offset 80 [m] */
+    /* Driver commands (pedals), 0..1; the brake acting on the wheels lags the
+     * brake pedal by the pressure build-up. */
+    double throttle; /* offset 88 */
+    double brake; /* offset 96 */
+} SavgsChassisState;
+
+/* The plant's energy ledger (paper eq. 26), every term integrated on its own
+ * since t = 0 [J]: savgs_plant::PlantOutput::energy and PlantSample::energy.
+ * The actuator drives keep their own ledger (DriveEnergy); the link port joins
+ * the two. Size 120 bytes, alignment 8. */
+typedef struct SavgsPlantEnergy {
+    /* Engine work into the powertrain [J]. */
+    double engine_in_j; /* offset 0 [J] */
+    /* Actuator work into the four links (sum of the corners' port work) [J]. */
+    double link_port_in_j; /* offset 8 [J] */
+    /* Aerodynamic drag, tire slip, strut dampers, tire radial damping, the
+     * differential and the brakes: heat since t = 0 [J]. */
+    double aero_out_j; /* offset 16 [J] */
+    double tire_slip_out_j; /* offset 24 [J] */
+    double strut_damper_out_j; /* offset 32 [J] */
+    double tire_radial_damping_out_j; /* offset 40 [J] */
+    double differential_out_j; /* offset 48 [J] */
+    double brakes_out_j; /* offset 56 [J] */
+    /* Heat of unpowered actuators on their links: the safe state's electrical
+     * braking (copper, resistor, iron), rotor friction and windage, and the
+     * back-driven gearbox's loss [J]. */
+    double unpowered_link_friction_out_j; /* offset 64 [J] */
+    /* Tire rolling resistance [J]. */
+    double tire_rolling_out_j; /* offset 72 [J] */
+    /* Kinetic energy of a link that was moving when its drive switched to
+     * Locked (the link is frozen where it is) [J]. */
+    double link_lock_out_j; /* offset 80 [J] */
+    /* Kinetic energy of all bodies, rotors included, now [J]. */
+    double kinetic_j; /* offset 88 [J] */
+    /* Gravitational potential energy of all bodies, now (0 at t = 0) [J]. */
+    double gravitational_j; /* offset 96 [J] */
+    /* Energy stored in struts, anti-roll bars and tire radial springs, now
+     * [J]. */
+    double spring_j; /* offset 104 [J] */
+    /* E_err of eq. (26) for the plant alone: inputs - outputs - (E_sys(t) -
+     * E_sys(0)) [J]. */
+    double error_j; /* offset 112 [J] */
+} SavgsPlantEnergy;
+
+/* The plant's state at the end of step header.step (savgs_plant::PlantOutput:
+ * the same chassis state and energy ledger, and its per-corner outputs as one
+ * array per quantity), plus how each link was driven during the period that
+ * led to it. Per-corner arrays are indexed FL FR RL RR. Size 696 bytes,
+ * alignment 8. */
 typedef struct SavgsPlantSample {
     SavgsHeader header; /* offset 0 */
-    /* Forward speed of the chassis [m/s]. */
-    double speed_mps; /* offset 40 [m/s] */
-    /* The manoeuvre's reference speed [m/s]. */
-    double speed_ref_mps; /* offset 48 [m/s] */
-    /* Longitudinal acceleration (sensor, chassis frame) [m/s^2]. */
-    double ax_mps2; /* offset 56 [m/s^2] */
-    /* Pitch, positive nose-up [rad]. */
-    double pitch_rad; /* offset 64 [rad] */
-    /* Pitch rate, positive nose-up [rad/s]. */
-    double pitch_rate_rad_s; /* offset 72 [rad/s] */
-    /* Roll, positive right side down [rad]. */
-    double roll_rad; /* offset 80 [rad] */
-    /* Heave of the CoM from static equilibrium, up [m]. */
-    double heave_m; /* offset 88 [m] */
-    /* Ground clearance at the front/rear ends of the underbody [m]. */
-    double clearance_front_m; /* offset 96 [m] */
-    double clearance_rear_m; /* offset 104 [m] */
-    /* Ground clearance below the front/rear axles [m]. */
-    double clearance_front_axle_m; /* offset 112 [m] */
-    double clearance_rear_axle_m; /* offset 120 [m] */
-    /* Driver commands, 0..1. */
-    double throttle; /* offset 128 */
-    double brake; /* offset 136 */
+    /* Chassis state and driver commands. */
+    SavgsChassisState chassis; /* offset 40 */
     /* Link rotation theta [rad]. */
     double link_angle_rad[4]; /* offset 144 [rad] */
     /* Link speed [rad/s]. */
@@ -221,22 +274,8 @@ typedef struct SavgsPlantSample {
     double installation_ratio[4]; /* offset 432 [-] */
     /* Actuator work on the link since t = 0 [J]. */
     double link_port_work_j[4]; /* offset 464 [J] */
-    /* Energy ledger of the plant (eq. 26) [J]; see savgs_plant::PlantEnergy. */
-    double energy_engine_in_j; /* offset 496 [J] */
-    double energy_link_port_in_j; /* offset 504 [J] */
-    double energy_aero_out_j; /* offset 512 [J] */
-    double energy_tire_slip_out_j; /* offset 520 [J] */
-    double energy_strut_damper_out_j; /* offset 528 [J] */
-    double energy_tire_radial_damping_out_j; /* offset 536 [J] */
-    double energy_differential_out_j; /* offset 544 [J] */
-    double energy_brakes_out_j; /* offset 552 [J] */
-    double energy_unpowered_link_friction_out_j; /* offset 560 [J] */
-    double energy_tire_rolling_out_j; /* offset 568 [J] */
-    double energy_link_lock_out_j; /* offset 576 [J] */
-    double energy_kinetic_j; /* offset 584 [J] */
-    double energy_gravitational_j; /* offset 592 [J] */
-    double energy_spring_j; /* offset 600 [J] */
-    double energy_error_j; /* offset 608 [J] */
+    /* Energy ledger of the plant (eq. 26). */
+    SavgsPlantEnergy energy; /* offset 496 */
     /* How each link was driven during the period ending at this sample:
      * LINK_LOCKED, LINK_TORQUE or LINK_UNPOWERED. */
     uint32_t link_drive[4]; /* offset 616 */
@@ -258,9 +297,75 @@ typedef struct SavgsPlantSample {
     uint64_t wake_late_ns; /* offset 688 [ns] */
 } SavgsPlantSample;
 
+/* The drive's energy ledger since start [J]: dc_in = link_work_out + bridge +
+ * copper + core + stray + mechanical + gearbox + (magnetic - magnetic at
+ * start). savgs_drive::DriveOutput's period.energy and DriveSample's. Size 80
+ * bytes, alignment 8. */
+typedef struct SavgsDriveEnergy {
+    /* Energy drawn from the DC bus [J]. */
+    double dc_in_j; /* offset 0 [J] */
+    /* Work done on the link [J]. */
+    double link_work_out_j; /* offset 8 [J] */
+    /* Heat of the bridge, copper, core, stray, mechanical and gearbox losses
+     * [J]. */
+    double bridge_loss_j; /* offset 16 [J] */
+    double copper_loss_j; /* offset 24 [J] */
+    double core_loss_j; /* offset 32 [J] */
+    double stray_loss_j; /* offset 40 [J] */
+    double mechanical_loss_j; /* offset 48 [J] */
+    double gearbox_loss_j; /* offset 56 [J] */
+    /* Magnetic energy in the inductances now [J]. */
+    double magnetic_j; /* offset 64 [J] */
+    /* dc_in - everything else: the drive's own balance error [J]. */
+    double error_j; /* offset 72 [J] */
+} SavgsDriveEnergy;
+
+/* What one drive computed for one actuator period:
+ * savgs_drive::DriveOutput::period and DriveSample::period. Size 256 bytes,
+ * alignment 8. */
+typedef struct SavgsDrivePeriod {
+    /* Link torque T_lss for the period, held by the plant over it [N m]. */
+    double link_torque_nm; /* offset 0 [N m] */
+    /* The reference actually tracked (after ramps and Sat A) [rad]. */
+    double reference_used_rad; /* offset 8 [rad] */
+    /* End-of-period currents [A] and voltages [V]. */
+    double i_d_a; /* offset 16 [A] */
+    double i_q_a; /* offset 24 [A] */
+    double i_dm_a; /* offset 32 [A] */
+    double i_qm_a; /* offset 40 [A] */
+    double v_d_v; /* offset 48 [V] */
+    double v_q_v; /* offset 56 [V] */
+    /* Modulation index m = sqrt(m_d^2 + m_q^2) (24) [-]. */
+    double modulation; /* offset 64 [-] */
+    /* Mean DC bus power over the period, positive drawn from the bus [W]. */
+    double dc_power_w; /* offset 72 [W] */
+    /* Mean losses over the period [W]. */
+    double bridge_loss_w; /* offset 80 [W] */
+    double copper_loss_w; /* offset 88 [W] */
+    double core_loss_w; /* offset 96 [W] */
+    double stray_loss_w; /* offset 104 [W] */
+    double mechanical_loss_w; /* offset 112 [W] */
+    double gearbox_loss_w; /* offset 120 [W] */
+    /* Motor speed at the end of the period [rad/s]. */
+    double rotor_speed_rad_s; /* offset 128 [rad/s] */
+    /* The drive's energy ledger since start. */
+    SavgsDriveEnergy energy; /* offset 136 */
+    /* Largest modulation index of any substep of the period (24) [-]. */
+    double modulation_max; /* offset 216 [-] */
+    /* Mean drive-side link power T_lss * w_link over the period (w_link
+     * extrapolated) [W]. */
+    double link_power_w; /* offset 224 [W] */
+    /* The q-axis current reference i_qm* after Sat B1, B2 and g (23) [A]. */
+    double i_qm_ref_a; /* offset 232 [A] */
+    /* I_max of (22a) in effect for the period (blended) [A]. */
+    double current_limit_a; /* offset 240 [A] */
+    /* T_lss_max of (22b) in effect for the period (blended) [N m]. */
+    double link_torque_limit_nm; /* offset 248 [N m] */
+} SavgsDrivePeriod;
+
 /* One drive's output for the period starting at plant step header.step
- * (savgs_drive::DriveOutput field for field), and the reference it got. Size
- * 320 bytes, alignment 8. */
+ * (savgs_drive::DriveOutput: its limit flags and its DrivePeriod), and the
+ * reference it got. Size 320 bytes, alignment 8. */
 typedef struct SavgsDriveSample {
     SavgsHeader header; /* offset 0 */
     /* Corner index, FL FR RL RR = 0..4. */
@@ -273,51 +378,8 @@ typedef struct SavgsDriveSample {
     uint32_t _pad; /* offset 52 */
     /* The reference received [rad] (0 when not valid). */
     double reference_in_rad; /* offset 56 [rad] */
-    /* Link torque for the period [N m]. */
-    double link_torque_nm; /* offset 64 [N m] */
-    /* The reference actually tracked (after ramps and Sat A) [rad]. */
-    double reference_used_rad; /* offset 72 [rad] */
-    /* End-of-period currents [A] and voltages [V]. */
-    double i_d_a; /* offset 80 [A] */
-    double i_q_a; /* offset 88 [A] */
-    double i_dm_a; /* offset 96 [A] */
-    double i_qm_a; /* offset 104 [A] */
-    double v_d_v; /* offset 112 [V] */
-    double v_q_v; /* offset 120 [V] */
-    /* Modulation index [-]. */
-    double modulation; /* offset 128 [-] */
-    /* Mean DC power over the period, positive drawn [W]. */
-    double dc_power_w; /* offset 136 [W] */
-    /* Mean losses over the period [W]. */
-    double bridge_loss_w; /* offset 144 [W] */
-    double copper_loss_w; /* offset 152 [W] */
-    double core_loss_w; /* offset 160 [W] */
-    double stray_loss_w; /* offset 168 [W] */
-    double mechanical_loss_w; /* offset 176 [W] */
-    double gearbox_loss_w; /* offset 184 [W] */
-    /* Motor speed at the end of the period [rad/s]. */
-    double rotor_speed_rad_s; /* offset 192 [rad/s] */
-    /* The drive's energy ledger since start [J]; see savgs_drive::DriveEnergy. */
-    double energy_dc_in_j; /* offset 200 [J] */
-    double energy_link_work_out_j; /* offset 208 [J] */
-    double energy_bridge_loss_j; /* offset 216 [J] */
-    double energy_copper_loss_j; /* offset 224 [J] */
-    double energy_core_loss_j; /* offset 232 [J] */
-    double energy_stray_loss_j; /* offset 240 [J] */
-    double energy_mechanical_loss_j; /* offset 248 [J] */
-    double energy_gearbox_loss_j; /* offset 256 [J] */
-    double energy_magnetic_j; /* offset 264 [J] */
-    double energy_error_j; /* offset 272 [J] */
-    /* Largest modulation index of any substep of the period [-]. */
-    double modulation_max; /* offset 280 [-] */
-    /* Mean drive-side link power over the period [W]. */
-    double link_power_w; /* offset 288 [W] */
-    /* q-axis current reference after Sat B1, B2 and g [A]. */
-    double i_qm_ref_a; /* offset 296 [A] */
-    /* Current limit I_max in effect for the period [A]. */
-    double current_limit_a; /* offset 304 [A] */
-    /* Link torque limit in effect for the period [N m]. */
-    double link_torque_limit_nm; /* offset 312 [N m] */
+    /* The drive's output for the period. */
+    SavgsDrivePeriod period; /* offset 64 */
 } SavgsDriveSample;
 
 /* The supervisor's references computed from plant sample header.step
@@ -441,21 +503,39 @@ SAVGS_STATIC_ASSERT(offsetof(SavgsHeader, _pad) == 12, "SavgsHeader._pad: offset
 SAVGS_STATIC_ASSERT(offsetof(SavgsHeader, step) == 16, "SavgsHeader.step: offset");
 SAVGS_STATIC_ASSERT(offsetof(SavgsHeader, sim_time_s) == 24, "SavgsHeader.sim_time_s: offset");
 SAVGS_STATIC_ASSERT(offsetof(SavgsHeader, send_time_ns) == 32, "SavgsHeader.send_time_ns: offset");
+SAVGS_STATIC_ASSERT(sizeof(SavgsChassisState) == 104, "SavgsChassisState: size");
+SAVGS_STATIC_ASSERT(offsetof(SavgsChassisState, speed_mps) == 0, "SavgsChassisState.speed_mps: offset");
+SAVGS_STATIC_ASSERT(offsetof(SavgsChassisState, speed_ref_mps) == 8, "SavgsChassisState.speed_ref_mps: offset");
+SAVGS_STATIC_ASSERT(offsetof(SavgsChassisState, ax_mps2) == 16, "SavgsChassisState.ax_mps2: offset");
+SAVGS_STATIC_ASSERT(offsetof(SavgsChassisState, pitch_rad) == 24, "SavgsChassisState.pitch_rad: offset");
+SAVGS_STATIC_ASSERT(offsetof(SavgsChassisState, pitch_rate_rad_s) == 32, "SavgsChassisState.pitch_rate_rad_s: offset");
+SAVGS_STATIC_ASSERT(offsetof(SavgsChassisState, roll_rad) == 40, "SavgsChassisState.roll_rad: offset");
+SAVGS_STATIC_ASSERT(offsetof(SavgsChassisState, heave_m) == 48, "SavgsChassisState.heave_m: offset");
+SAVGS_STATIC_ASSERT(offsetof(SavgsChassisState, clearance_front_m) == 56, "SavgsChassisState.clearance_front_m: offset");
+SAVGS_STATIC_ASSERT(offsetof(SavgsChassisState, clearance_rear_m) == 64, "SavgsChassisState.clearance_rear_m: offset");
+SAVGS_STATIC_ASSERT(offsetof(SavgsChassisState, clearance_front_axle_m) == 72, "SavgsChassisState.clearance_front_axle_m: offset");
+SAVGS_STATIC_ASSERT(offsetof(SavgsChassisState, clearance_rear_axle_m) == 80, "SavgsChassisState.clearance_rear_axle_m: offset");
+SAVGS_STATIC_ASSERT(offsetof(SavgsChassisState, throttle) == 88, "SavgsChassisState.throttle: offset");
+SAVGS_STATIC_ASSERT(offsetof(SavgsChassisState, brake) == 96, "SavgsChassisState.brake: offset");
+SAVGS_STATIC_ASSERT(sizeof(SavgsPlantEnergy) == 120, "SavgsPlantEnergy: size");
+SAVGS_STATIC_ASSERT(offsetof(SavgsPlantEnergy, engine_in_j) == 0, "SavgsPlantEnergy.engine_in_j: offset");
+SAVGS_STATIC_ASSERT(offsetof(SavgsPlantEnergy, link_port_in_j) == 8, "SavgsPlantEnergy.link_port_in_j: offset");
+SAVGS_STATIC_ASSERT(offsetof(SavgsPlantEnergy, aero_out_j) == 16, "SavgsPlantEnergy.aero_out_j: offset");
+SAVGS_STATIC_ASSERT(offsetof(SavgsPlantEnergy, tire_slip_out_j) == 24, "SavgsPlantEnergy.tire_slip_out_j: offset");
+SAVGS_STATIC_ASSERT(offsetof(SavgsPlantEnergy, strut_damper_out_j) == 32, "SavgsPlantEnergy.strut_damper_out_j: offset");
+SAVGS_STATIC_ASSERT(offsetof(SavgsPlantEnergy, tire_radial_damping_out_j) == 40, "SavgsPlantEnergy.tire_radial_damping_out_j: offset");
+SAVGS_STATIC_ASSERT(offsetof(SavgsPlantEnergy, differential_out_j) == 48, "SavgsPlantEnergy.differential_out_j: offset");
+SAVGS_STATIC_ASSERT(offsetof(SavgsPlantEnergy, brakes_out_j) == 56, "SavgsPlantEnergy.brakes_out_j: offset");
+SAVGS_STATIC_ASSERT(offsetof(SavgsPlantEnergy, unpowered_link_friction_out_j) == 64, "SavgsPlantEnergy.unpowered_link_friction_out_j: offset");
+SAVGS_STATIC_ASSERT(offsetof(SavgsPlantEnergy, tire_rolling_out_j) == 72, "SavgsPlantEnergy.tire_rolling_out_j: offset");
+SAVGS_STATIC_ASSERT(offsetof(SavgsPlantEnergy, link_lock_out_j) == 80, "SavgsPlantEnergy.link_lock_out_j: offset");
+SAVGS_STATIC_ASSERT(offsetof(SavgsPlantEnergy, kinetic_j) == 88, "SavgsPlantEnergy.kinetic_j: offset");
+SAVGS_STATIC_ASSERT(offsetof(SavgsPlantEnergy, gravitational_j) == 96, "SavgsPlantEnergy.gravitational_j: offset");
+SAVGS_STATIC_ASSERT(offsetof(SavgsPlantEnergy, spring_j) == 104, "SavgsPlantEnergy.spring_j: offset");
+SAVGS_STATIC_ASSERT(offsetof(SavgsPlantEnergy, error_j) == 112, "SavgsPlantEnergy.error_j: offset");
 SAVGS_STATIC_ASSERT(sizeof(SavgsPlantSample) == 696, "SavgsPlantSample: size");
 SAVGS_STATIC_ASSERT(offsetof(SavgsPlantSample, header) == 0, "SavgsPlantSample.header: offset");
-SAVGS_STATIC_ASSERT(offsetof(SavgsPlantSample, speed_mps) == 40, "SavgsPlantSample.speed_mps: offset");
-SAVGS_STATIC_ASSERT(offsetof(SavgsPlantSample, speed_ref_mps) == 48, "SavgsPlantSample.speed_ref_mps: offset");
-SAVGS_STATIC_ASSERT(offsetof(SavgsPlantSample, ax_mps2) == 56, "SavgsPlantSample.ax_mps2: offset");
-SAVGS_STATIC_ASSERT(offsetof(SavgsPlantSample, pitch_rad) == 64, "SavgsPlantSample.pitch_rad: offset");
-SAVGS_STATIC_ASSERT(offsetof(SavgsPlantSample, pitch_rate_rad_s) == 72, "SavgsPlantSample.pitch_rate_rad_s: offset");
-SAVGS_STATIC_ASSERT(offsetof(SavgsPlantSample, roll_rad) == 80, "SavgsPlantSample.roll_rad: offset");
-SAVGS_STATIC_ASSERT(offsetof(SavgsPlantSample, heave_m) == 88, "SavgsPlantSample.heave_m: offset");
-SAVGS_STATIC_ASSERT(offsetof(SavgsPlantSample, clearance_front_m) == 96, "SavgsPlantSample.clearance_front_m: offset");
-SAVGS_STATIC_ASSERT(offsetof(SavgsPlantSample, clearance_rear_m) == 104, "SavgsPlantSample.clearance_rear_m: offset");
-SAVGS_STATIC_ASSERT(offsetof(SavgsPlantSample, clearance_front_axle_m) == 112, "SavgsPlantSample.clearance_front_axle_m: offset");
-SAVGS_STATIC_ASSERT(offsetof(SavgsPlantSample, clearance_rear_axle_m) == 120, "SavgsPlantSample.clearance_rear_axle_m: offset");
-SAVGS_STATIC_ASSERT(offsetof(SavgsPlantSample, throttle) == 128, "SavgsPlantSample.throttle: offset");
-SAVGS_STATIC_ASSERT(offsetof(SavgsPlantSample, brake) == 136, "SavgsPlantSample.brake: offset");
+SAVGS_STATIC_ASSERT(offsetof(SavgsPlantSample, chassis) == 40, "SavgsPlantSample.chassis: offset");
 SAVGS_STATIC_ASSERT(offsetof(SavgsPlantSample, link_angle_rad) == 144, "SavgsPlantSample.link_angle_rad: offset");
 SAVGS_STATIC_ASSERT(offsetof(SavgsPlantSample, link_speed_rad_s) == 176, "SavgsPlantSample.link_speed_rad_s: offset");
 SAVGS_STATIC_ASSERT(offsetof(SavgsPlantSample, link_accel_rad_s2) == 208, "SavgsPlantSample.link_accel_rad_s2: offset");
@@ -467,27 +547,48 @@ SAVGS_STATIC_ASSERT(offsetof(SavgsPlantSample, wheel_speed_rad_s) == 368, "Savgs
 SAVGS_STATIC_ASSERT(offsetof(SavgsPlantSample, tire_fx_n) == 400, "SavgsPlantSample.tire_fx_n: offset");
 SAVGS_STATIC_ASSERT(offsetof(SavgsPlantSample, installation_ratio) == 432, "SavgsPlantSample.installation_ratio: offset");
 SAVGS_STATIC_ASSERT(offsetof(SavgsPlantSample, link_port_work_j) == 464, "SavgsPlantSample.link_port_work_j: offset");
-SAVGS_STATIC_ASSERT(offsetof(SavgsPlantSample, energy_engine_in_j) == 496, "SavgsPlantSample.energy_engine_in_j: offset");
-SAVGS_STATIC_ASSERT(offsetof(SavgsPlantSample, energy_link_port_in_j) == 504, "SavgsPlantSample.energy_link_port_in_j: offset");
-SAVGS_STATIC_ASSERT(offsetof(SavgsPlantSample, energy_aero_out_j) == 512, "SavgsPlantSample.energy_aero_out_j: offset");
-SAVGS_STATIC_ASSERT(offsetof(SavgsPlantSample, energy_tire_slip_out_j) == 520, "SavgsPlantSample.energy_tire_slip_out_j: offset");
-SAVGS_STATIC_ASSERT(offsetof(SavgsPlantSample, energy_strut_damper_out_j) == 528, "SavgsPlantSample.energy_strut_damper_out_j: offset");
-SAVGS_STATIC_ASSERT(offsetof(SavgsPlantSample, energy_tire_radial_damping_out_j) == 536, "SavgsPlantSample.energy_tire_radial_damping_out_j: offset");
-SAVGS_STATIC_ASSERT(offsetof(SavgsPlantSample, energy_differential_out_j) == 544, "SavgsPlantSample.energy_differential_out_j: offset");
-SAVGS_STATIC_ASSERT(offsetof(SavgsPlantSample, energy_brakes_out_j) == 552, "SavgsPlantSample.energy_brakes_out_j: offset");
-SAVGS_STATIC_ASSERT(offsetof(SavgsPlantSample, energy_unpowered_link_friction_out_j) == 560, "SavgsPlantSample.energy_unpowered_link_friction_out_j: offset");
-SAVGS_STATIC_ASSERT(offsetof(SavgsPlantSample, energy_tire_rolling_out_j) == 568, "SavgsPlantSample.energy_tire_rolling_out_j: offset");
-SAVGS_STATIC_ASSERT(offsetof(SavgsPlantSample, energy_link_lock_out_j) == 576, "SavgsPlantSample.energy_link_lock_out_j: offset");
-SAVGS_STATIC_ASSERT(offsetof(SavgsPlantSample, energy_kinetic_j) == 584, "SavgsPlantSample.energy_kinetic_j: offset");
-SAVGS_STATIC_ASSERT(offsetof(SavgsPlantSample, energy_gravitational_j) == 592, "SavgsPlantSample.energy_gravitational_j: offset");
-SAVGS_STATIC_ASSERT(offsetof(SavgsPlantSample, energy_spring_j) == 600, "SavgsPlantSample.energy_spring_j: offset");
-SAVGS_STATIC_ASSERT(offsetof(SavgsPlantSample, energy_error_j) == 608, "SavgsPlantSample.energy_error_j: offset");
+SAVGS_STATIC_ASSERT(offsetof(SavgsPlantSample, energy) == 496, "SavgsPlantSample.energy: offset");
 SAVGS_STATIC_ASSERT(offsetof(SavgsPlantSample, link_drive) == 616, "SavgsPlantSample.link_drive: offset");
 SAVGS_STATIC_ASSERT(offsetof(SavgsPlantSample, drive_incarnation) == 632, "SavgsPlantSample.drive_incarnation: offset");
 SAVGS_STATIC_ASSERT(offsetof(SavgsPlantSample, reference_valid) == 648, "SavgsPlantSample.reference_valid: offset");
 SAVGS_STATIC_ASSERT(offsetof(SavgsPlantSample, _pad) == 652, "SavgsPlantSample._pad: offset");
 SAVGS_STATIC_ASSERT(offsetof(SavgsPlantSample, link_torque_nm) == 656, "SavgsPlantSample.link_torque_nm: offset");
 SAVGS_STATIC_ASSERT(offsetof(SavgsPlantSample, wake_late_ns) == 688, "SavgsPlantSample.wake_late_ns: offset");
+SAVGS_STATIC_ASSERT(sizeof(SavgsDriveEnergy) == 80, "SavgsDriveEnergy: size");
+SAVGS_STATIC_ASSERT(offsetof(SavgsDriveEnergy, dc_in_j) == 0, "SavgsDriveEnergy.dc_in_j: offset");
+SAVGS_STATIC_ASSERT(offsetof(SavgsDriveEnergy, link_work_out_j) == 8, "SavgsDriveEnergy.link_work_out_j: offset");
+SAVGS_STATIC_ASSERT(offsetof(SavgsDriveEnergy, bridge_loss_j) == 16, "SavgsDriveEnergy.bridge_loss_j: offset");
+SAVGS_STATIC_ASSERT(offsetof(SavgsDriveEnergy, copper_loss_j) == 24, "SavgsDriveEnergy.copper_loss_j: offset");
+SAVGS_STATIC_ASSERT(offsetof(SavgsDriveEnergy, core_loss_j) == 32, "SavgsDriveEnergy.core_loss_j: offset");
+SAVGS_STATIC_ASSERT(offsetof(SavgsDriveEnergy, stray_loss_j) == 40, "SavgsDriveEnergy.stray_loss_j: offset");
+SAVGS_STATIC_ASSERT(offsetof(SavgsDriveEnergy, mechanical_loss_j) == 48, "SavgsDriveEnergy.mechanical_loss_j: offset");
+SAVGS_STATIC_ASSERT(offsetof(SavgsDriveEnergy, gearbox_loss_j) == 56, "SavgsDriveEnergy.gearbox_loss_j: offset");
+SAVGS_STATIC_ASSERT(offsetof(SavgsDriveEnergy, magnetic_j) == 64, "SavgsDriveEnergy.magnetic_j: offset");
+SAVGS_STATIC_ASSERT(offsetof(SavgsDriveEnergy, error_j) == 72, "SavgsDriveEnergy.error_j: offset");
+SAVGS_STATIC_ASSERT(sizeof(SavgsDrivePeriod) == 256, "SavgsDrivePeriod: size");
+SAVGS_STATIC_ASSERT(offsetof(SavgsDrivePeriod, link_torque_nm) == 0, "SavgsDrivePeriod.link_torque_nm: offset");
+SAVGS_STATIC_ASSERT(offsetof(SavgsDrivePeriod, reference_used_rad) == 8, "SavgsDrivePeriod.reference_used_rad: offset");
+SAVGS_STATIC_ASSERT(offsetof(SavgsDrivePeriod, i_d_a) == 16, "SavgsDrivePeriod.i_d_a: offset");
+SAVGS_STATIC_ASSERT(offsetof(SavgsDrivePeriod, i_q_a) == 24, "SavgsDrivePeriod.i_q_a: offset");
+SAVGS_STATIC_ASSERT(offsetof(SavgsDrivePeriod, i_dm_a) == 32, "SavgsDrivePeriod.i_dm_a: offset");
+SAVGS_STATIC_ASSERT(offsetof(SavgsDrivePeriod, i_qm_a) == 40, "SavgsDrivePeriod.i_qm_a: offset");
+SAVGS_STATIC_ASSERT(offsetof(SavgsDrivePeriod, v_d_v) == 48, "SavgsDrivePeriod.v_d_v: offset");
+SAVGS_STATIC_ASSERT(offsetof(SavgsDrivePeriod, v_q_v) == 56, "SavgsDrivePeriod.v_q_v: offset");
+SAVGS_STATIC_ASSERT(offsetof(SavgsDrivePeriod, modulation) == 64, "SavgsDrivePeriod.modulation: offset");
+SAVGS_STATIC_ASSERT(offsetof(SavgsDrivePeriod, dc_power_w) == 72, "SavgsDrivePeriod.dc_power_w: offset");
+SAVGS_STATIC_ASSERT(offsetof(SavgsDrivePeriod, bridge_loss_w) == 80, "SavgsDrivePeriod.bridge_loss_w: offset");
+SAVGS_STATIC_ASSERT(offsetof(SavgsDrivePeriod, copper_loss_w) == 88, "SavgsDrivePeriod.copper_loss_w: offset");
+SAVGS_STATIC_ASSERT(offsetof(SavgsDrivePeriod, core_loss_w) == 96, "SavgsDrivePeriod.core_loss_w: offset");
+SAVGS_STATIC_ASSERT(offsetof(SavgsDrivePeriod, stray_loss_w) == 104, "SavgsDrivePeriod.stray_loss_w: offset");
+SAVGS_STATIC_ASSERT(offsetof(SavgsDrivePeriod, mechanical_loss_w) == 112, "SavgsDrivePeriod.mechanical_loss_w: offset");
+SAVGS_STATIC_ASSERT(offsetof(SavgsDrivePeriod, gearbox_loss_w) == 120, "SavgsDrivePeriod.gearbox_loss_w: offset");
+SAVGS_STATIC_ASSERT(offsetof(SavgsDrivePeriod, rotor_speed_rad_s) == 128, "SavgsDrivePeriod.rotor_speed_rad_s: offset");
+SAVGS_STATIC_ASSERT(offsetof(SavgsDrivePeriod, energy) == 136, "SavgsDrivePeriod.energy: offset");
+SAVGS_STATIC_ASSERT(offsetof(SavgsDrivePeriod, modulation_max) == 216, "SavgsDrivePeriod.modulation_max: offset");
+SAVGS_STATIC_ASSERT(offsetof(SavgsDrivePeriod, link_power_w) == 224, "SavgsDrivePeriod.link_power_w: offset");
+SAVGS_STATIC_ASSERT(offsetof(SavgsDrivePeriod, i_qm_ref_a) == 232, "SavgsDrivePeriod.i_qm_ref_a: offset");
+SAVGS_STATIC_ASSERT(offsetof(SavgsDrivePeriod, current_limit_a) == 240, "SavgsDrivePeriod.current_limit_a: offset");
+SAVGS_STATIC_ASSERT(offsetof(SavgsDrivePeriod, link_torque_limit_nm) == 248, "SavgsDrivePeriod.link_torque_limit_nm: offset");
 SAVGS_STATIC_ASSERT(sizeof(SavgsDriveSample) == 320, "SavgsDriveSample: size");
 SAVGS_STATIC_ASSERT(offsetof(SavgsDriveSample, header) == 0, "SavgsDriveSample.header: offset");
 SAVGS_STATIC_ASSERT(offsetof(SavgsDriveSample, corner) == 40, "SavgsDriveSample.corner: offset");
@@ -495,38 +596,7 @@ SAVGS_STATIC_ASSERT(offsetof(SavgsDriveSample, limit_flags) == 44, "SavgsDriveSa
 SAVGS_STATIC_ASSERT(offsetof(SavgsDriveSample, reference_valid) == 48, "SavgsDriveSample.reference_valid: offset");
 SAVGS_STATIC_ASSERT(offsetof(SavgsDriveSample, _pad) == 52, "SavgsDriveSample._pad: offset");
 SAVGS_STATIC_ASSERT(offsetof(SavgsDriveSample, reference_in_rad) == 56, "SavgsDriveSample.reference_in_rad: offset");
-SAVGS_STATIC_ASSERT(offsetof(SavgsDriveSample, link_torque_nm) == 64, "SavgsDriveSample.link_torque_nm: offset");
-SAVGS_STATIC_ASSERT(offsetof(SavgsDriveSample, reference_used_rad) == 72, "SavgsDriveSample.reference_used_rad: offset");
-SAVGS_STATIC_ASSERT(offsetof(SavgsDriveSample, i_d_a) == 80, "SavgsDriveSample.i_d_a: offset");
-SAVGS_STATIC_ASSERT(offsetof(SavgsDriveSample, i_q_a) == 88, "SavgsDriveSample.i_q_a: offset");
-SAVGS_STATIC_ASSERT(offsetof(SavgsDriveSample, i_dm_a) == 96, "SavgsDriveSample.i_dm_a: offset");
-SAVGS_STATIC_ASSERT(offsetof(SavgsDriveSample, i_qm_a) == 104, "SavgsDriveSample.i_qm_a: offset");
-SAVGS_STATIC_ASSERT(offsetof(SavgsDriveSample, v_d_v) == 112, "SavgsDriveSample.v_d_v: offset");
-SAVGS_STATIC_ASSERT(offsetof(SavgsDriveSample, v_q_v) == 120, "SavgsDriveSample.v_q_v: offset");
-SAVGS_STATIC_ASSERT(offsetof(SavgsDriveSample, modulation) == 128, "SavgsDriveSample.modulation: offset");
-SAVGS_STATIC_ASSERT(offsetof(SavgsDriveSample, dc_power_w) == 136, "SavgsDriveSample.dc_power_w: offset");
-SAVGS_STATIC_ASSERT(offsetof(SavgsDriveSample, bridge_loss_w) == 144, "SavgsDriveSample.bridge_loss_w: offset");
-SAVGS_STATIC_ASSERT(offsetof(SavgsDriveSample, copper_loss_w) == 152, "SavgsDriveSample.copper_loss_w: offset");
-SAVGS_STATIC_ASSERT(offsetof(SavgsDriveSample, core_loss_w) == 160, "SavgsDriveSample.core_loss_w: offset");
-SAVGS_STATIC_ASSERT(offsetof(SavgsDriveSample, stray_loss_w) == 168, "SavgsDriveSample.stray_loss_w: offset");
-SAVGS_STATIC_ASSERT(offsetof(SavgsDriveSample, mechanical_loss_w) == 176, "SavgsDriveSample.mechanical_loss_w: offset");
-SAVGS_STATIC_ASSERT(offsetof(SavgsDriveSample, gearbox_loss_w) == 184, "SavgsDriveSample.gearbox_loss_w: offset");
-SAVGS_STATIC_ASSERT(offsetof(SavgsDriveSample, rotor_speed_rad_s) == 192, "SavgsDriveSample.rotor_speed_rad_s: offset");
-SAVGS_STATIC_ASSERT(offsetof(SavgsDriveSample, energy_dc_in_j) == 200, "SavgsDriveSample.energy_dc_in_j: offset");
-SAVGS_STATIC_ASSERT(offsetof(SavgsDriveSample, energy_link_work_out_j) == 208, "SavgsDriveSample.energy_link_work_out_j: offset");
-SAVGS_STATIC_ASSERT(offsetof(SavgsDriveSample, energy_bridge_loss_j) == 216, "SavgsDriveSample.energy_bridge_loss_j: offset");
-SAVGS_STATIC_ASSERT(offsetof(SavgsDriveSample, energy_copper_loss_j) == 224, "SavgsDriveSample.energy_copper_loss_j: offset");
-SAVGS_STATIC_ASSERT(offsetof(SavgsDriveSample, energy_core_loss_j) == 232, "SavgsDriveSample.energy_core_loss_j: offset");
-SAVGS_STATIC_ASSERT(offsetof(SavgsDriveSample, energy_stray_loss_j) == 240, "SavgsDriveSample.energy_stray_loss_j: offset");
-SAVGS_STATIC_ASSERT(offsetof(SavgsDriveSample, energy_mechanical_loss_j) == 248, "SavgsDriveSample.energy_mechanical_loss_j: offset");
-SAVGS_STATIC_ASSERT(offsetof(SavgsDriveSample, energy_gearbox_loss_j) == 256, "SavgsDriveSample.energy_gearbox_loss_j: offset");
-SAVGS_STATIC_ASSERT(offsetof(SavgsDriveSample, energy_magnetic_j) == 264, "SavgsDriveSample.energy_magnetic_j: offset");
-SAVGS_STATIC_ASSERT(offsetof(SavgsDriveSample, energy_error_j) == 272, "SavgsDriveSample.energy_error_j: offset");
-SAVGS_STATIC_ASSERT(offsetof(SavgsDriveSample, modulation_max) == 280, "SavgsDriveSample.modulation_max: offset");
-SAVGS_STATIC_ASSERT(offsetof(SavgsDriveSample, link_power_w) == 288, "SavgsDriveSample.link_power_w: offset");
-SAVGS_STATIC_ASSERT(offsetof(SavgsDriveSample, i_qm_ref_a) == 296, "SavgsDriveSample.i_qm_ref_a: offset");
-SAVGS_STATIC_ASSERT(offsetof(SavgsDriveSample, current_limit_a) == 304, "SavgsDriveSample.current_limit_a: offset");
-SAVGS_STATIC_ASSERT(offsetof(SavgsDriveSample, link_torque_limit_nm) == 312, "SavgsDriveSample.link_torque_limit_nm: offset");
+SAVGS_STATIC_ASSERT(offsetof(SavgsDriveSample, period) == 64, "SavgsDriveSample.period: offset");
 SAVGS_STATIC_ASSERT(sizeof(SavgsReferenceSample) == 136, "SavgsReferenceSample: size");
 SAVGS_STATIC_ASSERT(offsetof(SavgsReferenceSample, header) == 0, "SavgsReferenceSample.header: offset");
 SAVGS_STATIC_ASSERT(offsetof(SavgsReferenceSample, reference_rad) == 40, "SavgsReferenceSample.reference_rad: offset");

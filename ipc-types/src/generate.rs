@@ -7,8 +7,8 @@
 use crate::declare::{unit_of, ConstGroup, EnumDesc, Field, FieldType, Layout};
 use crate::service::{self, Kind};
 use crate::{
-    event_id, limit, Command, ControlSample, Described, DriveSample, ErrorCode, Header, HelloSample, PlantSample, ProcessState, ReferenceSample,
-    SenderId, StatusSample, CORNERS, CORNER_NAMES, LINK_CODES, PROTOCOL,
+    event_id, limit, ChassisState, Command, ControlSample, Described, DriveEnergy, DrivePeriod, DriveSample, ErrorCode, Header, HelloSample,
+    PlantEnergy, PlantSample, ProcessState, ReferenceSample, SenderId, StatusSample, CORNERS, CORNER_NAMES, LINK_CODES, PROTOCOL,
 };
 use std::fmt::Write;
 
@@ -22,11 +22,16 @@ pub struct Generated {
     pub text: String,
 }
 
-/// Every declared struct, the header first.
-pub fn layouts() -> [&'static Layout; 7] {
+/// Every declared struct, the header first, each nested struct before the
+/// first that holds it.
+pub fn layouts() -> [&'static Layout; 11] {
     [
         &Header::LAYOUT,
+        &ChassisState::LAYOUT,
+        &PlantEnergy::LAYOUT,
         &PlantSample::LAYOUT,
+        &DriveEnergy::LAYOUT,
+        &DrivePeriod::LAYOUT,
         &DriveSample::LAYOUT,
         &ReferenceSample::LAYOUT,
         &StatusSample::LAYOUT,
@@ -279,7 +284,8 @@ fn logged_as(f: &Field) -> String {
     let mark = |c: &crate::Column| if c.deterministic { format!("`{}`", c.name) } else { format!("`{}` (not deterministic)", c.name) };
     match (f.ty, cols.len()) {
         (_, 0) => "not logged (padding)".to_string(),
-        (FieldType::Struct(l), _) => format!("the {} columns", l.name),
+        (FieldType::Struct(l), _) if f.prefix.is_empty() => format!("the {} columns", l.name),
+        (FieldType::Struct(l), _) => format!("the {} columns, each after `{}`", l.name, f.prefix),
         (_, 1) => mark(&cols[0]),
         _ if f.len == 4 => format!("{} ... {}", mark(&cols[0]), mark(&cols[3])),
         _ => cols.iter().map(mark).collect::<Vec<_>>().join(", "),

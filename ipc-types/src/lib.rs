@@ -184,38 +184,94 @@ constants! {
 }
 
 sample! {
-    /// The plant's state at the end of step `header.step` (`savgs_plant::PlantOutput`
-    /// field for field), plus how each link was driven during the period that
-    /// led to it. Per-corner arrays are indexed FL FR RL RR.
+    /// The chassis's state and the driver's commands at the end of a plant
+    /// step: `savgs_plant::PlantOutput::chassis` and [`PlantSample::chassis`].
+    #[derive(Debug, Clone, Copy, PartialEq, Default)]
+    #[type_name("savgs::ChassisState")]
+    #[layout(size = 104, align = 8)]
+    pub struct ChassisState {
+        /// Forward speed of the chassis [m/s].
+        pub speed_mps: f64,
+        /// The manoeuvre's reference speed [m/s].
+        pub speed_ref_mps: f64,
+        /// Longitudinal acceleration of the chassis (sensor, chassis frame) [m/s^2].
+        pub ax_mps2: f64,
+        /// Pitch angle, positive nose-up [rad].
+        pub pitch_rad: f64,
+        /// Pitch rate, positive nose-up [rad/s].
+        pub pitch_rate_rad_s: f64,
+        /// Roll angle, positive right side down [rad].
+        pub roll_rad: f64,
+        /// Heave of the chassis centre of mass from static equilibrium, up [m].
+        pub heave_m: f64,
+        /// Ground clearance at the front and rear ends of the underbody [m].
+        pub clearance_front_m: f64,
+        pub clearance_rear_m: f64,
+        /// Ground clearance of the underbody below the front and rear axles [m].
+        pub clearance_front_axle_m: f64,
+        pub clearance_rear_axle_m: f64,
+        /// Driver commands (pedals), 0..1; the brake acting on the wheels lags
+        /// the brake pedal by the pressure build-up.
+        pub throttle: f64,
+        pub brake: f64,
+    }
+}
+
+sample! {
+    /// The plant's energy ledger (paper eq. 26), every term integrated on its
+    /// own since t = 0 [J]: `savgs_plant::PlantOutput::energy` and
+    /// [`PlantSample::energy`]. The actuator drives keep their own ledger
+    /// ([`DriveEnergy`]); the link port joins the two.
+    #[derive(Debug, Clone, Copy, PartialEq, Default)]
+    #[type_name("savgs::PlantEnergy")]
+    #[layout(size = 120, align = 8)]
+    pub struct PlantEnergy {
+        /// Engine work into the powertrain [J].
+        pub engine_in_j: f64,
+        /// Actuator work into the four links (sum of the corners' port work) [J].
+        pub link_port_in_j: f64,
+        /// Aerodynamic drag, tire slip, strut dampers, tire radial damping, the
+        /// differential and the brakes: heat since t = 0 [J].
+        pub aero_out_j: f64,
+        pub tire_slip_out_j: f64,
+        pub strut_damper_out_j: f64,
+        pub tire_radial_damping_out_j: f64,
+        pub differential_out_j: f64,
+        pub brakes_out_j: f64,
+        /// Heat of unpowered actuators on their links: the safe state's
+        /// electrical braking (copper, resistor, iron), rotor friction and
+        /// windage, and the back-driven gearbox's loss [J].
+        pub unpowered_link_friction_out_j: f64,
+        /// Tire rolling resistance [J].
+        pub tire_rolling_out_j: f64,
+        /// Kinetic energy of a link that was moving when its drive switched to
+        /// `Locked` (the link is frozen where it is) [J].
+        pub link_lock_out_j: f64,
+        /// Kinetic energy of all bodies, rotors included, now [J].
+        pub kinetic_j: f64,
+        /// Gravitational potential energy of all bodies, now (0 at t = 0) [J].
+        pub gravitational_j: f64,
+        /// Energy stored in struts, anti-roll bars and tire radial springs, now [J].
+        pub spring_j: f64,
+        /// E_err of eq. (26) for the plant alone: inputs - outputs - (E_sys(t) - E_sys(0)) [J].
+        pub error_j: f64,
+    }
+}
+
+sample! {
+    /// The plant's state at the end of step `header.step` (`savgs_plant::PlantOutput`:
+    /// the same chassis state and energy ledger, and its per-corner outputs as
+    /// one array per quantity), plus how each link was driven during the
+    /// period that led to it. Per-corner arrays are indexed FL FR RL RR.
     #[derive(Debug, Clone, Copy, PartialEq, Default)]
     #[type_name("savgs::PlantSample")]
     #[layout(size = 696, align = 8)]
     pub struct PlantSample {
         #[column(flatten)]
         pub header: Header,
-        /// Forward speed of the chassis [m/s].
-        pub speed_mps: f64,
-        /// The manoeuvre's reference speed [m/s].
-        pub speed_ref_mps: f64,
-        /// Longitudinal acceleration (sensor, chassis frame) [m/s^2].
-        pub ax_mps2: f64,
-        /// Pitch, positive nose-up [rad].
-        pub pitch_rad: f64,
-        /// Pitch rate, positive nose-up [rad/s].
-        pub pitch_rate_rad_s: f64,
-        /// Roll, positive right side down [rad].
-        pub roll_rad: f64,
-        /// Heave of the CoM from static equilibrium, up [m].
-        pub heave_m: f64,
-        /// Ground clearance at the front/rear ends of the underbody [m].
-        pub clearance_front_m: f64,
-        pub clearance_rear_m: f64,
-        /// Ground clearance below the front/rear axles [m].
-        pub clearance_front_axle_m: f64,
-        pub clearance_rear_axle_m: f64,
-        /// Driver commands, 0..1.
-        pub throttle: f64,
-        pub brake: f64,
+        /// Chassis state and driver commands.
+        #[column(flatten)]
+        pub chassis: ChassisState,
         /// Link rotation theta [rad].
         pub link_angle_rad: [f64; 4],
         /// Link speed [rad/s].
@@ -238,22 +294,9 @@ sample! {
         pub installation_ratio: [f64; 4],
         /// Actuator work on the link since t = 0 [J].
         pub link_port_work_j: [f64; 4],
-        /// Energy ledger of the plant (eq. 26) [J]; see `savgs_plant::PlantEnergy`.
-        pub energy_engine_in_j: f64,
-        pub energy_link_port_in_j: f64,
-        pub energy_aero_out_j: f64,
-        pub energy_tire_slip_out_j: f64,
-        pub energy_strut_damper_out_j: f64,
-        pub energy_tire_radial_damping_out_j: f64,
-        pub energy_differential_out_j: f64,
-        pub energy_brakes_out_j: f64,
-        pub energy_unpowered_link_friction_out_j: f64,
-        pub energy_tire_rolling_out_j: f64,
-        pub energy_link_lock_out_j: f64,
-        pub energy_kinetic_j: f64,
-        pub energy_gravitational_j: f64,
-        pub energy_spring_j: f64,
-        pub energy_error_j: f64,
+        /// Energy ledger of the plant (eq. 26).
+        #[column(flatten(prefix = "energy_"))]
+        pub energy: PlantEnergy,
         /// How each link was driven during the period ending at this sample:
         /// [`LINK_LOCKED`], [`LINK_TORQUE`] or [`LINK_UNPOWERED`].
         pub link_drive: [u32; 4],
@@ -303,8 +346,84 @@ pub mod limit {
 }
 
 sample! {
+    /// The drive's energy ledger since start [J]:
+    /// dc_in = link_work_out + bridge + copper + core + stray + mechanical +
+    /// gearbox + (magnetic - magnetic at start). `savgs_drive::DriveOutput`'s
+    /// `period.energy` and [`DriveSample`]'s.
+    #[derive(Debug, Clone, Copy, PartialEq, Default)]
+    #[type_name("savgs::DriveEnergy")]
+    #[layout(size = 80, align = 8)]
+    pub struct DriveEnergy {
+        /// Energy drawn from the DC bus [J].
+        pub dc_in_j: f64,
+        /// Work done on the link [J].
+        pub link_work_out_j: f64,
+        /// Heat of the bridge, copper, core, stray, mechanical and gearbox losses [J].
+        pub bridge_loss_j: f64,
+        pub copper_loss_j: f64,
+        pub core_loss_j: f64,
+        pub stray_loss_j: f64,
+        pub mechanical_loss_j: f64,
+        pub gearbox_loss_j: f64,
+        /// Magnetic energy in the inductances now [J].
+        pub magnetic_j: f64,
+        /// dc_in - everything else: the drive's own balance error [J].
+        pub error_j: f64,
+    }
+}
+
+sample! {
+    /// What one drive computed for one actuator period:
+    /// `savgs_drive::DriveOutput::period` and [`DriveSample::period`].
+    #[derive(Debug, Clone, Copy, PartialEq, Default)]
+    #[type_name("savgs::DrivePeriod")]
+    #[layout(size = 256, align = 8)]
+    pub struct DrivePeriod {
+        /// Link torque T_lss for the period, held by the plant over it [N m].
+        pub link_torque_nm: f64,
+        /// The reference actually tracked (after ramps and Sat A) [rad].
+        pub reference_used_rad: f64,
+        /// End-of-period currents [A] and voltages [V].
+        pub i_d_a: f64,
+        pub i_q_a: f64,
+        pub i_dm_a: f64,
+        pub i_qm_a: f64,
+        pub v_d_v: f64,
+        pub v_q_v: f64,
+        /// Modulation index m = sqrt(m_d^2 + m_q^2) (24) [-].
+        pub modulation: f64,
+        /// Mean DC bus power over the period, positive drawn from the bus [W].
+        pub dc_power_w: f64,
+        /// Mean losses over the period [W].
+        pub bridge_loss_w: f64,
+        pub copper_loss_w: f64,
+        pub core_loss_w: f64,
+        pub stray_loss_w: f64,
+        pub mechanical_loss_w: f64,
+        pub gearbox_loss_w: f64,
+        /// Motor speed at the end of the period [rad/s].
+        pub rotor_speed_rad_s: f64,
+        /// The drive's energy ledger since start.
+        #[column(flatten(prefix = "energy_"))]
+        pub energy: DriveEnergy,
+        /// Largest modulation index of any substep of the period (24) [-].
+        pub modulation_max: f64,
+        /// Mean drive-side link power T_lss * w_link over the period (w_link
+        /// extrapolated) [W].
+        pub link_power_w: f64,
+        /// The q-axis current reference i_qm* after Sat B1, B2 and g (23) [A].
+        pub i_qm_ref_a: f64,
+        /// I_max of (22a) in effect for the period (blended) [A].
+        pub current_limit_a: f64,
+        /// T_lss_max of (22b) in effect for the period (blended) [N m].
+        pub link_torque_limit_nm: f64,
+    }
+}
+
+sample! {
     /// One drive's output for the period starting at plant step `header.step`
-    /// (`savgs_drive::DriveOutput` field for field), and the reference it got.
+    /// (`savgs_drive::DriveOutput`: its limit flags and its [`DrivePeriod`]),
+    /// and the reference it got.
     #[derive(Debug, Clone, Copy, PartialEq, Default)]
     #[type_name("savgs::DriveSample")]
     #[layout(size = 320, align = 8)]
@@ -331,51 +450,9 @@ sample! {
         pub _pad: u32,
         /// The reference received [rad] (0 when not valid).
         pub reference_in_rad: f64,
-        /// Link torque for the period [N m].
-        pub link_torque_nm: f64,
-        /// The reference actually tracked (after ramps and Sat A) [rad].
-        pub reference_used_rad: f64,
-        /// End-of-period currents [A] and voltages [V].
-        pub i_d_a: f64,
-        pub i_q_a: f64,
-        pub i_dm_a: f64,
-        pub i_qm_a: f64,
-        pub v_d_v: f64,
-        pub v_q_v: f64,
-        /// Modulation index [-].
-        pub modulation: f64,
-        /// Mean DC power over the period, positive drawn [W].
-        pub dc_power_w: f64,
-        /// Mean losses over the period [W].
-        pub bridge_loss_w: f64,
-        pub copper_loss_w: f64,
-        pub core_loss_w: f64,
-        pub stray_loss_w: f64,
-        pub mechanical_loss_w: f64,
-        pub gearbox_loss_w: f64,
-        /// Motor speed at the end of the period [rad/s].
-        pub rotor_speed_rad_s: f64,
-        /// The drive's energy ledger since start [J]; see `savgs_drive::DriveEnergy`.
-        pub energy_dc_in_j: f64,
-        pub energy_link_work_out_j: f64,
-        pub energy_bridge_loss_j: f64,
-        pub energy_copper_loss_j: f64,
-        pub energy_core_loss_j: f64,
-        pub energy_stray_loss_j: f64,
-        pub energy_mechanical_loss_j: f64,
-        pub energy_gearbox_loss_j: f64,
-        pub energy_magnetic_j: f64,
-        pub energy_error_j: f64,
-        /// Largest modulation index of any substep of the period [-].
-        pub modulation_max: f64,
-        /// Mean drive-side link power over the period [W].
-        pub link_power_w: f64,
-        /// q-axis current reference after Sat B1, B2 and g [A].
-        pub i_qm_ref_a: f64,
-        /// Current limit I_max in effect for the period [A].
-        pub current_limit_a: f64,
-        /// Link torque limit in effect for the period [N m].
-        pub link_torque_limit_nm: f64,
+        /// The drive's output for the period.
+        #[column(flatten)]
+        pub period: DrivePeriod,
     }
 }
 
@@ -757,17 +834,25 @@ mod tests {
 
     #[test]
     fn values_follow_fields() {
-        let p = PlantSample { link_angle_rad: [1.0, 2.0, 3.0, 4.0], link_drive: [0, 1, 2, 1], ..PlantSample::default() };
+        let mut p = PlantSample { link_angle_rad: [1.0, 2.0, 3.0, 4.0], link_drive: [0, 1, 2, 1], ..PlantSample::default() };
+        p.chassis.pitch_rad = 5.0;
+        p.energy.kinetic_j = 6.0;
         let mut v = Vec::new();
         p.values(&mut v);
         let at = |name: &str| PlantSample::columns().iter().position(|c| c.name == name).unwrap();
         assert_eq!(v[at("link_angle_rl_rad")], Value::F64(3.0));
         assert_eq!(v[at("link_drive_rr")], Value::U32(1));
-        let d = DriveSample { limit_flags: limit::VOLTAGE, ..DriveSample::default() };
+        assert_eq!(v[at("pitch_rad")], Value::F64(5.0));
+        assert_eq!(v[at("energy_kinetic_j")], Value::F64(6.0));
+        let mut d = DriveSample { limit_flags: limit::VOLTAGE, ..DriveSample::default() };
+        d.period.link_torque_nm = 7.0;
+        d.period.energy.magnetic_j = 8.0;
         d.values(&mut v);
         let at = |name: &str| DriveSample::columns().iter().position(|c| c.name == name).unwrap();
         assert_eq!(v[at("limit_voltage")], Value::Bool(true));
         assert_eq!(v[at("limit_current")], Value::Bool(false));
+        assert_eq!(v[at("link_torque_nm")], Value::F64(7.0));
+        assert_eq!(v[at("energy_magnetic_j")], Value::F64(8.0));
     }
 
     /// A field's doc bracket (`[m/s]`) and its name's unit suffix agree:
@@ -789,6 +874,21 @@ mod tests {
             }
         }
         assert!(bad.is_empty(), "{bad:#?}");
+    }
+
+    /// A prefixed nested struct's columns are its own, each after the
+    /// prefix, in its field order; the field records the prefix.
+    #[test]
+    fn prefixed_columns_follow_the_nested_struct() {
+        let inner = DriveEnergy::columns();
+        let outer = DrivePeriod::columns();
+        let first = outer.iter().position(|c| c.name == "energy_dc_in_j").unwrap();
+        for (i, c) in inner.iter().enumerate() {
+            assert_eq!(outer[first + i], Column { name: format!("energy_{}", c.name).leak(), ..*c });
+        }
+        let field = DrivePeriod::LAYOUT.fields.iter().find(|f| f.name == "energy").unwrap();
+        assert_eq!((field.prefix, field.columns.len()), ("energy_", inner.len()));
+        assert!(PlantSample::LAYOUT.fields.iter().all(|f| f.prefix.is_empty() || f.name == "energy"));
     }
 
     #[test]

@@ -72,7 +72,7 @@ fn run(preset: &Preset, maneuver: &Maneuver, steps: u64) -> Result<[Duration; 4]
             let reference = if d == 0 { line.get(k).map(|r| r.reference_rad[i]) } else { line.reference_for(k, i, true) };
             let mut out = drive.step(&sample, reference)?;
             finish_drive_sample(&mut out, &sample, i, 1, reference);
-            links[i] = LinkDrive::Torque(out.link_torque_nm);
+            links[i] = LinkDrive::Torque(out.period.link_torque_nm);
             inc[i] = out.header.incarnation;
         }
         let c = Instant::now();

@@ -380,7 +380,7 @@ pub fn run(spec: &CaseSpec) -> Result<CaseOutcome, Error> {
                 let mut out = out.map_err(|e| spec.err(format!("drive {c}: {e}")))?;
                 finish_drive_sample(&mut out, &sample, i, incarnation[i], reference);
                 batch.drives[i] = Some(out);
-                links[i] = LinkDrive::Torque(out.link_torque_nm);
+                links[i] = LinkDrive::Torque(out.period.link_torque_nm);
                 drive_inc[i] = out.header.incarnation;
             }
         }

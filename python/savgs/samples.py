@@ -168,38 +168,105 @@ class Header(ctypes.Structure):
         return "savgs::Header"
 
 
+class ChassisState(ctypes.Structure):
+    """The chassis's state and the driver's commands at the end of a plant
+    step: savgs_plant::PlantOutput::chassis and PlantSample::chassis. Size
+    104 bytes, alignment 8.
+    """
+
+    _fields_ = [
+        # Forward speed of the chassis [m/s].
+        ("speed_mps", ctypes.c_double),  # offset 0 [m/s]
+        # The manoeuvre's reference speed [m/s].
+        ("speed_ref_mps", ctypes.c_double),  # offset 8 [m/s]
+        # Longitudinal acceleration of the chassis (sensor, chassis frame)
+        # [m/s^2].
+        ("ax_mps2", ctypes.c_double),  # offset 16 [m/s^2]
+        # Pitch angle, positive nose-up [rad].
+        ("pitch_rad", ctypes.c_double),  # offset 24 [rad]
+        # Pitch rate, positive nose-up [rad/s].
+        ("pitch_rate_rad_s", ctypes.c_double),  # offset 32 [rad/s]
+        # Roll angle, positive right side down [rad].
+        ("roll_rad", ctypes.c_double),  # offset 40 [rad]
+        # Heave of the chassis centre of mass from static equilibrium, up [m].
+        ("heave_m", ctypes.c_double),  # offset 48 [m]
+        # Ground clearance at the front and rear ends of the underbody [m].
+        ("clearance_front_m", ctypes.c_double),  # offset 56 [m]
+        ("clearance_rear_m", ctypes.c_double),  # offset 64 [m]
+        # Ground clearance of the underbody below the front and rear axles
+        # [m].
+        ("clearance_front_axle_m", ctypes.c_double),  # offset 72 [m]
+        ("clearance_rear_axle_m", ctypes.c_double),  # offset 80 [m]
+        # Driver commands (pedals), 0..1; the brake acting on the wheels lags
+        # the brake pedal by the pressure build-up.
+        ("throttle", ctypes.c_double),  # offset 88
+        ("brake", ctypes.c_double),  # offset 96
+    ]
+
+    @staticmethod
+    def type_name() -> str:
+        return "savgs::ChassisState"
+
+
+class PlantEnergy(ctypes.Structure):
+    """The plant's energy ledger (paper eq. 26), every term integrated on its
+    own since t = 0 [J]: savgs_plant::PlantOutput::energy and
+    PlantSample::energy. The actuator drives keep their own ledger
+    (DriveEnergy); the link port joins the two. Size 120 bytes, alignment 8.
+    """
+
+    _fields_ = [
+        # Engine work into the powertrain [J].
+        ("engine_in_j", ctypes.c_double),  # offset 0 [J]
+        # Actuator work into the four links (sum of the corners' port work)
+        # [J].
+        ("link_port_in_j", ctypes.c_double),  # offset 8 [J]
+        # Aerodynamic drag, tire slip, strut dampers, tire radial damping, the
+        # differential and the brakes: heat since t = 0 [J].
+        ("aero_out_j", ctypes.c_double),  # offset 16 [J]
+        ("tire_slip_out_j", ctypes.c_double),  # offset 24 [J]
+        ("strut_damper_out_j", ctypes.c_double),  # offset 32 [J]
+        ("tire_radial_damping_out_j", ctypes.c_double),  # offset 40 [J]
+        ("differential_out_j", ctypes.c_double),  # offset 48 [J]
+        ("brakes_out_j", ctypes.c_double),  # offset 56 [J]
+        # Heat of unpowered actuators on their links: the safe state's
+        # electrical braking (copper, resistor, iron), rotor friction and
+        # windage, and the back-driven gearbox's loss [J].
+        ("unpowered_link_friction_out_j", ctypes.c_double),  # offset 64 [J]
+        # Tire rolling resistance [J].
+        ("tire_rolling_out_j", ctypes.c_double),  # offset 72 [J]
+        # Kinetic energy of a link that was moving when its drive switched to
+        # Locked (the link is frozen where it is) [J].
+        ("link_lock_out_j", ctypes.c_double),  # offset 80 [J]
+        # Kinetic energy of all bodies, rotors included, now [J].
+        ("kinetic_j", ctypes.c_double),  # offset 88 [J]
+        # Gravitational potential energy of all bodies, now (0 at t = 0) [J].
+        ("gravitational_j", ctypes.c_double),  # offset 96 [J]
+        # Energy stored in struts, anti-roll bars and tire radial springs, now
+        # [J].
+        ("spring_j", ctypes.c_double),  # offset 104 [J]
+        # E_err of eq. (26) for the plant alone: inputs - outputs - (E_sys(t)
+        # - E_sys(0)) [J].
+        ("error_j", ctypes.c_double),  # offset 112 [J]
+    ]
+
+    @staticmethod
+    def type_name() -> str:
+        return "savgs::PlantEnergy"
+
+
 class PlantSample(ctypes.Structure):
     """The plant's state at the end of step header.step
-    (savgs_plant::PlantOutput field for field), plus how each link was
-    driven during the period that led to it. Per-corner arrays are indexed
-    FL FR RL RR. Size 696 bytes, alignment 8.
+    (savgs_plant::PlantOutput: the same chassis state and energy ledger, and
+    its per-corner outputs as one array per quantity), plus how each link
+    was driven during the period that led to it. Per-corner arrays are
+    indexed FL FR RL RR. Size 696 bytes, alignment 8.
     """
 
     _fields_ = [
         ("header", Header),  # offset 0
-        # Forward speed of the chassis [m/s].
-        ("speed_mps", ctypes.c_double),  # offset 40 [m/s]
-        # The manoeuvre's reference speed [m/s].
-        ("speed_ref_mps", ctypes.c_double),  # offset 48 [m/s]
-        # Longitudinal acceleration (sensor, chassis frame) [m/s^2].
-        ("ax_mps2", ctypes.c_double),  # offset 56 [m/s^2]
-        # Pitch, positive nose-up [rad].
-        ("pitch_rad", ctypes.c_double),  # offset 64 [rad]
-        # Pitch rate, positive nose-up [rad/s].
-        ("pitch_rate_rad_s", ctypes.c_double),  # offset 72 [rad/s]
-        # Roll, positive right side down [rad].
-        ("roll_rad", ctypes.c_double),  # offset 80 [rad]
-        # Heave of the CoM from static equilibrium, up [m].
-        ("heave_m", ctypes.c_double),  # offset 88 [m]
-        # Ground clearance at the front/rear ends of the underbody [m].
-        ("clearance_front_m", ctypes.c_double),  # offset 96 [m]
-        ("clearance_rear_m", ctypes.c_double),  # offset 104 [m]
-        # Ground clearance below the front/rear axles [m].
-        ("clearance_front_axle_m", ctypes.c_double),  # offset 112 [m]
-        ("clearance_rear_axle_m", ctypes.c_double),  # offset 120 [m]
-        # Driver commands, 0..1.
-        ("throttle", ctypes.c_double),  # offset 128
-        ("brake", ctypes.c_double),  # offset 136
+        # Chassis state and driver commands.
+        ("chassis", ChassisState),  # offset 40
         # Link rotation theta [rad].
         ("link_angle_rad", ctypes.c_double * 4),  # offset 144 [rad]
         # Link speed [rad/s].
@@ -222,23 +289,8 @@ class PlantSample(ctypes.Structure):
         ("installation_ratio", ctypes.c_double * 4),  # offset 432 [-]
         # Actuator work on the link since t = 0 [J].
         ("link_port_work_j", ctypes.c_double * 4),  # offset 464 [J]
-        # Energy ledger of the plant (eq. 26) [J]; see
-        # savgs_plant::PlantEnergy.
-        ("energy_engine_in_j", ctypes.c_double),  # offset 496 [J]
-        ("energy_link_port_in_j", ctypes.c_double),  # offset 504 [J]
-        ("energy_aero_out_j", ctypes.c_double),  # offset 512 [J]
-        ("energy_tire_slip_out_j", ctypes.c_double),  # offset 520 [J]
-        ("energy_strut_damper_out_j", ctypes.c_double),  # offset 528 [J]
-        ("energy_tire_radial_damping_out_j", ctypes.c_double),  # offset 536 [J]
-        ("energy_differential_out_j", ctypes.c_double),  # offset 544 [J]
-        ("energy_brakes_out_j", ctypes.c_double),  # offset 552 [J]
-        ("energy_unpowered_link_friction_out_j", ctypes.c_double),  # offset 560 [J]
-        ("energy_tire_rolling_out_j", ctypes.c_double),  # offset 568 [J]
-        ("energy_link_lock_out_j", ctypes.c_double),  # offset 576 [J]
-        ("energy_kinetic_j", ctypes.c_double),  # offset 584 [J]
-        ("energy_gravitational_j", ctypes.c_double),  # offset 592 [J]
-        ("energy_spring_j", ctypes.c_double),  # offset 600 [J]
-        ("energy_error_j", ctypes.c_double),  # offset 608 [J]
+        # Energy ledger of the plant (eq. 26).
+        ("energy", PlantEnergy),  # offset 496
         # How each link was driven during the period ending at this sample:
         # LINK_LOCKED, LINK_TORQUE or LINK_UNPOWERED.
         ("link_drive", ctypes.c_uint32 * 4),  # offset 616
@@ -266,10 +318,92 @@ class PlantSample(ctypes.Structure):
         return "savgs::PlantSample"
 
 
+class DriveEnergy(ctypes.Structure):
+    """The drive's energy ledger since start [J]: dc_in = link_work_out +
+    bridge + copper + core + stray + mechanical + gearbox + (magnetic -
+    magnetic at start). savgs_drive::DriveOutput's period.energy and
+    DriveSample's. Size 80 bytes, alignment 8.
+    """
+
+    _fields_ = [
+        # Energy drawn from the DC bus [J].
+        ("dc_in_j", ctypes.c_double),  # offset 0 [J]
+        # Work done on the link [J].
+        ("link_work_out_j", ctypes.c_double),  # offset 8 [J]
+        # Heat of the bridge, copper, core, stray, mechanical and gearbox
+        # losses [J].
+        ("bridge_loss_j", ctypes.c_double),  # offset 16 [J]
+        ("copper_loss_j", ctypes.c_double),  # offset 24 [J]
+        ("core_loss_j", ctypes.c_double),  # offset 32 [J]
+        ("stray_loss_j", ctypes.c_double),  # offset 40 [J]
+        ("mechanical_loss_j", ctypes.c_double),  # offset 48 [J]
+        ("gearbox_loss_j", ctypes.c_double),  # offset 56 [J]
+        # Magnetic energy in the inductances now [J].
+        ("magnetic_j", ctypes.c_double),  # offset 64 [J]
+        # dc_in - everything else: the drive's own balance error [J].
+        ("error_j", ctypes.c_double),  # offset 72 [J]
+    ]
+
+    @staticmethod
+    def type_name() -> str:
+        return "savgs::DriveEnergy"
+
+
+class DrivePeriod(ctypes.Structure):
+    """What one drive computed for one actuator period:
+    savgs_drive::DriveOutput::period and DriveSample::period. Size 256
+    bytes, alignment 8.
+    """
+
+    _fields_ = [
+        # Link torque T_lss for the period, held by the plant over it [N m].
+        ("link_torque_nm", ctypes.c_double),  # offset 0 [N m]
+        # The reference actually tracked (after ramps and Sat A) [rad].
+        ("reference_used_rad", ctypes.c_double),  # offset 8 [rad]
+        # End-of-period currents [A] and voltages [V].
+        ("i_d_a", ctypes.c_double),  # offset 16 [A]
+        ("i_q_a", ctypes.c_double),  # offset 24 [A]
+        ("i_dm_a", ctypes.c_double),  # offset 32 [A]
+        ("i_qm_a", ctypes.c_double),  # offset 40 [A]
+        ("v_d_v", ctypes.c_double),  # offset 48 [V]
+        ("v_q_v", ctypes.c_double),  # offset 56 [V]
+        # Modulation index m = sqrt(m_d^2 + m_q^2) (24) [-].
+        ("modulation", ctypes.c_double),  # offset 64 [-]
+        # Mean DC bus power over the period, positive drawn from the bus [W].
+        ("dc_power_w", ctypes.c_double),  # offset 72 [W]
+        # Mean losses over the period [W].
+        ("bridge_loss_w", ctypes.c_double),  # offset 80 [W]
+        ("copper_loss_w", ctypes.c_double),  # offset 88 [W]
+        ("core_loss_w", ctypes.c_double),  # offset 96 [W]
+        ("stray_loss_w", ctypes.c_double),  # offset 104 [W]
+        ("mechanical_loss_w", ctypes.c_double),  # offset 112 [W]
+        ("gearbox_loss_w", ctypes.c_double),  # offset 120 [W]
+        # Motor speed at the end of the period [rad/s].
+        ("rotor_speed_rad_s", ctypes.c_double),  # offset 128 [rad/s]
+        # The drive's energy ledger since start.
+        ("energy", DriveEnergy),  # offset 136
+        # Largest modulation index of any substep of the period (24) [-].
+        ("modulation_max", ctypes.c_double),  # offset 216 [-]
+        # Mean drive-side link power T_lss * w_link over the period (w_link
+        # extrapolated) [W].
+        ("link_power_w", ctypes.c_double),  # offset 224 [W]
+        # The q-axis current reference i_qm* after Sat B1, B2 and g (23) [A].
+        ("i_qm_ref_a", ctypes.c_double),  # offset 232 [A]
+        # I_max of (22a) in effect for the period (blended) [A].
+        ("current_limit_a", ctypes.c_double),  # offset 240 [A]
+        # T_lss_max of (22b) in effect for the period (blended) [N m].
+        ("link_torque_limit_nm", ctypes.c_double),  # offset 248 [N m]
+    ]
+
+    @staticmethod
+    def type_name() -> str:
+        return "savgs::DrivePeriod"
+
+
 class DriveSample(ctypes.Structure):
     """One drive's output for the period starting at plant step header.step
-    (savgs_drive::DriveOutput field for field), and the reference it got.
-    Size 320 bytes, alignment 8.
+    (savgs_drive::DriveOutput: its limit flags and its DrivePeriod), and the
+    reference it got. Size 320 bytes, alignment 8.
     """
 
     _fields_ = [
@@ -284,52 +418,8 @@ class DriveSample(ctypes.Structure):
         ("_pad", ctypes.c_uint32),  # offset 52
         # The reference received [rad] (0 when not valid).
         ("reference_in_rad", ctypes.c_double),  # offset 56 [rad]
-        # Link torque for the period [N m].
-        ("link_torque_nm", ctypes.c_double),  # offset 64 [N m]
-        # The reference actually tracked (after ramps and Sat A) [rad].
-        ("reference_used_rad", ctypes.c_double),  # offset 72 [rad]
-        # End-of-period currents [A] and voltages [V].
-        ("i_d_a", ctypes.c_double),  # offset 80 [A]
-        ("i_q_a", ctypes.c_double),  # offset 88 [A]
-        ("i_dm_a", ctypes.c_double),  # offset 96 [A]
-        ("i_qm_a", ctypes.c_double),  # offset 104 [A]
-        ("v_d_v", ctypes.c_double),  # offset 112 [V]
-        ("v_q_v", ctypes.c_double),  # offset 120 [V]
-        # Modulation index [-].
-        ("modulation", ctypes.c_double),  # offset 128 [-]
-        # Mean DC power over the period, positive drawn [W].
-        ("dc_power_w", ctypes.c_double),  # offset 136 [W]
-        # Mean losses over the period [W].
-        ("bridge_loss_w", ctypes.c_double),  # offset 144 [W]
-        ("copper_loss_w", ctypes.c_double),  # offset 152 [W]
-        ("core_loss_w", ctypes.c_double),  # offset 160 [W]
-        ("stray_loss_w", ctypes.c_double),  # offset 168 [W]
-        ("mechanical_loss_w", ctypes.c_double),  # offset 176 [W]
-        ("gearbox_loss_w", ctypes.c_double),  # offset 184 [W]
-        # Motor speed at the end of the period [rad/s].
-        ("rotor_speed_rad_s", ctypes.c_double),  # offset 192 [rad/s]
-        # The drive's energy ledger since start [J]; see
-        # savgs_drive::DriveEnergy.
-        ("energy_dc_in_j", ctypes.c_double),  # offset 200 [J]
-        ("energy_link_work_out_j", ctypes.c_double),  # offset 208 [J]
-        ("energy_bridge_loss_j", ctypes.c_double),  # offset 216 [J]
-        ("energy_copper_loss_j", ctypes.c_double),  # offset 224 [J]
-        ("energy_core_loss_j", ctypes.c_double),  # offset 232 [J]
-        ("energy_stray_loss_j", ctypes.c_double),  # offset 240 [J]
-        ("energy_mechanical_loss_j", ctypes.c_double),  # offset 248 [J]
-        ("energy_gearbox_loss_j", ctypes.c_double),  # offset 256 [J]
-        ("energy_magnetic_j", ctypes.c_double),  # offset 264 [J]
-        ("energy_error_j", ctypes.c_double),  # offset 272 [J]
-        # Largest modulation index of any substep of the period [-].
-        ("modulation_max", ctypes.c_double),  # offset 280 [-]
-        # Mean drive-side link power over the period [W].
-        ("link_power_w", ctypes.c_double),  # offset 288 [W]
-        # q-axis current reference after Sat B1, B2 and g [A].
-        ("i_qm_ref_a", ctypes.c_double),  # offset 296 [A]
-        # Current limit I_max in effect for the period [A].
-        ("current_limit_a", ctypes.c_double),  # offset 304 [A]
-        # Link torque limit in effect for the period [N m].
-        ("link_torque_limit_nm", ctypes.c_double),  # offset 312 [N m]
+        # The drive's output for the period.
+        ("period", DrivePeriod),  # offset 64
     ]
 
     @staticmethod
@@ -480,4 +570,4 @@ class HelloSample(ctypes.Structure):
 
 
 # Every structure, the header first.
-STRUCTURES = (Header, PlantSample, DriveSample, ReferenceSample, StatusSample, ControlSample, HelloSample)
+STRUCTURES = (Header, ChassisState, PlantEnergy, PlantSample, DriveEnergy, DrivePeriod, DriveSample, ReferenceSample, StatusSample, ControlSample, HelloSample)

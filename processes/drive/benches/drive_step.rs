@@ -32,7 +32,7 @@ fn main() {
                 envelope: ActuatorEnvelope::Continuous,
             };
             let out = drive.step(black_box(&input));
-            torque = out.link_torque_nm;
+            torque = out.period.link_torque_nm;
             // Semi-implicit Euler: the bench's cost stays negligible.
             w += (torque - k * th) / j * dt;
             th += w * dt;

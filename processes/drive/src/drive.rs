@@ -14,7 +14,7 @@
 use crate::bridge::{modulation_circle, Bridge};
 use crate::energy::{Ledger, Powers};
 use crate::gearbox::Gearbox;
-use crate::io::{DriveInput, DriveOutput, LimitFlags};
+use crate::io::{DriveInput, DriveOutput, DrivePeriod, LimitFlags};
 use crate::limits::{self, CurrentBounds, Envelope, Limits};
 use crate::pid::{CurrentPi, PositionPid};
 use crate::pmsm::{Currents, Pmsm};
@@ -385,30 +385,32 @@ impl Drive {
         let (i_d, i_q) = self.pmsm.terminal_currents(self.x, di_dm, di_qm, w_r1, k_e);
         self.last_link_torque = p.torque_sum * self.h / dt;
         DriveOutput {
-            link_torque_nm: self.last_link_torque,
-            reference_used_rad: reference_used,
-            i_d_a: i_d,
-            i_q_a: i_q,
-            i_dm_a: self.x.i_dm,
-            i_qm_a: self.x.i_qm,
-            v_d_v: v_d,
-            v_q_v: v_q,
-            modulation: m2.sqrt(),
-            dc_power_w: mean.dc,
-            bridge_loss_w: mean.bridge,
-            copper_loss_w: mean.copper,
-            core_loss_w: mean.core,
-            stray_loss_w: mean.stray,
-            mechanical_loss_w: mean.mechanical,
-            gearbox_loss_w: mean.gearbox,
-            rotor_speed_rad_s: w_r1,
             limits: LimitFlags(flags),
-            energy: self.ledger.energy(),
-            modulation_max: m2_max.sqrt(),
-            link_power_w: mean.link,
-            i_qm_ref_a: i_qm_ref,
-            current_limit_a: env.i_max,
-            link_torque_limit_nm: env.t_lss_max,
+            period: DrivePeriod {
+                link_torque_nm: self.last_link_torque,
+                reference_used_rad: reference_used,
+                i_d_a: i_d,
+                i_q_a: i_q,
+                i_dm_a: self.x.i_dm,
+                i_qm_a: self.x.i_qm,
+                v_d_v: v_d,
+                v_q_v: v_q,
+                modulation: m2.sqrt(),
+                dc_power_w: mean.dc,
+                bridge_loss_w: mean.bridge,
+                copper_loss_w: mean.copper,
+                core_loss_w: mean.core,
+                stray_loss_w: mean.stray,
+                mechanical_loss_w: mean.mechanical,
+                gearbox_loss_w: mean.gearbox,
+                rotor_speed_rad_s: w_r1,
+                energy: self.ledger.energy(),
+                modulation_max: m2_max.sqrt(),
+                link_power_w: mean.link,
+                i_qm_ref_a: i_qm_ref,
+                current_limit_a: env.i_max,
+                link_torque_limit_nm: env.t_lss_max,
+            },
         }
     }
 }

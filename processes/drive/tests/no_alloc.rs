@@ -30,8 +30,8 @@ fn stepping_allocates_nothing() {
     let mut sum = 0.0;
     for k in 0..2000 {
         input.reference_rad = if k % 500 < 50 { None } else { Some(1.0) };
-        sum += drive.step(&input).link_torque_nm;
-        sum += drive.step_current(&input, 0.1, 2.0).link_torque_nm;
+        sum += drive.step(&input).period.link_torque_nm;
+        sum += drive.step_current(&input, 0.1, 2.0).period.link_torque_nm;
     }
     let after = allocations();
     counting(false);

@@ -18,15 +18,15 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     for k in 0..n {
         let o = plant.step(&input);
         max_err = max_err.max(o.energy.error_j.abs());
-        cf = (cf.0.min(o.clearance_front_m), cf.1.max(o.clearance_front_m));
-        cr = (cr.0.min(o.clearance_rear_m), cr.1.max(o.clearance_rear_m));
-        pitch = (pitch.0.min(o.pitch_rad), pitch.1.max(o.pitch_rad));
+        cf = (cf.0.min(o.chassis.clearance_front_m), cf.1.max(o.chassis.clearance_front_m));
+        cr = (cr.0.min(o.chassis.clearance_rear_m), cr.1.max(o.chassis.clearance_rear_m));
+        pitch = (pitch.0.min(o.chassis.pitch_rad), pitch.1.max(o.chassis.pitch_rad));
         if (k + 1) % 500 == 0 {
             println!(
                 "t {:5.2} v {:7.3} ref {:7.3} ax {:6.2} pitch {:6.3} deg heave {:6.1} mm thr {:.2} brk {:.2} Fz {:5.0} {:5.0} {:5.0} {:5.0} cl {:5.1} {:5.1} Ein {:8.0} err {:.2e}",
-                o.t_s, o.speed_mps, o.speed_ref_mps, o.ax_mps2, o.pitch_rad.to_degrees(), o.heave_m * 1e3, o.throttle, o.brake,
+                o.t_s, o.chassis.speed_mps, o.chassis.speed_ref_mps, o.chassis.ax_mps2, o.chassis.pitch_rad.to_degrees(), o.chassis.heave_m * 1e3, o.chassis.throttle, o.chassis.brake,
                 o.corners[0].tire_load_n, o.corners[1].tire_load_n, o.corners[2].tire_load_n, o.corners[3].tire_load_n,
-                o.clearance_front_m * 1e3, o.clearance_rear_m * 1e3, o.energy.engine_in_j, o.energy.error_j
+                o.chassis.clearance_front_m * 1e3, o.chassis.clearance_rear_m * 1e3, o.energy.engine_in_j, o.energy.error_j
             );
         }
     }

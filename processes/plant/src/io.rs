@@ -53,69 +53,17 @@ pub struct CornerOutput {
     pub link_port_work_j: f64,
 }
 
-/// The plant's energy ledger (paper eq. 26), every term integrated on its
-/// own since t = 0 [J]. The actuator drives keep their own ledger; the link
-/// port joins the two.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct PlantEnergy {
-    /// Engine work into the powertrain.
-    pub engine_in_j: f64,
-    /// Actuator work into the four links (sum of the corners' port work).
-    pub link_port_in_j: f64,
-    pub aero_out_j: f64,
-    pub tire_slip_out_j: f64,
-    pub strut_damper_out_j: f64,
-    pub tire_radial_damping_out_j: f64,
-    pub differential_out_j: f64,
-    pub brakes_out_j: f64,
-    /// Heat of unpowered actuators on their links: the safe state's
-    /// electrical braking (copper, resistor, iron), rotor friction and
-    /// windage, and the back-driven gearbox's loss.
-    pub unpowered_link_friction_out_j: f64,
-    /// Tire rolling resistance.
-    pub tire_rolling_out_j: f64,
-    /// Kinetic energy of a link that was moving when its drive switched to
-    /// `Locked` (the link is frozen where it is).
-    pub link_lock_out_j: f64,
-    /// Kinetic energy of all bodies, rotors included, now.
-    pub kinetic_j: f64,
-    /// Gravitational potential energy of all bodies, now (0 at t = 0).
-    pub gravitational_j: f64,
-    /// Energy stored in struts, anti-roll bars and tire radial springs, now.
-    pub spring_j: f64,
-    /// E_err of eq. (26) for the plant alone: inputs - outputs - (E_sys(t) - E_sys(0)).
-    pub error_j: f64,
-}
+pub use savgs_ipc_types::{ChassisState, PlantEnergy};
 
 /// Everything the other actors and the reports need, at time `t_s`.
+/// The chassis state and the energy ledger are the plant sample's own
+/// structs (declared once, in savgs-ipc-types); the corners become its
+/// per-corner arrays.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct PlantOutput {
     pub step: u64,
     pub t_s: f64,
-    /// Forward speed of the chassis [m/s].
-    pub speed_mps: f64,
-    /// The manoeuvre's reference speed [m/s].
-    pub speed_ref_mps: f64,
-    /// Longitudinal acceleration of the chassis (sensor, chassis frame) [m/s^2].
-    pub ax_mps2: f64,
-    /// Pitch angle, positive nose-up [rad].
-    pub pitch_rad: f64,
-    /// Pitch rate, positive nose-up [rad/s].
-    pub pitch_rate_rad_s: f64,
-    /// Roll angle, positive right side down [rad].
-    pub roll_rad: f64,
-    /// Heave of the chassis centre of mass from static equilibrium, up [m].
-    pub heave_m: f64,
-    /// Ground clearance at the front and rear ends of the underbody [m].
-    pub clearance_front_m: f64,
-    pub clearance_rear_m: f64,
-    /// Ground clearance of the underbody below the front and rear axles [m].
-    pub clearance_front_axle_m: f64,
-    pub clearance_rear_axle_m: f64,
-    /// Driver commands (pedals), 0..1; the brake acting on the wheels lags
-    /// the brake pedal by the pressure build-up.
-    pub throttle: f64,
-    pub brake: f64,
+    pub chassis: ChassisState,
     pub corners: [CornerOutput; 4],
     pub energy: PlantEnergy,
 }

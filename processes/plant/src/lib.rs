@@ -64,6 +64,6 @@ pub mod study;
 pub mod tire;
 
 pub use error::PlantError;
-pub use io::{CornerOutput, LinkDrive, PlantEnergy, PlantInput, PlantOutput};
+pub use io::{ChassisState, CornerOutput, LinkDrive, PlantEnergy, PlantInput, PlantOutput};
 pub use plant::Plant;
 pub use study::{link_length_study, LinkCurve, LinkStudy, StudyPoint};

@@ -5,7 +5,7 @@
 use crate::driver::{Driver, DriverModel, Pedals};
 use crate::error::PlantError;
 use crate::geometry::{CornerGeometry, HubTable};
-use crate::io::{CornerOutput, LinkDrive, PlantEnergy, PlantInput, PlantOutput};
+use crate::io::{ChassisState, CornerOutput, LinkDrive, PlantEnergy, PlantInput, PlantOutput};
 use crate::multibody::*;
 use crate::powertrain;
 use crate::safe_state::SafeCircuit;
@@ -165,7 +165,7 @@ impl Plant {
     pub fn step(&mut self, input: &PlantInput) -> PlantOutput {
         let t = self.step as f64 * self.dt;
         let reference = self.maneuver.reference(t);
-        let speed = self.output.speed_mps;
+        let speed = self.output.chassis.speed_mps;
         let ahead = self.maneuver.reference(t + self.driver.params.brake_anticipation_s);
         self.pedals = self.driver.update(&reference, &ahead, speed, self.dt);
         let mut theta0 = [0.0; 4];
@@ -311,11 +311,11 @@ impl Plant {
     fn in_low_speed_regime(&self) -> bool {
         let low = self.model.tire.low_speed_mps;
         let o = &self.output;
-        let moving = o.speed_mps.abs() > 0.01 * low
+        let moving = o.chassis.speed_mps.abs() > 0.01 * low
             || (0..4).any(|c| (o.corners[c].wheel_speed_rad_s * self.model.corners[c].rolling_radius).abs() > 0.01 * low);
         let h = self.dt / self.substeps as f64;
         let braked_near_band = self.brakes_near_band(h).iter().any(|b| *b);
-        moving && (o.speed_mps.abs() < 2.0 * low || braked_near_band)
+        moving && (o.chassis.speed_mps.abs() < 2.0 * low || braked_near_band)
     }
 
     /// Which stiff terms the next substep of `h` takes implicitly: those
@@ -460,19 +460,21 @@ impl Plant {
         let output = PlantOutput {
             step: self.step,
             t_s: self.step as f64 * self.dt,
-            speed_mps: speed,
-            speed_ref_mps: self.maneuver.reference(self.step as f64 * self.dt).speed_mps,
-            ax_mps2: ax,
-            pitch_rad: -pitch,
-            pitch_rate_rad_s: -pitch_rate_body,
-            roll_rad: roll,
-            heave_m: s[IZ] - self.z0,
-            clearance_front_m: clearance[0],
-            clearance_front_axle_m: clearance[1],
-            clearance_rear_axle_m: clearance[2],
-            clearance_rear_m: clearance[3],
-            throttle: self.pedals.throttle,
-            brake: self.pedals.brake,
+            chassis: ChassisState {
+                speed_mps: speed,
+                speed_ref_mps: self.maneuver.reference(self.step as f64 * self.dt).speed_mps,
+                ax_mps2: ax,
+                pitch_rad: -pitch,
+                pitch_rate_rad_s: -pitch_rate_body,
+                roll_rad: roll,
+                heave_m: s[IZ] - self.z0,
+                clearance_front_m: clearance[0],
+                clearance_front_axle_m: clearance[1],
+                clearance_rear_axle_m: clearance[2],
+                clearance_rear_m: clearance[3],
+                throttle: self.pedals.throttle,
+                brake: self.pedals.brake,
+            },
             corners,
             energy: PlantEnergy {
                 engine_in_j: e(E_ENGINE),
@@ -727,7 +729,7 @@ mod tests {
         for _ in 0..2000 {
             let o = plant.step(&input);
             max = max.max(o.energy.error_j.abs());
-            max_roll = max_roll.max(o.roll_rad.abs());
+            max_roll = max_roll.max(o.chassis.roll_rad.abs());
         }
         assert!(max_roll > 0.01, "the car rolls: {max_roll}");
         assert!(max < 1e-3, "max |E_err| {max} J");

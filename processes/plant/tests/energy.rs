@@ -44,8 +44,8 @@ fn a_narrow_brake_band_stops_and_holds_the_car_at_the_coarse_step() {
     let last = s.last().unwrap();
     let max = max_abs_error(&s);
     let spin = last.corners.iter().map(|c| c.wheel_speed_rad_s.abs()).fold(0.0, f64::max);
-    println!("band 0.01 rad/s at 1 ms: max |E_err| {max:.3e} J, speed at 14 s {:.2e} m/s, wheel spin {spin:.2e} rad/s", last.speed_mps);
-    assert!(last.speed_mps.abs() < 1e-3 && spin < 1e-2, "at rest: {} m/s, {spin} rad/s", last.speed_mps);
+    println!("band 0.01 rad/s at 1 ms: max |E_err| {max:.3e} J, speed at 14 s {:.2e} m/s, wheel spin {spin:.2e} rad/s", last.chassis.speed_mps);
+    assert!(last.chassis.speed_mps.abs() < 1e-3 && spin < 1e-2, "at rest: {} m/s, {spin} rad/s", last.chassis.speed_mps);
     assert!(max < 0.1, "max |E_err| = {max} J");
 }
 

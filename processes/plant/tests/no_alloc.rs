@@ -23,8 +23,8 @@ fn step_does_not_allocate() {
     assert!(before > 0, "the counting allocator counts (loading the preset allocated)");
     let mut sum = 0.0;
     for _ in 0..500 {
-        sum += plant.step(&input).pitch_rad;
-        sum += plant.output().speed_mps;
+        sum += plant.step(&input).chassis.pitch_rad;
+        sum += plant.output().chassis.speed_mps;
     }
     let after = allocations();
     counting(false);

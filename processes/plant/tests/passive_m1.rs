@@ -20,7 +20,7 @@ fn m1() -> &'static Vec<PlantOutput> {
 fn m1_zero_to_100_kmh_takes_6_5_s() {
     let m = maneuver("m1");
     let t_start = m.phase_bounds(Phase::Accelerate).0;
-    let hit = m1().iter().find(|o| o.speed_mps >= 100.0 / 3.6).expect("reaches 100 km/h");
+    let hit = m1().iter().find(|o| o.chassis.speed_mps >= 100.0 / 3.6).expect("reaches 100 km/h");
     let t = hit.t_s - t_start;
     println!("0-100 km/h in {t:.4} s");
     assert!((t - 6.5).abs() <= 0.1, "0-100 km/h in {t:.3} s");
@@ -32,14 +32,14 @@ fn m1_braking_averages_1_1_g_and_the_car_comes_to_rest() {
     let t_brake = m.phase_bounds(Phase::Brake).0;
     let s = m1();
     let i0 = s.iter().position(|o| o.t_s >= t_brake).unwrap();
-    let v0 = s[i0].speed_mps;
-    let rest = s[i0..].iter().find(|o| o.speed_mps <= 0.01).expect("comes to rest");
+    let v0 = s[i0].chassis.speed_mps;
+    let rest = s[i0..].iter().find(|o| o.chassis.speed_mps <= 0.01).expect("comes to rest");
     let g = preset().vehicle.gravity_mps2;
     let avg = v0 / (rest.t_s - s[i0].t_s) / g;
     println!("braking average {avg:.4} g over {:.3} s", rest.t_s - s[i0].t_s);
     assert!((avg - 1.1).abs() <= 0.03, "braking average {avg:.4} g");
     let last = s.last().unwrap();
-    assert!(last.speed_mps.abs() < 0.01, "at rest at the end: {} m/s", last.speed_mps);
+    assert!(last.chassis.speed_mps.abs() < 0.01, "at rest at the end: {} m/s", last.chassis.speed_mps);
     for c in &last.corners {
         assert!(c.wheel_speed_rad_s.abs() < 0.05);
     }
@@ -64,8 +64,8 @@ fn m1_steady_acceleration_pitch_matches_hand_estimate() {
     let v = &p.vehicle;
     let s = m1();
     let window: Vec<&PlantOutput> = s.iter().filter(|o| o.t_s >= 3.0 && o.t_s <= 6.0).collect();
-    let a = window.iter().map(|o| o.ax_mps2).sum::<f64>() / window.len() as f64;
-    let pitch = window.iter().map(|o| o.pitch_rad).sum::<f64>() / window.len() as f64;
+    let a = window.iter().map(|o| o.chassis.ax_mps2).sum::<f64>() / window.len() as f64;
+    let pitch = window.iter().map(|o| o.chassis.pitch_rad).sum::<f64>() / window.len() as f64;
     let (m, h, l) = (v.total_mass_kg, v.com_height_m, v.wheelbase_m);
     let ir = 0.56;
     let k_wf = v.front.spring_stiffness_n_per_m * ir * ir;
@@ -115,10 +115,10 @@ fn m1_energy_books_close() {
 #[test]
 fn m1_pitches_nose_down_while_braking_and_clearance_moves() {
     let s = m1();
-    let min_pitch = s.iter().map(|o| o.pitch_rad).fold(f64::MAX, f64::min);
+    let min_pitch = s.iter().map(|o| o.chassis.pitch_rad).fold(f64::MAX, f64::min);
     assert!(min_pitch < -0.01, "braking pitch {min_pitch}");
     let first = &s[0];
-    let front_min = s.iter().map(|o| o.clearance_front_m).fold(f64::MAX, f64::min);
-    assert!(front_min < first.clearance_front_m - 0.03, "the splitter drops while braking");
-    assert!((first.clearance_front_m - preset().vehicle.clearance.front_end_m).abs() < 1e-9);
+    let front_min = s.iter().map(|o| o.chassis.clearance_front_m).fold(f64::MAX, f64::min);
+    assert!(front_min < first.chassis.clearance_front_m - 0.03, "the splitter drops while braking");
+    assert!((first.chassis.clearance_front_m - preset().vehicle.clearance.front_end_m).abs() < 1e-9);
 }

@@ -39,13 +39,21 @@ fn equilibrium_is_an_equilibrium_at_rest_and_at_speed() {
         // Lead-in only: the reference is constant.
         let s = run(&p, &m, 0.5, locked);
         let first = &s[0];
-        assert!((first.speed_mps - m.start_speed_mps).abs() < 1e-9);
+        assert!((first.chassis.speed_mps - m.start_speed_mps).abs() < 1e-9);
         for o in &s {
             // At speed the equilibrium itself pitches and heaves (aero, drive).
-            assert!((o.pitch_rad - first.pitch_rad).abs() < 1e-6, "{name}: pitch drifts by {}", o.pitch_rad - first.pitch_rad);
-            assert!((o.heave_m - first.heave_m).abs() < 1e-6, "{name}: heave drifts by {}", o.heave_m - first.heave_m);
-            assert!((o.speed_mps - m.start_speed_mps).abs() < 1e-3, "{name}: speed {}", o.speed_mps);
-            assert!(o.ax_mps2.abs() < 1e-2, "{name}: a_x {}", o.ax_mps2);
+            assert!(
+                (o.chassis.pitch_rad - first.chassis.pitch_rad).abs() < 1e-6,
+                "{name}: pitch drifts by {}",
+                o.chassis.pitch_rad - first.chassis.pitch_rad
+            );
+            assert!(
+                (o.chassis.heave_m - first.chassis.heave_m).abs() < 1e-6,
+                "{name}: heave drifts by {}",
+                o.chassis.heave_m - first.chassis.heave_m
+            );
+            assert!((o.chassis.speed_mps - m.start_speed_mps).abs() < 1e-3, "{name}: speed {}", o.chassis.speed_mps);
+            assert!(o.chassis.ax_mps2.abs() < 1e-2, "{name}: a_x {}", o.chassis.ax_mps2);
         }
     }
 }

@@ -447,7 +447,7 @@ impl PlantLoop {
                 (links[c], drive_inc[c]) = match (drive_src[c], got[c]) {
                     (Source::Off, _) => (LinkDrive::Locked, 0),
                     (Source::Lost(_), _) => (LinkDrive::Unpowered, 0),
-                    (Source::Active(_), Some(s)) => (LinkDrive::Torque(s.link_torque_nm), s.header.incarnation),
+                    (Source::Active(_), Some(s)) => (LinkDrive::Torque(s.period.link_torque_nm), s.header.incarnation),
                     // Real-time only: the previous torque is held.
                     (Source::Active(_), None) => (links[c], drive_inc[c]),
                 };

@@ -8,7 +8,7 @@
 
 use crate::convert::plant::link_code;
 use savgs_config::Suspension;
-use savgs_ipc_types::{DriveSample, PlantSample, ReferenceSample, SenderId};
+use savgs_ipc_types::{DrivePeriod, DriveSample, PlantSample, ReferenceSample, SenderId};
 use savgs_plant::LinkDrive;
 
 /// A fault scheduled in simulated time (lock-step `savgs fault
@@ -239,11 +239,12 @@ impl NullDrive {
 
 impl DriveModel for NullDrive {
     fn step(&mut self, plant: &PlantSample, reference: Option<f64>) -> Result<DriveSample, String> {
-        Ok(DriveSample {
+        let period = DrivePeriod {
             link_torque_nm: NullDrive::torque(plant.header.step, self.corner),
             reference_used_rad: reference.unwrap_or(0.0),
-            ..DriveSample::default()
-        })
+            ..DrivePeriod::default()
+        };
+        Ok(DriveSample { period, ..DriveSample::default() })
     }
 }
 

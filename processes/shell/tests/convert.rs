@@ -8,9 +8,9 @@ mod common;
 use common::*;
 use savgs_config::maneuver::ActuatorEnvelope;
 use savgs_config::{Corner, Maneuver, Preset, Suspension};
-use savgs_drive::{DriveEnergy, DriveOutput, LimitFlags};
+use savgs_drive::{DriveEnergy, DriveOutput, DrivePeriod, LimitFlags};
 use savgs_ipc_types::{limit, Columns, DriveSample, PlantSample, ReferenceSample, SenderId, Value};
-use savgs_plant::{CornerOutput, LinkDrive, PlantEnergy, PlantOutput};
+use savgs_plant::{ChassisState, CornerOutput, LinkDrive, PlantEnergy, PlantOutput};
 use savgs_shell::convert::drive::{drive_input, drive_sample, DriveActor};
 use savgs_shell::convert::plant::{link_code, plant_input, plant_sample};
 use savgs_shell::convert::supervisor::{reference_sample, supervisor_input};
@@ -61,19 +61,21 @@ fn plant_output() -> PlantOutput {
     PlantOutput {
         step: 7,
         t_s: d.next(),
-        speed_mps: d.next(),
-        speed_ref_mps: d.next(),
-        ax_mps2: d.next(),
-        pitch_rad: d.next(),
-        pitch_rate_rad_s: d.next(),
-        roll_rad: d.next(),
-        heave_m: d.next(),
-        clearance_front_m: d.next(),
-        clearance_rear_m: d.next(),
-        clearance_front_axle_m: d.next(),
-        clearance_rear_axle_m: d.next(),
-        throttle: d.next(),
-        brake: d.next(),
+        chassis: ChassisState {
+            speed_mps: d.next(),
+            speed_ref_mps: d.next(),
+            ax_mps2: d.next(),
+            pitch_rad: d.next(),
+            pitch_rate_rad_s: d.next(),
+            roll_rad: d.next(),
+            heave_m: d.next(),
+            clearance_front_m: d.next(),
+            clearance_rear_m: d.next(),
+            clearance_front_axle_m: d.next(),
+            clearance_rear_axle_m: d.next(),
+            throttle: d.next(),
+            brake: d.next(),
+        },
         corners,
         energy: PlantEnergy {
             engine_in_j: d.next(),
@@ -112,8 +114,8 @@ fn plant_output_lands_in_one_column_each() {
     assert_eq!(at("link_angle_fr_rad"), out.corners[1].link_angle_rad);
     assert_eq!(at("installation_ratio_rr"), out.corners[3].installation_ratio);
     assert_eq!(at("energy_tire_rolling_out_j"), out.energy.tire_rolling_out_j);
-    assert_eq!(at("clearance_rear_axle_m"), out.clearance_rear_axle_m);
-    assert_eq!(at("pitch_rate_rad_s"), out.pitch_rate_rad_s);
+    assert_eq!(at("clearance_rear_axle_m"), out.chassis.clearance_rear_axle_m);
+    assert_eq!(at("pitch_rate_rad_s"), out.chassis.pitch_rate_rad_s);
 }
 
 #[test]
@@ -136,41 +138,43 @@ fn links_and_plant_input() {
 fn drive_output_lands_in_one_column_each() {
     let mut d = Distinct(0.0);
     let out = DriveOutput {
-        link_torque_nm: d.next(),
-        reference_used_rad: d.next(),
-        i_d_a: d.next(),
-        i_q_a: d.next(),
-        i_dm_a: d.next(),
-        i_qm_a: d.next(),
-        v_d_v: d.next(),
-        v_q_v: d.next(),
-        modulation: d.next(),
-        dc_power_w: d.next(),
-        bridge_loss_w: d.next(),
-        copper_loss_w: d.next(),
-        core_loss_w: d.next(),
-        stray_loss_w: d.next(),
-        mechanical_loss_w: d.next(),
-        gearbox_loss_w: d.next(),
-        rotor_speed_rad_s: d.next(),
         limits: LimitFlags(LimitFlags::VOLTAGE | LimitFlags::B_WINDUP),
-        energy: DriveEnergy {
-            dc_in_j: d.next(),
-            link_work_out_j: d.next(),
-            bridge_loss_j: d.next(),
-            copper_loss_j: d.next(),
-            core_loss_j: d.next(),
-            stray_loss_j: d.next(),
-            mechanical_loss_j: d.next(),
-            gearbox_loss_j: d.next(),
-            magnetic_j: d.next(),
-            error_j: d.next(),
+        period: DrivePeriod {
+            link_torque_nm: d.next(),
+            reference_used_rad: d.next(),
+            i_d_a: d.next(),
+            i_q_a: d.next(),
+            i_dm_a: d.next(),
+            i_qm_a: d.next(),
+            v_d_v: d.next(),
+            v_q_v: d.next(),
+            modulation: d.next(),
+            dc_power_w: d.next(),
+            bridge_loss_w: d.next(),
+            copper_loss_w: d.next(),
+            core_loss_w: d.next(),
+            stray_loss_w: d.next(),
+            mechanical_loss_w: d.next(),
+            gearbox_loss_w: d.next(),
+            rotor_speed_rad_s: d.next(),
+            energy: DriveEnergy {
+                dc_in_j: d.next(),
+                link_work_out_j: d.next(),
+                bridge_loss_j: d.next(),
+                copper_loss_j: d.next(),
+                core_loss_j: d.next(),
+                stray_loss_j: d.next(),
+                mechanical_loss_j: d.next(),
+                gearbox_loss_j: d.next(),
+                magnetic_j: d.next(),
+                error_j: d.next(),
+            },
+            modulation_max: d.next(),
+            link_power_w: d.next(),
+            i_qm_ref_a: d.next(),
+            current_limit_a: d.next(),
+            link_torque_limit_nm: d.next(),
         },
-        modulation_max: d.next(),
-        link_power_w: d.next(),
-        i_qm_ref_a: d.next(),
-        current_limit_a: d.next(),
-        link_torque_limit_nm: d.next(),
     };
     let mut s = drive_sample(&out);
     let mut p = PlantSample::default();
@@ -187,8 +191,8 @@ fn drive_output_lands_in_one_column_each() {
     assert_eq!(s.header.sender, SenderId::DriveRL as u32);
     assert_eq!((s.reference_valid, s.reference_in_rad), (1, 100.5));
     assert_eq!(s.header.sim_time_s, 0.042);
-    assert_eq!(s.energy_magnetic_j, out.energy.magnetic_j);
-    assert_eq!(s.link_torque_limit_nm, out.link_torque_limit_nm);
+    assert_eq!(s.period.energy.magnetic_j, out.period.energy.magnetic_j);
+    assert_eq!(s.period.link_torque_limit_nm, out.period.link_torque_limit_nm);
 }
 
 #[test]
@@ -209,13 +213,13 @@ fn inputs_take_their_corner() {
     assert_eq!(i.link_angle_rad, o.corners[1].link_angle_rad);
     assert_eq!(i.link_speed_rad_s, o.corners[1].link_speed_rad_s);
     assert_eq!(i.link_accel_rad_s2, o.corners[1].link_accel_rad_s2);
-    assert_eq!(i.ax_mps2, o.ax_mps2);
+    assert_eq!(i.ax_mps2, o.chassis.ax_mps2);
     assert_eq!(i.reference_rad, None);
     assert_eq!(i.envelope, ActuatorEnvelope::Continuous);
     let si = supervisor_input(&s);
-    assert_eq!(si.pitch_rad, o.pitch_rad);
-    assert_eq!(si.pitch_rate_rad_s, o.pitch_rate_rad_s);
-    assert_eq!(si.ax_mps2, o.ax_mps2);
+    assert_eq!(si.pitch_rad, o.chassis.pitch_rad);
+    assert_eq!(si.pitch_rate_rad_s, o.chassis.pitch_rate_rad_s);
+    assert_eq!(si.ax_mps2, o.chassis.ax_mps2);
     assert_eq!(si.link_angle_rad, o.corners.map(|c| c.link_angle_rad));
     let out = SupervisorOutput { reference_rad: [1.0, 2.0, 3.0, 4.0], blend_rad: [5.0, 6.0, 7.0, 8.0], delta_rad: [9.0, 10.0, 11.0, 12.0] };
     let mut r = reference_sample(&out);
@@ -254,7 +258,7 @@ fn in_process(preset: &Preset, maneuver: &Maneuver, case: Suspension, steps: u64
         if k == steps {
             break;
         }
-        links = ds.map(|d| LinkDrive::Torque(d.link_torque_nm));
+        links = ds.map(|d| LinkDrive::Torque(d.period.link_torque_nm));
         inc = [1; 4];
         ps = plant_sample(&plant.step(&plant_input(&links)));
         finish_plant_sample(&mut ps, 1, &links, &inc, true);
@@ -312,7 +316,7 @@ fn lockstep_physics_run_is_bit_identical_to_in_process() {
         }
     }
     // The run did something: the links moved.
-    assert!(p_ref.last().unwrap().link_angle_rad.iter().any(|a| *a != 0.0) || d_ref.iter().any(|d| d[0].link_torque_nm != 0.0));
+    assert!(p_ref.last().unwrap().link_angle_rad.iter().any(|a| *a != 0.0) || d_ref.iter().any(|d| d[0].period.link_torque_nm != 0.0));
     run.finish(resources);
 }
 
@@ -332,7 +336,7 @@ fn realtime_physics_run_finishes() {
     assert_eq!(ps.last_step, steps, "{}", savgs_shell::control::describe(&ps));
     let seen: Vec<u64> = run.seen.plant.iter().map(|s| s.header.step).collect();
     assert!(seen.windows(2).all(|w| w[1] > w[0]), "in order");
-    assert!(run.seen.plant.iter().all(|s| s.pitch_rad.is_finite()));
+    assert!(run.seen.plant.iter().all(|s| s.chassis.pitch_rad.is_finite()));
     eprintln!("real-time physics: {}", savgs_shell::control::describe(&ps));
     run.finish(resources);
 }

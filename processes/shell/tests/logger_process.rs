@@ -125,7 +125,7 @@ impl Publisher {
 
 fn plant(k: u64) -> PlantSample {
     let mut s = PlantSample { header: Header::new(SenderId::Plant, 1, k, k as f64 * 1e-3), ..Default::default() };
-    s.pitch_rad = (k as f64 * 0.003).sin() * 0.02;
+    s.chassis.pitch_rad = (k as f64 * 0.003).sin() * 0.02;
     s.link_angle_rad = [k as f64 * 1e-5, -(k as f64) * 1e-5, 0.1, f64::from_bits(0x8000_0000_0000_0001)];
     s
 }
@@ -134,7 +134,7 @@ fn drive(c: usize, k: u64, incarnation: u32) -> DriveSample {
     let sender = SenderId::drive(c).unwrap();
     let mut s = DriveSample { header: Header::new(sender, incarnation, k, k as f64 * 1e-3), ..Default::default() };
     s.corner = c as u32;
-    s.link_torque_nm = (k as f64 * 0.01 + c as f64).cos() * 40.0;
+    s.period.link_torque_nm = (k as f64 * 0.01 + c as f64).cos() * 40.0;
     s
 }
 
@@ -185,12 +185,12 @@ fn records_every_stream_and_finishes_at_the_expected_step() {
     let pitch = t.f64("pitch_rad").unwrap();
     let angle_rr = t.f64("link_angle_rr_rad").unwrap();
     for k in 0..2000u64 {
-        assert_eq!(pitch[k as usize].to_bits(), plant(k).pitch_rad.to_bits());
+        assert_eq!(pitch[k as usize].to_bits(), plant(k).chassis.pitch_rad.to_bits());
         assert_eq!(angle_rr[k as usize].to_bits(), 0x8000_0000_0000_0001);
     }
     let d = read_stream(&run.log_dir(), "drive-RL").unwrap();
     let torque = d.f64("link_torque_nm").unwrap();
-    assert_eq!(torque[1234].to_bits(), drive(2, 1234, 1).link_torque_nm.to_bits());
+    assert_eq!(torque[1234].to_bits(), drive(2, 1234, 1).period.link_torque_nm.to_bits());
 }
 
 #[test]

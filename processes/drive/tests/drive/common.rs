@@ -54,9 +54,9 @@ impl Bench {
         }
     }
 
-    /// Holds `out.link_torque_nm` for `dt`.
+    /// Holds `out.period.link_torque_nm` for `dt`.
     pub fn advance(&mut self, out: &DriveOutput, dt: f64) {
-        let t = out.link_torque_nm;
+        let t = out.period.link_torque_nm;
         let n = 10;
         let h = dt / n as f64;
         let theta0 = self.theta;

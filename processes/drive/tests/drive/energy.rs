@@ -26,16 +26,24 @@ fn energy_balance_closes_to_1e_6_over_a_random_10_s_profile() {
             ax = 12.0 * (rng.next_f64() - 0.5);
         }
         let out = drive.step(&bench.input(reference, ax, ActuatorEnvelope::AccelerationBlend));
-        moved += out.dc_power_w.abs() * dt;
-        for (n, w) in
-            [out.bridge_loss_w, out.copper_loss_w, out.core_loss_w, out.stray_loss_w, out.mechanical_loss_w, out.gearbox_loss_w].iter().enumerate()
+        moved += out.period.dc_power_w.abs() * dt;
+        for (n, w) in [
+            out.period.bridge_loss_w,
+            out.period.copper_loss_w,
+            out.period.core_loss_w,
+            out.period.stray_loss_w,
+            out.period.mechanical_loss_w,
+            out.period.gearbox_loss_w,
+        ]
+        .iter()
+        .enumerate()
         {
             assert!(*w >= -1e-9, "negative loss #{n} {w} W at period {k}: {out:?}");
         }
         bench.advance(&out, dt);
         last = Some(out);
     }
-    let e = last.unwrap().energy;
+    let e = last.unwrap().period.energy;
     let sum = e.link_work_out_j
         + e.bridge_loss_j
         + e.copper_loss_j

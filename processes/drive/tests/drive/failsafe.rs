@@ -16,7 +16,7 @@ fn supervisor_loss_ramps_to_zero_and_a_restarted_drive_starts_bumpless() {
     // Sat A: a reference above theta_max is clamped.
     for _ in 0..1500 {
         let out = drive.step(&bench.input(Some(9.0), 0.0, ActuatorEnvelope::Continuous));
-        assert!(out.reference_used_rad <= p.control.theta_max_rad);
+        assert!(out.period.reference_used_rad <= p.control.theta_max_rad);
         bench.advance(&out, dt);
     }
     assert!((bench.theta - p.control.theta_max_rad).abs() < 5e-3, "{}", bench.theta);
@@ -28,11 +28,11 @@ fn supervisor_loss_ramps_to_zero_and_a_restarted_drive_starts_bumpless() {
     for i in 0..1500 + hold {
         let out = drive.step(&bench.input(None, 0.0, ActuatorEnvelope::Continuous));
         if i < hold {
-            assert_eq!(out.reference_used_rad, p.control.theta_max_rad, "held in period {i}");
+            assert_eq!(out.period.reference_used_rad, p.control.theta_max_rad, "held in period {i}");
         } else {
-            assert!(prev - out.reference_used_rad <= rate * dt * (1.0 + 1e-9));
+            assert!(prev - out.period.reference_used_rad <= rate * dt * (1.0 + 1e-9));
         }
-        prev = out.reference_used_rad;
+        prev = out.period.reference_used_rad;
         bench.advance(&out, dt);
     }
     assert_eq!(prev, 0.0);
@@ -44,7 +44,7 @@ fn supervisor_loss_ramps_to_zero_and_a_restarted_drive_starts_bumpless() {
     bench.torque = 0.0;
     let mut fresh = Drive::new(&p, Corner::FrontLeft, bench.theta).unwrap();
     let out = fresh.step(&bench.input(Some(0.4), 0.0, ActuatorEnvelope::Continuous));
-    assert!((out.reference_used_rad - (1.2 - rate * dt)).abs() < 1e-12);
+    assert!((out.period.reference_used_rad - (1.2 - rate * dt)).abs() < 1e-12);
     // No torque kick: B sees the small ramp error only.
-    assert!(out.link_torque_nm.abs() < 0.2 * p.actuator.link_torque_continuous_nm, "{}", out.link_torque_nm);
+    assert!(out.period.link_torque_nm.abs() < 0.2 * p.actuator.link_torque_continuous_nm, "{}", out.period.link_torque_nm);
 }

@@ -26,7 +26,7 @@ fn back_driven_with(p: &Preset, i_qm: f64, ext_nm: f64) -> (f64, f64, bool) {
         bench.advance(&out, dt);
         w_max = w_max.max(bench.omega);
         if k >= n - 100 {
-            p_tail += out.dc_power_w / 100.0;
+            p_tail += out.period.dc_power_w / 100.0;
         }
     }
     (w_max, p_tail, speed_flag)

@@ -25,8 +25,8 @@ fn run(steps: &[f64], hold: f64, k: f64, ax: f64, envelope: ActuatorEnvelope) ->
     for &target in steps {
         for _ in 0..per {
             let out = drive.step(&bench.input(Some(target), ax, envelope));
-            assert!(out.link_torque_nm.is_finite());
-            r.max_torque = r.max_torque.max(out.link_torque_nm.abs());
+            assert!(out.period.link_torque_nm.is_finite());
+            r.max_torque = r.max_torque.max(out.period.link_torque_nm.abs());
             r.torque_limited |= out.limits.has(LimitFlags::TORQUE);
             bench.advance(&out, dt);
             r.max_speed = r.max_speed.max(bench.omega.abs());

@@ -24,13 +24,13 @@ fn dc_power_stays_within_the_soft_limit_and_m_within_the_circle_at_every_substep
                 assert!(s.modulation_squared <= 1.0 + 1e-12, "m^2 = {}", s.modulation_squared);
                 m_max = m_max.max(s.modulation_squared.sqrt());
             }
-            assert!(out.modulation_max <= 1.0 + 1e-12);
-            p_hi = p_hi.max(out.dc_power_w);
-            p_lo = p_lo.min(out.dc_power_w);
+            assert!(out.period.modulation_max <= 1.0 + 1e-12);
+            p_hi = p_hi.max(out.period.dc_power_w);
+            p_lo = p_lo.min(out.period.dc_power_w);
             if out.limits.has(LimitFlags::POWER) {
                 limited += 1;
                 // What the torque reference would need at this speed.
-                demand = demand.max(out.link_torque_limit_nm * bench.omega.abs());
+                demand = demand.max(out.period.link_torque_limit_nm * bench.omega.abs());
             }
             bench.advance(&out, dt);
         }

@@ -33,10 +33,10 @@ proptest! {
                 envelope: ActuatorEnvelope::AccelerationBlend,
             };
             let out = drive.step(&input);
-            prop_assert!(out.link_torque_nm.is_finite() && out.dc_power_w.is_finite());
-            prop_assert!(out.energy.error_j.is_finite());
-            prop_assert!(out.modulation_max <= 1.0 + 1e-12);
-            prop_assert!((0.0..=p.control.theta_max_rad).contains(&out.reference_used_rad));
+            prop_assert!(out.period.link_torque_nm.is_finite() && out.period.dc_power_w.is_finite());
+            prop_assert!(out.period.energy.error_j.is_finite());
+            prop_assert!(out.period.modulation_max <= 1.0 + 1e-12);
+            prop_assert!((0.0..=p.control.theta_max_rad).contains(&out.period.reference_used_rad));
         }
     }
 }

@@ -98,15 +98,15 @@ pub fn synthetic(step: u64) -> Synthetic {
 pub fn plant(step: u64) -> PlantSample {
     let mut s = PlantSample { header: Header::new(SenderId::Plant, 1, step, step as f64 * 1e-3), ..Default::default() };
     s.header.send_time_ns = bits(step, 99);
-    s.speed_mps = f64::from_bits(bits(step, 1) >> 2);
-    s.pitch_rad = (step as f64 * 1e-3).sin() * 0.01;
-    s.ax_mps2 = -(step as f64) * 1e-4;
+    s.chassis.speed_mps = f64::from_bits(bits(step, 1) >> 2);
+    s.chassis.pitch_rad = (step as f64 * 1e-3).sin() * 0.01;
+    s.chassis.ax_mps2 = -(step as f64) * 1e-4;
     for i in 0..4 {
         s.link_angle_rad[i] = f64::from_bits(bits(step, 20 + i as u64) >> 2);
         s.tire_load_n[i] = 4000.0 + i as f64 + step as f64 * 1e-6;
         s.link_drive[i] = (bits(step, 30 + i as u64) % 3) as u32;
     }
-    s.energy_error_j = 1e-12 * step as f64;
+    s.energy.error_j = 1e-12 * step as f64;
     s
 }
 

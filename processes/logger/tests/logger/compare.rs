@@ -9,9 +9,9 @@ use crate::common::{config, plant, TempDir};
 
 fn drive(step: u64) -> DriveSample {
     let mut d = DriveSample { header: Header::new(SenderId::DriveFL, 1, step, step as f64 * 1e-3), ..Default::default() };
-    d.link_torque_nm = (step as f64 * 0.01).sin() * 50.0;
+    d.period.link_torque_nm = (step as f64 * 0.01).sin() * 50.0;
     d.limit_flags = (step % 7) as u32;
-    d.i_q_a = step as f64 * 0.5;
+    d.period.i_q_a = step as f64 * 0.5;
     d
 }
 
@@ -74,15 +74,15 @@ fn negative_zero_and_a_bool_are_differences() {
     let tmp = TempDir::new("cmp-zero");
     let (a, b, c) = (tmp.path().join("a"), tmp.path().join("b"), tmp.path().join("c"));
     write(&a, |_, p, _| {
-        p.brake = 0.0;
+        p.chassis.brake = 0.0;
         true
     });
     write(&b, |step, p, _| {
-        p.brake = if step == 5 { -0.0 } else { 0.0 };
+        p.chassis.brake = if step == 5 { -0.0 } else { 0.0 };
         true
     });
     write(&c, |step, p, d| {
-        p.brake = 0.0;
+        p.chassis.brake = 0.0;
         if step == 600 {
             d.limit_flags ^= savgs_ipc_types::limit::POWER;
         }

@@ -98,7 +98,7 @@ fn segments_open_in_pyarrow_pandas_and_polars() {
     // The step column carries min/max statistics (for step-range pushdown).
     assert_eq!(v["step_stats"], serde_json::json!([0, 999]));
     let want_steps: Vec<u64> = (0..2000).collect();
-    let want_bits: Vec<u64> = want_steps.iter().map(|s| plant(*s).pitch_rad.to_bits()).collect();
+    let want_bits: Vec<u64> = want_steps.iter().map(|s| plant(*s).chassis.pitch_rad.to_bits()).collect();
     for reader in ["pyarrow", "pandas", "polars"] {
         let r = &v[reader];
         if r.is_null() {

@@ -89,7 +89,7 @@ fn plant_samples_round_trip_by_column_name() {
     for step in 0..2100u64 {
         let p = plant(step);
         let i = step as usize;
-        assert_eq!(pitch[i].to_bits(), p.pitch_rad.to_bits());
+        assert_eq!(pitch[i].to_bits(), p.chassis.pitch_rad.to_bits());
         assert_eq!(angle_rl[i].to_bits(), p.link_angle_rad[2].to_bits());
         assert_eq!(drive_fr[i], p.link_drive[1]);
     }

@@ -3,7 +3,7 @@
 use crate::protocol::DriveModel;
 use savgs_config::maneuver::ActuatorEnvelope;
 use savgs_config::{Corner, Preset};
-use savgs_drive::{DriveEnergy, DriveInput, DriveOutput};
+use savgs_drive::{DriveInput, DriveOutput};
 use savgs_ipc_types::{DriveSample, PlantSample};
 
 /// The drive's input for the period starting at plant sample `plant`:
@@ -16,7 +16,7 @@ pub fn drive_input(plant: &PlantSample, corner: Corner, reference_rad: Option<f6
         link_speed_rad_s: plant.link_speed_rad_s[c],
         link_accel_rad_s2: plant.link_accel_rad_s2[c],
         reference_rad,
-        ax_mps2: plant.ax_mps2,
+        ax_mps2: plant.chassis.ax_mps2,
         envelope,
     }
 }
@@ -24,80 +24,8 @@ pub fn drive_input(plant: &PlantSample, corner: Corner, reference_rad: Option<f6
 /// The drive's output as a sample body; the exchange adds the header,
 /// corner and reference with [`crate::protocol::finish_drive_sample`].
 pub fn drive_sample(out: &DriveOutput) -> DriveSample {
-    let DriveOutput {
-        link_torque_nm,
-        reference_used_rad,
-        i_d_a,
-        i_q_a,
-        i_dm_a,
-        i_qm_a,
-        v_d_v,
-        v_q_v,
-        modulation,
-        dc_power_w,
-        bridge_loss_w,
-        copper_loss_w,
-        core_loss_w,
-        stray_loss_w,
-        mechanical_loss_w,
-        gearbox_loss_w,
-        rotor_speed_rad_s,
-        limits,
-        energy,
-        modulation_max,
-        link_power_w,
-        i_qm_ref_a,
-        current_limit_a,
-        link_torque_limit_nm,
-    } = *out;
-    let DriveEnergy {
-        dc_in_j,
-        link_work_out_j,
-        bridge_loss_j,
-        copper_loss_j,
-        core_loss_j,
-        stray_loss_j,
-        mechanical_loss_j,
-        gearbox_loss_j,
-        magnetic_j,
-        error_j,
-    } = energy;
-    DriveSample {
-        limit_flags: limits.0,
-        link_torque_nm,
-        reference_used_rad,
-        i_d_a,
-        i_q_a,
-        i_dm_a,
-        i_qm_a,
-        v_d_v,
-        v_q_v,
-        modulation,
-        dc_power_w,
-        bridge_loss_w,
-        copper_loss_w,
-        core_loss_w,
-        stray_loss_w,
-        mechanical_loss_w,
-        gearbox_loss_w,
-        rotor_speed_rad_s,
-        energy_dc_in_j: dc_in_j,
-        energy_link_work_out_j: link_work_out_j,
-        energy_bridge_loss_j: bridge_loss_j,
-        energy_copper_loss_j: copper_loss_j,
-        energy_core_loss_j: core_loss_j,
-        energy_stray_loss_j: stray_loss_j,
-        energy_mechanical_loss_j: mechanical_loss_j,
-        energy_gearbox_loss_j: gearbox_loss_j,
-        energy_magnetic_j: magnetic_j,
-        energy_error_j: error_j,
-        modulation_max,
-        link_power_w,
-        i_qm_ref_a,
-        current_limit_a,
-        link_torque_limit_nm,
-        ..DriveSample::default()
-    }
+    let DriveOutput { limits, period } = *out;
+    DriveSample { limit_flags: limits.0, period, ..DriveSample::default() }
 }
 
 /// `savgs_drive::Drive` as the shell's drive model.

@@ -3,47 +3,15 @@
 
 use crate::protocol::PlantModel;
 use savgs_ipc_types::{PlantSample, LINK_LOCKED, LINK_TORQUE, LINK_UNPOWERED};
-use savgs_plant::{CornerOutput, LinkDrive, PlantEnergy, PlantInput, PlantOutput};
+use savgs_plant::{CornerOutput, LinkDrive, PlantInput, PlantOutput};
 
 /// The plant's output as a sample: header step and time from the output,
-/// every field copied. The exchange then adds sender, incarnation, the links
-/// and the reference flag with [`crate::protocol::finish_plant_sample`].
+/// the chassis state and energy ledger copied whole, each corner's outputs
+/// into the per-corner arrays. The exchange then adds sender, incarnation,
+/// the links and the reference flag with [`crate::protocol::finish_plant_sample`].
 pub fn plant_sample(out: &PlantOutput) -> PlantSample {
-    let PlantOutput {
-        step,
-        t_s,
-        speed_mps,
-        speed_ref_mps,
-        ax_mps2,
-        pitch_rad,
-        pitch_rate_rad_s,
-        roll_rad,
-        heave_m,
-        clearance_front_m,
-        clearance_rear_m,
-        clearance_front_axle_m,
-        clearance_rear_axle_m,
-        throttle,
-        brake,
-        corners,
-        energy,
-    } = *out;
-    let mut s = PlantSample {
-        speed_mps,
-        speed_ref_mps,
-        ax_mps2,
-        pitch_rad,
-        pitch_rate_rad_s,
-        roll_rad,
-        heave_m,
-        clearance_front_m,
-        clearance_rear_m,
-        clearance_front_axle_m,
-        clearance_rear_axle_m,
-        throttle,
-        brake,
-        ..PlantSample::default()
-    };
+    let PlantOutput { step, t_s, chassis, corners, energy } = *out;
+    let mut s = PlantSample { chassis, energy, ..PlantSample::default() };
     s.header.step = step;
     s.header.sim_time_s = t_s;
     for (c, corner) in corners.iter().enumerate() {
@@ -72,38 +40,6 @@ pub fn plant_sample(out: &PlantOutput) -> PlantSample {
         s.installation_ratio[c] = installation_ratio;
         s.link_port_work_j[c] = link_port_work_j;
     }
-    let PlantEnergy {
-        engine_in_j,
-        link_port_in_j,
-        aero_out_j,
-        tire_slip_out_j,
-        strut_damper_out_j,
-        tire_radial_damping_out_j,
-        differential_out_j,
-        brakes_out_j,
-        unpowered_link_friction_out_j,
-        tire_rolling_out_j,
-        link_lock_out_j,
-        kinetic_j,
-        gravitational_j,
-        spring_j,
-        error_j,
-    } = energy;
-    s.energy_engine_in_j = engine_in_j;
-    s.energy_link_port_in_j = link_port_in_j;
-    s.energy_aero_out_j = aero_out_j;
-    s.energy_tire_slip_out_j = tire_slip_out_j;
-    s.energy_strut_damper_out_j = strut_damper_out_j;
-    s.energy_tire_radial_damping_out_j = tire_radial_damping_out_j;
-    s.energy_differential_out_j = differential_out_j;
-    s.energy_brakes_out_j = brakes_out_j;
-    s.energy_unpowered_link_friction_out_j = unpowered_link_friction_out_j;
-    s.energy_tire_rolling_out_j = tire_rolling_out_j;
-    s.energy_link_lock_out_j = link_lock_out_j;
-    s.energy_kinetic_j = kinetic_j;
-    s.energy_gravitational_j = gravitational_j;
-    s.energy_spring_j = spring_j;
-    s.energy_error_j = error_j;
     s
 }
 

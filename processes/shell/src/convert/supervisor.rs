@@ -7,9 +7,9 @@ use savgs_supervisor::{SupervisorInput, SupervisorOutput};
 /// The supervisor's input from a plant sample.
 pub fn supervisor_input(plant: &PlantSample) -> SupervisorInput {
     SupervisorInput {
-        pitch_rad: plant.pitch_rad,
-        pitch_rate_rad_s: plant.pitch_rate_rad_s,
-        ax_mps2: plant.ax_mps2,
+        pitch_rad: plant.chassis.pitch_rad,
+        pitch_rate_rad_s: plant.chassis.pitch_rate_rad_s,
+        ax_mps2: plant.chassis.ax_mps2,
         link_angle_rad: plant.link_angle_rad,
     }
 }
