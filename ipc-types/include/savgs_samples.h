@@ -41,9 +41,9 @@ extern "C" {
 #define SAVGS_LIMIT_CURRENT 1u
 /* Sat B2: gearbox torque limit (22b). */
 #define SAVGS_LIMIT_TORQUE 2u
-/* Speed-limit feedback (23) non-zero. */
+/* Speed-limit feedback g(M, w) (23) non-zero. */
 #define SAVGS_LIMIT_SPEED 4u
-/* Modulation circle m <= 1 (24). */
+/* Sat C1/C2: modulation circle m <= 1 (24). */
 #define SAVGS_LIMIT_VOLTAGE 8u
 /* V_max reduced by the power limit (25). */
 #define SAVGS_LIMIT_POWER 16u

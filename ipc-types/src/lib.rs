@@ -323,8 +323,8 @@ sample! {
     }
 }
 
-/// `DriveSample::limit_flags` bits, the same as `savgs_drive::LimitFlags`
-/// (a test of savgs-shell checks they agree).
+/// `DriveSample::limit_flags` bits, and those of `savgs_drive::LimitFlags`
+/// (which the drive library re-exports as `savgs_drive::limit`).
 pub mod limit {
     constants! {
         /// `DriveSample::limit_flags` bits.
@@ -333,9 +333,9 @@ pub mod limit {
             pub const CURRENT: u32 = 1 << 0;
             /// Sat B2: gearbox torque limit (22b).
             pub const TORQUE: u32 = 1 << 1;
-            /// Speed-limit feedback (23) non-zero.
+            /// Speed-limit feedback g(M, w) (23) non-zero.
             pub const SPEED: u32 = 1 << 2;
-            /// Modulation circle m <= 1 (24).
+            /// Sat C1/C2: modulation circle m <= 1 (24).
             pub const VOLTAGE: u32 = 1 << 3;
             /// V_max reduced by the power limit (25).
             pub const POWER: u32 = 1 << 4;

@@ -36,9 +36,9 @@ LINK_UNPOWERED = 2
 LIMIT_CURRENT = 1
 # Sat B2: gearbox torque limit (22b).
 LIMIT_TORQUE = 2
-# Speed-limit feedback (23) non-zero.
+# Speed-limit feedback g(M, w) (23) non-zero.
 LIMIT_SPEED = 4
-# Modulation circle m <= 1 (24).
+# Sat C1/C2: modulation circle m <= 1 (24).
 LIMIT_VOLTAGE = 8
 # V_max reduced by the power limit (25).
 LIMIT_POWER = 16

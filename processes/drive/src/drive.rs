@@ -14,7 +14,7 @@
 use crate::bridge::{modulation_circle, Bridge};
 use crate::energy::{Ledger, Powers};
 use crate::gearbox::Gearbox;
-use crate::io::{DriveInput, DriveOutput, DrivePeriod, LimitFlags};
+use crate::io::{limit, DriveInput, DriveOutput, DrivePeriod, LimitFlags};
 use crate::limits::{self, CurrentBounds, Envelope, Limits};
 use crate::pid::{CurrentPi, PositionPid};
 use crate::pmsm::{Currents, Pmsm};
@@ -236,7 +236,7 @@ impl Drive {
                 let err = if input.link_angle_rad.is_finite() { r - input.link_angle_rad } else { 0.0 };
                 let o = self.b.step(err, w0, bounds.lo, bounds.hi, dt);
                 if o.held {
-                    flags |= LimitFlags::B_WINDUP;
+                    flags |= limit::B_WINDUP;
                 }
                 // Zero-d-axis control.
                 (r, 0.0, o.raw)
@@ -246,7 +246,7 @@ impl Drive {
         let i_qm3 = bounds.clamp(i_qm1);
         if i_qm1 > bounds.hi || i_qm1 < bounds.lo {
             let torque = if i_qm1 > bounds.hi { bounds.hi_is_torque } else { bounds.lo_is_torque };
-            flags |= if torque { LimitFlags::TORQUE } else { LimitFlags::CURRENT };
+            flags |= if torque { limit::TORQUE } else { limit::CURRENT };
         }
         // Speed-limit feedback (23), after the saturations as in Fig. 11,
         // then bounded again so that it can never push past Sat B1/B2. It
@@ -259,7 +259,7 @@ impl Drive {
         let generating = self.limits.generating_limit(w0, w_r0 * i_qm3 < 0.0, load_nm);
         let g_fb = self.limits.speed_feedback(w_r1, generating);
         if g_fb != 0.0 {
-            flags |= LimitFlags::SPEED;
+            flags |= limit::SPEED;
         }
         let i_qm_ref = bounds.clamp(i_qm3 - g_fb);
 
@@ -289,7 +289,7 @@ impl Drive {
         let w_r = g * w_link;
         let vl = self.bridge.v_max(self.i_q_meas, self.drawing);
         if vl.power_limited {
-            p.flags |= LimitFlags::POWER;
+            p.flags |= limit::POWER;
         }
         // K_e from the electromagnetic power mode at the substep start.
         let k_e = self.pmsm.back_emf_constant(self.gbx.power_mode(w_r * self.pmsm.em_torque(self.x.i_qm)));
@@ -325,7 +325,7 @@ impl Drive {
         self.c2.integrate(e_q, mq_raw, sat, h);
         self.c2.integral -= self.c1.ki * excess * h;
         if sat {
-            p.flags |= LimitFlags::VOLTAGE;
+            p.flags |= limit::VOLTAGE;
         }
         let v_max = vl.v_max;
         let (v_d, v_q) = (v_max * m_d, v_max * m_q);

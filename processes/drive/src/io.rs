@@ -19,24 +19,16 @@ pub struct DriveInput {
     pub envelope: ActuatorEnvelope,
 }
 
-/// Which limits were active at any substep of the period (bit set).
+pub use savgs_ipc_types::limit;
+
+/// Which limits were active at any substep of the period: a set of the
+/// [`limit`] bits (Sat B1 (22a), Sat B2 (22b), the speed feedback (23), the
+/// modulation circle (24), the power limit (25), B's anti-windup), which the
+/// drive's sample carries as its `limit_flags`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub struct LimitFlags(pub u32);
 
 impl LimitFlags {
-    /// Sat B1: current magnitude limit (22a).
-    pub const CURRENT: u32 = 1 << 0;
-    /// Sat B2: gearbox torque limit (22b).
-    pub const TORQUE: u32 = 1 << 1;
-    /// Speed-limit feedback g(M, w) (23) non-zero.
-    pub const SPEED: u32 = 1 << 2;
-    /// Sat C1/C2: modulation circle m <= 1 (24).
-    pub const VOLTAGE: u32 = 1 << 3;
-    /// V_max reduced by the power limit (25).
-    pub const POWER: u32 = 1 << 4;
-    /// Anti-windup of B held its integrator.
-    pub const B_WINDUP: u32 = 1 << 5;
-
     pub fn has(self, flag: u32) -> bool {
         self.0 & flag != 0
     }
@@ -49,6 +41,8 @@ pub use savgs_ipc_types::{DriveEnergy, DrivePeriod};
 /// savgs-ipc-types, with the link torque for the plant and the energy ledger).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct DriveOutput {
+    /// Limits active at any substep of the period.
     pub limits: LimitFlags,
+    /// The period's link torque, states, losses and energy ledger.
     pub period: DrivePeriod,
 }

@@ -52,5 +52,5 @@ pub mod pmsm;
 pub mod reference;
 
 pub use drive::{Drive, DriveError, SubstepSample, MAX_SUBSTEPS};
-pub use io::{DriveEnergy, DriveInput, DriveOutput, DrivePeriod, LimitFlags};
+pub use io::{limit, DriveEnergy, DriveInput, DriveOutput, DrivePeriod, LimitFlags};
 pub use maps::{actuator_maps, ActuatorMaps};

@@ -138,7 +138,7 @@ fn links_and_plant_input() {
 fn drive_output_lands_in_one_column_each() {
     let mut d = Distinct(0.0);
     let out = DriveOutput {
-        limits: LimitFlags(LimitFlags::VOLTAGE | LimitFlags::B_WINDUP),
+        limits: LimitFlags(limit::VOLTAGE | limit::B_WINDUP),
         period: DrivePeriod {
             link_torque_nm: d.next(),
             reference_used_rad: d.next(),
@@ -193,16 +193,6 @@ fn drive_output_lands_in_one_column_each() {
     assert_eq!(s.header.sim_time_s, 0.042);
     assert_eq!(s.period.energy.magnetic_j, out.period.energy.magnetic_j);
     assert_eq!(s.period.link_torque_limit_nm, out.period.link_torque_limit_nm);
-}
-
-#[test]
-fn limit_bits_agree_with_the_drive_library() {
-    assert_eq!(limit::CURRENT, LimitFlags::CURRENT);
-    assert_eq!(limit::TORQUE, LimitFlags::TORQUE);
-    assert_eq!(limit::SPEED, LimitFlags::SPEED);
-    assert_eq!(limit::VOLTAGE, LimitFlags::VOLTAGE);
-    assert_eq!(limit::POWER, LimitFlags::POWER);
-    assert_eq!(limit::B_WINDUP, LimitFlags::B_WINDUP);
 }
 
 #[test]

@@ -4,7 +4,7 @@ use crate::common::{preset, Bench};
 use savgs_config::actuator::GeneratingLimitMode;
 use savgs_config::maneuver::ActuatorEnvelope;
 use savgs_config::{Corner, Preset};
-use savgs_drive::{Drive, LimitFlags};
+use savgs_drive::{limit, Drive};
 
 /// Torque mode with `i_qm` against (or with) an external torque pushing the
 /// link; returns (max link speed, mean DC power over the last 100 periods).
@@ -22,7 +22,7 @@ fn back_driven_with(p: &Preset, i_qm: f64, ext_nm: f64) -> (f64, f64, bool) {
     for k in 0..n {
         let input = bench.input(None, 0.0, ActuatorEnvelope::Continuous);
         let out = drive.step_current(&input, 0.0, i_qm);
-        speed_flag |= out.limits.has(LimitFlags::SPEED);
+        speed_flag |= out.limits.has(limit::SPEED);
         bench.advance(&out, dt);
         w_max = w_max.max(bench.omega);
         if k >= n - 100 {

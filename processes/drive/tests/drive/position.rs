@@ -4,7 +4,7 @@
 use crate::common::{preset, Bench};
 use savgs_config::maneuver::ActuatorEnvelope;
 use savgs_config::Corner;
-use savgs_drive::{Drive, LimitFlags};
+use savgs_drive::{limit, Drive};
 
 struct Run {
     max_torque: f64,
@@ -27,7 +27,7 @@ fn run(steps: &[f64], hold: f64, k: f64, ax: f64, envelope: ActuatorEnvelope) ->
             let out = drive.step(&bench.input(Some(target), ax, envelope));
             assert!(out.period.link_torque_nm.is_finite());
             r.max_torque = r.max_torque.max(out.period.link_torque_nm.abs());
-            r.torque_limited |= out.limits.has(LimitFlags::TORQUE);
+            r.torque_limited |= out.limits.has(limit::TORQUE);
             bench.advance(&out, dt);
             r.max_speed = r.max_speed.max(bench.omega.abs());
         }

@@ -3,7 +3,7 @@
 use crate::common::{preset, Bench};
 use savgs_config::maneuver::ActuatorEnvelope;
 use savgs_config::Corner;
-use savgs_drive::{Drive, LimitFlags};
+use savgs_drive::{limit, Drive};
 
 #[test]
 fn dc_power_stays_within_the_soft_limit_and_m_within_the_circle_at_every_substep() {
@@ -27,7 +27,7 @@ fn dc_power_stays_within_the_soft_limit_and_m_within_the_circle_at_every_substep
             assert!(out.period.modulation_max <= 1.0 + 1e-12);
             p_hi = p_hi.max(out.period.dc_power_w);
             p_lo = p_lo.min(out.period.dc_power_w);
-            if out.limits.has(LimitFlags::POWER) {
+            if out.limits.has(limit::POWER) {
                 limited += 1;
                 // What the torque reference would need at this speed.
                 demand = demand.max(out.period.link_torque_limit_nm * bench.omega.abs());
