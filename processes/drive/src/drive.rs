@@ -14,7 +14,7 @@
 use crate::bridge::{modulation_circle, Bridge};
 use crate::energy::{Ledger, Powers};
 use crate::gearbox::Gearbox;
-use crate::io::{DriveInput, DriveOutput, LimitFlags};
+use crate::io::{limit, DriveInput, DriveOutput, DrivePeriod, LimitFlags};
 use crate::limits::{self, CurrentBounds, Envelope, Limits};
 use crate::pid::{CurrentPi, PositionPid};
 use crate::pmsm::{Currents, Pmsm};
@@ -236,7 +236,7 @@ impl Drive {
                 let err = if input.link_angle_rad.is_finite() { r - input.link_angle_rad } else { 0.0 };
                 let o = self.b.step(err, w0, bounds.lo, bounds.hi, dt);
                 if o.held {
-                    flags |= LimitFlags::B_WINDUP;
+                    flags |= limit::B_WINDUP;
                 }
                 // Zero-d-axis control.
                 (r, 0.0, o.raw)
@@ -246,7 +246,7 @@ impl Drive {
         let i_qm3 = bounds.clamp(i_qm1);
         if i_qm1 > bounds.hi || i_qm1 < bounds.lo {
             let torque = if i_qm1 > bounds.hi { bounds.hi_is_torque } else { bounds.lo_is_torque };
-            flags |= if torque { LimitFlags::TORQUE } else { LimitFlags::CURRENT };
+            flags |= if torque { limit::TORQUE } else { limit::CURRENT };
         }
         // Speed-limit feedback (23), after the saturations as in Fig. 11,
         // then bounded again so that it can never push past Sat B1/B2. It
@@ -259,7 +259,7 @@ impl Drive {
         let generating = self.limits.generating_limit(w0, w_r0 * i_qm3 < 0.0, load_nm);
         let g_fb = self.limits.speed_feedback(w_r1, generating);
         if g_fb != 0.0 {
-            flags |= LimitFlags::SPEED;
+            flags |= limit::SPEED;
         }
         let i_qm_ref = bounds.clamp(i_qm3 - g_fb);
 
@@ -289,7 +289,7 @@ impl Drive {
         let w_r = g * w_link;
         let vl = self.bridge.v_max(self.i_q_meas, self.drawing);
         if vl.power_limited {
-            p.flags |= LimitFlags::POWER;
+            p.flags |= limit::POWER;
         }
         // K_e from the electromagnetic power mode at the substep start.
         let k_e = self.pmsm.back_emf_constant(self.gbx.power_mode(w_r * self.pmsm.em_torque(self.x.i_qm)));
@@ -325,7 +325,7 @@ impl Drive {
         self.c2.integrate(e_q, mq_raw, sat, h);
         self.c2.integral -= self.c1.ki * excess * h;
         if sat {
-            p.flags |= LimitFlags::VOLTAGE;
+            p.flags |= limit::VOLTAGE;
         }
         let v_max = vl.v_max;
         let (v_d, v_q) = (v_max * m_d, v_max * m_q);
@@ -385,30 +385,32 @@ impl Drive {
         let (i_d, i_q) = self.pmsm.terminal_currents(self.x, di_dm, di_qm, w_r1, k_e);
         self.last_link_torque = p.torque_sum * self.h / dt;
         DriveOutput {
-            link_torque_nm: self.last_link_torque,
-            reference_used_rad: reference_used,
-            i_d_a: i_d,
-            i_q_a: i_q,
-            i_dm_a: self.x.i_dm,
-            i_qm_a: self.x.i_qm,
-            v_d_v: v_d,
-            v_q_v: v_q,
-            modulation: m2.sqrt(),
-            dc_power_w: mean.dc,
-            bridge_loss_w: mean.bridge,
-            copper_loss_w: mean.copper,
-            core_loss_w: mean.core,
-            stray_loss_w: mean.stray,
-            mechanical_loss_w: mean.mechanical,
-            gearbox_loss_w: mean.gearbox,
-            rotor_speed_rad_s: w_r1,
             limits: LimitFlags(flags),
-            energy: self.ledger.energy(),
-            modulation_max: m2_max.sqrt(),
-            link_power_w: mean.link,
-            i_qm_ref_a: i_qm_ref,
-            current_limit_a: env.i_max,
-            link_torque_limit_nm: env.t_lss_max,
+            period: DrivePeriod {
+                link_torque_nm: self.last_link_torque,
+                reference_used_rad: reference_used,
+                i_d_a: i_d,
+                i_q_a: i_q,
+                i_dm_a: self.x.i_dm,
+                i_qm_a: self.x.i_qm,
+                v_d_v: v_d,
+                v_q_v: v_q,
+                modulation: m2.sqrt(),
+                dc_power_w: mean.dc,
+                bridge_loss_w: mean.bridge,
+                copper_loss_w: mean.copper,
+                core_loss_w: mean.core,
+                stray_loss_w: mean.stray,
+                mechanical_loss_w: mean.mechanical,
+                gearbox_loss_w: mean.gearbox,
+                rotor_speed_rad_s: w_r1,
+                energy: self.ledger.energy(),
+                modulation_max: m2_max.sqrt(),
+                link_power_w: mean.link,
+                i_qm_ref_a: i_qm_ref,
+                current_limit_a: env.i_max,
+                link_torque_limit_nm: env.t_lss_max,
+            },
         }
     }
 }

@@ -251,7 +251,7 @@ impl PlantExchange {
         let inc = s.header.incarnation;
         if corner < 4 && s.header.step == self.step && s.corner as usize == corner && self.src[corner].accepts(inc) {
             self.src[corner] = Source::Active(inc);
-            self.got[corner] = Some((s.link_torque_nm, inc));
+            self.got[corner] = Some((s.period.link_torque_nm, inc));
         } else {
             st.stale_samples += 1;
         }

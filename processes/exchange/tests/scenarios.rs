@@ -29,7 +29,7 @@ fn drive(step: u64, corner: usize, incarnation: u32, torque: f64) -> DriveSample
     s.header.step = step;
     s.header.incarnation = incarnation;
     s.corner = corner as u32;
-    s.link_torque_nm = torque;
+    s.period.link_torque_nm = torque;
     s
 }
 

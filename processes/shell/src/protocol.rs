@@ -10,7 +10,7 @@ use crate::convert::plant::link_code;
 /// The schedule and the reference line are the exchange core's
 /// (savgs-exchange), shared with the in-process runner.
 pub use savgs_exchange::{initial_links, ReferenceLine, SimFault, REFERENCE_RING};
-use savgs_ipc_types::{DriveSample, PlantSample, ReferenceSample};
+use savgs_ipc_types::{DrivePeriod, DriveSample, PlantSample, ReferenceSample};
 use savgs_plant::LinkDrive;
 
 /// Fills what the exchange adds to a plant sample: the header's sender and
@@ -119,11 +119,12 @@ impl NullDrive {
 
 impl DriveModel for NullDrive {
     fn step(&mut self, plant: &PlantSample, reference: Option<f64>) -> Result<DriveSample, String> {
-        Ok(DriveSample {
+        let period = DrivePeriod {
             link_torque_nm: NullDrive::torque(plant.header.step, self.corner),
             reference_used_rad: reference.unwrap_or(0.0),
-            ..DriveSample::default()
-        })
+            ..DrivePeriod::default()
+        };
+        Ok(DriveSample { period, ..DriveSample::default() })
     }
 }
 
