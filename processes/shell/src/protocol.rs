@@ -7,131 +7,11 @@
 //! ([`crate::convert::plant::link_code`]).
 
 use crate::convert::plant::link_code;
-use savgs_config::Suspension;
-use savgs_ipc_types::{DriveSample, PlantSample, ReferenceSample, SenderId};
+/// The schedule and the reference line are the exchange core's
+/// (savgs-exchange), shared with the in-process runner.
+pub use savgs_exchange::{initial_links, ReferenceLine, SimFault, REFERENCE_RING};
+use savgs_ipc_types::{DrivePeriod, DriveSample, PlantSample, ReferenceSample};
 use savgs_plant::LinkDrive;
-
-/// A fault scheduled in simulated time (lock-step `savgs fault
-/// --restart-after`, and its in-process replay): `target` answers up to
-/// `last_answer_step`; it is silent (a drive's corner unpowered, or no
-/// valid reference) from the next step on, and its next incarnation serves
-/// from `rejoin_step` (None: never again). The plant holds the exchange in
-/// wall-clock time, costing no simulated time, until the target is gone
-/// after its last answer and until the next incarnation is ready at the
-/// rejoin step, so that the schedule never depends on how long the kill or
-/// the restart took.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub struct SimFault {
-    /// A drive or the supervisor.
-    pub target: SenderId,
-    pub last_answer_step: u64,
-    /// > last_answer_step + 1 (at least one silent step).
-    pub rejoin_step: Option<u64>,
-}
-
-impl SimFault {
-    /// True at the steps the target does not serve.
-    pub fn silent(&self, k: u64) -> bool {
-        k > self.last_answer_step && self.rejoin_step.is_none_or(|j| k < j)
-    }
-
-    /// The command-line form: `TARGET:LAST:REJOIN`, TARGET one of fl fr rl
-    /// rr supervisor, REJOIN a step or `none`.
-    pub fn to_arg(&self) -> String {
-        let target = match self.target.corner_index() {
-            Some(c) => savgs_config::Corner::ALL[c].name().to_ascii_lowercase(),
-            None => "supervisor".into(),
-        };
-        let rejoin = self.rejoin_step.map_or("none".to_string(), |j| j.to_string());
-        format!("{target}:{}:{rejoin}", self.last_answer_step)
-    }
-
-    /// The inverse of [`SimFault::to_arg`].
-    pub fn parse(s: &str) -> Result<SimFault, String> {
-        let parts: Vec<&str> = s.split(':').collect();
-        let [target, last, rejoin] = parts[..] else {
-            return Err(format!("`{s}`: expected TARGET:LAST_ANSWER_STEP:REJOIN_STEP (e.g. fl:10500:10601 or rl:3000:none)"));
-        };
-        let target = if target.eq_ignore_ascii_case("supervisor") {
-            SenderId::Supervisor
-        } else {
-            savgs_config::Corner::parse(target)
-                .and_then(|c| SenderId::drive(c as usize))
-                .ok_or_else(|| format!("`{s}`: target `{target}` is not fl, fr, rl, rr or supervisor"))?
-        };
-        let last: u64 = last.parse().map_err(|_| format!("`{s}`: `{last}` is not a step"))?;
-        let rejoin_step = match rejoin {
-            "none" => None,
-            j => Some(j.parse::<u64>().map_err(|_| format!("`{s}`: `{j}` is not a step or `none`"))?),
-        };
-        if rejoin_step.is_some_and(|j| j < last + 2) {
-            return Err(format!("`{s}`: the rejoin step must come at least two steps after the last answer (one silent step)"));
-        }
-        Ok(SimFault { target, last_answer_step: last, rejoin_step })
-    }
-}
-
-/// The links at the start: Locked for the passive car, else a zero torque
-/// (no period has been driven yet). This is what PlantSample(0) records.
-pub fn initial_links(case: Suspension) -> [LinkDrive; 4] {
-    if case.is_active() {
-        [LinkDrive::Torque(0.0); 4]
-    } else {
-        [LinkDrive::Locked; 4]
-    }
-}
-
-/// Steps kept by a [`ReferenceLine`] (>= supervisor_delay_steps + 1, whose
-/// config maximum is 100).
-pub const REFERENCE_RING: usize = 128;
-
-/// The references the supervisor produced, by plant step, and the rule that
-/// gives a drive its reference for step k: the reference of step k - d
-/// (d = `supervisor_delay_steps`), `Some(0.0)` for k < d, `None` if that
-/// reference was lost (the drive then ramps to 0).
-#[derive(Debug, Clone)]
-pub struct ReferenceLine {
-    delay: u64,
-    ring: [Option<ReferenceSample>; REFERENCE_RING],
-}
-
-impl ReferenceLine {
-    pub fn new(delay_steps: u32) -> ReferenceLine {
-        assert!((delay_steps as usize) < REFERENCE_RING, "supervisor_delay_steps must be < {REFERENCE_RING}");
-        ReferenceLine { delay: delay_steps as u64, ring: [None; REFERENCE_RING] }
-    }
-
-    pub fn delay(&self) -> u64 {
-        self.delay
-    }
-
-    /// Records the supervisor's sample (its `header.step` is the plant step it
-    /// was computed from).
-    pub fn push(&mut self, sample: ReferenceSample) {
-        self.ring[(sample.header.step % REFERENCE_RING as u64) as usize] = Some(sample);
-    }
-
-    /// The sample computed from plant step `step`, if still held.
-    pub fn get(&self, step: u64) -> Option<&ReferenceSample> {
-        self.ring[(step % REFERENCE_RING as u64) as usize].as_ref().filter(|s| s.header.step == step)
-    }
-
-    /// The plant step whose reference a drive uses at step `k`, or None for
-    /// k < d (the initial reference 0).
-    pub fn source_step(&self, k: u64) -> Option<u64> {
-        k.checked_sub(self.delay)
-    }
-
-    /// The reference of `corner` for step `k`; `valid` is false when the
-    /// reference of step k - d was declared lost (then None whatever is held).
-    pub fn reference_for(&self, k: u64, corner: usize, valid: bool) -> Option<f64> {
-        match self.source_step(k) {
-            None => Some(0.0),
-            Some(_) if !valid => None,
-            Some(j) => self.get(j).map(|s| s.reference_rad[corner]),
-        }
-    }
-}
 
 /// Fills what the exchange adds to a plant sample: the header's sender and
 /// incarnation, how each link was driven during the period that led to the
@@ -239,11 +119,12 @@ impl NullDrive {
 
 impl DriveModel for NullDrive {
     fn step(&mut self, plant: &PlantSample, reference: Option<f64>) -> Result<DriveSample, String> {
-        Ok(DriveSample {
+        let period = DrivePeriod {
             link_torque_nm: NullDrive::torque(plant.header.step, self.corner),
             reference_used_rad: reference.unwrap_or(0.0),
-            ..DriveSample::default()
-        })
+            ..DrivePeriod::default()
+        };
+        Ok(DriveSample { period, ..DriveSample::default() })
     }
 }
 
@@ -264,47 +145,5 @@ impl SupervisorModel for NullSupervisor {
             s.reference_rad[c] = NullSupervisor::reference(plant.header.step, c);
         }
         s
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    fn refsample(step: u64) -> ReferenceSample {
-        let mut s = ReferenceSample::default();
-        s.header.step = step;
-        s.reference_rad = [step as f64, 1.0, 2.0, 3.0];
-        s
-    }
-
-    #[test]
-    fn reference_line_delays_and_loses() {
-        let mut line = ReferenceLine::new(1);
-        assert_eq!(line.reference_for(0, 0, true), Some(0.0));
-        line.push(refsample(0));
-        assert_eq!(line.reference_for(1, 0, true), Some(0.0));
-        assert_eq!(line.reference_for(1, 3, true), Some(3.0));
-        assert_eq!(line.reference_for(1, 3, false), None);
-        assert_eq!(line.reference_for(2, 0, true), None, "step 1 never arrived");
-        line.push(refsample(1 + REFERENCE_RING as u64));
-        assert_eq!(line.get(1), None, "an overwritten slot is not step 1");
-        let line0 = ReferenceLine::new(0);
-        assert_eq!(line0.source_step(0), Some(0));
-    }
-
-    #[test]
-    fn sim_fault_round_trips_and_knows_its_silent_steps() {
-        for f in [
-            SimFault { target: SenderId::DriveRL, last_answer_step: 10500, rejoin_step: Some(10601) },
-            SimFault { target: SenderId::Supervisor, last_answer_step: 7, rejoin_step: None },
-        ] {
-            assert_eq!(SimFault::parse(&f.to_arg()), Ok(f));
-        }
-        let f = SimFault::parse("fl:10:13").expect("valid");
-        assert_eq!((10..=14).map(|k| f.silent(k)).collect::<Vec<_>>(), [false, true, true, false, false]);
-        assert!(SimFault::parse("fl:10:11").is_err(), "no silent step");
-        assert!(SimFault::parse("plant:10:none").is_err());
-        assert!(SimFault::parse("fl:10").is_err());
     }
 }
