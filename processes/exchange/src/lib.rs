@@ -25,5 +25,7 @@ pub mod plant;
 pub mod schedule;
 
 pub use follower::{FollowerQueue, Received};
-pub use plant::{slot_of, AnswerWait, Gate, Gone, Hold, Nanos, PlantExchange, PlantRules, Publish, Source, Timing, LOG_WINDOW, SUPERVISOR};
+pub use plant::{
+    late_answer_grace, slot_of, AnswerWait, Gate, Gone, Hold, Nanos, PlantExchange, PlantRules, Publish, Source, Timing, LOG_WINDOW, SUPERVISOR,
+};
 pub use schedule::{drive_reference, initial_links, ReferenceChoice, ReferenceLine, SimFault, REFERENCE_RING};

@@ -456,6 +456,20 @@ impl PlantExchange {
     }
 }
 
+/// Real time: how long past the period's end the plant still takes the
+/// answers of the period that are not in, when the period was short for
+/// them: the sample went out `published_late` after its scheduled time (the
+/// plant's previous step or a stall of its CPU ate into the period), and
+/// the plant woke `wake_late` after the period's end (its CPU, which the
+/// drives and the supervisor share under the one-CPU placement, did not run
+/// meanwhile). The answers get back that time, at most half a period, so
+/// that a stall of the machine does not cost a held torque; the schedule
+/// itself stays anchored (the next sample goes out that much later, as
+/// after any late wake-up).
+pub fn late_answer_grace(published_late: Nanos, wake_late: Nanos, period: Nanos) -> Nanos {
+    published_late.saturating_add(wake_late).min(period / 2)
+}
+
 /// Lock-step: the clock of one step's wait for its answers. Time during
 /// which the plant itself did not run (a wait that returned more than
 /// [`STALL_SLACK_NS`] later than asked: a VM stall) extends the deadlines,

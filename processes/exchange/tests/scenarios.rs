@@ -3,7 +3,9 @@
 //! process would see and checks what it decides.
 
 use savgs_config::Suspension;
-use savgs_exchange::{AnswerWait, Gate, Gone, Hold, Nanos, PlantExchange, PlantRules, SimFault, Source, Timing, LOG_WINDOW, SUPERVISOR};
+use savgs_exchange::{
+    late_answer_grace, AnswerWait, Gate, Gone, Hold, Nanos, PlantExchange, PlantRules, SimFault, Source, Timing, LOG_WINDOW, SUPERVISOR,
+};
 use savgs_ipc_types::{DriveSample, ProcessState, ReferenceSample, SenderId, StatusSample};
 use savgs_plant::LinkDrive;
 
@@ -343,4 +345,13 @@ fn the_real_time_watchdog_holds_the_torque_while_it_counts_then_loses_the_drive(
     }
     assert_eq!((x.source(1), st.lost_drive_samples[1], st.deadline_misses), (Source::Lost(1), 1, 2 + 4 * 3));
     assert_eq!(x.end()[1], LinkDrive::Unpowered);
+}
+
+#[test]
+fn a_real_time_period_cut_short_gives_its_answers_the_time_back_up_to_half_a_period() {
+    let period = 1_000_000;
+    assert_eq!(late_answer_grace(0, 0, period), 0, "a period on time: no grace");
+    assert_eq!(late_answer_grace(300_000, 100_000, period), 400_000);
+    assert_eq!(late_answer_grace(2_000_000, 0, period), period / 2, "never more than half a period");
+    assert_eq!(late_answer_grace(u64::MAX, u64::MAX, period), period / 2);
 }

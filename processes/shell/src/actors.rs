@@ -46,8 +46,8 @@ use crate::protocol::{finish_drive_sample, finish_plant_sample, finish_reference
 use crate::rt::{sleep_until, MonoNs};
 use savgs_config::Corner;
 use savgs_exchange::{
-    drive_reference, AnswerWait, FollowerQueue, Gate, Gone, Hold, Nanos, PlantExchange, PlantRules, Received, ReferenceChoice, SimFault, Timing,
-    REFERENCE_RING, SUPERVISOR,
+    drive_reference, late_answer_grace, AnswerWait, FollowerQueue, Gate, Gone, Hold, Nanos, PlantExchange, PlantRules, Received, ReferenceChoice,
+    SimFault, Timing, REFERENCE_RING, SUPERVISOR,
 };
 use savgs_ipc_types::{DriveSample, PlantSample, ProcessState, ReferenceSample, SenderId, StatusSample};
 use std::time::{Duration, Instant};
@@ -308,12 +308,17 @@ impl PlantLoop {
             self.wake.notify(event_id::SAMPLE).map_err(self.setup.ipc())?;
             let t_pub = Instant::now();
             if realtime {
+                let published_late = MonoNs::now().0.saturating_sub(t_next.0);
                 t_next = t_next + period;
                 sleep_until(t_next, || stop_requested().is_some());
                 // The next sample is published on this wake-up.
                 wake_late_ns = MonoNs::now().0.saturating_sub(t_next.0);
                 self.inbox.clear().map_err(self.setup.ipc())?;
                 self.collect(&mut x)?;
+                let grace = late_answer_grace(published_late, wake_late_ns, ns(period));
+                if x.pending() != 0 && grace > 0 {
+                    self.wait_late_answers(&mut x, t_next.0.saturating_add(grace))?;
+                }
                 if x.period_end(&mut self.status.status) {
                     // News for the orchestrator now, not at the next report.
                     self.status.publish().map_err(self.setup.ipc())?;
@@ -347,6 +352,20 @@ impl PlantLoop {
             }
         }
         Ok(Outcome::Finished)
+    }
+
+    /// Real time: takes the answers of the period that come in until `until`
+    /// (the grace of [`late_answer_grace`]), woken by each answer's
+    /// notification; never spins.
+    fn wait_late_answers(&mut self, x: &mut PlantExchange, until: Nanos) -> Result<(), ProcessError> {
+        loop {
+            let now = now_ns();
+            if x.pending() == 0 || now >= until {
+                return Ok(());
+            }
+            self.inbox.wait(Duration::from_nanos(until - now)).map_err(self.setup.ipc())?;
+            self.collect(x)?;
+        }
     }
 
     /// A stop request (Some), or the orchestrator's news of dead processes
