@@ -33,7 +33,9 @@
 //!
 //! Real-time (mode 2): the plant publishes at t0 + k * period
 //! (clock_nanosleep, TIMER_ABSTIME) and takes at t0 + (k+1) * period the
-//! samples of step k that are in; a missing drive sample holds the previous
+//! samples of step k that are in (after a period cut short by a late
+//! publication or wake-up, those that come within the grace the core's
+//! `late_answer_grace` gives back); a missing drive sample holds the previous
 //! torque and counts a deadline miss; a drive that misses for
 //! `realtime_watchdog_ms` (sim.toml), counted in periods the plant ran, is
 //! lost (Unpowered) as in lock-step, and a supervisor that misses as long
