@@ -43,8 +43,10 @@ SLICE_S = 0.05
 STATUS_EVERY = 100
 # How long a failing process keeps its status port open after reporting.
 FAIL_LINGER_S = 0.5
-# How long to wait for the orchestrator's hello.
-HELLO_WAIT_S = 5.0
+# How long to wait for the orchestrator's hello: as long as savgs waits for
+# this process to report ready (sim.startup_timeout_ms, 20 s by default); 5 s
+# was too short on a slow 2-vCPU host while other runs shared it.
+HELLO_WAIT_S = 20.0
 U64_MAX = (1 << 64) - 1
 
 
