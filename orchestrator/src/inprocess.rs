@@ -355,13 +355,7 @@ pub fn run(spec: &CaseSpec) -> Result<CaseOutcome, Error> {
                 // The target dies after its last answer; the orchestrator
                 // reports it gone.
                 Some(Hold::UntilGone { slot }) => {
-                    let mut news = Gone::default();
-                    if slot == SUPERVISOR {
-                        news.supervisor = incarnation[slot];
-                    } else {
-                        news.drives[slot] = incarnation[slot];
-                    }
-                    x.gone(&news, &mut st);
+                    x.gone(&Gone::one(slot, incarnation[slot]), &mut st);
                 }
                 // Its next incarnation starts from this step's sample, as a
                 // restarted process does (a drive bumpless, from the

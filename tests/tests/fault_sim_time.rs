@@ -26,6 +26,21 @@ fn simulated(j: &serde_json::Value) -> serde_json::Value {
     j
 }
 
+/// A lock-step fault (`what`, its fault.json and log) and its in-process
+/// replay: bit-identical logs, and the same simulated figures but for the
+/// process restarts and resets, which in process are none.
+fn assert_replayed((what, a, log_a): (&str, &serde_json::Value, &std::path::Path), (r, replay): (&serde_json::Value, &std::path::Path)) {
+    if let Err(d) = savgs_logger::compare_logs(log_a, replay) {
+        panic!("{what} and its in-process replay differ: {d}");
+    }
+    let (mut sa, mut sr) = (simulated(a), simulated(r));
+    for k in ["process_restarts", "processes_reset"] {
+        sa.as_object_mut().unwrap().remove(k);
+        sr.as_object_mut().unwrap().remove(k);
+    }
+    assert_eq!(sa, sr, "{what} and its in-process replay");
+}
+
 fn with(args: &[&str], more: &[&str]) -> Vec<String> {
     args.iter().chain(more).map(|s| s.to_string()).collect()
 }
@@ -74,15 +89,7 @@ fn a_lockstep_fault_in_simulated_time_is_reproducible_and_replayed_in_process() 
     // The in-process replay: the drive silent over the same steps, its next
     // incarnation built from the rejoin step's plant sample.
     let (r, replay) = savgs_fault(&dir, "replay", &strs(&with(&BRAKING, &["--mode", "in-process"])));
-    if let Err(d) = savgs_logger::compare_logs(&log_a, &replay) {
-        panic!("the lock-step fault and its in-process replay differ: {d}");
-    }
-    let (mut sa, mut sr) = (simulated(&a), simulated(&r));
-    for k in ["process_restarts", "processes_reset"] {
-        sa.as_object_mut().unwrap().remove(k);
-        sr.as_object_mut().unwrap().remove(k);
-    }
-    assert_eq!(sa, sr, "the lock-step fault and its in-process replay");
+    assert_replayed(("the lock-step fault", &a, &log_a), (&r, &replay));
     assert_clean(&before, "fault in simulated time");
 }
 
@@ -183,15 +190,7 @@ fn a_supervisor_fault_in_simulated_time_is_replayed_in_process_bit_for_bit() {
     let args = ["--target", "supervisor", "--at", "2", "--duration", "3", "--restart-after", "0.05", "--suspension", "savgs-offset"];
     let (a, log_a) = savgs_fault(&dir, "lockstep", &strs(&with(&args, &["--mode", "lockstep"])));
     let (r, replay) = savgs_fault(&dir, "replay", &strs(&with(&args, &["--mode", "in-process"])));
-    if let Err(d) = savgs_logger::compare_logs(&log_a, &replay) {
-        panic!("the lock-step supervisor fault and its in-process replay differ: {d}");
-    }
-    let (mut sa, mut sr) = (simulated(&a), simulated(&r));
-    for k in ["process_restarts", "processes_reset"] {
-        sa.as_object_mut().unwrap().remove(k);
-        sr.as_object_mut().unwrap().remove(k);
-    }
-    assert_eq!(sa, sr, "the lock-step supervisor fault and its in-process replay");
+    assert_replayed(("the lock-step supervisor fault", &a, &log_a), (&r, &replay));
     assert_eq!(a["lost_periods"].as_u64(), Some(50), "{a}");
     assert_eq!(a["process_restarts"].as_u64(), Some(1), "{a}");
     assert_clean(&before, "supervisor fault in simulated time");

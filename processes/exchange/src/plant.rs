@@ -116,6 +116,19 @@ pub struct Gone {
     pub supervisor: u32,
 }
 
+impl Gone {
+    /// The news that incarnation `incarnation` of the source `slot` died.
+    pub fn one(slot: usize, incarnation: u32) -> Gone {
+        let mut news = Gone::default();
+        if slot == SUPERVISOR {
+            news.supervisor = incarnation;
+        } else {
+            news.drives[slot] = incarnation;
+        }
+        news
+    }
+}
+
 /// What the lock-step plant does about the logger before publishing.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Gate {

@@ -283,6 +283,8 @@ impl PlantLoop {
         }
         self.status.set_state(ProcessState::Running).map_err(self.setup.ipc())?;
         let mut x = PlantExchange::new(self.rules());
+        // The faults' schedule, once: the holds are looked up every step.
+        let faults = x.rules().faults.clone();
         let mut sample = model.initial();
         if sample.header.step != 0 {
             return Err(ProcessError::Model { who, message: format!("initial state has step {}, not 0", sample.header.step) });
@@ -295,7 +297,7 @@ impl PlantLoop {
             x.begin(k);
             // Faults in simulated time: held here, before step k is
             // published, in wall-clock time only.
-            if let Some(o) = self.holds(&mut x)? {
+            if let Some(o) = self.holds(&mut x, &faults)? {
                 return Ok(o);
             }
             let p = x.publish();
@@ -384,9 +386,8 @@ impl PlantLoop {
 
     /// The holds of the faults in simulated time before the current step
     /// ([`Hold`]). Some on a stop.
-    fn holds(&mut self, x: &mut PlantExchange) -> Result<Option<Outcome>, ProcessError> {
-        let faults = x.rules().faults.clone();
-        for f in &faults {
+    fn holds(&mut self, x: &mut PlantExchange, faults: &[SimFault]) -> Result<Option<Outcome>, ProcessError> {
+        for f in faults {
             let held = match x.hold(f) {
                 None => None,
                 Some(Hold::UntilGone { .. }) => self.hold_until_gone(x, f)?,
