@@ -463,7 +463,7 @@ fn steal_since(start: Option<f64>) -> Option<f64> {
 /// The steps of a stream and its u64 columns `cols`, from one read of the stream.
 pub(crate) fn read_u64<const N: usize>(log: &Path, stream: &str, cols: [&str; N]) -> Result<(Vec<u64>, [Vec<u64>; N]), Error> {
     let err = |message: String| Error::Log { path: log.to_path_buf(), message };
-    let t = savgs_logger::read_stream(log, stream).map_err(|e| err(format!("{stream}: {e}")))?;
+    let t = savgs_logger::read_columns(log, stream, &cols).map_err(|e| err(format!("{stream}: {e}")))?;
     let mut out: [Vec<u64>; N] = std::array::from_fn(|_| Vec::new());
     for (o, col) in out.iter_mut().zip(cols) {
         *o = t.u64(col).ok_or_else(|| err(format!("{stream}: no column {col}")))?.to_vec();
@@ -480,14 +480,22 @@ pub(crate) fn read_u64<const N: usize>(log: &Path, stream: &str, cols: [&str; N]
 /// to the newest when late) counts as held.
 pub fn held_periods(log: &Path) -> Result<(Vec<u64>, Vec<u64>), Error> {
     let err = |message: String| Error::Log { path: log.to_path_buf(), message };
-    let plant = savgs_logger::read_stream(log, "plant").map_err(|e| err(format!("plant: {e}")))?;
+    let names: Vec<String> = Corner::ALL
+        .iter()
+        .flat_map(|c| {
+            let lc = c.name().to_ascii_lowercase();
+            [format!("link_torque_{lc}_nm"), format!("link_drive_{lc}")]
+        })
+        .collect();
+    let names: Vec<&str> = names.iter().map(String::as_str).collect();
+    let plant = savgs_logger::read_columns(log, "plant", &names).map_err(|e| err(format!("plant: {e}")))?;
     let (mut held, mut longest) = (Vec::new(), Vec::new());
     for c in Corner::ALL {
         let lc = c.name().to_ascii_lowercase();
         let applied = plant.f64(&format!("link_torque_{lc}_nm")).ok_or_else(|| err(format!("plant: no column link_torque_{lc}_nm")))?;
         let how = plant.u32(&format!("link_drive_{lc}")).ok_or_else(|| err(format!("plant: no column link_drive_{lc}")))?;
         let stream = format!("drive-{}", c.name());
-        let d = savgs_logger::read_stream(log, &stream).map_err(|e| err(format!("{stream}: {e}")))?;
+        let d = savgs_logger::read_columns(log, &stream, &["link_torque_nm"]).map_err(|e| err(format!("{stream}: {e}")))?;
         let torque = d.f64("link_torque_nm").ok_or_else(|| err(format!("{stream}: no column link_torque_nm")))?;
         let answer: std::collections::HashMap<u64, u64> = d.steps().iter().zip(torque).map(|(&k, t)| (k, t.to_bits())).collect();
         let (mut n, mut run, mut worst) = (0u64, 0u64, 0u64);

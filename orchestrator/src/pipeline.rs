@@ -35,6 +35,10 @@ use std::time::{Duration, Instant};
 
 /// Time a child gets to flush after SIGTERM before it is killed.
 const GRACE: Duration = Duration::from_secs(5);
+/// How often a run that is over looks for its processes' exits (an exit
+/// sends no status to wake the wait; the logger's last segment and the
+/// processes' ends take some 10-50 ms).
+const EXIT_POLL: Duration = Duration::from_millis(1);
 
 /// One process of the case.
 struct Proc {
@@ -462,9 +466,13 @@ impl<'a> Running<'a> {
     /// Supervises the started case until every process has exited, or the
     /// grace period after the end of the run is spent.
     fn supervise(&mut self, control: &mut RunControl, mut remote: Option<&mut crate::remote::Remote>) -> Result<(), Error> {
+        let mut over = false;
         loop {
-            // 20 ms: how soon a dead process is seen, and the plant told (below).
-            control.wait(Duration::from_millis(20)).map_err(|e| self.spec.err(format!("status: {e}")))?;
+            // 20 ms: how soon a dead process is seen, and the plant told
+            // (below). Once the run is over, the processes' exits are all
+            // that is left to see, and they come without a status: 1 ms.
+            let slice = if over { EXIT_POLL } else { Duration::from_millis(20) };
+            control.wait(slice).map_err(|e| self.spec.err(format!("status: {e}")))?;
             // The plant's status as of this wait: every check below reads it.
             let plant = control.latest(SenderId::Plant).copied();
             if let Some(s) = plant.filter(|s| s.last_step != u64::MAX) {
@@ -472,7 +480,7 @@ impl<'a> Running<'a> {
             }
             let run_over = plant.is_some_and(|s| s.state == ProcessState::Finished as u32);
             self.pass_on_a_stop(control, run_over);
-            let over = run_over || self.stop_sent;
+            over = run_over || self.stop_sent;
             if over {
                 self.policy.over();
             } else if let Some(ps) = &plant {
@@ -838,10 +846,12 @@ type Latency = [f64; 3];
 
 /// The answer latencies of the supervisor and of each drive that answered.
 fn answer_latencies(log_dir: &Path) -> Result<(Option<Latency>, std::collections::BTreeMap<String, Latency>), Error> {
-    let supervisor = answer_us(log_dir, "supervisor")?;
+    let (plant_steps, [plant_sent]) = crate::jitter::read_u64(log_dir, "plant", ["send_time_ns"])?;
+    let sent: std::collections::HashMap<u64, u64> = plant_steps.into_iter().zip(plant_sent).collect();
+    let supervisor = answer_us(log_dir, "supervisor", &sent)?;
     let mut drives = std::collections::BTreeMap::new();
     for c in Corner::ALL {
-        if let Some(a) = answer_us(log_dir, &format!("drive-{}", c.name()))? {
+        if let Some(a) = answer_us(log_dir, &format!("drive-{}", c.name()), &sent)? {
             drives.insert(c.name().to_string(), a);
         }
     }
@@ -850,10 +860,9 @@ fn answer_latencies(log_dir: &Path) -> Result<(Option<Latency>, std::collections
 
 /// The answer latency of the supervisor or a drive (`stream`) from the log:
 /// each of its samples' send time less that of the plant sample of its
-/// step, p50, p99 and max [us]; None when it answered no step.
-fn answer_us(log_dir: &Path, stream: &str) -> Result<Option<[f64; 3]>, Error> {
-    let (plant_steps, [plant_sent]) = crate::jitter::read_u64(log_dir, "plant", ["send_time_ns"])?;
-    let sent: std::collections::HashMap<u64, u64> = plant_steps.into_iter().zip(plant_sent).collect();
+/// step (`sent`: the plant's send time by step), p50, p99 and max [us];
+/// None when it answered no step.
+fn answer_us(log_dir: &Path, stream: &str, sent: &std::collections::HashMap<u64, u64>) -> Result<Option<[f64; 3]>, Error> {
     let (steps, [answered]) = crate::jitter::read_u64(log_dir, stream, ["send_time_ns"])?;
     let mut us: Vec<f64> = steps.iter().zip(&answered).filter_map(|(k, &t)| sent.get(k).map(|&p| t.saturating_sub(p) as f64 * 1e-3)).collect();
     if us.is_empty() {

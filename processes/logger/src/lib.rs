@@ -57,7 +57,7 @@ pub mod writer;
 pub use accounting::Gap;
 pub use compare::{compare_logs, Difference};
 pub use manifest::{Manifest, ManifestError, SegmentInfo, StreamManifest};
-pub use reader::{list_streams, read_stream, ColumnData, ReadError, Table, TableColumn};
+pub use reader::{list_streams, read_columns, read_stream, ColumnData, ReadError, Table, TableColumn};
 pub use writer::{Appended, Log, LogConfig, StreamId, StreamWriter, WriteError};
 
 /// The name of the column that holds a sample's step index (from the

@@ -6,6 +6,7 @@ use std::path::{Path, PathBuf};
 
 use arrow::array::{Array, ArrayRef, BooleanArray, Float64Array, UInt32Array, UInt64Array};
 use parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder;
+use parquet::arrow::ProjectionMask;
 use savgs_ipc_types::{ColumnType, Value};
 
 use crate::schema::{column_type, type_name};
@@ -178,6 +179,9 @@ pub enum ReadError {
     /// A segment's columns differ from those of the stream's first segment.
     #[error("{path}: columns differ from those of {first}")]
     SchemaMismatch { path: PathBuf, first: PathBuf },
+    /// A column asked for by name that the stream does not have.
+    #[error("{path}: no column `{column}`")]
+    NoColumn { path: PathBuf, column: String },
     /// The stream has no u64 `step` column.
     #[error("stream `{stream}`: no u64 `{STEP_COLUMN}` column")]
     NoStepColumn { stream: String },
@@ -210,6 +214,18 @@ pub fn list_streams(dir: &Path) -> Result<Vec<String>, ReadError> {
 /// Open segments (in `<dir>/.partial/`, or one a killed logger left) are
 /// not read.
 pub fn read_stream(dir: &Path, stream: &str) -> Result<Table, ReadError> {
+    read(dir, stream, None)
+}
+
+/// [`read_stream`] for the named columns only (and `step`, always), in the
+/// stream's column order: Parquet decodes only those, so a figure that
+/// needs two of the plant's 150 columns does not pay for the others. A name
+/// the stream does not have is [`ReadError::NoColumn`].
+pub fn read_columns(dir: &Path, stream: &str, columns: &[&str]) -> Result<Table, ReadError> {
+    read(dir, stream, Some(columns))
+}
+
+fn read(dir: &Path, stream: &str, only: Option<&[&str]>) -> Result<Table, ReadError> {
     let stream_dir = dir.join(stream);
     if !stream_dir.is_dir() {
         return Err(ReadError::NoStream { dir: dir.to_path_buf(), stream: stream.to_string() });
@@ -221,8 +237,21 @@ pub fn read_stream(dir: &Path, stream: &str) -> Result<Table, ReadError> {
     for (_, path) in &listing.closed {
         let pq = |source| ReadError::Parquet { path: path.clone(), source };
         let file = File::open(path).map_err(|source| ReadError::Io { path: path.clone(), source })?;
-        let builder = ParquetRecordBatchReaderBuilder::try_new(file).map_err(pq)?;
-        let schema = builder.schema().clone();
+        let mut builder = ParquetRecordBatchReaderBuilder::try_new(file).map_err(pq)?;
+        let mut schema = builder.schema().clone();
+        if let Some(names) = only {
+            if let Some(missing) = names.iter().find(|n| !schema.fields().iter().any(|f| f.name() == *n)) {
+                return Err(ReadError::NoColumn { path: path.clone(), column: missing.to_string() });
+            }
+            let wanted = |name: &str| name == STEP_COLUMN || names.contains(&name);
+            // The logger writes flat schemas: field i is leaf i.
+            let keep: Vec<usize> = schema.fields().iter().enumerate().filter(|(_, f)| wanted(f.name())).map(|(i, _)| i).collect();
+            let mask = ProjectionMask::roots(builder.parquet_schema(), keep);
+            builder = builder.with_projection(mask);
+            // The fields the batches will hold.
+            let fields: Vec<_> = schema.fields().iter().filter(|f| wanted(f.name())).cloned().collect();
+            schema = std::sync::Arc::new(arrow::datatypes::Schema::new(fields));
+        }
         match &first_path {
             None => {
                 for f in schema.fields() {

@@ -146,6 +146,8 @@ pub struct StreamWriter {
     pending_reason: Option<String>,
     resume_reason: Option<String>,
     scratch: Vec<Value>,
+    /// Another address of a column slice equal to `columns`, once seen.
+    accepted: &'static [Column],
 }
 
 impl StreamWriter {
@@ -210,6 +212,7 @@ impl StreamWriter {
             pending_reason: None,
             resume_reason,
             scratch: Vec::with_capacity(columns.len()),
+            accepted: columns,
         })
     }
 
@@ -241,18 +244,29 @@ impl StreamWriter {
     /// Appends a sample of the stream's type.
     pub fn append<T: Columns>(&mut self, sample: &T) -> Result<Appended, WriteError> {
         let cols = T::columns();
-        if !std::ptr::eq(cols, self.columns) && cols != self.columns {
-            return Err(WriteError::SampleType { stream: self.name.clone() });
+        // A const's slice may sit at another address in another crate: the
+        // columns are compared in full once per address, not once per row.
+        if !std::ptr::eq(cols, self.columns) && !std::ptr::eq(cols, self.accepted) {
+            if cols != self.columns {
+                return Err(WriteError::SampleType { stream: self.name.clone() });
+            }
+            self.accepted = cols;
         }
         let mut values = std::mem::take(&mut self.scratch);
         sample.values(&mut values);
-        let r = self.append_values(&values);
+        // `T`'s values have its columns' types by construction.
+        let r = self.append_typed(&values);
         self.scratch = values;
         r
     }
 
     /// Appends a row given as values in column order.
     pub fn append_values(&mut self, values: &[Value]) -> Result<Appended, WriteError> {
+        self.check_types(values)?;
+        self.append_typed(values)
+    }
+
+    fn check_types(&self, values: &[Value]) -> Result<(), WriteError> {
         if values.len() != self.columns.len() {
             return Err(WriteError::RowLength { stream: self.name.clone(), expected: self.columns.len(), got: values.len() });
         }
@@ -266,6 +280,11 @@ impl StreamWriter {
                 });
             }
         }
+        Ok(())
+    }
+
+    /// Appends a row whose length and types match the columns.
+    fn append_typed(&mut self, values: &[Value]) -> Result<Appended, WriteError> {
         let Value::U64(step) = values[self.step_col] else {
             return Err(WriteError::NoStepColumn { stream: self.name.clone() });
         };
@@ -464,6 +483,12 @@ impl Log {
             self.manifest_pending = true;
         }
         Ok(r)
+    }
+
+    /// Whether [`Log::append_deferred`] closed a segment that no manifest
+    /// records yet.
+    pub fn manifest_pending(&self) -> bool {
+        self.manifest_pending
     }
 
     /// Writes the manifest if [`Log::append_deferred`] closed a segment

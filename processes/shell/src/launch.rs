@@ -300,7 +300,7 @@ pub fn cleanup_stale_domains(min_age: Duration) -> Result<Vec<StaleDomain>, Clea
     let old_enough = |p: &Path| std::fs::metadata(p).and_then(|m| m.modified()).ok().and_then(|t| t.elapsed().ok()).is_some_and(|age| age >= min_age);
     let mut shm_by_tag = shm_files_by_domain();
     let mut tags: std::collections::BTreeSet<String> = shm_by_tag.keys().cloned().collect();
-    if let Ok(entries) = std::fs::read_dir("/tmp") {
+    if let Ok(entries) = std::fs::read_dir(crate::run::DOMAIN_ROOT_PARENT) {
         for e in entries.flatten() {
             if let Some(tag) = crate::run::root_domain_tag(&e.file_name().to_string_lossy()) {
                 tags.insert(tag.to_string());
@@ -347,7 +347,7 @@ pub fn domain_in_use(tag: &str) -> Result<bool, CleanupError> {
 /// One run domain [`cleanup_stale_domains`] removed.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct StaleDomain {
-    /// `/tmp/savgs-<tag>`.
+    /// `/dev/shm/savgs-<tag>`.
     pub root: PathBuf,
     /// Whether the root directory existed (and was removed).
     pub root_removed: bool,

@@ -5,7 +5,7 @@ use iceoryx2::prelude::{Config, FileName, Path as IoxPath, SemanticString};
 use savgs_config::Corner;
 use savgs_ipc_types::service;
 use std::fmt;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 /// The iceoryx2 configuration of the run domain `tag` (see [`RunId::iox_config`]).
 pub fn domain_config(tag: &str) -> Result<Config, IpcError> {
@@ -21,9 +21,16 @@ pub fn domain_shm_prefix(tag: &str) -> String {
     format!("sv{tag}_")
 }
 
-/// `/tmp/savgs-<tag>`.
+/// Where the run domains' root directories are: /dev/shm, a tmpfs, so that
+/// the files iceoryx2 creates, locks and removes for every node, service and
+/// port stay in memory. On the disk (/tmp on this project's machines) a
+/// case's seven processes took some 25 ms longer to start (BENCHMARKS.md,
+/// "The exchange, second pass").
+pub const DOMAIN_ROOT_PARENT: &str = "/dev/shm";
+
+/// `/dev/shm/savgs-<tag>`.
 pub fn domain_root(tag: &str) -> PathBuf {
-    PathBuf::from(format!("/tmp/savgs-{tag}"))
+    Path::new(DOMAIN_ROOT_PARENT).join(format!("savgs-{tag}"))
 }
 
 /// Whether `s` is a domain tag: 12 lower-case hex digits.
@@ -36,7 +43,8 @@ pub fn shm_domain_tag(file_name: &str) -> Option<&str> {
     file_name.strip_prefix("sv").and_then(|r| r.split_once('_')).map(|(t, _)| t).filter(|t| is_domain_tag(t))
 }
 
-/// The domain tag of a run domain's root directory name in /tmp (`savgs-<tag>`).
+/// The domain tag of a run domain's root directory name in
+/// [`DOMAIN_ROOT_PARENT`] (`savgs-<tag>`).
 pub fn root_domain_tag(dir_name: &str) -> Option<&str> {
     dir_name.strip_prefix("savgs-").filter(|t| is_domain_tag(t))
 }
@@ -99,7 +107,7 @@ impl RunId {
 
     /// The run's own iceoryx2 domain. Every shared-memory file of the run is
     /// named `sv<tag>_...` in /dev/shm ([`RunId::shm_prefix`]), and its node
-    /// and service directories live under `/tmp/savgs-<tag>/`
+    /// and service directories live under `/dev/shm/savgs-<tag>/`
     /// ([`RunId::iox_root`]), `<tag>` being [`RunId::domain_tag`]: nothing goes to iceoryx2's shared default
     /// (/tmp/iceoryx2, `iox2_` files), runs in parallel share nothing, not
     /// even iceoryx2's per-domain node counter, and once the run's processes
@@ -128,7 +136,7 @@ impl RunId {
         domain_shm_prefix(&self.domain_tag())
     }
 
-    /// `/tmp/savgs-<tag>`: the run's iceoryx2 root directory.
+    /// `/dev/shm/savgs-<tag>`: the run's iceoryx2 root directory.
     pub fn iox_root(&self) -> PathBuf {
         domain_root(&self.domain_tag())
     }

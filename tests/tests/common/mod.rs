@@ -137,7 +137,8 @@ pub fn assert_fifo_privilege() {
 
 /// The iceoryx2 entries on the machine: /dev/shm/iox2_* (iceoryx2's default
 /// domain) and /dev/shm/sv<tag>_* (a run's own domain), /tmp/iceoryx2 and
-/// every /tmp/savgs-<tag> root, with everything under them.
+/// every savgs-<tag> root (in /dev/shm, or /tmp before), with everything
+/// under them.
 pub fn iox_entries() -> BTreeSet<String> {
     let mut set = BTreeSet::new();
     if let Ok(rd) = std::fs::read_dir("/dev/shm") {
@@ -162,11 +163,14 @@ pub fn iox_entries() -> BTreeSet<String> {
         }
     }
     walk(Path::new("/tmp/iceoryx2"), &mut set);
-    if let Ok(rd) = std::fs::read_dir("/tmp") {
-        for e in rd.flatten() {
-            let n = e.file_name().to_string_lossy().into_owned();
-            if savgs_shell::run::root_domain_tag(&n).is_some() {
-                walk(&e.path(), &mut set);
+    // The runs' roots, and those of earlier versions, which kept them in /tmp.
+    for parent in [savgs_shell::run::DOMAIN_ROOT_PARENT, "/tmp"] {
+        if let Ok(rd) = std::fs::read_dir(parent) {
+            for e in rd.flatten() {
+                let n = e.file_name().to_string_lossy().into_owned();
+                if savgs_shell::run::root_domain_tag(&n).is_some() {
+                    walk(&e.path(), &mut set);
+                }
             }
         }
     }
@@ -230,16 +234,14 @@ pub fn savgs_processes() -> Vec<(i32, String)> {
 /// that a live node uses.
 fn in_live_domain(path: &str) -> bool {
     let p = Path::new(path);
-    let tag = if p.starts_with("/dev/shm") {
-        p.file_name().and_then(|n| n.to_str()).and_then(savgs_shell::run::shm_domain_tag).map(str::to_string)
-    } else {
-        p.strip_prefix("/tmp")
-            .ok()
-            .and_then(|r| r.components().next())
-            .and_then(|c| c.as_os_str().to_str())
-            .and_then(savgs_shell::run::root_domain_tag)
-            .map(str::to_string)
-    };
+    // The first name under /dev/shm or /tmp: a shared-memory file of a run
+    // domain (`sv<tag>_...`) or a domain's root directory (`savgs-<tag>`).
+    let first = ["/dev/shm", "/tmp"]
+        .iter()
+        .find_map(|parent| p.strip_prefix(parent).ok())
+        .and_then(|r| r.components().next())
+        .and_then(|c| c.as_os_str().to_str());
+    let tag = first.and_then(|n| savgs_shell::run::shm_domain_tag(n).or_else(|| savgs_shell::run::root_domain_tag(n))).map(str::to_string);
     tag.is_some_and(|t| savgs_shell::launch::domain_in_use(&t).unwrap_or(false))
 }
 

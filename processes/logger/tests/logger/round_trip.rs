@@ -96,3 +96,43 @@ fn plant_samples_round_trip_by_column_name() {
     assert!(!t.column("send_time_ns").unwrap().deterministic);
     assert!(t.column("pitch_rad").unwrap().deterministic);
 }
+
+#[test]
+fn a_read_of_named_columns_gives_those_and_the_step_bit_for_bit() {
+    let tmp = TempDir::new("columns");
+    let mut log = Log::open(tmp.path(), config(700, Some(2100), 1)).unwrap();
+    let id = log.add::<PlantSample>("plant").unwrap();
+    for step in 0..2100 {
+        log.append(id, &plant(step)).unwrap();
+    }
+    log.finish().unwrap();
+    let full = read_stream(tmp.path(), "plant").unwrap();
+    // Asked in another order than the stream's: they come in the stream's.
+    let names = ["send_time_ns", "link_torque_fl_nm"];
+    let some = savgs_logger::read_columns(tmp.path(), "plant", &names).unwrap();
+    let got: Vec<&str> = some.columns.iter().map(|c| c.name.as_str()).collect();
+    let mut want: Vec<&str> = full.columns.iter().map(|c| c.name.as_str()).filter(|n| *n == "step" || names.contains(n)).collect();
+    assert_eq!(got, want);
+    want.retain(|n| *n != "step");
+    assert_eq!(some.segments, full.segments);
+    assert_eq!(some.rows(), 2100);
+    for c in &some.columns {
+        assert_eq!(Some(c), full.column(&c.name), "column {}", c.name);
+    }
+    // A column the stream does not have is named in the error.
+    let e = savgs_logger::read_columns(tmp.path(), "plant", &["no_such_column"]).unwrap_err().to_string();
+    assert!(e.contains("no column `no_such_column`"), "{e}");
+}
+
+#[test]
+fn a_sample_type_is_still_refused_on_another_stream_after_its_columns_were_accepted() {
+    let tmp = TempDir::new("types");
+    let mut log = Log::open(tmp.path(), config(100, None, 1)).unwrap();
+    let plant_id = log.add::<PlantSample>("plant").unwrap();
+    let synthetic_id = log.add_stream("synthetic", &SYNTHETIC_COLUMNS).unwrap();
+    log.append(plant_id, &plant(0)).unwrap();
+    log.append(plant_id, &plant(1)).unwrap();
+    assert!(log.append(synthetic_id, &plant(2)).is_err(), "a PlantSample went into a stream of other columns");
+    log.append(synthetic_id, &synthetic(0)).unwrap();
+    assert!(log.append(plant_id, &synthetic(1)).is_err(), "a synthetic row went into the plant stream");
+}

@@ -263,14 +263,19 @@ fn append<T: Columns>(log: &mut Log, id: Option<StreamId>, incarnation: &mut u32
         log.note_gap_reason(id, format!("sender restarted (incarnation {} -> {sample_incarnation})", *incarnation))?;
     }
     *incarnation = sample_incarnation;
-    log.append(id, sample).map(|_| ())
+    log.append_deferred(id, sample).map(|_| ())
 }
+
+/// Messages the writer takes after a segment closed before it writes the
+/// manifest even though more are waiting.
+const MANIFEST_LAG: u32 = 64;
 
 /// The writer thread: every message into the log, then finish it.
 fn write_all(mut log: Log, ids: [Option<StreamId>; SLOTS], rx: Receiver<Msg>, written: Arc<AtomicU64>) -> Result<Manifest, WriteError> {
     let mut incarnation = [0u32; SLOTS];
     let mut errors = 0u64;
-    for msg in rx {
+    let mut since_close = 0u32;
+    for msg in rx.iter() {
         let r = match msg {
             Msg::Plant(s) => {
                 let r = append(&mut log, ids[PLANT], &mut incarnation[PLANT], s.header.incarnation, &s);
@@ -284,6 +289,19 @@ fn write_all(mut log: Log, ids: [Option<StreamId>; SLOTS], rx: Receiver<Msg>, wr
                 None => Ok(()),
             },
         };
+        // The streams' segments close at the same step: one manifest once
+        // the writer has caught up (or MANIFEST_LAG messages later) records
+        // them all, instead of one per stream, each synced to disk.
+        let r = r.and_then(|()| {
+            if log.manifest_pending() {
+                since_close += 1;
+                if rx.is_empty() || since_close >= MANIFEST_LAG {
+                    since_close = 0;
+                    return log.write_pending_manifest();
+                }
+            }
+            Ok(())
+        });
         // A failed write gives up its segment; the library records the lost
         // rows as a gap naming the error, and the next samples go on.
         if let Err(e) = r {
