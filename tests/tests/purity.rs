@@ -3,6 +3,8 @@
 //! `iceoryx2-*` crates), ctrlc nor savgs-shell through their normal
 //! dependencies. The process binaries live in savgs-shell, which depends on
 //! them; nothing includes the shell's conversion code with `#[path]`.
+//! The exchange core names no clock and does no I/O, and no function of the
+//! orchestrator, the shell or the core reaches 300 lines.
 //!
 //! The dependency closure is cargo's own: `cargo tree -p LIB -e normal`
 //! resolves features for that library alone, as `cargo build -p LIB` does.
@@ -168,4 +170,61 @@ fn the_exchange_core_reads_no_clock_and_does_no_io() {
     }
     assert_eq!(io_names("let t = Instant::now();\n// std::fs in a comment\n"), ["Instant"]);
     assert!(io_names("// Instant, std::thread\nlet x = 1;\n").is_empty());
+}
+
+/// Issue 16's bound on a function of the orchestrator or the process shell.
+const MAX_FUNCTION_LINES: usize = 300;
+
+/// The functions of rustfmt-formatted Rust source `text` that have a body:
+/// (name, first line (1-based), lines from `fn` to its closing brace, which
+/// rustfmt puts at the `fn`'s own indentation).
+fn function_lengths(text: &str) -> Vec<(String, usize, usize)> {
+    let lines: Vec<&str> = text.lines().collect();
+    let mut out = Vec::new();
+    for (i, l) in lines.iter().enumerate() {
+        let indent = &l[..l.len() - l.trim_start().len()];
+        let mut words = l.trim_start().split_whitespace().skip_while(|w| ["pub", "pub(crate)", "pub(super)", "const", "unsafe", "async"].contains(w));
+        if words.next() != Some("fn") || l.trim_end().ends_with(';') {
+            continue;
+        }
+        let name: String = words.next().unwrap_or("").chars().take_while(|c| c.is_alphanumeric() || *c == '_').collect();
+        let close = format!("{indent}}}");
+        if let Some(j) = lines[i + 1..].iter().position(|m| *m == close) {
+            out.push((name, i + 1, j + 2));
+        }
+    }
+    out
+}
+
+#[test]
+fn no_function_of_the_orchestrator_or_the_shell_is_300_lines() {
+    let root = workspace_root();
+    let mut files = Vec::new();
+    for dir in ["orchestrator", "processes/shell", "processes/exchange"] {
+        rust_files(&root.join(dir), &mut files);
+    }
+    let mut longest = (0, String::new());
+    let mut bad = Vec::new();
+    for f in &files {
+        let text = std::fs::read_to_string(f).unwrap_or_else(|e| panic!("{}: {e}", f.display()));
+        for (name, line, n) in function_lengths(&text) {
+            let at = format!("{}:{line} fn {name}", f.strip_prefix(&root).unwrap_or(f).display());
+            if n >= MAX_FUNCTION_LINES {
+                bad.push(format!("{at}: {n} lines"));
+            }
+            if n > longest.0 {
+                longest = (n, at);
+            }
+        }
+    }
+    // The walk saw the functions: the longest is a command's `run`.
+    assert!(longest.0 > 50, "the walk found no long function: {longest:?}");
+    assert!(bad.is_empty(), "functions of {MAX_FUNCTION_LINES} lines or more (split them into steps): {bad:?}");
+    println!("longest function: {} ({} lines)", longest.1, longest.0);
+}
+
+#[test]
+fn function_lengths_count_from_fn_to_its_closing_brace() {
+    let text = "pub fn a() {\n    1\n}\nfn decl();\nimpl X {\n    pub(crate) fn b(&self) -> u32 {\n        if x {\n        }\n        2\n    }\n}\n// fn c() {\n";
+    assert_eq!(function_lengths(text), [("a".to_string(), 1, 3), ("b".to_string(), 6, 5)]);
 }
