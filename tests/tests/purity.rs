@@ -183,7 +183,7 @@ fn function_lengths(text: &str) -> Vec<(String, usize, usize)> {
     let mut out = Vec::new();
     for (i, l) in lines.iter().enumerate() {
         let indent = &l[..l.len() - l.trim_start().len()];
-        let mut words = l.trim_start().split_whitespace().skip_while(|w| ["pub", "pub(crate)", "pub(super)", "const", "unsafe", "async"].contains(w));
+        let mut words = l.split_whitespace().skip_while(|w| ["pub", "pub(crate)", "pub(super)", "const", "unsafe", "async"].contains(w));
         if words.next() != Some("fn") || l.trim_end().ends_with(';') {
             continue;
         }
