@@ -235,7 +235,7 @@ impl PlantLoop {
     /// Opens the plant's services and reports Ready.
     pub fn open(setup: Setup) -> Result<PlantLoop, ProcessError> {
         let ipc = setup.ipc();
-        let bus = Bus::open(&setup.run, "plant").map_err(&ipc)?;
+        let bus = Bus::open_incarnation(&setup.run, "plant", setup.incarnation).map_err(&ipc)?;
         let tx = bus.publisher(&bus.plant_state().map_err(&ipc)?, "plant/state").map_err(&ipc)?;
         let wake = bus.notifier(&bus.wake().map_err(&ipc)?, "plant/wake").map_err(&ipc)?;
         let inbox = bus.listener(&bus.inbox().map_err(&ipc)?, "plant/inbox").map_err(&ipc)?;
@@ -596,7 +596,7 @@ struct Follower {
 impl Follower {
     fn open(setup: &Setup, node: &str, sender: SenderId) -> Result<(Follower, Bus), ProcessError> {
         let ipc = setup.ipc();
-        let bus = Bus::open(&setup.run, node).map_err(&ipc)?;
+        let bus = Bus::open_incarnation(&setup.run, node, setup.incarnation).map_err(&ipc)?;
         let wake_wait = bus.listener(&bus.wake().map_err(&ipc)?, "plant/wake").map_err(&ipc)?;
         let inbox = bus.notifier(&bus.inbox().map_err(&ipc)?, "plant/inbox").map_err(&ipc)?;
         let plant_rx = bus.subscriber(&bus.plant_state().map_err(&ipc)?, ACTOR_BUFFER, "plant/state").map_err(&ipc)?;

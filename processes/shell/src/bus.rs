@@ -98,6 +98,13 @@ pub mod qos {
     pub const STATUS_EVENT: EventQos = EventQos { max_notifiers: 24, max_listeners: 4 };
 }
 
+/// iceoryx2 warns on stderr that no config file exists when the run's
+/// config is first made from its defaults (the defaults are what the run
+/// uses): errors only, unless IOX2_LOG_LEVEL says otherwise.
+fn quiet_iceoryx2() {
+    set_log_level_from_env_or(LogLevel::Error);
+}
+
 /// A process's node on the run's services.
 pub struct Bus {
     run: RunId,
@@ -108,14 +115,34 @@ impl Bus {
     /// Creates the node `savgs/<run-id>/<who>`. iceoryx2's own signal
     /// handling is off: the shell's stop flag (ctrlc) handles SIGINT/SIGTERM.
     pub fn open(run: &RunId, who: &str) -> Result<Bus, IpcError> {
-        // iceoryx2 warns on stderr that no config file exists (the defaults
-        // are what the run uses); IOX2_LOG_LEVEL still overrides.
-        set_log_level_from_env_or(LogLevel::Error);
+        quiet_iceoryx2();
+        Bus::open_with(run, who, run.iox_config()?)
+    }
+
+    /// [`Bus::open`] for a process of `incarnation`. The first incarnation
+    /// starts with the case, in the run's own domain, new and with no dead
+    /// node in it: its node and each service it opens skip iceoryx2's scan
+    /// of the domain for dead nodes (which reads every other node's files,
+    /// once per service: with seven processes opening some ten services
+    /// each, 25-30 ms of a case's start, BENCHMARKS.md "The exchange, third
+    /// pass"). A restarted process (incarnation 2 on) keeps the scan: its
+    /// dead predecessor's stale ports are what it removes.
+    pub fn open_incarnation(run: &RunId, who: &str, incarnation: u32) -> Result<Bus, IpcError> {
+        quiet_iceoryx2();
+        let mut config = run.iox_config()?;
+        if incarnation == 1 {
+            config.global.service.cleanup_dead_nodes_on_open = false;
+            config.global.node.cleanup_dead_nodes_on_creation = false;
+        }
+        Bus::open_with(run, who, config)
+    }
+
+    fn open_with(run: &RunId, who: &str, config: Config) -> Result<Bus, IpcError> {
         let name = run.node(who);
         let node_name = NodeName::new(&name).map_err(|e| IpcError::new(format!("node name {name}"), e))?;
         let node = NodeBuilder::new()
             .name(&node_name)
-            .config(&run.iox_config()?)
+            .config(&config)
             .signal_handling_mode(SignalHandlingMode::Disabled)
             .create::<ipc::Service>()
             .map_err(|e| IpcError::new(format!("create node {name}"), e))?;

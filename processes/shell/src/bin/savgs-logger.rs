@@ -367,7 +367,7 @@ fn run(args: Args) -> Result<End, (LoggerError, Option<Box<StatusReporter>>)> {
     // still says which streams it expected.
     log.write_manifest().map_err(|e| fail(e.into()))?;
 
-    let bus = Bus::open(&run, WHO).map_err(|e| fail(e.into()))?;
+    let bus = Bus::open_incarnation(&run, WHO, args.incarnation).map_err(|e| fail(e.into()))?;
     let written = Arc::new(AtomicU64::new(0));
     let mut ports = Ports::open(&bus, case, args.incarnation, written.clone()).map_err(|e| fail(e.into()))?;
     let (tx, rx) = channel::bounded(CHANNEL_CAPACITY);
