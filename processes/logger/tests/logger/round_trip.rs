@@ -111,9 +111,8 @@ fn a_read_of_named_columns_gives_those_and_the_step_bit_for_bit() {
     let names = ["send_time_ns", "link_torque_fl_nm"];
     let some = savgs_logger::read_columns(tmp.path(), "plant", &names).unwrap();
     let got: Vec<&str> = some.columns.iter().map(|c| c.name.as_str()).collect();
-    let mut want: Vec<&str> = full.columns.iter().map(|c| c.name.as_str()).filter(|n| *n == "step" || names.contains(n)).collect();
+    let want: Vec<&str> = full.columns.iter().map(|c| c.name.as_str()).filter(|n| *n == "step" || names.contains(n)).collect();
     assert_eq!(got, want);
-    want.retain(|n| *n != "step");
     assert_eq!(some.segments, full.segments);
     assert_eq!(some.rows(), 2100);
     for c in &some.columns {
