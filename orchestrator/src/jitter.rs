@@ -460,6 +460,15 @@ fn steal_since(start: Option<f64>) -> Option<f64> {
     Some(steal_ms()? - start?)
 }
 
+/// How long after the plant sample of its step each sample of `stream`
+/// (the supervisor or a drive) was sent [us]: its `send_time_ns` less the
+/// plant's (`plant_sent`: the plant's send time by step), in its order;
+/// a sample of a step the plant did not log is left out.
+pub(crate) fn answer_delays_us(log: &Path, stream: &str, plant_sent: &std::collections::HashMap<u64, u64>) -> Result<Vec<f64>, Error> {
+    let (steps, [send]) = read_u64(log, stream, ["send_time_ns"])?;
+    Ok(steps.iter().zip(&send).filter_map(|(k, &t)| plant_sent.get(k).map(|&p| t.saturating_sub(p) as f64 * 1e-3)).collect())
+}
+
 /// The steps of a stream and its u64 columns `cols`, from one read of the stream.
 pub(crate) fn read_u64<const N: usize>(log: &Path, stream: &str, cols: [&str; N]) -> Result<(Vec<u64>, [Vec<u64>; N]), Error> {
     let err = |message: String| Error::Log { path: log.to_path_buf(), message };
@@ -552,9 +561,7 @@ fn read_pipeline_log(log: &Path, active: bool) -> Result<PipelineLog, Error> {
     let (mut held, mut longest) = (Vec::new(), Vec::new());
     if active {
         for c in Corner::ALL {
-            let stream = format!("drive-{}", c.name());
-            let (steps, [send]) = read_u64(log, &stream, ["send_time_ns"])?;
-            answers_us.push(steps.iter().zip(&send).filter_map(|(k, &t)| sent.get(k).map(|&p| t.saturating_sub(p) as f64 * 1e-3)).collect());
+            answers_us.push(answer_delays_us(log, &format!("drive-{}", c.name()), &sent)?);
         }
         (held, longest) = held_periods(log)?;
     }

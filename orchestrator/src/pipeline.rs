@@ -858,13 +858,11 @@ fn answer_latencies(log_dir: &Path) -> Result<(Option<Latency>, std::collections
     Ok((supervisor, drives))
 }
 
-/// The answer latency of the supervisor or a drive (`stream`) from the log:
-/// each of its samples' send time less that of the plant sample of its
-/// step (`sent`: the plant's send time by step), p50, p99 and max [us];
-/// None when it answered no step.
+/// The answer latency of the supervisor or a drive (`stream`) from the log
+/// ([`crate::jitter::answer_delays_us`]): p50, p99 and max [us]; None when
+/// it answered no step.
 fn answer_us(log_dir: &Path, stream: &str, sent: &std::collections::HashMap<u64, u64>) -> Result<Option<[f64; 3]>, Error> {
-    let (steps, [answered]) = crate::jitter::read_u64(log_dir, stream, ["send_time_ns"])?;
-    let mut us: Vec<f64> = steps.iter().zip(&answered).filter_map(|(k, &t)| sent.get(k).map(|&p| t.saturating_sub(p) as f64 * 1e-3)).collect();
+    let mut us = crate::jitter::answer_delays_us(log_dir, stream, sent)?;
     if us.is_empty() {
         return Ok(None);
     }

@@ -71,15 +71,21 @@ fn synthetic_rows_round_trip_bit_exact_across_segments() {
     assert_eq!(m.stream("synthetic").unwrap().rows, rows);
 }
 
-#[test]
-fn plant_samples_round_trip_by_column_name() {
-    let tmp = TempDir::new("plant");
+/// A finished log of 2 100 plant samples in segments of 700 rows.
+fn plant_log(name: &str) -> TempDir {
+    let tmp = TempDir::new(name);
     let mut log = Log::open(tmp.path(), config(700, Some(2100), 1)).unwrap();
     let id = log.add::<PlantSample>("plant").unwrap();
     for step in 0..2100 {
         log.append(id, &plant(step)).unwrap();
     }
     log.finish().unwrap();
+    tmp
+}
+
+#[test]
+fn plant_samples_round_trip_by_column_name() {
+    let tmp = plant_log("plant");
     let t = read_stream(tmp.path(), "plant").unwrap();
     assert_eq!(t.columns.len(), PlantSample::columns().len());
     assert_eq!(t.steps(), (0..2100).collect::<Vec<u64>>().as_slice());
@@ -99,13 +105,7 @@ fn plant_samples_round_trip_by_column_name() {
 
 #[test]
 fn a_read_of_named_columns_gives_those_and_the_step_bit_for_bit() {
-    let tmp = TempDir::new("columns");
-    let mut log = Log::open(tmp.path(), config(700, Some(2100), 1)).unwrap();
-    let id = log.add::<PlantSample>("plant").unwrap();
-    for step in 0..2100 {
-        log.append(id, &plant(step)).unwrap();
-    }
-    log.finish().unwrap();
+    let tmp = plant_log("columns");
     let full = read_stream(tmp.path(), "plant").unwrap();
     // Asked in another order than the stream's: they come in the stream's.
     let names = ["send_time_ns", "link_torque_fl_nm"];
